@@ -1,0 +1,506 @@
+//! The fused-kernel API: one pass over a space, chunk by chunk, on registers.
+//!
+//! A kernel is a closure called once per chunk with a [`Ctx`]: it reads its inputs with
+//! [`Ctx::load`] (or a neighbour's with [`Ctx::shifted`]), computes on lane values, and returns
+//! its outputs (a lane value or a tuple of them), which the runtime stores into fresh
+//! [`Multi`]s. Nothing is allocated inside the chunk loop, and each output is written once, so a
+//! ten-statement kernel costs one read of its inputs and one write of its outputs. This is the
+//! API the `kernel!` language generates code for; it is public so that hand-written kernels can
+//! use it too.
+//!
+//! Blocks of [`crate::BLOCK_VPS`] VPs run on the space's threads; within a block the chunks run
+//! in VP order on one thread.
+
+use core::marker::PhantomData;
+
+use rayon::prelude::*;
+
+use crate::comm::Edge;
+use crate::lanes::{FlatLane, Lane, Vf32, Vi32, Vmask, LANES};
+use crate::multi::{Elem, Multi};
+use crate::reduce::Reduction;
+use crate::space::{Exec, Space, BLOCK_CHUNKS};
+
+/// Fewest blocks a parallel task takes: keeps rayon's per-task cost small beside the work.
+const MIN_BLOCKS_PER_TASK: usize = 2;
+
+/// Runs `f(block)` for every block of the space, on the space's threads.
+pub(crate) fn run_blocks(space: &Space, f: impl Fn(usize) + Sync) {
+    let nb = space.blocks();
+    match space.exec() {
+        Exec::Serial => (0..nb).for_each(|b| f(b)),
+        _ if nb == 1 => f(0),
+        Exec::Global => (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).for_each(|b| f(b)),
+        Exec::Pool(p) => {
+            p.install(|| (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).for_each(|b| f(b)));
+        }
+    }
+}
+
+/// Runs `f(block)` for every block and returns the results in block order.
+pub(crate) fn collect_blocks<P: Send>(space: &Space, f: impl Fn(usize) -> P + Sync) -> Vec<P> {
+    let nb = space.blocks();
+    match space.exec() {
+        Exec::Serial => (0..nb).map(f).collect(),
+        _ if nb == 1 => vec![f(0)],
+        Exec::Global => {
+            (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect()
+        }
+        Exec::Pool(p) => p.install(|| {
+            (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect()
+        }),
+    }
+}
+
+/// Calls `f` with a context for each chunk of `block`, in VP order.
+#[inline(always)]
+pub(crate) fn for_chunks_of_block(space: &Space, block: usize, mut f: impl FnMut(&Ctx<'_>)) {
+    let first = block * BLOCK_CHUNKS;
+    let end = (first + BLOCK_CHUNKS).min(space.chunks());
+    let full = space.len() / LANES;
+    let width = space.extent(0);
+    let height = space.extent(1);
+    let mut coord = space.coord(first * LANES);
+    for chunk in first..end {
+        let active = if chunk < full {
+            Vmask::all_set()
+        } else {
+            Vmask::first(space.len() - chunk * LANES)
+        };
+        let ctx = Ctx { space, chunk, coord, in_row: coord[0] + LANES <= width, active };
+        f(&ctx);
+        // Advance the coordinate of lane 0 by one chunk without dividing.
+        coord[0] += LANES;
+        while coord[0] >= width {
+            coord[0] -= width;
+            coord[1] += 1;
+            if coord[1] >= height {
+                coord[1] = 0;
+                coord[2] += 1;
+            }
+        }
+    }
+}
+
+/// What a kernel sees of one chunk: its position in the space and its active lanes.
+#[derive(Clone, Copy)]
+pub struct Ctx<'s> {
+    space: &'s Space,
+    chunk: usize,
+    coord: [usize; 3],
+    in_row: bool,
+    active: Vmask,
+}
+
+impl<'s> Ctx<'s> {
+    /// The space the kernel runs over.
+    #[inline(always)]
+    #[must_use]
+    pub fn space(&self) -> &'s Space {
+        self.space
+    }
+
+    /// Index of this chunk (its VPs are `chunk * LANES ..`).
+    #[inline(always)]
+    #[must_use]
+    pub fn chunk(&self) -> usize {
+        self.chunk
+    }
+
+    /// Linear index of lane 0's VP.
+    #[inline(always)]
+    #[must_use]
+    pub fn vp_base(&self) -> usize {
+        self.chunk * LANES
+    }
+
+    /// The active lanes: those holding a VP of the space (the tail chunk's extra lanes are never
+    /// active), narrowed by any enclosing [`Ctx::where_`].
+    #[inline(always)]
+    #[must_use]
+    pub fn active(&self) -> Vmask {
+        self.active
+    }
+
+    /// Linear VP index of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn vp_index(&self) -> Vi32 {
+        Vi32::iota() + self.vp_base() as i32
+    }
+
+    /// Coordinate of each lane's VP along `axis` (0 for axes beyond the space's rank).
+    #[inline(always)]
+    #[must_use]
+    pub fn pcoord(&self, axis: usize) -> Vi32 {
+        if self.in_row {
+            match axis {
+                0 => Vi32::iota() + self.coord[0] as i32,
+                1 | 2 => Vi32::splat(self.coord[axis] as i32),
+                _ => Vi32::splat(0),
+            }
+        } else {
+            self.pcoord_slow(axis)
+        }
+    }
+
+    #[inline(never)]
+    fn pcoord_slow(&self, axis: usize) -> Vi32 {
+        if axis > 2 {
+            return Vi32::splat(0);
+        }
+        let base = self.vp_base();
+        Vi32::from_fn(|l| self.space.coord(base + l)[axis] as i32)
+    }
+
+    /// [`Ctx::pcoord`] as f32 lanes.
+    #[inline(always)]
+    #[must_use]
+    pub fn pcoord_f32(&self, axis: usize) -> Vf32 {
+        self.pcoord(axis).to_f32()
+    }
+
+    /// This chunk of `m`.
+    ///
+    /// # Panics
+    /// If `m` belongs to a space of another shape.
+    #[inline(always)]
+    #[must_use]
+    pub fn load<T: Elem>(&self, m: &Multi<T>) -> T::Lanes {
+        m.chunks()[self.chunk]
+    }
+
+    /// The value of `m` at the VP `offset` away along each axis (`offset[a]` for axis `a`), with
+    /// `edge` deciding what a VP whose neighbour is outside the space reads. This is the
+    /// communication operator inside a kernel: `c.shifted(&t, [-1, 0, 0], Edge::Wrap)` reads
+    /// `t` at `x - 1`.
+    ///
+    /// # Panics
+    /// If `m` belongs to a space of another shape.
+    #[inline(always)]
+    #[must_use]
+    pub fn shifted<T: Elem>(&self, m: &Multi<T>, offset: [isize; 3], edge: Edge<T>) -> T::Lanes
+    where
+        T::Lanes: FlatLane,
+    {
+        debug_assert!(m.space() == self.space, "shifted: the multi belongs to another space");
+        let flat = m.as_flat();
+        let [w, h, d] = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
+        if self.in_row {
+            // The chunk lies in one row: its neighbours are one contiguous run when the shifted
+            // run stays inside the row, and the row it comes from is resolved once.
+            let x0 = self.coord[0] as isize + offset[0];
+            let y = self.coord[1] as isize + offset[1];
+            let z = self.coord[2] as isize + offset[2];
+            if x0 >= 0 && x0 as usize + LANES <= w {
+                let row = match (resolve(y, h, &edge), resolve(z, d, &edge)) {
+                    (Some(y), Some(z)) => (z * h + y) * w,
+                    _ => return T::Lanes::splat(edge.fill_value()),
+                };
+                return T::Lanes::load_unaligned(&flat[row + x0 as usize..]);
+            }
+        }
+        self.shifted_slow(flat, offset, &edge)
+    }
+
+    #[inline(never)]
+    fn shifted_slow<T: Elem>(&self, flat: &[<T::Lanes as FlatLane>::Stored], offset: [isize; 3], edge: &Edge<T>) -> T::Lanes
+    where
+        T::Lanes: FlatLane,
+    {
+        let base = self.vp_base();
+        let n = self.space.len();
+        let ext = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
+        T::Lanes::from_fn(|l| {
+            if base + l >= n {
+                return T::default();
+            }
+            let c = self.space.coord(base + l);
+            let mut src = [0; 3];
+            for a in 0..3 {
+                match resolve(c[a] as isize + offset[a], ext[a], edge) {
+                    Some(v) => src[a] = v,
+                    None => return edge.fill_value(),
+                }
+            }
+            <T::Lanes as FlatLane>::load_elem(flat[self.space.linear(src)])
+        })
+    }
+
+    /// Runs `f` with the active set narrowed to the lanes where `cond` holds (MultiC's `where`,
+    /// or an `if` on a multi condition). Nest freely; [`Ctx::assign`] inside writes only those
+    /// lanes.
+    #[inline(always)]
+    pub fn where_<R>(&self, cond: Vmask, f: impl FnOnce(&Ctx<'s>) -> R) -> R {
+        f(&Ctx { active: self.active & cond, ..*self })
+    }
+
+    /// `where (cond) { then } else { otherwise }`: both arms run, each on its own lanes.
+    #[inline(always)]
+    pub fn where_else<R, S>(
+        &self,
+        cond: Vmask,
+        then: impl FnOnce(&Ctx<'s>) -> R,
+        otherwise: impl FnOnce(&Ctx<'s>) -> S,
+    ) -> (R, S) {
+        let r = then(&Ctx { active: self.active & cond, ..*self });
+        let s = otherwise(&Ctx { active: self.active.and_not(cond), ..*self });
+        (r, s)
+    }
+
+    /// `*dst = value` on the active lanes only; inactive lanes keep their value.
+    #[inline(always)]
+    pub fn assign<L: Lane>(&self, dst: &mut L, value: L) {
+        *dst = L::select(self.active, value, *dst);
+    }
+
+    /// Whether `cond` holds on any active lane of this chunk.
+    #[inline(always)]
+    #[must_use]
+    pub fn any(&self, cond: Vmask) -> bool {
+        (self.active & cond).any()
+    }
+
+    /// Whether `cond` holds on every active lane of this chunk.
+    #[inline(always)]
+    #[must_use]
+    pub fn all(&self, cond: Vmask) -> bool {
+        self.active.and_not(cond).none()
+    }
+
+    /// Number of active lanes of this chunk where `cond` holds.
+    #[inline(always)]
+    #[must_use]
+    pub fn count(&self, cond: Vmask) -> u32 {
+        (self.active & cond).count()
+    }
+}
+
+/// Resolves a coordinate that may lie outside `0..extent` by the edge mode: wrapped, or `None`
+/// when the edge fills.
+#[inline(always)]
+fn resolve<T: Elem>(v: isize, extent: usize, edge: &Edge<T>) -> Option<usize> {
+    if v >= 0 && (v as usize) < extent {
+        Some(v as usize)
+    } else {
+        match edge {
+            Edge::Wrap => Some(v.rem_euclid(extent as isize) as usize),
+            Edge::Fill(_) => None,
+        }
+    }
+}
+
+/// Chunk-indexed storage that disjoint blocks write from several threads at once.
+pub struct OutBuf<L> {
+    vec: Vec<L>,
+    ptr: *mut L,
+    len: usize,
+}
+
+// SAFETY: blocks write disjoint chunk indices (each chunk belongs to exactly one block, and each
+// block runs once), so concurrent writes never alias; `L` is plain data.
+unsafe impl<L: Send> Sync for OutBuf<L> {}
+// SAFETY: as above.
+unsafe impl<L: Send> Send for OutBuf<L> {}
+
+impl<L: Lane> OutBuf<L> {
+    fn new(len: usize) -> OutBuf<L> {
+        let mut vec = Vec::with_capacity(len);
+        let ptr = vec.as_mut_ptr();
+        OutBuf { vec, ptr, len }
+    }
+
+    /// # Safety
+    /// Each index in `0..len` must be written exactly once, by one thread.
+    #[inline(always)]
+    unsafe fn write(&self, chunk: usize, v: L) {
+        debug_assert!(chunk < self.len);
+        // SAFETY: in bounds of the allocation; the caller guarantees exclusive access.
+        unsafe { self.ptr.add(chunk).write(v) }
+    }
+
+    /// # Safety
+    /// Every index in `0..len` must have been written.
+    unsafe fn finish(mut self) -> Vec<L> {
+        // SAFETY: capacity is `len` and all of it is initialised, per the caller.
+        unsafe { self.vec.set_len(self.len) };
+        self.vec
+    }
+}
+
+/// What a kernel returns per chunk: `()`, one lane value, or a tuple of up to four.
+pub trait Outputs: Sized {
+    /// The multi values the outputs become.
+    type Multi;
+    #[doc(hidden)]
+    type Store: Sync;
+    #[doc(hidden)]
+    fn alloc(chunks: usize) -> Self::Store;
+    /// # Safety
+    /// See [`OutBuf::write`].
+    #[doc(hidden)]
+    unsafe fn write(store: &Self::Store, chunk: usize, v: Self);
+    /// # Safety
+    /// See [`OutBuf::finish`].
+    #[doc(hidden)]
+    unsafe fn finish(store: Self::Store, space: &Space) -> Self::Multi;
+}
+
+impl Outputs for () {
+    type Multi = ();
+    type Store = ();
+    fn alloc(_: usize) {}
+    unsafe fn write(_: &(), _: usize, _: ()) {}
+    unsafe fn finish(_: (), _: &Space) {}
+}
+
+macro_rules! lane_output {
+    ($($l:ty),*) => {$(
+        impl Outputs for $l {
+            type Multi = Multi<<$l as Lane>::Elem>;
+            type Store = OutBuf<$l>;
+            fn alloc(chunks: usize) -> OutBuf<$l> { OutBuf::new(chunks) }
+            #[inline(always)]
+            unsafe fn write(store: &OutBuf<$l>, chunk: usize, v: $l) {
+                // SAFETY: forwarded contract.
+                unsafe { store.write(chunk, v) }
+            }
+            unsafe fn finish(store: OutBuf<$l>, space: &Space) -> Self::Multi {
+                // SAFETY: forwarded contract.
+                Multi::from_chunks_unchecked(space.clone(), unsafe { store.finish() })
+            }
+        }
+    )*};
+}
+lane_output!(crate::lanes::Vf32, crate::lanes::Vf64, crate::lanes::Vi32, crate::lanes::Vu32, Vmask, crate::vec3::Vec3v);
+
+macro_rules! tuple_output {
+    ($($t:ident $i:tt),*) => {
+        impl<$($t: Outputs),*> Outputs for ($($t,)*) {
+            type Multi = ($($t::Multi,)*);
+            type Store = ($($t::Store,)*);
+            fn alloc(chunks: usize) -> Self::Store { ($($t::alloc(chunks),)*) }
+            #[inline(always)]
+            unsafe fn write(store: &Self::Store, chunk: usize, v: Self) {
+                // SAFETY: forwarded contract.
+                unsafe { $($t::write(&store.$i, chunk, v.$i);)* }
+            }
+            unsafe fn finish(store: Self::Store, space: &Space) -> Self::Multi {
+                // SAFETY: forwarded contract.
+                unsafe { ($($t::finish(store.$i, space),)*) }
+            }
+        }
+    };
+}
+tuple_output!(A 0);
+tuple_output!(A 0, B 1);
+tuple_output!(A 0, B 1, C 2);
+tuple_output!(A 0, B 1, C 2, D 3);
+
+/// Mutable chunk storage shared by blocks that touch disjoint chunks.
+struct SharedMut<'a, L> {
+    ptr: *mut L,
+    len: usize,
+    _life: PhantomData<&'a mut [L]>,
+}
+// SAFETY: blocks touch disjoint chunk indices.
+unsafe impl<L: Send> Sync for SharedMut<'_, L> {}
+
+impl Space {
+    /// Runs a fused kernel over every chunk and collects its outputs into multi values.
+    ///
+    /// ```
+    /// use multic::{Space, Vf32};
+    /// let s = Space::new_1d(10)?;
+    /// let x = s.map(|c| c.pcoord_f32(0));
+    /// let y = s.map(|c| c.load(&x) * 2.0 + 1.0);
+    /// assert_eq!(y.to_vec()[9], 19.0);
+    /// # Ok::<(), multic::SpaceError>(())
+    /// ```
+    pub fn map<O: Outputs>(&self, f: impl Fn(&Ctx<'_>) -> O + Sync) -> O::Multi {
+        let store = O::alloc(self.chunks());
+        run_blocks(self, |b| {
+            for_chunks_of_block(self, b, |c| {
+                let v = f(c);
+                // SAFETY: each chunk is visited exactly once, by the block that owns it.
+                unsafe { O::write(&store, c.chunk, v) }
+            });
+        });
+        // SAFETY: `run_blocks` visited every block, so every chunk was written.
+        unsafe { O::finish(store, self) }
+    }
+
+    /// Runs a kernel that updates `m` in place, chunk by chunk.
+    ///
+    /// # Panics
+    /// If `m` belongs to a space of another shape.
+    pub fn update<T: Elem>(&self, m: &mut Multi<T>, f: impl Fn(&Ctx<'_>, &mut T::Lanes) + Sync) {
+        assert!(m.space() == self, "update: the multi belongs to another space");
+        let data = m.chunks_mut();
+        let shared = SharedMut { ptr: data.as_mut_ptr(), len: data.len(), _life: PhantomData };
+        run_blocks(self, |b| {
+            let shared = &shared;
+            for_chunks_of_block(self, b, |c| {
+                debug_assert!(c.chunk < shared.len);
+                // SAFETY: in bounds; the chunk is touched only by this block.
+                let slot = unsafe { &mut *shared.ptr.add(c.chunk) };
+                f(c, slot);
+            });
+        });
+    }
+
+    /// Runs a kernel for its side effects on captured state only (no outputs). Useful with
+    /// [`Space::reduce`]'s sibling [`Space::map_reduce`] when nothing is stored.
+    pub fn for_each(&self, f: impl Fn(&Ctx<'_>) + Sync) {
+        run_blocks(self, |b| for_chunks_of_block(self, b, &f));
+    }
+
+    /// Runs a fused kernel that stores outputs and feeds a reduction in the same pass. The
+    /// kernel returns `(outputs, input)`, where `input` is the reduction's per-chunk input
+    /// (for the built-in reductions, a lane value and the mask of lanes that take part; the
+    /// space's inactive tail lanes are removed automatically).
+    pub fn map_reduce<O: Outputs, R: Reduction>(
+        &self,
+        red: &R,
+        f: impl Fn(&Ctx<'_>) -> (O, R::Input) + Sync,
+    ) -> (O::Multi, R::Output) {
+        let store = O::alloc(self.chunks());
+        let partials = collect_blocks(self, |b| {
+            let mut acc = red.init();
+            let mut slot = 0;
+            for_chunks_of_block(self, b, |c| {
+                let (v, input) = f(c);
+                // SAFETY: each chunk is visited exactly once, by the block that owns it.
+                unsafe { O::write(&store, c.chunk, v) };
+                red.accumulate(&mut acc, slot, c, input);
+                slot += 1;
+            });
+            red.finish_block(acc)
+        });
+        // SAFETY: every block ran, so every chunk was written.
+        (unsafe { O::finish(store, self) }, red.combine(&partials))
+    }
+
+    /// Runs a kernel whose only result is a reduction: `f` returns the reduction's per-chunk
+    /// input.
+    ///
+    /// ```
+    /// use multic::{Space, reduce::Sum};
+    /// let s = Space::new_1d(100)?;
+    /// let total = s.reduce(&Sum::<f32>::new(), |c| (c.pcoord_f32(0), c.active()));
+    /// assert_eq!(total, 4950.0);
+    /// # Ok::<(), multic::SpaceError>(())
+    /// ```
+    pub fn reduce<R: Reduction>(&self, red: &R, f: impl Fn(&Ctx<'_>) -> R::Input + Sync) -> R::Output {
+        let partials = collect_blocks(self, |b| {
+            let mut acc = red.init();
+            let mut slot = 0;
+            for_chunks_of_block(self, b, |c| {
+                red.accumulate(&mut acc, slot, c, f(c));
+                slot += 1;
+            });
+            red.finish_block(acc)
+        });
+        red.combine(&partials)
+    }
+}

@@ -1,0 +1,1075 @@
+//! The machine's SIMD lanes: the one module of multic that names `wide`.
+//!
+//! A *chunk* is [`LANES`] virtual processors held in one SIMD register per value. The lane types
+//! ([`Vf32`], [`Vf64`], [`Vi32`], [`Vu32`], [`Vmask`]) are thin newtypes over `wide`'s vectors,
+//! so that another backend (a run-time dispatched one, say) can replace this module without
+//! touching the rest of the crate. Every method is `#[inline(always)]`: a kernel written with
+//! them compiles to the same instructions as one written with `wide` directly.
+//!
+//! `LANES` follows the build's ISA: 16 f32 lanes with AVX-512F, 8 with AVX2, 4 otherwise (SSE2 or
+//! NEON, or `wide`'s scalar fallback). `wide` picks instructions at compile time only, which is
+//! why the workspace builds with `-C target-cpu=native`; [`isa()`] says what a build uses and
+//! whether the CPU it runs on could do more.
+
+use core::fmt;
+use core::ops::{
+    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, BitXor, BitXorAssign, Div,
+    DivAssign, Mul, MulAssign, Neg, Not, Shl, Shr, Sub, SubAssign,
+};
+
+#[cfg(target_feature = "avx512f")]
+mod native {
+    pub type F32 = wide::f32x16;
+    pub type I32 = wide::i32x16;
+    pub type U32 = wide::u32x16;
+    pub type F64H = wide::f64x8;
+    pub type I64H = wide::i64x8;
+    pub const LANES: usize = 16;
+    pub const ISA: &str = "avx512f";
+}
+#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
+mod native {
+    pub type F32 = wide::f32x8;
+    pub type I32 = wide::i32x8;
+    pub type U32 = wide::u32x8;
+    pub type F64H = wide::f64x4;
+    pub type I64H = wide::i64x4;
+    pub const LANES: usize = 8;
+    pub const ISA: &str = "avx2";
+}
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
+mod native {
+    pub type F32 = wide::f32x4;
+    pub type I32 = wide::i32x4;
+    pub type U32 = wide::u32x4;
+    pub type F64H = wide::f64x2;
+    pub type I64H = wide::i64x2;
+    pub const LANES: usize = 4;
+    #[cfg(target_arch = "aarch64")]
+    pub const ISA: &str = "neon";
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+    pub const ISA: &str = "sse4.1";
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "sse4.1")))]
+    pub const ISA: &str = "sse2";
+    #[cfg(not(any(target_arch = "aarch64", target_arch = "x86_64")))]
+    pub const ISA: &str = "scalar";
+}
+use native::{F32, F64H, I32, I64H, U32};
+
+/// Number of 32-bit lanes in one chunk: 16 with AVX-512F, 8 with AVX2, 4 otherwise.
+pub const LANES: usize = native::LANES;
+/// Lanes of one `f64` half-register: a [`Vf64`] holds two of them.
+const HALF: usize = LANES / 2;
+/// The widest chunk any build uses. Reductions combine VPs as if the lanes were this wide, so
+/// their results are bit-identical whatever the build's lane width.
+pub const MAX_LANES: usize = 16;
+
+/// What a build's lanes are, and what the running CPU could do.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IsaInfo {
+    /// The instruction set the build was compiled for (`avx512f`, `avx2`, `sse4.1`, ...).
+    pub isa: &'static str,
+    /// f32 lanes per chunk in this build.
+    pub lanes: usize,
+    /// Whether fused multiply-add is compiled in (`mul_add` is a single rounding).
+    pub fma: bool,
+    /// The widest lane count the running CPU supports (checked at run time).
+    pub cpu_lanes: usize,
+}
+
+impl IsaInfo {
+    /// True when the CPU could run wider lanes than the build uses (rebuild with
+    /// `-C target-cpu=native`).
+    #[must_use]
+    pub fn could_do_more(&self) -> bool {
+        self.cpu_lanes > self.lanes
+    }
+}
+
+impl fmt::Display for IsaInfo {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} x{} f32 lanes{}",
+            self.isa,
+            self.lanes,
+            if self.fma { ", fma" } else { "" }
+        )?;
+        if self.could_do_more() {
+            write!(
+                f,
+                " (warning: this CPU has {} lanes; build with -C target-cpu=native)",
+                self.cpu_lanes
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Reports the ISA and lane width this build uses and whether the CPU could do more.
+#[must_use]
+pub fn isa() -> IsaInfo {
+    IsaInfo { isa: native::ISA, lanes: LANES, fma: cfg!(target_feature = "fma"), cpu_lanes: cpu_lanes() }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn cpu_lanes() -> usize {
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        16
+    } else if std::arch::is_x86_feature_detected!("avx2") {
+        8
+    } else {
+        4
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn cpu_lanes() -> usize {
+    LANES
+}
+
+/// A chunk of lane values of one element type: the register form of a [`crate::Multi`].
+pub trait Lane: Copy + Send + Sync + Default + fmt::Debug + 'static {
+    /// The element type of one lane.
+    type Elem: Copy + Send + Sync + Default + fmt::Debug + PartialEq + 'static;
+    /// All lanes equal to `e`.
+    fn splat(e: Self::Elem) -> Self;
+    /// Lanes from an array, lane 0 first.
+    fn from_array(a: [Self::Elem; LANES]) -> Self;
+    /// The lanes as an array, lane 0 first.
+    fn to_array(self) -> [Self::Elem; LANES];
+    /// Per lane, `if_true` where `mask` is set and `if_false` elsewhere.
+    fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self;
+    /// Lane `i` (panics if `i >= LANES`).
+    #[inline(always)]
+    fn extract(self, i: usize) -> Self::Elem {
+        self.to_array()[i]
+    }
+    /// Lanes from a function of the lane index.
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> Self::Elem) -> Self {
+        Self::from_array(core::array::from_fn(f))
+    }
+}
+
+/// A lane type whose memory layout is exactly `[Elem; LANES]`, so a run of chunks can be viewed as
+/// a flat slice of elements (VP order).
+///
+/// # Safety
+/// Implementors must be `#[repr(transparent)]` or `#[repr(C)]` over vectors whose layout is
+/// `[Self::Elem; LANES]` with no padding, and every bit pattern must be valid.
+pub unsafe trait FlatLane: Lane + bytemuck::Pod {
+    /// The element as stored in memory (`bool` masks are stored as `i32` 0 / -1).
+    type Stored: bytemuck::Pod + Copy + Send + Sync + PartialEq + fmt::Debug;
+    /// Converts an element to its stored form.
+    fn store_elem(e: Self::Elem) -> Self::Stored;
+    /// Converts a stored element back.
+    fn load_elem(s: Self::Stored) -> Self::Elem;
+    /// Loads a chunk from `LANES` consecutive stored elements (unaligned).
+    #[inline(always)]
+    fn load_unaligned(s: &[Self::Stored]) -> Self {
+        let arr: &[Self::Stored] = &s[..LANES];
+        bytemuck::pod_read_unaligned(bytemuck::cast_slice(arr))
+    }
+}
+
+macro_rules! forward_binop {
+    ($ty:ident, $elem:ty, $($tr:ident $m:ident $tra:ident $ma:ident),*) => {$(
+        impl $tr for $ty {
+            type Output = $ty;
+            #[inline(always)]
+            fn $m(self, rhs: $ty) -> $ty { $ty(self.0.$m(rhs.0)) }
+        }
+        impl $tr<$elem> for $ty {
+            type Output = $ty;
+            #[inline(always)]
+            fn $m(self, rhs: $elem) -> $ty { $ty(self.0.$m(<$ty>::splat(rhs).0)) }
+        }
+        impl $tr<$ty> for $elem {
+            type Output = $ty;
+            #[inline(always)]
+            fn $m(self, rhs: $ty) -> $ty { $ty(<$ty>::splat(self).0.$m(rhs.0)) }
+        }
+        impl $tra for $ty {
+            #[inline(always)]
+            fn $ma(&mut self, rhs: $ty) { *self = (*self).$m(rhs); }
+        }
+        impl $tra<$elem> for $ty {
+            #[inline(always)]
+            fn $ma(&mut self, rhs: $elem) { *self = (*self).$m(rhs); }
+        }
+    )*};
+}
+
+macro_rules! compare_ops {
+    ($ty:ident, $elem:ty) => {
+        impl $ty {
+            /// Lane-wise `self == rhs`.
+            #[inline(always)]
+            #[must_use]
+            pub fn eq(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_eq(rhs.into().0)))
+            }
+            /// Lane-wise `self != rhs` (true where either is NaN).
+            #[inline(always)]
+            #[must_use]
+            pub fn ne(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_ne(rhs.into().0)))
+            }
+            /// Lane-wise `self < rhs`.
+            #[inline(always)]
+            #[must_use]
+            pub fn lt(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_lt(rhs.into().0)))
+            }
+            /// Lane-wise `self <= rhs`.
+            #[inline(always)]
+            #[must_use]
+            pub fn le(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_le(rhs.into().0)))
+            }
+            /// Lane-wise `self > rhs`.
+            #[inline(always)]
+            #[must_use]
+            pub fn gt(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_gt(rhs.into().0)))
+            }
+            /// Lane-wise `self >= rhs`.
+            #[inline(always)]
+            #[must_use]
+            pub fn ge(self, rhs: impl Into<$ty>) -> Vmask {
+                Vmask::from_lanes(bytemuck::cast(self.0.simd_ge(rhs.into().0)))
+            }
+        }
+    };
+}
+
+macro_rules! lane_common {
+    ($ty:ident, $inner:ty, $elem:ty) => {
+        impl $ty {
+            /// All lanes equal to `e`.
+            #[inline(always)]
+            #[must_use]
+            pub fn splat(e: $elem) -> Self {
+                $ty(<$inner>::splat(e))
+            }
+            /// Lanes from an array, lane 0 first.
+            #[inline(always)]
+            #[must_use]
+            pub fn from_array(a: [$elem; LANES]) -> Self {
+                $ty(<$inner>::new(a))
+            }
+            /// The lanes as an array, lane 0 first.
+            #[inline(always)]
+            #[must_use]
+            pub fn to_array(self) -> [$elem; LANES] {
+                self.0.to_array()
+            }
+            /// Lane-wise maximum.
+            #[inline(always)]
+            #[must_use]
+            pub fn max(self, rhs: Self) -> Self {
+                $ty(self.0.max(rhs.0))
+            }
+            /// Lane-wise minimum.
+            #[inline(always)]
+            #[must_use]
+            pub fn min(self, rhs: Self) -> Self {
+                $ty(self.0.min(rhs.0))
+            }
+        }
+        impl Lane for $ty {
+            type Elem = $elem;
+            #[inline(always)]
+            fn splat(e: $elem) -> Self {
+                $ty::splat(e)
+            }
+            #[inline(always)]
+            fn from_array(a: [$elem; LANES]) -> Self {
+                $ty::from_array(a)
+            }
+            #[inline(always)]
+            fn to_array(self) -> [$elem; LANES] {
+                $ty::to_array(self)
+            }
+            #[inline(always)]
+            fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
+                let m: $inner = bytemuck::cast(mask.0);
+                $ty(m.select(if_true.0, if_false.0))
+            }
+        }
+        // SAFETY: a transparent wrapper over a `wide` vector, which is `[elem; LANES]` in memory.
+        unsafe impl FlatLane for $ty {
+            type Stored = $elem;
+            #[inline(always)]
+            fn store_elem(e: $elem) -> $elem {
+                e
+            }
+            #[inline(always)]
+            fn load_elem(s: $elem) -> $elem {
+                s
+            }
+        }
+        impl From<$elem> for $ty {
+            #[inline(always)]
+            fn from(e: $elem) -> Self {
+                $ty::splat(e)
+            }
+        }
+        impl fmt::Debug for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.debug_list().entries(self.to_array()).finish()
+            }
+        }
+        // SAFETY: transparent over a Pod vector.
+        unsafe impl bytemuck::Zeroable for $ty {}
+        // SAFETY: transparent over a Pod vector.
+        unsafe impl bytemuck::Pod for $ty {}
+    };
+}
+
+/// `LANES` f32 values, one per virtual processor of a chunk.
+#[derive(Clone, Copy, Default, PartialEq)]
+#[repr(transparent)]
+pub struct Vf32(F32);
+
+/// `LANES` i32 values (arithmetic wraps on overflow).
+#[derive(Clone, Copy, Default, PartialEq)]
+#[repr(transparent)]
+pub struct Vi32(I32);
+
+/// `LANES` u32 values (arithmetic wraps on overflow).
+#[derive(Clone, Copy, Default, PartialEq)]
+#[repr(transparent)]
+pub struct Vu32(U32);
+
+lane_common!(Vf32, F32, f32);
+lane_common!(Vi32, I32, i32);
+lane_common!(Vu32, U32, u32);
+compare_ops!(Vf32, f32);
+compare_ops!(Vi32, i32);
+compare_ops!(Vu32, u32);
+forward_binop!(Vf32, f32, Add add AddAssign add_assign, Sub sub SubAssign sub_assign,
+    Mul mul MulAssign mul_assign, Div div DivAssign div_assign);
+forward_binop!(Vi32, i32, Add add AddAssign add_assign, Sub sub SubAssign sub_assign,
+    Mul mul MulAssign mul_assign, BitAnd bitand BitAndAssign bitand_assign,
+    BitOr bitor BitOrAssign bitor_assign, BitXor bitxor BitXorAssign bitxor_assign);
+forward_binop!(Vu32, u32, Add add AddAssign add_assign, Sub sub SubAssign sub_assign,
+    Mul mul MulAssign mul_assign, BitAnd bitand BitAndAssign bitand_assign,
+    BitOr bitor BitOrAssign bitor_assign, BitXor bitxor BitXorAssign bitxor_assign);
+
+impl Neg for Vf32 {
+    type Output = Vf32;
+    #[inline(always)]
+    fn neg(self) -> Vf32 {
+        Vf32(-self.0)
+    }
+}
+impl Neg for Vi32 {
+    type Output = Vi32;
+    #[inline(always)]
+    fn neg(self) -> Vi32 {
+        Vi32(I32::splat(0) - self.0)
+    }
+}
+impl Not for Vi32 {
+    type Output = Vi32;
+    #[inline(always)]
+    fn not(self) -> Vi32 {
+        Vi32(!self.0)
+    }
+}
+impl Not for Vu32 {
+    type Output = Vu32;
+    #[inline(always)]
+    fn not(self) -> Vu32 {
+        Vu32(!self.0)
+    }
+}
+macro_rules! int_shifts {
+    ($ty:ident) => {
+        impl Shl<u32> for $ty {
+            type Output = $ty;
+            /// Shift left by `rhs` bits; `rhs` is taken modulo 32 (as `wrapping_shl`).
+            #[inline(always)]
+            fn shl(self, rhs: u32) -> $ty {
+                $ty(self.0 << (rhs & 31))
+            }
+        }
+        impl Shr<u32> for $ty {
+            type Output = $ty;
+            /// Shift right by `rhs` bits (arithmetic for i32, logical for u32); `rhs` modulo 32.
+            #[inline(always)]
+            fn shr(self, rhs: u32) -> $ty {
+                $ty(self.0 >> (rhs & 31))
+            }
+        }
+    };
+}
+int_shifts!(Vi32);
+int_shifts!(Vu32);
+
+impl Vf32 {
+    /// `self * a + b`, with a single rounding when the build has FMA.
+    #[inline(always)]
+    #[must_use]
+    pub fn mul_add(self, a: Vf32, b: Vf32) -> Vf32 {
+        Vf32(self.0.mul_add(a.0, b.0))
+    }
+    /// Correctly rounded square root (NaN for negative lanes).
+    #[inline(always)]
+    #[must_use]
+    pub fn sqrt(self) -> Vf32 {
+        Vf32(self.0.sqrt())
+    }
+    /// Absolute value (clears the sign bit).
+    #[inline(always)]
+    #[must_use]
+    pub fn abs(self) -> Vf32 {
+        Vf32(self.0.abs())
+    }
+    /// Largest integer not above each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn floor(self) -> Vf32 {
+        Vf32(self.0.floor())
+    }
+    /// Smallest integer not below each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn ceil(self) -> Vf32 {
+        Vf32(self.0.ceil())
+    }
+    /// Integer part, rounding toward zero.
+    #[inline(always)]
+    #[must_use]
+    pub fn trunc(self) -> Vf32 {
+        Vf32(self.0.trunc())
+    }
+    /// Nearest integer, ties to even.
+    #[inline(always)]
+    #[must_use]
+    pub fn round_ties_even(self) -> Vf32 {
+        Vf32(self.0.round_ties_even())
+    }
+    /// `1 / self`, correctly rounded.
+    #[inline(always)]
+    #[must_use]
+    pub fn recip(self) -> Vf32 {
+        Vf32(F32::splat(1.0) / self.0)
+    }
+    /// Magnitude of `self` with the sign of `sign`.
+    #[inline(always)]
+    #[must_use]
+    pub fn copysign(self, sign: Vf32) -> Vf32 {
+        let mag: I32 = bytemuck::cast::<F32, I32>(self.0) & I32::splat(i32::MAX);
+        let sgn: I32 = bytemuck::cast::<F32, I32>(sign.0) & I32::splat(i32::MIN);
+        Vf32(bytemuck::cast(mag | sgn))
+    }
+    /// Lanes holding NaN.
+    #[inline(always)]
+    #[must_use]
+    pub fn is_nan(self) -> Vmask {
+        self.ne(self)
+    }
+    /// Lanes that are neither infinite nor NaN.
+    #[inline(always)]
+    #[must_use]
+    pub fn is_finite(self) -> Vmask {
+        Vmask::from_lanes(bytemuck::cast(self.0.is_finite()))
+    }
+    /// Lanes whose sign bit is set (including -0.0 and negative NaN).
+    #[inline(always)]
+    #[must_use]
+    pub fn is_sign_negative(self) -> Vmask {
+        Vmask::from_lanes((self.to_bits() >> 31_u32).0).ne_zero_bits()
+    }
+    /// The raw bits of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_bits(self) -> Vi32 {
+        Vi32(bytemuck::cast(self.0))
+    }
+    /// Lanes from raw bits.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_bits(bits: Vi32) -> Vf32 {
+        Vf32(bytemuck::cast(bits.0))
+    }
+    /// Converts to i32 as Rust's `as` does: toward zero, saturating, NaN to 0.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_i32(self) -> Vi32 {
+        Vi32(self.0.trunc_int())
+    }
+    /// Widens to f64 lanes (exact).
+    #[inline(always)]
+    #[must_use]
+    pub fn to_f64(self) -> Vf64 {
+        let a = self.to_array();
+        Vf64 {
+            lo: F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
+            hi: F64H::new(core::array::from_fn(|i| f64::from(a[i + HALF]))),
+        }
+    }
+}
+
+impl Vi32 {
+    /// Converts to f32 (rounding to nearest as `as` does).
+    #[inline(always)]
+    #[must_use]
+    pub fn to_f32(self) -> Vf32 {
+        Vf32(F32::from_i32x16_like(self.0))
+    }
+    /// Lane-wise absolute value (wrapping: `abs(i32::MIN) == i32::MIN`).
+    #[inline(always)]
+    #[must_use]
+    pub fn abs(self) -> Vi32 {
+        Vi32(self.0.abs())
+    }
+    /// Reinterprets the bits as u32.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_u32_bits(self) -> Vu32 {
+        Vu32(bytemuck::cast(self.0))
+    }
+    /// Lanes `[0, 1, 2, ..., LANES - 1]`.
+    #[inline(always)]
+    #[must_use]
+    pub fn iota() -> Vi32 {
+        Vi32::from_fn(|i| i as i32)
+    }
+    /// Converts to f64 lanes (exact).
+    #[inline(always)]
+    #[must_use]
+    pub fn to_f64(self) -> Vf64 {
+        let a = self.to_array();
+        Vf64 {
+            lo: F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
+            hi: F64H::new(core::array::from_fn(|i| f64::from(a[i + HALF]))),
+        }
+    }
+}
+
+impl Vu32 {
+    /// Converts to f32 (rounding to nearest as `as` does).
+    #[inline(always)]
+    #[must_use]
+    pub fn to_f32(self) -> Vf32 {
+        let a = self.to_array();
+        Vf32::from_fn(|i| a[i] as f32)
+    }
+    /// Reinterprets the bits as i32.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_i32_bits(self) -> Vi32 {
+        Vi32(bytemuck::cast(self.0))
+    }
+}
+
+/// Conversion from i32 lanes to f32 lanes, named the same whatever the width.
+trait FromIntLanes {
+    fn from_i32x16_like(v: I32) -> Self;
+}
+impl FromIntLanes for F32 {
+    #[inline(always)]
+    fn from_i32x16_like(v: I32) -> Self {
+        #[cfg(target_feature = "avx512f")]
+        {
+            F32::from_i32x16(v)
+        }
+        #[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
+        {
+            F32::from_i32x8(v)
+        }
+        #[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
+        {
+            F32::from_i32x4(v)
+        }
+    }
+}
+
+/// An activity mask: one bool per lane, stored as i32 lanes of 0 (false) or -1 (true).
+#[derive(Clone, Copy, Default, PartialEq)]
+#[repr(transparent)]
+pub struct Vmask(I32);
+
+impl Vmask {
+    #[inline(always)]
+    fn from_lanes(v: I32) -> Vmask {
+        Vmask(v)
+    }
+    #[inline(always)]
+    fn ne_zero_bits(self) -> Vmask {
+        Vmask(!self.0.simd_eq(I32::splat(0)))
+    }
+    /// All lanes `b`.
+    #[inline(always)]
+    #[must_use]
+    pub fn splat(b: bool) -> Vmask {
+        Vmask(I32::splat(-i32::from(b)))
+    }
+    /// Every lane set.
+    #[inline(always)]
+    #[must_use]
+    pub fn all_set() -> Vmask {
+        Vmask::splat(true)
+    }
+    /// No lane set.
+    #[inline(always)]
+    #[must_use]
+    pub fn none_set() -> Vmask {
+        Vmask::splat(false)
+    }
+    /// Lanes from bools, lane 0 first.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_array(a: [bool; LANES]) -> Vmask {
+        Vmask(I32::new(core::array::from_fn(|i| -i32::from(a[i]))))
+    }
+    /// The lanes as bools.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_array(self) -> [bool; LANES] {
+        let a = self.0.to_array();
+        core::array::from_fn(|i| a[i] != 0)
+    }
+    /// Lanes set where bit `i` of `bits` is set (lane 0 is the least significant bit).
+    #[inline(always)]
+    #[must_use]
+    pub fn from_bitmask(bits: u32) -> Vmask {
+        let lane_bit = I32::new(core::array::from_fn(|i| 1_i32 << i));
+        Vmask(!(I32::splat(bits as i32) & lane_bit).simd_eq(I32::splat(0)))
+    }
+    /// The first `n` lanes set, the rest clear (`n >= LANES` sets all).
+    #[inline(always)]
+    #[must_use]
+    pub fn first(n: usize) -> Vmask {
+        Vmask(Vi32::iota().lt(n.min(LANES) as i32).0)
+    }
+    /// One bit per lane, lane 0 the least significant.
+    #[inline(always)]
+    #[must_use]
+    pub fn bitmask(self) -> u32 {
+        self.0.to_bitmask()
+    }
+    /// Any lane set.
+    #[inline(always)]
+    #[must_use]
+    pub fn any(self) -> bool {
+        self.0.any()
+    }
+    /// Every lane set.
+    #[inline(always)]
+    #[must_use]
+    pub fn all(self) -> bool {
+        self.0.all()
+    }
+    /// No lane set.
+    #[inline(always)]
+    #[must_use]
+    pub fn none(self) -> bool {
+        !self.0.any()
+    }
+    /// Number of lanes set.
+    #[inline(always)]
+    #[must_use]
+    pub fn count(self) -> u32 {
+        self.bitmask().count_ones()
+    }
+    /// `self & !other`.
+    #[inline(always)]
+    #[must_use]
+    pub fn and_not(self, other: Vmask) -> Vmask {
+        Vmask(self.0 & !other.0)
+    }
+    /// Per lane, `if_true` where set and `if_false` elsewhere, for any lane type.
+    #[inline(always)]
+    #[must_use]
+    pub fn select<L: Lane>(self, if_true: L, if_false: L) -> L {
+        L::select(self, if_true, if_false)
+    }
+    /// The mask as i32 lanes: -1 where set, 0 elsewhere.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_i32(self) -> Vi32 {
+        Vi32(self.0)
+    }
+    #[inline(always)]
+    fn halves(self) -> (F64H, F64H) {
+        let bits = self.bitmask();
+        let lane_bit = I64H::new(core::array::from_fn(|i| 1_i64 << i));
+        let lo = !(I64H::splat(i64::from(bits & ((1 << HALF) - 1))) & lane_bit).simd_eq(I64H::splat(0));
+        let hi = !(I64H::splat(i64::from(bits >> HALF)) & lane_bit).simd_eq(I64H::splat(0));
+        (bytemuck::cast(lo), bytemuck::cast(hi))
+    }
+    #[inline(always)]
+    fn from_halves(lo: F64H, hi: F64H) -> Vmask {
+        Vmask::from_bitmask(lo.to_bitmask() | (hi.to_bitmask() << HALF))
+    }
+}
+
+impl Lane for Vmask {
+    type Elem = bool;
+    #[inline(always)]
+    fn splat(e: bool) -> Self {
+        Vmask::splat(e)
+    }
+    #[inline(always)]
+    fn from_array(a: [bool; LANES]) -> Self {
+        Vmask::from_array(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; LANES] {
+        Vmask::to_array(self)
+    }
+    #[inline(always)]
+    fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
+        Vmask(mask.0.select(if_true.0, if_false.0))
+    }
+}
+// SAFETY: transparent over i32 lanes; stored elements are the i32 lane values.
+unsafe impl bytemuck::Zeroable for Vmask {}
+// SAFETY: transparent over a Pod vector. A stored value other than 0 / -1 can only arise from a
+// flat slice written by the user, and `load_elem` maps every non-zero value to `true`.
+unsafe impl bytemuck::Pod for Vmask {}
+// SAFETY: transparent over i32 lanes.
+unsafe impl FlatLane for Vmask {
+    type Stored = i32;
+    #[inline(always)]
+    fn store_elem(e: bool) -> i32 {
+        -i32::from(e)
+    }
+    #[inline(always)]
+    fn load_elem(s: i32) -> bool {
+        s != 0
+    }
+    #[inline(always)]
+    fn load_unaligned(s: &[i32]) -> Self {
+        let v: I32 = bytemuck::pod_read_unaligned(bytemuck::cast_slice(&s[..LANES]));
+        // Normalise: any non-zero stored value is true.
+        Vmask(!v.simd_eq(I32::splat(0)))
+    }
+}
+
+impl fmt::Debug for Vmask {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.to_array()).finish()
+    }
+}
+
+impl BitAnd for Vmask {
+    type Output = Vmask;
+    #[inline(always)]
+    fn bitand(self, rhs: Vmask) -> Vmask {
+        Vmask(self.0 & rhs.0)
+    }
+}
+impl BitOr for Vmask {
+    type Output = Vmask;
+    #[inline(always)]
+    fn bitor(self, rhs: Vmask) -> Vmask {
+        Vmask(self.0 | rhs.0)
+    }
+}
+impl BitXor for Vmask {
+    type Output = Vmask;
+    #[inline(always)]
+    fn bitxor(self, rhs: Vmask) -> Vmask {
+        Vmask(self.0 ^ rhs.0)
+    }
+}
+impl Not for Vmask {
+    type Output = Vmask;
+    #[inline(always)]
+    fn not(self) -> Vmask {
+        Vmask(!self.0)
+    }
+}
+impl BitAndAssign for Vmask {
+    #[inline(always)]
+    fn bitand_assign(&mut self, rhs: Vmask) {
+        *self = *self & rhs;
+    }
+}
+impl BitOrAssign for Vmask {
+    #[inline(always)]
+    fn bitor_assign(&mut self, rhs: Vmask) {
+        *self = *self | rhs;
+    }
+}
+impl BitXorAssign for Vmask {
+    #[inline(always)]
+    fn bitxor_assign(&mut self, rhs: Vmask) {
+        *self = *self ^ rhs;
+    }
+}
+
+/// `LANES` f64 values, held as two half-width registers (lanes `0..LANES/2` and the rest).
+#[derive(Clone, Copy, Default, PartialEq)]
+#[repr(C)]
+pub struct Vf64 {
+    lo: F64H,
+    hi: F64H,
+}
+
+// SAFETY: two Pod vectors of equal size and alignment, no padding.
+unsafe impl bytemuck::Zeroable for Vf64 {}
+// SAFETY: as above.
+unsafe impl bytemuck::Pod for Vf64 {}
+// SAFETY: `lo` then `hi` is `[f64; LANES]` in memory.
+unsafe impl FlatLane for Vf64 {
+    type Stored = f64;
+    #[inline(always)]
+    fn store_elem(e: f64) -> f64 {
+        e
+    }
+    #[inline(always)]
+    fn load_elem(s: f64) -> f64 {
+        s
+    }
+}
+
+macro_rules! f64_binop {
+    ($($tr:ident $m:ident $tra:ident $ma:ident),*) => {$(
+        impl $tr for Vf64 {
+            type Output = Vf64;
+            #[inline(always)]
+            fn $m(self, rhs: Vf64) -> Vf64 { Vf64 { lo: self.lo.$m(rhs.lo), hi: self.hi.$m(rhs.hi) } }
+        }
+        impl $tr<f64> for Vf64 {
+            type Output = Vf64;
+            #[inline(always)]
+            fn $m(self, rhs: f64) -> Vf64 { self.$m(Vf64::splat(rhs)) }
+        }
+        impl $tr<Vf64> for f64 {
+            type Output = Vf64;
+            #[inline(always)]
+            fn $m(self, rhs: Vf64) -> Vf64 { Vf64::splat(self).$m(rhs) }
+        }
+        impl $tra for Vf64 {
+            #[inline(always)]
+            fn $ma(&mut self, rhs: Vf64) { *self = (*self).$m(rhs); }
+        }
+        impl $tra<f64> for Vf64 {
+            #[inline(always)]
+            fn $ma(&mut self, rhs: f64) { *self = (*self).$m(rhs); }
+        }
+    )*};
+}
+f64_binop!(Add add AddAssign add_assign, Sub sub SubAssign sub_assign,
+    Mul mul MulAssign mul_assign, Div div DivAssign div_assign);
+
+impl Neg for Vf64 {
+    type Output = Vf64;
+    #[inline(always)]
+    fn neg(self) -> Vf64 {
+        Vf64 { lo: -self.lo, hi: -self.hi }
+    }
+}
+
+macro_rules! f64_unary {
+    ($($(#[$doc:meta])* $name:ident => $op:ident),*) => {$(
+        $(#[$doc])*
+        #[inline(always)]
+        #[must_use]
+        pub fn $name(self) -> Vf64 { Vf64 { lo: self.lo.$op(), hi: self.hi.$op() } }
+    )*};
+}
+macro_rules! f64_cmp {
+    ($($(#[$doc:meta])* $name:ident => $op:ident),*) => {$(
+        $(#[$doc])*
+        #[inline(always)]
+        #[must_use]
+        pub fn $name(self, rhs: impl Into<Vf64>) -> Vmask {
+            let rhs = rhs.into();
+            Vmask::from_halves(self.lo.$op(rhs.lo), self.hi.$op(rhs.hi))
+        }
+    )*};
+}
+
+impl Vf64 {
+    /// All lanes equal to `e`.
+    #[inline(always)]
+    #[must_use]
+    pub fn splat(e: f64) -> Vf64 {
+        Vf64 { lo: F64H::splat(e), hi: F64H::splat(e) }
+    }
+    /// Lanes from an array, lane 0 first.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_array(a: [f64; LANES]) -> Vf64 {
+        Vf64 {
+            lo: F64H::new(core::array::from_fn(|i| a[i])),
+            hi: F64H::new(core::array::from_fn(|i| a[i + HALF])),
+        }
+    }
+    /// The lanes as an array, lane 0 first.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_array(self) -> [f64; LANES] {
+        let (lo, hi) = (self.lo.to_array(), self.hi.to_array());
+        core::array::from_fn(|i| if i < HALF { lo[i] } else { hi[i - HALF] })
+    }
+    f64_unary!(
+        /// Correctly rounded square root.
+        sqrt => sqrt,
+        /// Absolute value.
+        abs => abs,
+        /// Largest integer not above each lane.
+        floor => floor,
+        /// Smallest integer not below each lane.
+        ceil => ceil,
+        /// Integer part, rounding toward zero.
+        trunc => trunc,
+        /// Nearest integer, ties to even.
+        round_ties_even => round_ties_even
+    );
+    f64_cmp!(
+        /// Lane-wise `self == rhs`.
+        eq => simd_eq,
+        /// Lane-wise `self != rhs` (true where either is NaN).
+        ne => simd_ne,
+        /// Lane-wise `self < rhs`.
+        lt => simd_lt,
+        /// Lane-wise `self <= rhs`.
+        le => simd_le,
+        /// Lane-wise `self > rhs`.
+        gt => simd_gt,
+        /// Lane-wise `self >= rhs`.
+        ge => simd_ge
+    );
+    /// Lane-wise maximum (a NaN lane yields the other operand).
+    #[inline(always)]
+    #[must_use]
+    pub fn max(self, rhs: Vf64) -> Vf64 {
+        Vf64 { lo: self.lo.max(rhs.lo), hi: self.hi.max(rhs.hi) }
+    }
+    /// Lane-wise minimum (a NaN lane yields the other operand).
+    #[inline(always)]
+    #[must_use]
+    pub fn min(self, rhs: Vf64) -> Vf64 {
+        Vf64 { lo: self.lo.min(rhs.lo), hi: self.hi.min(rhs.hi) }
+    }
+    /// `self * a + b`, with a single rounding when the build has FMA.
+    #[inline(always)]
+    #[must_use]
+    pub fn mul_add(self, a: Vf64, b: Vf64) -> Vf64 {
+        Vf64 { lo: self.lo.mul_add(a.lo, b.lo), hi: self.hi.mul_add(a.hi, b.hi) }
+    }
+    /// `1 / self`, correctly rounded.
+    #[inline(always)]
+    #[must_use]
+    pub fn recip(self) -> Vf64 {
+        Vf64::splat(1.0) / self
+    }
+    /// Lanes holding NaN.
+    #[inline(always)]
+    #[must_use]
+    pub fn is_nan(self) -> Vmask {
+        self.ne(self)
+    }
+    /// Lanes that are neither infinite nor NaN.
+    #[inline(always)]
+    #[must_use]
+    pub fn is_finite(self) -> Vmask {
+        Vmask::from_halves(self.lo.is_finite(), self.hi.is_finite())
+    }
+    /// The raw bits of each lane, as i64 lanes in an array.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_bits_array(self) -> [i64; LANES] {
+        let a = self.to_array();
+        core::array::from_fn(|i| a[i].to_bits() as i64)
+    }
+    /// Rounds to f32 lanes (to nearest, as `as` does).
+    #[inline(always)]
+    #[must_use]
+    pub fn to_f32(self) -> Vf32 {
+        let a = self.to_array();
+        Vf32::from_fn(|i| a[i] as f32)
+    }
+    /// Converts to i32 as Rust's `as` does: toward zero, saturating, NaN to 0.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_i32(self) -> Vi32 {
+        let a = self.to_array();
+        Vi32::from_fn(|i| a[i] as i32)
+    }
+}
+
+impl Lane for Vf64 {
+    type Elem = f64;
+    #[inline(always)]
+    fn splat(e: f64) -> Self {
+        Vf64::splat(e)
+    }
+    #[inline(always)]
+    fn from_array(a: [f64; LANES]) -> Self {
+        Vf64::from_array(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; LANES] {
+        Vf64::to_array(self)
+    }
+    #[inline(always)]
+    fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
+        let (ml, mh) = mask.halves();
+        Vf64 { lo: ml.select(if_true.lo, if_false.lo), hi: mh.select(if_true.hi, if_false.hi) }
+    }
+}
+
+impl From<f64> for Vf64 {
+    #[inline(always)]
+    fn from(e: f64) -> Self {
+        Vf64::splat(e)
+    }
+}
+
+impl fmt::Debug for Vf64 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.to_array()).finish()
+    }
+}
+
+/// Sums a slice by a fixed pairwise tree over its indices: the same association whatever the
+/// machine, so results are reproducible.
+pub(crate) fn tree_sum(v: &[f64]) -> f64 {
+    match v.len() {
+        0 => 0.0,
+        1 => v[0],
+        n => {
+            let mid = n.next_power_of_two() / 2;
+            tree_sum(&v[..mid]) + tree_sum(&v[mid..])
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_match_isa() {
+        let info = isa();
+        assert_eq!(info.lanes, LANES);
+        assert!(matches!(LANES, 4 | 8 | 16));
+        assert!(info.cpu_lanes >= 4);
+    }
+
+    #[test]
+    fn mask_bit_round_trip() {
+        for bits in [0_u32, 1, 0b1011, (1 << LANES) - 1, 1 << (LANES - 1)] {
+            assert_eq!(Vmask::from_bitmask(bits).bitmask(), bits);
+            let (lo, hi) = Vmask::from_bitmask(bits).halves();
+            assert_eq!(Vmask::from_halves(lo, hi).bitmask(), bits);
+        }
+        assert_eq!(Vmask::first(3).count(), 3.min(LANES as u32));
+    }
+
+    #[test]
+    fn tree_sum_is_pairwise() {
+        assert_eq!(tree_sum(&[1.0, 2.0, 3.0]), 6.0);
+        assert_eq!(tree_sum(&[1e16, 1.0, -1e16, 1.0]), (1e16 + 1.0) + (-1e16 + 1.0));
+    }
+}

@@ -1,0 +1,74 @@
+//! Data-parallel kernels over SIMD lanes in the style of MultiC.
+//!
+//! MultiC, the language of the WaveTracer SIMD machine, extended C with three things, and this
+//! crate gives each of them to Rust:
+//! 1. **`multi` and `uni` values.** A [`Multi<T>`] holds one value per virtual processor (VP) of
+//!    a [`Space`]; a uni value is a plain Rust value.
+//! 2. **Interprocessor communication.** [`Multi::shift`] (and [`Ctx::shifted`] inside a kernel)
+//!    moves values by the same offset for every VP, with an explicit [`Edge`] mode.
+//! 3. **Reductions** over the active VPs to a uni value ([`reduce`]): sum, subtraction, product,
+//!    division, and, or, xor, max, min, with a result that is bit-identical on every machine.
+//!
+//! A space of 1 to 3 extents, of any size, is chosen at run time and *folded* onto the
+//! machine: [`LANES`] SIMD lanes (16 with AVX-512, 8 with AVX2, 4 otherwise) times the space's
+//! threads. Kernels ([`Space::map`]) run chunk by chunk on registers, with masked control flow
+//! ([`Ctx::where_`]) narrowing the active set.
+//!
+//! ```
+//! use multic::{Space, Edge, Vf32};
+//! let space = Space::new_2d(5, 3)?;
+//! // A multi value: each VP's x coordinate.
+//! let x = space.map(|c| c.pcoord_f32(0));
+//! // A fused kernel: a neighbour's value plus one, only where x > 1.
+//! let y = space.map(|c| {
+//!     let right = c.shifted(&x, [1, 0, 0], Edge::Fill(0.0));
+//!     let mut out = Vf32::splat(-1.0);
+//!     c.where_(c.load(&x).gt(1.0), |c| c.assign(&mut out, right + 1.0));
+//!     out
+//! });
+//! assert_eq!(&y.to_vec()[..5], &[-1.0, -1.0, 4.0, 5.0, 1.0]);
+//! // A reduction to a uni value.
+//! assert_eq!(x.sum(), 30.0);
+//! # Ok::<(), multic::SpaceError>(())
+//! ```
+#![deny(missing_docs)]
+#![warn(clippy::pedantic)]
+#![allow(
+    clippy::cast_possible_truncation,
+    clippy::cast_possible_wrap,
+    clippy::cast_sign_loss,
+    clippy::cast_precision_loss,
+    clippy::cast_lossless,
+    clippy::module_name_repetitions,
+    clippy::inline_always,
+    clippy::wildcard_imports,
+    clippy::similar_names,
+    clippy::many_single_char_names,
+    clippy::return_self_not_must_use,
+    clippy::must_use_candidate
+)]
+
+pub mod comm;
+pub mod kernel;
+pub mod lanes;
+pub mod multi;
+pub mod reduce;
+pub mod space;
+pub mod vec3;
+
+pub use comm::Edge;
+pub use kernel::{Ctx, Outputs};
+pub use lanes::{isa, IsaInfo, Lane, FlatLane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
+pub use multi::{Elem, LenMismatch, Multi};
+pub use reduce::Reduction;
+pub use space::{Space, SpaceError, BLOCK_VPS, MAX_VPS};
+pub use vec3::Vec3v;
+
+/// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::kernel::{Ctx, Outputs};
+    pub use crate::lanes::{Lane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES};
+    pub use crate::multi::{Elem, Multi};
+    pub use crate::space::Space;
+}
