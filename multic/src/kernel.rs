@@ -227,31 +227,34 @@ impl<'s> Ctx<'s> {
         })
     }
 
-    /// Runs `f` with the active set narrowed to the lanes where `cond` holds (MultiC's `where`,
-    /// or an `if` on a multi condition). Nest freely; [`Ctx::assign`] inside writes only those
-    /// lanes.
+    /// The context narrowed to the active lanes where `cond` holds (MultiC's `where`, or an
+    /// `if` on a multi condition). Narrow again to nest; [`Ctx::assign`] on the narrowed
+    /// context writes only its lanes.
     #[inline(always)]
-    pub fn where_<R>(&self, cond: Vmask, f: impl FnOnce(&Ctx<'s>) -> R) -> R {
-        f(&Ctx { active: self.active & cond, ..*self })
+    #[must_use]
+    pub fn where_(&self, cond: Vmask) -> Ctx<'s> {
+        Ctx { active: self.active & cond, ..*self }
     }
 
-    /// `where (cond) { then } else { otherwise }`: both arms run, each on its own lanes.
+    /// The `else` of [`Ctx::where_`]: the active lanes where `cond` does not hold.
     #[inline(always)]
-    pub fn where_else<R, S>(
-        &self,
-        cond: Vmask,
-        then: impl FnOnce(&Ctx<'s>) -> R,
-        otherwise: impl FnOnce(&Ctx<'s>) -> S,
-    ) -> (R, S) {
-        let r = then(&Ctx { active: self.active & cond, ..*self });
-        let s = otherwise(&Ctx { active: self.active.and_not(cond), ..*self });
-        (r, s)
+    #[must_use]
+    pub fn else_(&self, cond: Vmask) -> Ctx<'s> {
+        Ctx { active: self.active.and_not(cond), ..*self }
     }
 
     /// `*dst = value` on the active lanes only; inactive lanes keep their value.
     #[inline(always)]
     pub fn assign<L: Lane>(&self, dst: &mut L, value: L) {
         *dst = L::select(self.active, value, *dst);
+    }
+
+    /// `new` on the active lanes and `old` elsewhere: `x = c.merge(x, x * 0.5)` is a masked
+    /// update that reads `x` on the right-hand side.
+    #[inline(always)]
+    #[must_use]
+    pub fn merge<L: Lane>(&self, old: L, new: L) -> L {
+        L::select(self.active, new, old)
     }
 
     /// Whether `cond` holds on any active lane of this chunk.

@@ -12,7 +12,7 @@
 //! A space of 1 to 3 extents, of any size, is chosen at run time and *folded* onto the
 //! machine: [`LANES`] SIMD lanes (16 with AVX-512, 8 with AVX2, 4 otherwise) times the space's
 //! threads. Kernels ([`Space::map`]) run chunk by chunk on registers, with masked control flow
-//! ([`Ctx::where_`]) narrowing the active set.
+//! ([`Ctx::where_`], [`Ctx::else_`]) narrowing the active set.
 //!
 //! ```
 //! use multic::{Space, Edge, Vf32};
@@ -23,7 +23,7 @@
 //! let y = space.map(|c| {
 //!     let right = c.shifted(&x, [1, 0, 0], Edge::Fill(0.0));
 //!     let mut out = Vf32::splat(-1.0);
-//!     c.where_(c.load(&x).gt(1.0), |c| c.assign(&mut out, right + 1.0));
+//!     c.where_(c.load(&x).gt(1.0)).assign(&mut out, right + 1.0);
 //!     out
 //! });
 //! assert_eq!(&y.to_vec()[..5], &[-1.0, -1.0, 4.0, 5.0, 1.0]);

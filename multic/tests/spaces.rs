@@ -1,0 +1,115 @@
+//! Spaces of every awkward shape: coordinates, construction, conversion and folding.
+
+mod common;
+
+use common::{awkward_shapes, shape, Rng};
+use multic::{Multi, Space, SpaceError, Vf32, LANES};
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn pcoord_and_index_match_row_major(shape in shape(6000)) {
+        let s = Space::new(&shape).unwrap();
+        for axis in 0..3 {
+            let got = Multi::pcoord(&s, axis).to_vec();
+            for (i, &g) in got.iter().enumerate() {
+                prop_assert_eq!(g as usize, s.coord(i)[axis], "axis {} VP {}", axis, i);
+            }
+        }
+        let idx = Multi::vp_index(&s).to_vec();
+        prop_assert!(idx.iter().enumerate().all(|(i, &v)| v as usize == i));
+        let fx = s.map(|c| c.pcoord_f32(0)).to_vec();
+        prop_assert!(fx.iter().enumerate().all(|(i, &v)| v == s.coord(i)[0] as f32));
+    }
+
+    #[test]
+    fn slices_round_trip(shape in shape(6000), seed in any::<u64>()) {
+        let s = Space::new(&shape).unwrap();
+        let mut r = Rng::new(seed);
+        let v: Vec<f32> = (0..s.len()).map(|_| r.f32_any()).collect();
+        let m = Multi::from_slice(&s, &v).unwrap();
+        prop_assert_eq!(m.as_slice().len(), s.len());
+        prop_assert!(m.as_slice().iter().zip(&v).all(|(a, b)| a.to_bits() == b.to_bits()));
+        prop_assert!(m.to_vec().iter().zip(&v).all(|(a, b)| a.to_bits() == b.to_bits()));
+        let f = Multi::from_fn(&s, |i| v[i]);
+        prop_assert!(f.as_slice().iter().zip(&v).all(|(a, b)| a.to_bits() == b.to_bits()));
+        prop_assert_eq!(m.chunks().len(), s.len().div_ceil(LANES));
+        let wrong = Multi::<f32>::from_slice(&s, &v[..v.len() - 1]).unwrap_err();
+        prop_assert_eq!(wrong.expected, s.len());
+        prop_assert_eq!(m.get(s.len()), None);
+        prop_assert_eq!(m.get(s.len() - 1).map(f32::to_bits), Some(v[s.len() - 1].to_bits()));
+    }
+}
+
+#[test]
+fn every_awkward_shape_builds_and_computes() {
+    for shape in awkward_shapes() {
+        let s = Space::new(&shape).unwrap();
+        assert_eq!(s.extents(), shape.as_slice());
+        assert_eq!(s.len(), shape.iter().product::<usize>());
+        // A kernel touching every VP once: each writes its index + 1.
+        let out = s.map(|c| c.vp_index().to_f32() + Vf32::splat(1.0));
+        let v = out.to_vec();
+        assert_eq!(v.len(), s.len());
+        assert!(v.iter().enumerate().all(|(i, &x)| x == i as f32 + 1.0), "{shape:?}");
+    }
+}
+
+#[test]
+fn impossible_sizes_are_errors_not_panics() {
+    let cases: &[(&[usize], fn(&SpaceError) -> bool)] = &[
+        (&[], |e| matches!(e, SpaceError::Rank(0))),
+        (&[2, 2, 2, 2], |e| matches!(e, SpaceError::Rank(4))),
+        (&[0], |e| matches!(e, SpaceError::ZeroExtent { axis: 0 })),
+        (&[5, 3, 0], |e| matches!(e, SpaceError::ZeroExtent { axis: 2 })),
+        (&[usize::MAX, usize::MAX], |e| matches!(e, SpaceError::TooLarge { .. })),
+        (&[1 << 20, 1 << 20, 1 << 20], |e| matches!(e, SpaceError::TooLarge { .. })),
+        (&[multic::MAX_VPS + 1], |e| matches!(e, SpaceError::TooLarge { .. })),
+    ];
+    for (ext, ok) in cases {
+        let e = Space::new(ext).unwrap_err();
+        assert!(ok(&e), "{ext:?}: {e:?}");
+        assert!(!e.to_string().is_empty());
+    }
+    assert!(matches!(Space::new_1d(3).unwrap().with_threads(0), Err(SpaceError::ZeroThreads)));
+}
+
+#[test]
+fn folding_factor_counts_vps_per_lane() {
+    let cases = [
+        (vec![1], 1, 1),
+        (vec![384, 384], 1, (384 * 384usize).div_ceil(LANES)),
+        (vec![384, 384], 2, (384 * 384usize).div_ceil(LANES * 2)),
+        (vec![7, 3], 4, 21usize.div_ceil(LANES)), // one block: one thread does it all
+    ];
+    for (shape, threads, want) in cases {
+        let s = Space::new(&shape).unwrap().with_threads(threads).unwrap();
+        assert_eq!(s.threads(), threads);
+        assert_eq!(s.folding_factor(), want, "{shape:?} on {threads}");
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_threads() {
+    for shape in awkward_shapes() {
+        let base = Space::new(&shape).unwrap();
+        let run = |threads: usize| {
+            let s = base.with_threads(threads).unwrap();
+            s.map(|c| (c.pcoord_f32(0) * 0.5 + c.pcoord_f32(1)).sqrt() * c.pcoord_f32(2)).to_vec()
+        };
+        let one = run(1);
+        for t in [2, 4] {
+            assert!(run(t).iter().zip(&one).all(|(a, b)| a.to_bits() == b.to_bits()), "{shape:?}");
+        }
+    }
+}
+
+#[test]
+fn isa_is_reported() {
+    let info = multic::isa();
+    assert_eq!(info.lanes, LANES);
+    let text = info.to_string();
+    assert!(text.contains(info.isa) && text.contains(&LANES.to_string()), "{text}");
+}
