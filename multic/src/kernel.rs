@@ -187,17 +187,44 @@ impl<'s> Ctx<'s> {
         let flat = m.as_flat();
         let [w, h, d] = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
         if self.in_row {
-            // The chunk lies in one row: its neighbours are one contiguous run when the shifted
-            // run stays inside the row, and the row it comes from is resolved once.
-            let x0 = self.coord[0] as isize + offset[0];
-            let y = self.coord[1] as isize + offset[1];
-            let z = self.coord[2] as isize + offset[2];
-            if x0 >= 0 && x0 as usize + LANES <= w {
-                let row = match (resolve(y, h, &edge), resolve(z, d, &edge)) {
-                    (Some(y), Some(z)) => (z * h + y) * w,
-                    _ => return T::Lanes::splat(edge.fill_value()),
-                };
-                return T::Lanes::load_unaligned(&flat[row + x0 as usize..]);
+            // The chunk lies in one row: the row it reads from is resolved once, and its lanes
+            // are one unaligned load, plus a second load or a fill for the lanes that fall off
+            // the row's end.
+            let (y, z) = (self.coord[1] as isize + offset[1], self.coord[2] as isize + offset[2]);
+            let row = match (resolve(y, h, &edge), resolve(z, d, &edge)) {
+                (Some(y), Some(z)) => (z * h + y) * w,
+                _ => return T::Lanes::splat(edge.fill_value()),
+            };
+            let dx = match edge {
+                Edge::Wrap => offset[0].rem_euclid(w as isize),
+                Edge::Fill(_) => offset[0],
+            };
+            let xs = self.coord[0] as isize + dx;
+            let (wi, lanes) = (w as isize, LANES as isize);
+            if xs >= 0 && xs + lanes <= wi {
+                return T::Lanes::load_unaligned(&flat[row + xs as usize..]);
+            }
+            match edge {
+                Edge::Fill(v) if xs >= wi || xs + lanes <= 0 => return T::Lanes::splat(v),
+                // Every lane wraps; the wrapped run `xs - w ..` lies inside the row.
+                Edge::Wrap if xs >= wi => return T::Lanes::load_unaligned(&flat[row + (xs - wi) as usize..]),
+                _ => {}
+            }
+            // Exactly one side overflows (the row holds at least LANES VPs).
+            let start = row as isize + xs;
+            let outside = if xs < 0 { Vmask::first((-xs) as usize) } else { !Vmask::first((wi - xs) as usize) };
+            let other = if xs < 0 { start + wi } else { start - wi };
+            let fits = |i: isize| i >= 0 && (i + lanes) as usize <= flat.len();
+            if fits(start) {
+                let inside = T::Lanes::load_unaligned(&flat[start as usize..]);
+                match edge {
+                    Edge::Fill(v) => return T::Lanes::select(outside, T::Lanes::splat(v), inside),
+                    Edge::Wrap if fits(other) => {
+                        let wrapped = T::Lanes::load_unaligned(&flat[other as usize..]);
+                        return T::Lanes::select(outside, wrapped, inside);
+                    }
+                    Edge::Wrap => {}
+                }
             }
         }
         self.shifted_slow(flat, offset, &edge)
