@@ -1,1 +1,620 @@
-fn main() {}
+//! Microbenchmarks of the lanes: each kernel as a scalar loop, a hand-written `wide` loop of the
+//! build's width, and a multic fused kernel, measured in the same run.
+//!
+//! `cargo bench -p multic --bench lanes`, then `python3 scripts/bench_table.py` to print the
+//! medians and ratios table of BENCHMARKS.md. Every multic variant runs on one thread unless its
+//! name says otherwise, like the scalar and `wide` loops.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use glam::Vec3;
+use multic::reduce::{Max, Sum};
+use multic::{Edge, Multi, Space, Vf32, Vi32, LANES};
+
+#[cfg(target_feature = "avx512f")]
+mod w {
+    pub type F = wide::f32x16;
+    pub type I = wide::i32x16;
+    pub type D = wide::f64x8;
+}
+#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
+mod w {
+    pub type F = wide::f32x8;
+    pub type I = wide::i32x8;
+    pub type D = wide::f64x4;
+}
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
+mod w {
+    pub type F = wide::f32x4;
+    pub type I = wide::i32x4;
+    pub type D = wide::f64x2;
+}
+use w::{D, F, I};
+
+fn iota() -> F {
+    F::new(core::array::from_fn(|i| i as f32))
+}
+
+/// A vector of `wide` registers holding `v` (zero padded), for the hand-written loops.
+fn to_wide(v: &[f32]) -> Vec<F> {
+    v.chunks(LANES).map(F::from).collect()
+}
+
+fn one_thread(s: Space) -> Space {
+    s.with_threads(1).expect("one thread")
+}
+
+fn rng(seed: &mut u64) -> f32 {
+    *seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+    ((*seed >> 40) as f32) / (1u64 << 24) as f32
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const N: usize = 1 << 20;
+
+fn saxpy(c: &mut Criterion) {
+    let mut seed = 1;
+    let x: Vec<f32> = (0..N).map(|_| rng(&mut seed)).collect();
+    let y: Vec<f32> = (0..N).map(|_| rng(&mut seed)).collect();
+    let a = 1.5_f32;
+    let mut g = c.benchmark_group("saxpy_1M");
+    g.throughput(Throughput::Elements(N as u64));
+    let mut ys = y.clone();
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for (yi, &xi) in ys.iter_mut().zip(&x) {
+                *yi = a * xi + *yi;
+            }
+            black_box(&ys);
+        });
+    });
+    let (xw, mut yw) = (to_wide(&x), to_wide(&y));
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            for (yi, &xi) in yw.iter_mut().zip(&xw) {
+                *yi = xi.mul_add(F::splat(a), *yi);
+            }
+            black_box(&yw);
+        });
+    });
+    let s = one_thread(Space::new_1d(N).unwrap());
+    let mx = Multi::from_slice(&s, &x).unwrap();
+    let mut my = Multi::from_slice(&s, &y).unwrap();
+    g.bench_function("multic_update", |b| {
+        b.iter(|| {
+            s.update(&mut my, |c, y| *y = c.load(&mx).mul_add(Vf32::splat(a), *y));
+            black_box(&my);
+        });
+    });
+    g.bench_function("multic_map", |b| {
+        b.iter(|| black_box(s.map(|c| c.load(&mx).mul_add(Vf32::splat(a), c.load(&my)))));
+    });
+    g.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const POLY: [f32; 8] = [0.3, -1.2, 0.7, 2.1, -0.4, 0.05, 1.1, -0.9];
+
+fn polynomial(c: &mut Criterion) {
+    let mut seed = 2;
+    let x: Vec<f32> = (0..N).map(|_| rng(&mut seed) * 2.0 - 1.0).collect();
+    let mut g = c.benchmark_group("poly8_1M");
+    g.throughput(Throughput::Elements(N as u64));
+    let mut out = vec![0.0f32; N];
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for (o, &xi) in out.iter_mut().zip(&x) {
+                let mut p = POLY[0];
+                for &k in &POLY[1..] {
+                    p = p.mul_add(xi, k);
+                }
+                *o = p;
+            }
+            black_box(&out);
+        });
+    });
+    let xw = to_wide(&x);
+    let mut ow = vec![F::splat(0.0); xw.len()];
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            for (o, &xi) in ow.iter_mut().zip(&xw) {
+                let mut p = F::splat(POLY[0]);
+                for &k in &POLY[1..] {
+                    p = p.mul_add(xi, F::splat(k));
+                }
+                *o = p;
+            }
+            black_box(&ow);
+        });
+    });
+    let s = one_thread(Space::new_1d(N).unwrap());
+    let mx = Multi::from_slice(&s, &x).unwrap();
+    let mut mo = Multi::splat(&s, 0.0f32);
+    g.bench_function("multic_update", |b| {
+        b.iter(|| {
+            s.update(&mut mo, |c, o| {
+                let xi = c.load(&mx);
+                let mut p = Vf32::splat(POLY[0]);
+                for &k in &POLY[1..] {
+                    p = p.mul_add(xi, Vf32::splat(k));
+                }
+                *o = p;
+            });
+            black_box(&mo);
+        });
+    });
+    g.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const MW: usize = 512;
+const MH: usize = 512;
+const MAX_IT: i32 = 256;
+
+fn mandel_params() -> (f32, f32, f32, f32) {
+    // x0, y0, dx, dy over [-2, 1] x [-1.5, 1.5]
+    (-2.0, -1.5, 3.0 / MW as f32, 3.0 / MH as f32)
+}
+
+fn mandelbrot(c: &mut Criterion) {
+    let (x0, y0, dx, dy) = mandel_params();
+    let mut g = c.benchmark_group("mandelbrot_512");
+    g.throughput(Throughput::Elements((MW * MH) as u64));
+    let mut out = vec![0i32; MW * MH];
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for py in 0..MH {
+                for px in 0..MW {
+                    let (cr, ci) = (x0 + px as f32 * dx, y0 + py as f32 * dy);
+                    let (mut zr, mut zi, mut n) = (0.0f32, 0.0f32, 0);
+                    while n < MAX_IT && zr * zr + zi * zi <= 4.0 {
+                        let t = zr * zr - zi * zi + cr;
+                        zi = 2.0 * zr * zi + ci;
+                        zr = t;
+                        n += 1;
+                    }
+                    out[py * MW + px] = n;
+                }
+            }
+            black_box(&out);
+        });
+    });
+    let mut ow = vec![I::splat(0); MW * MH / LANES];
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            for py in 0..MH {
+                for cx in 0..MW / LANES {
+                    let cr = (iota() + F::splat((cx * LANES) as f32)) * F::splat(dx) + F::splat(x0);
+                    let ci = F::splat(y0 + py as f32 * dy);
+                    let (mut zr, mut zi, mut n) = (F::splat(0.0), F::splat(0.0), I::splat(0));
+                    for _ in 0..MAX_IT {
+                        let (zr2, zi2) = (zr * zr, zi * zi);
+                        let live = (zr2 + zi2).simd_le(F::splat(4.0));
+                        if !live.any() {
+                            break;
+                        }
+                        let li: I = bytemuck::cast(live);
+                        n = li.select(n + I::splat(1), n);
+                        let t = zr2 - zi2 + cr;
+                        zi = live.select((zr + zr).mul_add(zi, ci), zi);
+                        zr = live.select(t, zr);
+                    }
+                    ow[py * (MW / LANES) + cx] = n;
+                }
+            }
+            black_box(&ow);
+        });
+    });
+    let s = one_thread(Space::new_2d(MW, MH).unwrap());
+    let mut mo = Multi::splat(&s, 0i32);
+    g.bench_function("multic_update", |b| {
+        b.iter(|| {
+            s.update(&mut mo, |c, o| {
+                let cr = c.pcoord_f32(0) * dx + x0;
+                let ci = c.pcoord_f32(1) * dy + y0;
+                let (mut zr, mut zi, mut n) = (Vf32::splat(0.0), Vf32::splat(0.0), Vi32::splat(0));
+                for _ in 0..MAX_IT {
+                    let (zr2, zi2) = (zr * zr, zi * zi);
+                    let body = c.where_((zr2 + zi2).le(4.0));
+                    if !body.active().any() {
+                        break;
+                    }
+                    n = body.merge(n, n + 1);
+                    let t = zr2 - zi2 + cr;
+                    zi = body.merge(zi, (zr + zr).mul_add(zi, ci));
+                    zr = body.merge(zr, t);
+                }
+                *o = n;
+            });
+            black_box(&mo);
+        });
+    });
+    g.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const RW: usize = 384;
+const RH: usize = 384;
+const SPHERES: usize = 50;
+const EPS: f32 = 1e-4;
+
+/// A sphere with the per-sphere terms of the intersection hoisted out of the ray loop.
+#[derive(Clone, Copy)]
+struct Sphere {
+    oc: Vec3, // centre minus eye
+    r2: f32,
+    c: f32, // |oc|^2 - r^2
+}
+
+fn spheres() -> Vec<Sphere> {
+    let mut seed = 7;
+    (0..SPHERES)
+        .map(|_| {
+            let centre = Vec3::new(rng(&mut seed) * 8.0 - 4.0, rng(&mut seed) * 8.0 - 4.0, -6.0 - rng(&mut seed) * 10.0);
+            let r = 0.2 + rng(&mut seed) * 0.9;
+            Sphere { oc: centre, r2: r * r, c: centre.length_squared() - r * r }
+        })
+        .collect()
+}
+
+/// Camera: eye at the origin looking down -z, 60 degree field of view.
+fn ray_scale() -> (f32, f32) {
+    let t = (30f32).to_radians().tan();
+    (2.0 * t / RW as f32, 2.0 * t / RH as f32)
+}
+
+fn raysphere(c: &mut Criterion) {
+    let sph = spheres();
+    let (sx, sy) = ray_scale();
+    let (ox, oy) = (-(RW as f32) * 0.5 * sx, (RH as f32) * 0.5 * sy);
+    let mut g = c.benchmark_group("raysphere_384x384x50");
+    g.throughput(Throughput::Elements((RW * RH * SPHERES) as u64));
+    g.sample_size(20);
+
+    let (mut t_out, mut id_out) = (vec![0f32; RW * RH], vec![0i32; RW * RH]);
+    let scalar = |t_out: &mut [f32], id_out: &mut [i32]| {
+            for py in 0..RH {
+                for px in 0..RW {
+                    let d = Vec3::new((px as f32 + 0.5) * sx + ox, oy - (py as f32 + 0.5) * sy, -1.0).normalize();
+                    let (mut best, mut id) = (f32::INFINITY, -1);
+                    for (k, s) in sph.iter().enumerate() {
+                        let bb = s.oc.dot(d);
+                        let f = s.oc - d * bb;
+                        let disc = s.r2 - f.dot(f);
+                        if disc >= 0.0 {
+                            let sq = disc.sqrt();
+                            let q = if bb < 0.0 { bb - sq } else { bb + sq };
+                            let t0 = s.c / q;
+                            let t = if t0 > EPS { t0 } else { q };
+                            if t > EPS && t < best {
+                                best = t;
+                                id = k as i32;
+                            }
+                        }
+                    }
+                    t_out[py * RW + px] = best;
+                    id_out[py * RW + px] = id;
+                }
+            }
+    };
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            scalar(&mut t_out, &mut id_out);
+            black_box((&t_out, &id_out));
+        });
+    });
+
+    let (mut tw, mut iw) = (vec![F::splat(0.0); RW * RH / LANES], vec![I::splat(0); RW * RH / LANES]);
+    let wide = |tw: &mut [F], iw: &mut [I]| {
+            for py in 0..RH {
+                for cx in 0..RW / LANES {
+                    let px = iota() + F::splat((cx * LANES) as f32);
+                    let dx = (px + F::splat(0.5)).mul_add(F::splat(sx), F::splat(ox));
+                    let dy = F::splat(oy - (py as f32 + 0.5) * sy);
+                    let dz = F::splat(-1.0);
+                    let inv = F::splat(1.0) / dx.mul_add(dx, dy.mul_add(dy, dz * dz)).sqrt();
+                    let (dx, dy, dz) = (dx * inv, dy * inv, dz * inv);
+                    let (mut best, mut id) = (F::splat(f32::INFINITY), I::splat(-1));
+                    for (k, s) in sph.iter().enumerate() {
+                        let bb = dx.mul_add(F::splat(s.oc.x), dy.mul_add(F::splat(s.oc.y), dz * F::splat(s.oc.z)));
+                        let fx = F::splat(s.oc.x) - bb * dx;
+                        let fy = F::splat(s.oc.y) - bb * dy;
+                        let fz = F::splat(s.oc.z) - bb * dz;
+                        let disc = F::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
+                        let m = disc.simd_ge(F::splat(0.0));
+                        if !m.any() {
+                            continue;
+                        }
+                        let sq = disc.sqrt();
+                        let q = bb.simd_lt(F::splat(0.0)).select(bb - sq, bb + sq);
+                        let t0 = F::splat(s.c) / q;
+                        let t = t0.simd_gt(F::splat(EPS)).select(t0, q);
+                        let hit = m & t.simd_gt(F::splat(EPS)) & t.simd_lt(best);
+                        best = hit.select(t, best);
+                        let hi: I = bytemuck::cast(hit);
+                        id = hi.select(I::splat(k as i32), id);
+                    }
+                    tw[py * (RW / LANES) + cx] = best;
+                    iw[py * (RW / LANES) + cx] = id;
+                }
+            }
+    };
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            wide(&mut tw, &mut iw);
+            black_box((&tw, &iw));
+        });
+    });
+
+    let kernel = |s: &Space| {
+        s.map(|c| {
+            let dx = (c.pcoord_f32(0) + 0.5).mul_add(Vf32::splat(sx), Vf32::splat(ox));
+            let dy = Vf32::splat(oy) - (c.pcoord_f32(1) + 0.5) * sy;
+            let d = multic::Vec3v::new(dx, dy, Vf32::splat(-1.0)).normalize();
+            let (mut best, mut id) = (Vf32::splat(f32::INFINITY), Vi32::splat(-1));
+            for (k, s) in sph.iter().enumerate() {
+                let bb = d.dot_uni(s.oc);
+                let fx = Vf32::splat(s.oc.x) - bb * d.x;
+                let fy = Vf32::splat(s.oc.y) - bb * d.y;
+                let fz = Vf32::splat(s.oc.z) - bb * d.z;
+                let disc = Vf32::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
+                let m = disc.ge(0.0);
+                if !c.any(m) {
+                    continue;
+                }
+                let sq = disc.sqrt();
+                let q = Vf32::select(bb.lt(0.0), bb - sq, bb + sq);
+                let t0 = Vf32::splat(s.c) / q;
+                let t = Vf32::select(t0.gt(EPS), t0, q);
+                let hit = m & t.gt(EPS) & t.lt(best);
+                best = Vf32::select(hit, t, best);
+                id = Vi32::select(hit, Vi32::splat(k as i32), id);
+            }
+            (best, id)
+        })
+    };
+    let s1 = one_thread(Space::new_2d(RW, RH).unwrap());
+    g.bench_function("multic", |b| b.iter(|| black_box(kernel(&s1))));
+    let s2 = Space::new_2d(RW, RH).unwrap().with_threads(2).unwrap();
+    g.bench_function("multic_2threads", |b| b.iter(|| black_box(kernel(&s2))));
+
+    // The three variants must agree: same hits and ids (the lane code is the same maths; the
+    // scalar normalisation may differ in the last bit, so compare t loosely).
+    let (mt, mi) = kernel(&s1);
+    scalar(&mut t_out, &mut id_out);
+    wide(&mut tw, &mut iw);
+    let flat_t: Vec<f32> = tw.iter().flat_map(|v| v.to_array()).collect();
+    let flat_i: Vec<i32> = iw.iter().flat_map(|v| v.to_array()).collect();
+    assert_eq!(mi.as_slice(), flat_i.as_slice(), "multic and wide ids differ");
+    assert_eq!(mt.as_slice(), flat_t.as_slice(), "multic and wide t differ");
+    let mismatched = id_out.iter().zip(&flat_i).filter(|(a, b)| a != b).count();
+    assert!(mismatched <= RW * RH / 1000, "scalar and lane ids differ on {mismatched} rays");
+    g.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+const GW: usize = 1024;
+const GH: usize = 1024;
+
+fn grid() -> Vec<f32> {
+    let mut seed = 11;
+    (0..GW * GH).map(|_| rng(&mut seed)).collect()
+}
+
+fn shift2d(c: &mut Criterion) {
+    let v = grid();
+    let mut g = c.benchmark_group("shift_1024x1024");
+    g.throughput(Throughput::Bytes((GW * GH * 4) as u64));
+    let mut dst = vec![0f32; GW * GH];
+    g.bench_function("memcpy", |b| {
+        b.iter(|| {
+            dst.copy_from_slice(&v);
+            black_box(&dst);
+        });
+    });
+    // Shift by (+1, +1) with wrap-around: out(x, y) = in(x + 1, y + 1).
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for y in 0..GH {
+                let sy = (y + 1) % GH;
+                for x in 0..GW {
+                    dst[y * GW + x] = v[sy * GW + (x + 1) % GW];
+                }
+            }
+            black_box(&dst);
+        });
+    });
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            for y in 0..GH {
+                let src = &v[((y + 1) % GH) * GW..][..GW];
+                let out = &mut dst[y * GW..][..GW];
+                let body = GW - LANES;
+                let mut x = 0;
+                while x + LANES <= body {
+                    let r: [f32; LANES] = src[x + 1..x + 1 + LANES].try_into().unwrap();
+                    out[x..x + LANES].copy_from_slice(&F::new(r).to_array());
+                    x += LANES;
+                }
+                for x in x..GW {
+                    out[x] = src[(x + 1) % GW];
+                }
+            }
+            black_box(&dst);
+        });
+    });
+    let s = one_thread(Space::new_2d(GW, GH).unwrap());
+    let m = Multi::from_slice(&s, &v).unwrap();
+    let mut out = Multi::splat(&s, 0f32);
+    g.bench_function("multic_shift_into", |b| {
+        b.iter(|| {
+            m.shift_into(&[1, 1], Edge::Wrap, &mut out);
+            black_box(&out);
+        });
+    });
+    g.bench_function("multic_fused", |b| {
+        b.iter(|| {
+            let nb = m.neighbor([1, 1, 0], Edge::Wrap);
+            s.update(&mut out, |c, o| *o = c.read(&nb));
+            black_box(&out);
+        });
+    });
+    g.finish();
+}
+
+fn stencil(c: &mut Criterion) {
+    let v = grid();
+    let alpha = 0.2f32;
+    let mut g = c.benchmark_group("stencil5_1024x1024");
+    g.throughput(Throughput::Bytes((GW * GH * 4) as u64));
+    let mut dst = vec![0f32; GW * GH];
+    g.bench_function("memcpy", |b| {
+        b.iter(|| {
+            dst.copy_from_slice(&v);
+            black_box(&dst);
+        });
+    });
+    let at = |x: isize, y: isize| -> f32 {
+        if x < 0 || y < 0 || x >= GW as isize || y >= GH as isize { 0.0 } else { v[y as usize * GW + x as usize] }
+    };
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            for y in 0..GH as isize {
+                for x in 0..GW as isize {
+                    let t = at(x, y);
+                    let lap = at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1) - 4.0 * t;
+                    dst[y as usize * GW + x as usize] = alpha.mul_add(lap, t);
+                }
+            }
+            black_box(&dst);
+        });
+    });
+    g.bench_function("wide", |b| {
+        b.iter(|| {
+            let zero = [0f32; GW];
+            for y in 0..GH {
+                let row = &v[y * GW..][..GW];
+                let up = if y > 0 { &v[(y - 1) * GW..][..GW] } else { &zero[..] };
+                let down = if y + 1 < GH { &v[(y + 1) * GW..][..GW] } else { &zero[..] };
+                let out = &mut dst[y * GW..][..GW];
+                let load = |s: &[f32], i: usize| F::new(s[i..i + LANES].try_into().unwrap());
+                // Interior chunks with plain unaligned loads; the first and last by the scalar rule.
+                let mut x = LANES;
+                while x + 2 * LANES <= GW {
+                    let t = load(row, x);
+                    let lap = load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
+                    out[x..x + LANES].copy_from_slice(&F::splat(alpha).mul_add(lap, t).to_array());
+                    x += LANES;
+                }
+                for x in (0..LANES).chain(x..GW) {
+                    let (xi, yi) = (x as isize, y as isize);
+                    let t = at(xi, yi);
+                    let lap = at(xi - 1, yi) + at(xi + 1, yi) + at(xi, yi - 1) + at(xi, yi + 1) - 4.0 * t;
+                    out[x] = alpha.mul_add(lap, t);
+                }
+            }
+            black_box(&dst);
+        });
+    });
+    let s = one_thread(Space::new_2d(GW, GH).unwrap());
+    let m = Multi::from_slice(&s, &v).unwrap();
+    let mut out = Multi::splat(&s, 0f32);
+    g.bench_function("multic_fused_runtime_offsets", |b| {
+        b.iter(|| {
+            // Offsets known only at run time: the neighbours are resolved once per kernel.
+            let z = Edge::Fill(0.0);
+            let (l, r) = (m.neighbor([-1, 0, 0], z), m.neighbor([1, 0, 0], z));
+            let (u, d) = (m.neighbor([0, -1, 0], z), m.neighbor([0, 1, 0], z));
+            s.update(&mut out, |c, o| {
+                let t = c.load(&m);
+                let lap = c.read(&l) + c.read(&r) + c.read(&u) + c.read(&d) - Vf32::splat(4.0) * t;
+                *o = Vf32::splat(alpha).mul_add(lap, t);
+            });
+            black_box(&out);
+        });
+    });
+    g.bench_function("multic_fused", |b| {
+        b.iter(|| {
+            s.update(&mut out, |c, o| {
+                let z = Edge::Fill(0.0);
+                let t = c.load(&m);
+                let lap = c.shifted(&m, [-1, 0, 0], z) + c.shifted(&m, [1, 0, 0], z) + c.shifted(&m, [0, -1, 0], z)
+                    + c.shifted(&m, [0, 1, 0], z)
+                    - Vf32::splat(4.0) * t;
+                *o = Vf32::splat(alpha).mul_add(lap, t);
+            });
+            black_box(&out);
+        });
+    });
+    g.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+fn reductions(c: &mut Criterion) {
+    let mut seed = 5;
+    let v: Vec<f32> = (0..N).map(|_| rng(&mut seed)).collect();
+    let mut g = c.benchmark_group("sum_1M");
+    g.throughput(Throughput::Bytes((N * 4) as u64));
+    g.bench_function("scalar_naive", |b| b.iter(|| black_box(v.iter().sum::<f32>())));
+    let vw = to_wide(&v);
+    g.bench_function("wide_naive_lanes", |b| {
+        b.iter(|| {
+            let mut acc = F::splat(0.0);
+            for &x in &vw {
+                acc += x;
+            }
+            black_box(acc.reduce_add())
+        });
+    });
+    g.bench_function("wide_f64_accumulate", |b| {
+        b.iter(|| {
+            let mut acc = [D::splat(0.0); 2];
+            for &x in &vw {
+                let a = x.to_array();
+                acc[0] += D::new(core::array::from_fn(|i| f64::from(a[i])));
+                acc[1] += D::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2])));
+            }
+            black_box((acc[0] + acc[1]).reduce_add())
+        });
+    });
+    let s = one_thread(Space::new_1d(N).unwrap());
+    let m = Multi::from_slice(&s, &v).unwrap();
+    g.bench_function("multic_sum_f32", |b| b.iter(|| black_box(m.reduce(&Sum::<f32>::new()))));
+    g.bench_function("multic_max_f32", |b| b.iter(|| black_box(m.reduce(&Max::<f32>::new()))));
+    let d: Vec<f64> = v.iter().map(|&x| f64::from(x)).collect();
+    let md = Multi::from_slice(&s, &d).unwrap();
+    g.bench_function("multic_sum_f64_neumaier", |b| b.iter(|| black_box(md.reduce(&Sum::<f64>::new()))));
+    g.finish();
+
+    // The same sum across thread counts, to show the MIMD layer scaling.
+    let mut g = c.benchmark_group("sum_1M_threads");
+    g.throughput(Throughput::Bytes((N * 4) as u64));
+    for t in [1, 2] {
+        let s = Space::new_1d(N).unwrap().with_threads(t).unwrap();
+        let m = Multi::from_slice(&s, &v).unwrap();
+        g.bench_with_input(BenchmarkId::new("multic_sum_f32", t), &m, |b, m| b.iter(|| black_box(m.sum())));
+    }
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = lanes;
+    config = config();
+    targets = saxpy, polynomial, mandelbrot, raysphere, shift2d, stencil, reductions
+}
+criterion_main!(lanes);

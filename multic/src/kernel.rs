@@ -57,20 +57,38 @@ pub(crate) fn collect_blocks<P: Send>(space: &Space, f: impl Fn(usize) -> P + Sy
 pub(crate) fn for_chunks_of_block(space: &Space, block: usize, mut f: impl FnMut(&Ctx<'_>)) {
     let first = block * BLOCK_CHUNKS;
     let end = (first + BLOCK_CHUNKS).min(space.chunks());
+    let (width, height, depth) = (space.extent(0), space.extent(1), space.extent(2));
     let full = space.len() / LANES;
-    let width = space.extent(0);
-    let height = space.extent(1);
     let mut coord = space.coord(first * LANES);
-    for chunk in first..end {
-        let active = if chunk < full {
-            Vmask::all_set()
-        } else {
-            Vmask::first(space.len() - chunk * LANES)
-        };
-        let ctx = Ctx { space, chunk, coord, in_row: coord[0] + LANES <= width, active };
-        f(&ctx);
-        // Advance the coordinate of lane 0 by one chunk without dividing.
-        coord[0] += LANES;
+    let mut chunk = first;
+    // Walk runs of chunks that lie in one row (a chunk that spans rows is a run of its own), so
+    // that the per-chunk work is the x coordinate. The kernel is called from one place only,
+    // which keeps it inlined.
+    while chunk < end {
+        let in_row = coord[0] + LANES <= width;
+        let run = if in_row { ((width - coord[0]) / LANES).min(end - chunk) } else { 1 };
+        let (lo_y, hi_y) = (coord[1], height - 1 - coord[1]);
+        let (lo_z, hi_z) = (coord[2], depth - 1 - coord[2]);
+        for k in 0..run {
+            let c = chunk + k;
+            let x = coord[0] + k * LANES;
+            // How far every lane may look down / up each axis and stay inside the space
+            // (meaningless on axis 0 for a chunk that spans rows, which is never `in_row`).
+            let (lo_x, hi_x) = if in_row { (x, width - LANES - x) } else { (0, 0) };
+            let active = if c < full { Vmask::all_set() } else { Vmask::first(space.len() - c * LANES) };
+            f(&Ctx {
+                space,
+                chunk: c,
+                coord: [x, coord[1], coord[2]],
+                in_row,
+                lo: [lo_x, lo_y, lo_z],
+                hi: [hi_x, hi_y, hi_z],
+                active,
+            });
+        }
+        chunk += run;
+        // Advance the coordinate of lane 0 without dividing.
+        coord[0] += run * LANES;
         while coord[0] >= width {
             coord[0] -= width;
             coord[1] += 1;
@@ -89,6 +107,9 @@ pub struct Ctx<'s> {
     chunk: usize,
     coord: [usize; 3],
     in_row: bool,
+    /// How far every lane may look down (`lo`) and up (`hi`) each axis and stay in the space.
+    lo: [usize; 3],
+    hi: [usize; 3],
     active: Vmask,
 }
 
@@ -173,7 +194,7 @@ impl<'s> Ctx<'s> {
     /// The value of `m` at the VP `offset` away along each axis (`offset[a]` for axis `a`), with
     /// `edge` deciding what a VP whose neighbour is outside the space reads. This is the
     /// communication operator inside a kernel: `c.shifted(&t, [-1, 0, 0], Edge::Wrap)` reads
-    /// `t` at `x - 1`.
+    /// `t` at `x - 1`. In a hot loop, make a [`Neighbor`] once and [`Ctx::read`] it instead.
     ///
     /// # Panics
     /// If `m` belongs to a space of another shape.
@@ -183,53 +204,75 @@ impl<'s> Ctx<'s> {
     where
         T::Lanes: FlatLane,
     {
-        debug_assert!(m.space() == self.space, "shifted: the multi belongs to another space");
-        let flat = m.as_flat();
-        let [w, h, d] = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
+        self.read(&m.neighbor(offset, edge))
+    }
+
+    /// This chunk's values of a [`Neighbor`]: `m` read at the VP `offset` away.
+    ///
+    /// # Panics
+    /// If the neighbour's multi belongs to a space of another shape.
+    #[inline(always)]
+    #[must_use]
+    pub fn read<T: Elem>(&self, nb: &Neighbor<'_, T>) -> T::Lanes
+    where
+        T::Lanes: FlatLane,
+    {
+        debug_assert!(nb.extents == [self.space.extent(0), self.space.extent(1), self.space.extent(2)]);
+        // The common case: every lane's neighbour lies inside the space, so lane l reads VP
+        // `base + l + offset`, a single unaligned load.
+        let o = nb.offset;
+        // Unsigned margins, so that an axis the shift does not move costs nothing.
+        let inside = |a: usize| if o[a] >= 0 { o[a] as usize <= self.hi[a] } else { o[a].unsigned_abs() <= self.lo[a] };
+        if self.in_row && inside(0) && inside(1) && inside(2) {
+            let idx = (self.vp_base() as isize + nb.linear) as usize;
+            return T::Lanes::load_unaligned(&nb.flat[idx..idx + LANES]);
+        }
+        self.shifted_edge(nb.flat, nb.offset, &nb.edge)
+    }
+
+    /// [`Ctx::shifted`] for chunks whose neighbours cross the border of the space: for a chunk
+    /// in one row, a masked load of the lanes that stay in the row, plus the fill value or a
+    /// second masked load of the lanes that wrap around. Compact and branch-light, so that it can
+    /// be inlined beside several shifts without spilling the kernel's registers.
+    #[inline(always)]
+    fn shifted_edge<T: Elem>(&self, flat: &[<T::Lanes as FlatLane>::Stored], offset: [isize; 3], edge: &Edge<T>) -> T::Lanes
+    where
+        T::Lanes: FlatLane,
+    {
+        let edge = *edge;
         if self.in_row {
-            // The chunk lies in one row: the row it reads from is resolved once, and its lanes
-            // are one unaligned load, plus a second load or a fill for the lanes that fall off
-            // the row's end.
+            let [w, h, d] = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
             let (y, z) = (self.coord[1] as isize + offset[1], self.coord[2] as isize + offset[2]);
             let row = match (resolve(y, h, &edge), resolve(z, d, &edge)) {
                 (Some(y), Some(z)) => (z * h + y) * w,
                 _ => return T::Lanes::splat(edge.fill_value()),
             };
+            let wi = w as isize;
             let dx = match edge {
-                Edge::Wrap => offset[0].rem_euclid(w as isize),
+                Edge::Wrap => offset[0].rem_euclid(wi),
                 Edge::Fill(_) => offset[0],
             };
+            // Lane l reads x = xs + l; the lanes with x in 0..w read this row.
             let xs = self.coord[0] as isize + dx;
-            let (wi, lanes) = (w as isize, LANES as isize);
-            if xs >= 0 && xs + lanes <= wi {
-                return T::Lanes::load_unaligned(&flat[row + xs as usize..]);
-            }
-            match edge {
-                Edge::Fill(v) if xs >= wi || xs + lanes <= 0 => return T::Lanes::splat(v),
-                // Every lane wraps; the wrapped run `xs - w ..` lies inside the row.
-                Edge::Wrap if xs >= wi => return T::Lanes::load_unaligned(&flat[row + (xs - wi) as usize..]),
-                _ => {}
-            }
-            // Exactly one side overflows (the row holds at least LANES VPs).
+            let lanes = LANES as isize;
+            let (lo, hi) = ((-xs).clamp(0, lanes), (wi - xs).clamp(0, lanes));
+            let in_row = if hi > lo { (((1_u64 << hi) - 1) & !((1_u64 << lo) - 1)) as u32 } else { 0 };
             let start = row as isize + xs;
-            let outside = if xs < 0 { Vmask::first((-xs) as usize) } else { !Vmask::first((wi - xs) as usize) };
-            let other = if xs < 0 { start + wi } else { start - wi };
-            let fits = |i: isize| i >= 0 && (i + lanes) as usize <= flat.len();
-            if fits(start) {
-                let inside = T::Lanes::load_unaligned(&flat[start as usize..]);
-                match edge {
-                    Edge::Fill(v) => return T::Lanes::select(outside, T::Lanes::splat(v), inside),
-                    Edge::Wrap if fits(other) => {
-                        let wrapped = T::Lanes::load_unaligned(&flat[other as usize..]);
-                        return T::Lanes::select(outside, wrapped, inside);
-                    }
-                    Edge::Wrap => {}
+            return match edge {
+                Edge::Fill(v) => T::Lanes::load_masked(flat, start, in_row, T::Lanes::splat(v)),
+                // After normalising dx, only the right edge overflows: x - w is in the row.
+                Edge::Wrap => {
+                    let near = T::Lanes::load_masked(flat, start, in_row, T::Lanes::splat(T::default()));
+                    let all = ((1_u64 << LANES) - 1) as u32;
+                    T::Lanes::load_masked(flat, start - wi, all & !in_row, near)
                 }
-            }
+            };
         }
         self.shifted_slow(flat, offset, &edge)
     }
 
+    /// Lane by lane, for chunks that span rows (spaces narrower than a chunk, say).
+    #[cold]
     #[inline(never)]
     fn shifted_slow<T: Elem>(&self, flat: &[<T::Lanes as FlatLane>::Stored], offset: [isize; 3], edge: &Edge<T>) -> T::Lanes
     where
@@ -303,6 +346,37 @@ impl<'s> Ctx<'s> {
     #[must_use]
     pub fn count(&self, cond: Vmask) -> u32 {
         (self.active & cond).count()
+    }
+}
+
+/// A multi value seen through a fixed shift: what [`Ctx::read`] returns for a chunk is `m` at
+/// the VP `offset` away along each axis, with `edge` at the border. Made once per kernel
+/// (`m.neighbor([-1, 0, 0], Edge::Fill(0.0))`), so the per-chunk work is a bounds test and a
+/// load.
+#[derive(Clone, Copy)]
+pub struct Neighbor<'a, T: Elem>
+where
+    T::Lanes: FlatLane,
+{
+    flat: &'a [<T::Lanes as FlatLane>::Stored],
+    offset: [isize; 3],
+    linear: isize,
+    extents: [usize; 3],
+    edge: Edge<T>,
+}
+
+impl<T: Elem> Multi<T>
+where
+    T::Lanes: FlatLane,
+{
+    /// This value read at the VP `offset` away (one entry per axis; entries beyond the space's
+    /// rank must be 0), with `edge` at the border, for use with [`Ctx::read`].
+    #[must_use]
+    pub fn neighbor(&self, offset: [isize; 3], edge: Edge<T>) -> Neighbor<'_, T> {
+        let s = self.space();
+        let extents = [s.extent(0), s.extent(1), s.extent(2)];
+        let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
+        Neighbor { flat: self.as_flat(), offset, linear, extents, edge }
     }
 }
 

@@ -26,6 +26,62 @@ mod native {
     pub type I64H = wide::i64x8;
     pub const LANES: usize = 16;
     pub const ISA: &str = "avx512f";
+    use core::arch::x86_64::{__m512, __m512d, __m512i};
+    /// Unaligned loads as single vector instructions. (Copying the 64-byte-aligned `wide` type
+    /// with `read_unaligned` goes through the stack in two halves, and the reload stalls.)
+    #[inline(always)]
+    pub fn loadu_f32(s: &[f32; LANES]) -> F32 {
+        // SAFETY: the array holds exactly one vector's bytes; the load is unaligned.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m512>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_i32(s: &[i32; LANES]) -> I32 {
+        // SAFETY: as above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m512i>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_u32(s: &[u32; LANES]) -> U32 {
+        // SAFETY: as above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m512i>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_f64h(s: &[f64]) -> F64H {
+        assert!(s.len() >= LANES / 2);
+        // SAFETY: at least one half-vector of elements, checked above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m512d>()) }.into()
+    }
+    use core::arch::x86_64::{_mm512_mask_loadu_epi32, _mm512_mask_loadu_pd, _mm512_mask_loadu_ps};
+    /// Masked loads: lane l from `p + l` where bit l of `bits` is set, else from `fill`. Lanes
+    /// not selected are not read (the hardware suppresses their faults).
+    ///
+    /// # Safety
+    /// `p + l` must be readable for every selected lane.
+    #[inline(always)]
+    pub unsafe fn mask_loadu_f32(p: *const f32, bits: u32, fill: F32) -> F32 {
+        // SAFETY: the caller guarantees the selected lanes are readable.
+        unsafe { _mm512_mask_loadu_ps(fill.into(), bits as u16, p) }.into()
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`].
+    #[inline(always)]
+    pub unsafe fn mask_loadu_i32(p: *const i32, bits: u32, fill: I32) -> I32 {
+        // SAFETY: as above.
+        unsafe { _mm512_mask_loadu_epi32(fill.into(), bits as u16, p) }.into()
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`].
+    #[inline(always)]
+    pub unsafe fn mask_loadu_u32(p: *const u32, bits: u32, fill: U32) -> U32 {
+        // SAFETY: as above.
+        unsafe { _mm512_mask_loadu_epi32(fill.into(), bits as u16, p.cast::<i32>()) }.into()
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`], for the `LANES / 2` lanes of a half.
+    #[inline(always)]
+    pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
+        // SAFETY: as above.
+        unsafe { _mm512_mask_loadu_pd(fill.into(), bits as u8, p) }.into()
+    }
 }
 #[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
 mod native {
@@ -36,6 +92,73 @@ mod native {
     pub type I64H = wide::i64x4;
     pub const LANES: usize = 8;
     pub const ISA: &str = "avx2";
+    use core::arch::x86_64::{__m256, __m256d, __m256i};
+    #[inline(always)]
+    pub fn loadu_f32(s: &[f32; LANES]) -> F32 {
+        // SAFETY: the array holds exactly one vector's bytes; the load is unaligned.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m256>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_i32(s: &[i32; LANES]) -> I32 {
+        // SAFETY: as above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m256i>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_u32(s: &[u32; LANES]) -> U32 {
+        // SAFETY: as above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m256i>()) }.into()
+    }
+    #[inline(always)]
+    pub fn loadu_f64h(s: &[f64]) -> F64H {
+        assert!(s.len() >= LANES / 2);
+        // SAFETY: at least one half-vector of elements, checked above.
+        unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m256d>()) }.into()
+    }
+    use core::arch::x86_64::{_mm256_maskload_epi32, _mm256_maskload_pd, _mm256_maskload_ps};
+    #[inline(always)]
+    fn lane_mask32(bits: u32) -> I32 {
+        let lane_bit = I32::new(core::array::from_fn(|i| 1_i32 << i));
+        !(I32::splat(bits as i32) & lane_bit).simd_eq(I32::splat(0))
+    }
+    /// Masked loads: lane l from `p + l` where bit l of `bits` is set, else from `fill`.
+    ///
+    /// # Safety
+    /// `p + l` must be readable for every selected lane.
+    #[inline(always)]
+    pub unsafe fn mask_loadu_f32(p: *const f32, bits: u32, fill: F32) -> F32 {
+        let m = lane_mask32(bits);
+        // SAFETY: the caller guarantees the selected lanes are readable.
+        let v: F32 = unsafe { _mm256_maskload_ps(p, m.into()) }.into();
+        let mf: F32 = bytemuck::cast(m);
+        mf.select(v, fill)
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`].
+    #[inline(always)]
+    pub unsafe fn mask_loadu_i32(p: *const i32, bits: u32, fill: I32) -> I32 {
+        let m = lane_mask32(bits);
+        // SAFETY: as above.
+        let v: I32 = unsafe { _mm256_maskload_epi32(p, m.into()) }.into();
+        m.select(v, fill)
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`].
+    #[inline(always)]
+    pub unsafe fn mask_loadu_u32(p: *const u32, bits: u32, fill: U32) -> U32 {
+        // SAFETY: as above.
+        bytemuck::cast(unsafe { mask_loadu_i32(p.cast::<i32>(), bits, bytemuck::cast(fill)) })
+    }
+    /// # Safety
+    /// As [`mask_loadu_f32`], for the `LANES / 2` lanes of a half.
+    #[inline(always)]
+    pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
+        let lane_bit = I64H::new(core::array::from_fn(|i| 1_i64 << i));
+        let m = !(I64H::splat(i64::from(bits)) & lane_bit).simd_eq(I64H::splat(0));
+        // SAFETY: as above.
+        let v: F64H = unsafe { _mm256_maskload_pd(p, m.into()) }.into();
+        let mf: F64H = bytemuck::cast(m);
+        mf.select(v, fill)
+    }
 }
 #[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
 mod native {
@@ -53,6 +176,40 @@ mod native {
     pub const ISA: &str = "sse2";
     #[cfg(not(any(target_arch = "aarch64", target_arch = "x86_64")))]
     pub const ISA: &str = "scalar";
+    #[inline(always)]
+    pub fn loadu_f32(s: &[f32; LANES]) -> F32 {
+        F32::new(*s)
+    }
+    #[inline(always)]
+    pub fn loadu_i32(s: &[i32; LANES]) -> I32 {
+        I32::new(*s)
+    }
+    #[inline(always)]
+    pub fn loadu_u32(s: &[u32; LANES]) -> U32 {
+        U32::new(*s)
+    }
+    #[inline(always)]
+    pub fn loadu_f64h(s: &[f64]) -> F64H {
+        F64H::new(core::array::from_fn(|i| s[i]))
+    }
+    macro_rules! mask_load_lanes {
+        ($name:ident, $t:ty, $v:ty, $n:expr) => {
+            /// Lane by lane: lane l from `p + l` where bit l of `bits` is set, else `fill`.
+            ///
+            /// # Safety
+            /// `p + l` must be readable for every selected lane.
+            #[inline(always)]
+            pub unsafe fn $name(p: *const $t, bits: u32, fill: $v) -> $v {
+                let f = fill.to_array();
+                // SAFETY: only selected lanes are read; the caller guarantees they are readable.
+                <$v>::new(core::array::from_fn(|l| if bits & (1 << l) != 0 { unsafe { *p.wrapping_add(l) } } else { f[l] }))
+            }
+        };
+    }
+    mask_load_lanes!(mask_loadu_f32, f32, F32, LANES);
+    mask_load_lanes!(mask_loadu_i32, i32, I32, LANES);
+    mask_load_lanes!(mask_loadu_u32, u32, U32, LANES);
+    mask_load_lanes!(mask_loadu_f64h, f64, F64H, LANES / 2);
 }
 use native::{F32, F64H, I32, I64H, U32};
 
@@ -165,12 +322,33 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
     fn store_elem(e: Self::Elem) -> Self::Stored;
     /// Converts a stored element back.
     fn load_elem(s: Self::Stored) -> Self::Elem;
-    /// Loads a chunk from `LANES` consecutive stored elements (unaligned).
+    /// Loads a chunk from the first `LANES` stored elements of `s` (unaligned).
+    ///
+    /// # Panics
+    /// If `s` holds fewer than `LANES` elements.
+    fn load_unaligned(s: &[Self::Stored]) -> Self;
+    /// Lane `l` from `s[start + l]` where bit `l` of `bits` is set, and from `fill` elsewhere;
+    /// lanes not selected are not read, so `start` may lie outside `s`.
+    ///
+    /// # Panics
+    /// If a selected lane's index lies outside `s`.
     #[inline(always)]
-    fn load_unaligned(s: &[Self::Stored]) -> Self {
-        let arr: &[Self::Stored] = &s[..LANES];
-        bytemuck::pod_read_unaligned(bytemuck::cast_slice(arr))
+    fn load_masked(s: &[Self::Stored], start: isize, bits: u32, fill: Self) -> Self {
+        let bits = bits & ((1_u64 << LANES) - 1) as u32;
+        if bits == 0 {
+            return fill;
+        }
+        let lo = start + bits.trailing_zeros() as isize;
+        let hi = start + (31 - bits.leading_zeros()) as isize;
+        assert!(lo >= 0 && (hi as usize) < s.len(), "load_masked: lanes {lo}..={hi} outside 0..{}", s.len());
+        // SAFETY: every selected lane lies in `lo..=hi`, inside `s`, as just checked.
+        unsafe { Self::load_masked_unchecked(s.as_ptr().wrapping_offset(start), bits, fill) }
     }
+    /// [`FlatLane::load_masked`] without the bounds check.
+    ///
+    /// # Safety
+    /// `p + l` must be readable for every lane `l` selected by `bits`.
+    unsafe fn load_masked_unchecked(p: *const Self::Stored, bits: u32, fill: Self) -> Self;
 }
 
 macro_rules! forward_binop {
@@ -245,7 +423,7 @@ macro_rules! compare_ops {
 }
 
 macro_rules! lane_common {
-    ($ty:ident, $inner:ty, $elem:ty) => {
+    ($ty:ident, $inner:ty, $elem:ty, $loadu:ident, $mloadu:ident) => {
         impl $ty {
             /// All lanes equal to `e`.
             #[inline(always)]
@@ -265,13 +443,19 @@ macro_rules! lane_common {
             pub fn to_array(self) -> [$elem; LANES] {
                 self.0.to_array()
             }
-            /// Lane-wise maximum.
+            /// Per lane, `if_true` where `mask` is set and `if_false` elsewhere.
+            #[inline(always)]
+            #[must_use]
+            pub fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
+                <Self as Lane>::select(mask, if_true, if_false)
+            }
+            /// Lane-wise maximum (for floats, a NaN lane yields the other operand).
             #[inline(always)]
             #[must_use]
             pub fn max(self, rhs: Self) -> Self {
                 $ty(self.0.max(rhs.0))
             }
-            /// Lane-wise minimum.
+            /// Lane-wise minimum (for floats, a NaN lane yields the other operand).
             #[inline(always)]
             #[must_use]
             pub fn min(self, rhs: Self) -> Self {
@@ -309,6 +493,16 @@ macro_rules! lane_common {
             fn load_elem(s: $elem) -> $elem {
                 s
             }
+            #[inline(always)]
+            fn load_unaligned(s: &[$elem]) -> Self {
+                let a: &[$elem; LANES] = s[..LANES].try_into().expect("LANES elements");
+                $ty(native::$loadu(a))
+            }
+            #[inline(always)]
+            unsafe fn load_masked_unchecked(p: *const $elem, bits: u32, fill: Self) -> Self {
+                // SAFETY: forwarded contract.
+                $ty(unsafe { native::$mloadu(p, bits, fill.0) })
+            }
         }
         impl From<$elem> for $ty {
             #[inline(always)]
@@ -343,9 +537,9 @@ pub struct Vi32(I32);
 #[repr(transparent)]
 pub struct Vu32(U32);
 
-lane_common!(Vf32, F32, f32);
-lane_common!(Vi32, I32, i32);
-lane_common!(Vu32, U32, u32);
+lane_common!(Vf32, F32, f32, loadu_f32, mask_loadu_f32);
+lane_common!(Vi32, I32, i32, loadu_i32, mask_loadu_i32);
+lane_common!(Vu32, U32, u32, loadu_u32, mask_loadu_u32);
 compare_ops!(Vf32, f32);
 compare_ops!(Vi32, i32);
 compare_ops!(Vu32, u32);
@@ -746,8 +940,15 @@ unsafe impl FlatLane for Vmask {
     }
     #[inline(always)]
     fn load_unaligned(s: &[i32]) -> Self {
-        let v: I32 = bytemuck::pod_read_unaligned(bytemuck::cast_slice(&s[..LANES]));
+        let a: &[i32; LANES] = s[..LANES].try_into().expect("LANES elements");
+        let v = native::loadu_i32(a);
         // Normalise: any non-zero stored value is true.
+        Vmask(!v.simd_eq(I32::splat(0)))
+    }
+    #[inline(always)]
+    unsafe fn load_masked_unchecked(p: *const i32, bits: u32, fill: Self) -> Self {
+        // SAFETY: forwarded contract.
+        let v = unsafe { native::mask_loadu_i32(p, bits, fill.0) };
         Vmask(!v.simd_eq(I32::splat(0)))
     }
 }
@@ -827,6 +1028,21 @@ unsafe impl FlatLane for Vf64 {
     #[inline(always)]
     fn load_elem(s: f64) -> f64 {
         s
+    }
+    #[inline(always)]
+    fn load_unaligned(s: &[f64]) -> Self {
+        Vf64 { lo: native::loadu_f64h(&s[..HALF]), hi: native::loadu_f64h(&s[HALF..LANES]) }
+    }
+    #[inline(always)]
+    unsafe fn load_masked_unchecked(p: *const f64, bits: u32, fill: Self) -> Self {
+        let half = (1_u32 << HALF) - 1;
+        // SAFETY: forwarded contract; the high half starts HALF elements on.
+        unsafe {
+            Vf64 {
+                lo: native::mask_loadu_f64h(p, bits & half, fill.lo),
+                hi: native::mask_loadu_f64h(p.wrapping_add(HALF), bits >> HALF, fill.hi),
+            }
+        }
     }
 }
 
@@ -939,6 +1155,12 @@ impl Vf64 {
         /// Lane-wise `self >= rhs`.
         ge => simd_ge
     );
+    /// Per lane, `if_true` where `mask` is set and `if_false` elsewhere.
+    #[inline(always)]
+    #[must_use]
+    pub fn select(mask: Vmask, if_true: Vf64, if_false: Vf64) -> Vf64 {
+        <Self as Lane>::select(mask, if_true, if_false)
+    }
     /// Lane-wise maximum (a NaN lane yields the other operand).
     #[inline(always)]
     #[must_use]

@@ -57,7 +57,7 @@ pub mod space;
 pub mod vec3;
 
 pub use comm::Edge;
-pub use kernel::{Ctx, Outputs};
+pub use kernel::{Ctx, Neighbor, Outputs};
 pub use lanes::{isa, IsaInfo, Lane, FlatLane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
 pub use multi::{Elem, LenMismatch, Multi};
 pub use reduce::Reduction;
@@ -67,7 +67,7 @@ pub use vec3::Vec3v;
 /// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
 #[doc(hidden)]
 pub mod __private {
-    pub use crate::kernel::{Ctx, Outputs};
+    pub use crate::kernel::{Ctx, Neighbor, Outputs};
     pub use crate::lanes::{Lane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES};
     pub use crate::multi::{Elem, Multi};
     pub use crate::space::Space;

@@ -40,7 +40,7 @@
 use core::marker::PhantomData;
 
 use crate::kernel::Ctx;
-use crate::lanes::{tree_sum, Lane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
+use crate::lanes::{tree_sum, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
 use crate::multi::{Elem, Multi};
 
 /// Accumulator slots per block: chunk `k` of a block feeds slot `k % SLOTS`, so that slot `s`,
