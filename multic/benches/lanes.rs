@@ -8,10 +8,10 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use multic::reduce::{Max, Sum};
-use multic::{Edge, Multi, Space, Vf32, Vi32, LANES};
+use multic::{Edge, LANES, Multi, Space, Vf32, Vi32};
 
 #[cfg(target_feature = "avx512f")]
 mod w {
@@ -66,7 +66,7 @@ fn saxpy(c: &mut Criterion) {
     g.bench_function("scalar", |b| {
         b.iter(|| {
             for (yi, &xi) in ys.iter_mut().zip(&x) {
-                *yi = a * xi + *yi;
+                *yi += a * xi;
             }
             black_box(&ys);
         });
@@ -256,7 +256,11 @@ fn spheres() -> Vec<Sphere> {
     let mut seed = 7;
     (0..SPHERES)
         .map(|_| {
-            let centre = Vec3::new(rng(&mut seed) * 8.0 - 4.0, rng(&mut seed) * 8.0 - 4.0, -6.0 - rng(&mut seed) * 10.0);
+            let centre = Vec3::new(
+                rng(&mut seed) * 8.0 - 4.0,
+                rng(&mut seed) * 8.0 - 4.0,
+                -6.0 - rng(&mut seed) * 10.0,
+            );
             let r = 0.2 + rng(&mut seed) * 0.9;
             Sphere { oc: centre, r2: r * r, c: centre.length_squared() - r * r }
         })
@@ -279,29 +283,29 @@ fn raysphere(c: &mut Criterion) {
 
     let (mut t_out, mut id_out) = (vec![0f32; RW * RH], vec![0i32; RW * RH]);
     let scalar = |t_out: &mut [f32], id_out: &mut [i32]| {
-            for py in 0..RH {
-                for px in 0..RW {
-                    let d = Vec3::new((px as f32 + 0.5) * sx + ox, oy - (py as f32 + 0.5) * sy, -1.0).normalize();
-                    let (mut best, mut id) = (f32::INFINITY, -1);
-                    for (k, s) in sph.iter().enumerate() {
-                        let bb = s.oc.dot(d);
-                        let f = s.oc - d * bb;
-                        let disc = s.r2 - f.dot(f);
-                        if disc >= 0.0 {
-                            let sq = disc.sqrt();
-                            let q = if bb < 0.0 { bb - sq } else { bb + sq };
-                            let t0 = s.c / q;
-                            let t = if t0 > EPS { t0 } else { q };
-                            if t > EPS && t < best {
-                                best = t;
-                                id = k as i32;
-                            }
+        for py in 0..RH {
+            for px in 0..RW {
+                let d = Vec3::new((px as f32 + 0.5) * sx + ox, oy - (py as f32 + 0.5) * sy, -1.0).normalize();
+                let (mut best, mut id) = (f32::INFINITY, -1);
+                for (k, s) in sph.iter().enumerate() {
+                    let bb = s.oc.dot(d);
+                    let f = s.oc - d * bb;
+                    let disc = s.r2 - f.dot(f);
+                    if disc >= 0.0 {
+                        let sq = disc.sqrt();
+                        let q = if bb < 0.0 { bb - sq } else { bb + sq };
+                        let t0 = s.c / q;
+                        let t = if t0 > EPS { t0 } else { q };
+                        if t > EPS && t < best {
+                            best = t;
+                            id = k as i32;
                         }
                     }
-                    t_out[py * RW + px] = best;
-                    id_out[py * RW + px] = id;
                 }
+                t_out[py * RW + px] = best;
+                id_out[py * RW + px] = id;
             }
+        }
     };
     g.bench_function("scalar", |b| {
         b.iter(|| {
@@ -312,38 +316,39 @@ fn raysphere(c: &mut Criterion) {
 
     let (mut tw, mut iw) = (vec![F::splat(0.0); RW * RH / LANES], vec![I::splat(0); RW * RH / LANES]);
     let wide = |tw: &mut [F], iw: &mut [I]| {
-            for py in 0..RH {
-                for cx in 0..RW / LANES {
-                    let px = iota() + F::splat((cx * LANES) as f32);
-                    let dx = (px + F::splat(0.5)).mul_add(F::splat(sx), F::splat(ox));
-                    let dy = F::splat(oy - (py as f32 + 0.5) * sy);
-                    let dz = F::splat(-1.0);
-                    let inv = F::splat(1.0) / dx.mul_add(dx, dy.mul_add(dy, dz * dz)).sqrt();
-                    let (dx, dy, dz) = (dx * inv, dy * inv, dz * inv);
-                    let (mut best, mut id) = (F::splat(f32::INFINITY), I::splat(-1));
-                    for (k, s) in sph.iter().enumerate() {
-                        let bb = dx.mul_add(F::splat(s.oc.x), dy.mul_add(F::splat(s.oc.y), dz * F::splat(s.oc.z)));
-                        let fx = F::splat(s.oc.x) - bb * dx;
-                        let fy = F::splat(s.oc.y) - bb * dy;
-                        let fz = F::splat(s.oc.z) - bb * dz;
-                        let disc = F::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
-                        let m = disc.simd_ge(F::splat(0.0));
-                        if !m.any() {
-                            continue;
-                        }
-                        let sq = disc.sqrt();
-                        let q = bb.simd_lt(F::splat(0.0)).select(bb - sq, bb + sq);
-                        let t0 = F::splat(s.c) / q;
-                        let t = t0.simd_gt(F::splat(EPS)).select(t0, q);
-                        let hit = m & t.simd_gt(F::splat(EPS)) & t.simd_lt(best);
-                        best = hit.select(t, best);
-                        let hi: I = bytemuck::cast(hit);
-                        id = hi.select(I::splat(k as i32), id);
+        for py in 0..RH {
+            for cx in 0..RW / LANES {
+                let px = iota() + F::splat((cx * LANES) as f32);
+                let dx = (px + F::splat(0.5)).mul_add(F::splat(sx), F::splat(ox));
+                let dy = F::splat(oy - (py as f32 + 0.5) * sy);
+                let dz = F::splat(-1.0);
+                let inv = F::splat(1.0) / dx.mul_add(dx, dy.mul_add(dy, dz * dz)).sqrt();
+                let (dx, dy, dz) = (dx * inv, dy * inv, dz * inv);
+                let (mut best, mut id) = (F::splat(f32::INFINITY), I::splat(-1));
+                for (k, s) in sph.iter().enumerate() {
+                    let bb =
+                        dx.mul_add(F::splat(s.oc.x), dy.mul_add(F::splat(s.oc.y), dz * F::splat(s.oc.z)));
+                    let fx = F::splat(s.oc.x) - bb * dx;
+                    let fy = F::splat(s.oc.y) - bb * dy;
+                    let fz = F::splat(s.oc.z) - bb * dz;
+                    let disc = F::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
+                    let m = disc.simd_ge(F::splat(0.0));
+                    if !m.any() {
+                        continue;
                     }
-                    tw[py * (RW / LANES) + cx] = best;
-                    iw[py * (RW / LANES) + cx] = id;
+                    let sq = disc.sqrt();
+                    let q = bb.simd_lt(F::splat(0.0)).select(bb - sq, bb + sq);
+                    let t0 = F::splat(s.c) / q;
+                    let t = t0.simd_gt(F::splat(EPS)).select(t0, q);
+                    let hit = m & t.simd_gt(F::splat(EPS)) & t.simd_lt(best);
+                    best = hit.select(t, best);
+                    let hi: I = bytemuck::cast(hit);
+                    id = hi.select(I::splat(k as i32), id);
                 }
+                tw[py * (RW / LANES) + cx] = best;
+                iw[py * (RW / LANES) + cx] = id;
             }
+        }
     };
     g.bench_function("wide", |b| {
         b.iter(|| {
@@ -482,7 +487,11 @@ fn stencil(c: &mut Criterion) {
         });
     });
     let at = |x: isize, y: isize| -> f32 {
-        if x < 0 || y < 0 || x >= GW as isize || y >= GH as isize { 0.0 } else { v[y as usize * GW + x as usize] }
+        if x < 0 || y < 0 || x >= GW as isize || y >= GH as isize {
+            0.0
+        } else {
+            v[y as usize * GW + x as usize]
+        }
     };
     g.bench_function("scalar", |b| {
         b.iter(|| {
@@ -509,7 +518,8 @@ fn stencil(c: &mut Criterion) {
                 let mut x = LANES;
                 while x + 2 * LANES <= GW {
                     let t = load(row, x);
-                    let lap = load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
+                    let lap =
+                        load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
                     out[x..x + LANES].copy_from_slice(&F::splat(alpha).mul_add(lap, t).to_array());
                     x += LANES;
                 }
@@ -545,7 +555,9 @@ fn stencil(c: &mut Criterion) {
             s.update(&mut out, |c, o| {
                 let z = Edge::Fill(0.0);
                 let t = c.load(&m);
-                let lap = c.shifted(&m, [-1, 0, 0], z) + c.shifted(&m, [1, 0, 0], z) + c.shifted(&m, [0, -1, 0], z)
+                let lap = c.shifted(&m, [-1, 0, 0], z)
+                    + c.shifted(&m, [1, 0, 0], z)
+                    + c.shifted(&m, [0, -1, 0], z)
                     + c.shifted(&m, [0, 1, 0], z)
                     - Vf32::splat(4.0) * t;
                 *o = Vf32::splat(alpha).mul_add(lap, t);

@@ -16,10 +16,10 @@ use core::marker::PhantomData;
 use rayon::prelude::*;
 
 use crate::comm::Edge;
-use crate::lanes::{FlatLane, Lane, Vf32, Vi32, Vmask, LANES};
+use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vi32, Vmask};
 use crate::multi::{Elem, Multi};
 use crate::reduce::Reduction;
-use crate::space::{Exec, Space, BLOCK_CHUNKS};
+use crate::space::{BLOCK_CHUNKS, Exec, Space};
 
 /// Fewest blocks a parallel task takes: keeps rayon's per-task cost small beside the work.
 const MIN_BLOCKS_PER_TASK: usize = 2;
@@ -43,12 +43,10 @@ pub(crate) fn collect_blocks<P: Send>(space: &Space, f: impl Fn(usize) -> P + Sy
     match space.exec() {
         Exec::Serial => (0..nb).map(f).collect(),
         _ if nb == 1 => vec![f(0)],
-        Exec::Global => {
-            (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect()
+        Exec::Global => (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect(),
+        Exec::Pool(p) => {
+            p.install(|| (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect())
         }
-        Exec::Pool(p) => p.install(|| {
-            (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).map(|b| f(b)).collect()
-        }),
     }
 }
 
@@ -222,7 +220,9 @@ impl<'s> Ctx<'s> {
         // `base + l + offset`, a single unaligned load.
         let o = nb.offset;
         // Unsigned margins, so that an axis the shift does not move costs nothing.
-        let inside = |a: usize| if o[a] >= 0 { o[a] as usize <= self.hi[a] } else { o[a].unsigned_abs() <= self.lo[a] };
+        let inside = |a: usize| {
+            if o[a] >= 0 { o[a] as usize <= self.hi[a] } else { o[a].unsigned_abs() <= self.lo[a] }
+        };
         if self.in_row && inside(0) && inside(1) && inside(2) {
             let idx = (self.vp_base() as isize + nb.linear) as usize;
             return T::Lanes::load_unaligned(&nb.flat[idx..idx + LANES]);
@@ -235,7 +235,12 @@ impl<'s> Ctx<'s> {
     /// second masked load of the lanes that wrap around. Compact and branch-light, so that it can
     /// be inlined beside several shifts without spilling the kernel's registers.
     #[inline(always)]
-    fn shifted_edge<T: Elem>(&self, flat: &[<T::Lanes as FlatLane>::Stored], offset: [isize; 3], edge: &Edge<T>) -> T::Lanes
+    fn shifted_edge<T: Elem>(
+        &self,
+        flat: &[<T::Lanes as FlatLane>::Stored],
+        offset: [isize; 3],
+        edge: &Edge<T>,
+    ) -> T::Lanes
     where
         T::Lanes: FlatLane,
     {
@@ -274,7 +279,12 @@ impl<'s> Ctx<'s> {
     /// Lane by lane, for chunks that span rows (spaces narrower than a chunk, say).
     #[cold]
     #[inline(never)]
-    fn shifted_slow<T: Elem>(&self, flat: &[<T::Lanes as FlatLane>::Stored], offset: [isize; 3], edge: &Edge<T>) -> T::Lanes
+    fn shifted_slow<T: Elem>(
+        &self,
+        flat: &[<T::Lanes as FlatLane>::Stored],
+        offset: [isize; 3],
+        edge: &Edge<T>,
+    ) -> T::Lanes
     where
         T::Lanes: FlatLane,
     {
@@ -454,8 +464,8 @@ impl Outputs for () {
     type Multi = ();
     type Store = ();
     fn alloc(_: usize) {}
-    unsafe fn write(_: &(), _: usize, _: ()) {}
-    unsafe fn finish(_: (), _: &Space) {}
+    unsafe fn write((): &(), _: usize, (): ()) {}
+    unsafe fn finish((): (), _: &Space) {}
 }
 
 macro_rules! lane_output {
@@ -476,7 +486,14 @@ macro_rules! lane_output {
         }
     )*};
 }
-lane_output!(crate::lanes::Vf32, crate::lanes::Vf64, crate::lanes::Vi32, crate::lanes::Vu32, Vmask, crate::vec3::Vec3v);
+lane_output!(
+    crate::lanes::Vf32,
+    crate::lanes::Vf64,
+    crate::lanes::Vi32,
+    crate::lanes::Vu32,
+    Vmask,
+    crate::vec3::Vec3v
+);
 
 macro_rules! tuple_output {
     ($($t:ident $i:tt),*) => {

@@ -13,8 +13,8 @@
 
 use core::fmt;
 use core::ops::{
-    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, BitXor, BitXorAssign, Div,
-    DivAssign, Mul, MulAssign, Neg, Not, Shl, Shr, Sub, SubAssign,
+    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, BitXor, BitXorAssign, Div, DivAssign, Mul,
+    MulAssign, Neg, Not, Shl, Shr, Sub, SubAssign,
 };
 
 #[cfg(target_feature = "avx512f")]
@@ -50,7 +50,20 @@ mod native {
         // SAFETY: at least one half-vector of elements, checked above.
         unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m512d>()) }.into()
     }
+    use core::arch::x86_64::{
+        _mm256_castpd_ps, _mm512_castps_pd, _mm512_castps512_ps256, _mm512_cvtps_pd, _mm512_extractf64x4_pd,
+    };
     use core::arch::x86_64::{_mm512_mask_loadu_epi32, _mm512_mask_loadu_pd, _mm512_mask_loadu_ps};
+    /// Widens f32 lanes to two halves of f64 lanes, exactly.
+    #[inline(always)]
+    pub fn widen_f32(v: F32) -> (F64H, F64H) {
+        let v: __m512 = v.into();
+        // SAFETY: plain register operations on an AVX-512F build.
+        unsafe {
+            let hi = _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(v)));
+            (_mm512_cvtps_pd(_mm512_castps512_ps256(v)).into(), _mm512_cvtps_pd(hi).into())
+        }
+    }
     /// Masked loads: lane l from `p + l` where bit l of `bits` is set, else from `fill`. Lanes
     /// not selected are not read (the hardware suppresses their faults).
     ///
@@ -114,7 +127,20 @@ mod native {
         // SAFETY: at least one half-vector of elements, checked above.
         unsafe { core::ptr::read_unaligned(s.as_ptr().cast::<__m256d>()) }.into()
     }
+    use core::arch::x86_64::{_mm256_castps256_ps128, _mm256_cvtps_pd, _mm256_extractf128_ps};
     use core::arch::x86_64::{_mm256_maskload_epi32, _mm256_maskload_pd, _mm256_maskload_ps};
+    /// Widens f32 lanes to two halves of f64 lanes, exactly.
+    #[inline(always)]
+    pub fn widen_f32(v: F32) -> (F64H, F64H) {
+        let v: __m256 = v.into();
+        // SAFETY: plain register operations on an AVX build.
+        unsafe {
+            (
+                _mm256_cvtps_pd(_mm256_castps256_ps128(v)).into(),
+                _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v)).into(),
+            )
+        }
+    }
     #[inline(always)]
     fn lane_mask32(bits: u32) -> I32 {
         let lane_bit = I32::new(core::array::from_fn(|i| 1_i32 << i));
@@ -202,7 +228,9 @@ mod native {
             pub unsafe fn $name(p: *const $t, bits: u32, fill: $v) -> $v {
                 let f = fill.to_array();
                 // SAFETY: only selected lanes are read; the caller guarantees they are readable.
-                <$v>::new(core::array::from_fn(|l| if bits & (1 << l) != 0 { unsafe { *p.wrapping_add(l) } } else { f[l] }))
+                <$v>::new(core::array::from_fn(|l| {
+                    if bits & (1 << l) != 0 { unsafe { *p.wrapping_add(l) } } else { f[l] }
+                }))
             }
         };
     }
@@ -210,6 +238,15 @@ mod native {
     mask_load_lanes!(mask_loadu_i32, i32, I32, LANES);
     mask_load_lanes!(mask_loadu_u32, u32, U32, LANES);
     mask_load_lanes!(mask_loadu_f64h, f64, F64H, LANES / 2);
+    /// Widens f32 lanes to two halves of f64 lanes, exactly.
+    #[inline(always)]
+    pub fn widen_f32(v: F32) -> (F64H, F64H) {
+        let a = v.to_array();
+        (
+            F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
+            F64H::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
+        )
+    }
 }
 use native::{F32, F64H, I32, I64H, U32};
 
@@ -245,19 +282,9 @@ impl IsaInfo {
 
 impl fmt::Display for IsaInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} x{} f32 lanes{}",
-            self.isa,
-            self.lanes,
-            if self.fma { ", fma" } else { "" }
-        )?;
+        write!(f, "{} x{} f32 lanes{}", self.isa, self.lanes, if self.fma { ", fma" } else { "" })?;
         if self.could_do_more() {
-            write!(
-                f,
-                " (warning: this CPU has {} lanes; build with -C target-cpu=native)",
-                self.cpu_lanes
-            )?;
+            write!(f, " (warning: this CPU has {} lanes; build with -C target-cpu=native)", self.cpu_lanes)?;
         }
         Ok(())
     }
@@ -339,7 +366,7 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
             return fill;
         }
         let lo = start + bits.trailing_zeros() as isize;
-        let hi = start + (31 - bits.leading_zeros()) as isize;
+        let hi = start + bits.ilog2() as isize;
         assert!(lo >= 0 && (hi as usize) < s.len(), "load_masked: lanes {lo}..={hi} outside 0..{}", s.len());
         // SAFETY: every selected lane lies in `lo..=hi`, inside `s`, as just checked.
         unsafe { Self::load_masked_unchecked(s.as_ptr().wrapping_offset(start), bits, fill) }
@@ -700,11 +727,8 @@ impl Vf32 {
     #[inline(always)]
     #[must_use]
     pub fn to_f64(self) -> Vf64 {
-        let a = self.to_array();
-        Vf64 {
-            lo: F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
-            hi: F64H::new(core::array::from_fn(|i| f64::from(a[i + HALF]))),
-        }
+        let (lo, hi) = native::widen_f32(self.0);
+        Vf64 { lo, hi }
     }
 }
 
@@ -1220,6 +1244,23 @@ impl Vf64 {
     }
 }
 
+impl Vf64 {
+    /// One step of Neumaier's compensated summation on every lane: `s += x`, with the rounding
+    /// error added to `c`. Works on the half registers directly (no mask conversions).
+    #[inline(always)]
+    pub(crate) fn neumaier_step(s: &mut Vf64, c: &mut Vf64, x: Vf64) {
+        #[inline(always)]
+        fn half(s: &mut F64H, c: &mut F64H, x: F64H) {
+            let t = *s + x;
+            let big = s.abs().simd_ge(x.abs());
+            *c += big.select((*s - t) + x, (x - t) + *s);
+            *s = t;
+        }
+        half(&mut s.lo, &mut c.lo, x.lo);
+        half(&mut s.hi, &mut c.hi, x.hi);
+    }
+}
+
 impl Lane for Vf64 {
     type Elem = f64;
     #[inline(always)]
@@ -1254,19 +1295,6 @@ impl fmt::Debug for Vf64 {
     }
 }
 
-/// Sums a slice by a fixed pairwise tree over its indices: the same association whatever the
-/// machine, so results are reproducible.
-pub(crate) fn tree_sum(v: &[f64]) -> f64 {
-    match v.len() {
-        0 => 0.0,
-        1 => v[0],
-        n => {
-            let mid = n.next_power_of_two() / 2;
-            tree_sum(&v[..mid]) + tree_sum(&v[mid..])
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1287,11 +1315,5 @@ mod tests {
             assert_eq!(Vmask::from_halves(lo, hi).bitmask(), bits);
         }
         assert_eq!(Vmask::first(3).count(), 3.min(LANES as u32));
-    }
-
-    #[test]
-    fn tree_sum_is_pairwise() {
-        assert_eq!(tree_sum(&[1.0, 2.0, 3.0]), 6.0);
-        assert_eq!(tree_sum(&[1e16, 1.0, -1e16, 1.0]), (1e16 + 1.0) + (-1e16 + 1.0));
     }
 }

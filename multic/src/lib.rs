@@ -45,7 +45,11 @@
     clippy::similar_names,
     clippy::many_single_char_names,
     clippy::return_self_not_must_use,
-    clippy::must_use_candidate
+    clippy::must_use_candidate,
+    clippy::doc_markdown,
+    clippy::redundant_closure,
+    clippy::missing_fields_in_debug,
+    clippy::redundant_closure_for_method_calls
 )]
 
 pub mod comm;
@@ -58,17 +62,17 @@ pub mod vec3;
 
 pub use comm::Edge;
 pub use kernel::{Ctx, Neighbor, Outputs};
-pub use lanes::{isa, IsaInfo, Lane, FlatLane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
+pub use lanes::{FlatLane, IsaInfo, LANES, Lane, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32, isa};
 pub use multi::{Elem, LenMismatch, Multi};
 pub use reduce::Reduction;
-pub use space::{Space, SpaceError, BLOCK_VPS, MAX_VPS};
+pub use space::{BLOCK_VPS, MAX_VPS, Space, SpaceError};
 pub use vec3::Vec3v;
 
 /// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
 #[doc(hidden)]
 pub mod __private {
     pub use crate::kernel::{Ctx, Neighbor, Outputs};
-    pub use crate::lanes::{Lane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES};
+    pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
     pub use crate::space::Space;
 }

@@ -6,8 +6,8 @@
 use core::fmt;
 use core::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub};
 
-use crate::kernel::Outputs;
-use crate::lanes::{FlatLane, Lane, Vf32, Vf64, Vi32, Vmask, Vu32, LANES};
+use crate::kernel::{Ctx, Outputs};
+use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
 use crate::reduce::Reduction;
 use crate::space::Space;
 use crate::vec3::Vec3v;
@@ -63,7 +63,10 @@ pub struct Multi<T: Elem> {
 
 impl<T: Elem> fmt::Debug for Multi<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Multi").field("extents", &self.space.extents()).field("values", &self.to_vec()).finish()
+        f.debug_struct("Multi")
+            .field("extents", &self.space.extents())
+            .field("values", &self.to_vec())
+            .finish()
     }
 }
 
@@ -189,7 +192,11 @@ impl<T: Elem> Multi<T> {
     /// # Panics
     /// If the two belong to spaces of different shapes.
     #[must_use]
-    pub fn zip_map<U: Elem, O: Outputs>(&self, other: &Multi<U>, f: impl Fn(T::Lanes, U::Lanes) -> O + Sync) -> O::Multi {
+    pub fn zip_map<U: Elem, O: Outputs>(
+        &self,
+        other: &Multi<U>,
+        f: impl Fn(T::Lanes, U::Lanes) -> O + Sync,
+    ) -> O::Multi {
         assert!(self.space == other.space, "zip_map: spaces of different shapes");
         self.space.map(|c| f(c.load(self), c.load(other)))
     }
@@ -203,7 +210,10 @@ impl<T: Elem> Multi<T> {
     where
         T::Lanes: Outputs<Multi = Multi<T>>,
     {
-        assert!(mask.space == if_true.space && mask.space == if_false.space, "select: spaces of different shapes");
+        assert!(
+            mask.space == if_true.space && mask.space == if_false.space,
+            "select: spaces of different shapes"
+        );
         mask.space.map(|c| T::Lanes::select(c.load(mask), c.load(if_true), c.load(if_false)))
     }
 
@@ -213,7 +223,10 @@ impl<T: Elem> Multi<T> {
     /// # Panics
     /// If the three belong to spaces of different shapes.
     pub fn assign_where(&mut self, mask: &Multi<bool>, value: &Multi<T>) {
-        assert!(mask.space == self.space && value.space == self.space, "assign_where: spaces of different shapes");
+        assert!(
+            mask.space == self.space && value.space == self.space,
+            "assign_where: spaces of different shapes"
+        );
         let space = self.space.clone();
         space.update(self, |c, dst| *dst = T::Lanes::select(c.load(mask), c.load(value), *dst));
     }
@@ -228,7 +241,11 @@ impl<T: Elem> Multi<T> {
     ///
     /// # Panics
     /// If the two belong to spaces of different shapes.
-    pub fn reduce_where<R: Reduction<Input = (T::Lanes, Vmask)>>(&self, red: &R, active: &Multi<bool>) -> R::Output {
+    pub fn reduce_where<R: Reduction<Input = (T::Lanes, Vmask)>>(
+        &self,
+        red: &R,
+        active: &Multi<bool>,
+    ) -> R::Output {
         assert!(active.space == self.space, "reduce_where: spaces of different shapes");
         self.space.reduce(red, |c| (c.load(self), c.load(active)))
     }
@@ -279,7 +296,7 @@ impl Multi<i32> {
     /// Each VP's linear index.
     #[must_use]
     pub fn vp_index(space: &Space) -> Multi<i32> {
-        space.map(|c| c.vp_index())
+        space.map(|c: &Ctx<'_>| c.vp_index())
     }
 }
 

@@ -5,9 +5,9 @@
 //! The result never depends on the lane width or the thread count, because the association is a
 //! fixed function of the VP index:
 //! 1. VP `i` of block `b` (blocks of [`crate::BLOCK_VPS`] VPs) belongs to *virtual lane*
-//!    `i % 16`, as if every machine had 16 lanes; each virtual lane accumulates its VPs in index
-//!    order.
-//! 2. The 16 virtual lanes of a block are combined by a fixed pairwise tree.
+//!    `i % 32` ([`REDUCE_LANES`]), as if every machine had 32 lanes; each virtual lane
+//!    accumulates its VPs in index order.
+//! 2. The 32 virtual lanes of a block are combined by a fixed pairwise tree.
 //! 3. Blocks are combined in block order on the calling thread.
 //!
 //! Integer and boolean reductions, max and min are associative and commutative, so for them this
@@ -17,8 +17,8 @@
 //! # Floating point
 //! - [`Sum<f32>`] accumulates in f64 and rounds once at the end. With `S` the exact sum,
 //!   `A = sum |x_i|`, `u32 = 2^-24` and `u64 = 2^-53`, the result `r` satisfies
-//!   `|r - S| <= u32 |S| + 72 u64 A` (each virtual lane adds at most 64 terms, the lane tree is
-//!   4 deep, and blocks are added with Neumaier's compensation). A set such as `1e8, 1, -1e8`
+//!   `|r - S| <= u32 |S| + 72 u64 A` (each virtual lane adds at most 32 terms, the lane tree is
+//!   5 deep, and blocks are added with Neumaier's compensation). A set such as `1e8, 1, -1e8`
 //!   shuffled (condition number ~1e8) comes out exact; a naive f32 running sum loses it all.
 //! - [`Sum<f64>`] uses Neumaier's compensated summation in every virtual lane and across lanes
 //!   and blocks: `|r - S| <= 2 u64 |S| + 4 n u64^2 A` for `n` VPs. An infinite term gives an
@@ -40,12 +40,18 @@
 use core::marker::PhantomData;
 
 use crate::kernel::Ctx;
-use crate::lanes::{tree_sum, Vf32, Vf64, Vi32, Vmask, Vu32, LANES, MAX_LANES};
+use crate::lanes::{LANES, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32};
 use crate::multi::{Elem, Multi};
 
+/// Virtual lanes of the canonical order: as if every machine had 32 lanes. Wider than any
+/// build's chunk, so that each build keeps at least two independent accumulators (two chains of
+/// dependent additions overlap their latencies).
+pub const REDUCE_LANES: usize = 2 * MAX_LANES;
+
 /// Accumulator slots per block: chunk `k` of a block feeds slot `k % SLOTS`, so that slot `s`,
-/// lane `l` is virtual lane `s * LANES + l` of the canonical 16.
-const SLOTS: usize = MAX_LANES / LANES;
+/// lane `l` is virtual lane `s * LANES + l` of the canonical `REDUCE_LANES`.
+const SLOTS: usize = REDUCE_LANES / LANES;
+const _: () = assert!(crate::space::BLOCK_VPS.is_multiple_of(REDUCE_LANES));
 
 /// A reduction the runtime can run over a space, block by block.
 ///
@@ -124,14 +130,51 @@ impl Count {
 // ---------------------------------------------------------------------------------------------
 // Float sums and products.
 
-/// Flattens per-slot f64 accumulators into the 16 canonical virtual lanes.
-#[inline(always)]
-fn virtual_lanes(acc: &[Vf64; SLOTS]) -> [f64; MAX_LANES] {
-    let mut out = [0.0; MAX_LANES];
-    for (s, a) in acc.iter().enumerate() {
-        out[s * LANES..(s + 1) * LANES].copy_from_slice(&a.to_array());
+/// Per-slot f64 accumulators of one block. The slots rotate after every chunk, so that the
+/// current one is always `v[0]`: indexing by `slot % SLOTS` would force the array into memory.
+#[derive(Clone, Copy)]
+pub struct SlotLanes {
+    v: [Vf64; SLOTS],
+    n: usize,
+}
+
+impl SlotLanes {
+    #[inline(always)]
+    fn new(x: f64) -> SlotLanes {
+        SlotLanes { v: [Vf64::splat(x); SLOTS], n: 0 }
     }
-    out
+    /// Moves on to the next chunk's slot.
+    #[inline(always)]
+    fn advance(&mut self) {
+        self.v.rotate_left(1);
+        self.n += 1;
+    }
+    /// The canonical virtual lanes: after `n` rotations, position `p` holds slot `(p + n) %
+    /// SLOTS`.
+    fn virtual_lanes(&self) -> [f64; REDUCE_LANES] {
+        let mut out = [0.0; REDUCE_LANES];
+        for (p, a) in self.v.iter().enumerate() {
+            let slot = (p + self.n) % SLOTS;
+            out[slot * LANES..(slot + 1) * LANES].copy_from_slice(&a.to_array());
+        }
+        out
+    }
+}
+
+/// Combines the virtual lanes by a fixed pairwise tree: adjacent pairs, then pairs of pairs.
+/// For a power-of-two count this is the recursive halving tree, written as loops that LLVM
+/// unrolls.
+#[inline(always)]
+fn pairwise(mut v: [f64; REDUCE_LANES], op: impl Fn(f64, f64) -> f64) -> f64 {
+    const _: () = assert!(REDUCE_LANES.is_power_of_two());
+    let mut len = REDUCE_LANES;
+    while len > 1 {
+        len /= 2;
+        for i in 0..len {
+            v[i] = op(v[2 * i], v[2 * i + 1]);
+        }
+    }
+    v[0]
 }
 
 /// Neumaier's step: adds `x` to the running sum `s`, collecting the rounding error in `c`.
@@ -161,20 +204,21 @@ fn combine_compensated(parts: impl Iterator<Item = (f64, f64)>) -> f64 {
 
 impl Reduction for Sum<f32> {
     type Input = (Vf32, Vmask);
-    type Acc = [Vf64; SLOTS];
+    type Acc = SlotLanes;
     type Partial = f64;
     type Output = f32;
     #[inline(always)]
     fn init(&self) -> Self::Acc {
-        [Vf64::splat(0.0); SLOTS]
+        SlotLanes::new(0.0)
     }
     #[inline(always)]
-    fn accumulate(&self, acc: &mut Self::Acc, slot: usize, c: &Ctx<'_>, (v, m): (Vf32, Vmask)) {
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): (Vf32, Vmask)) {
         let x = Vf32::select(m & c.active(), v, Vf32::splat(0.0));
-        acc[slot % SLOTS] += x.to_f64();
+        acc.v[0] += x.to_f64();
+        acc.advance();
     }
     fn finish_block(&self, acc: Self::Acc) -> f64 {
-        tree_sum(&virtual_lanes(&acc))
+        pairwise(acc.virtual_lanes(), |a, b| a + b)
     }
     fn combine(&self, p: &[f64]) -> f32 {
         combine_compensated(p.iter().map(|&s| (s, 0.0))) as f32
@@ -184,8 +228,8 @@ impl Reduction for Sum<f32> {
 /// Neumaier accumulator for f64 lanes.
 #[derive(Clone, Copy)]
 pub struct CompensatedLanes {
-    s: [Vf64; SLOTS],
-    c: [Vf64; SLOTS],
+    s: SlotLanes,
+    c: SlotLanes,
 }
 
 impl Reduction for Sum<f64> {
@@ -195,68 +239,52 @@ impl Reduction for Sum<f64> {
     type Output = f64;
     #[inline(always)]
     fn init(&self) -> Self::Acc {
-        CompensatedLanes { s: [Vf64::splat(0.0); SLOTS], c: [Vf64::splat(0.0); SLOTS] }
+        CompensatedLanes { s: SlotLanes::new(0.0), c: SlotLanes::new(0.0) }
     }
     #[inline(always)]
-    fn accumulate(&self, acc: &mut Self::Acc, slot: usize, c: &Ctx<'_>, (v, m): (Vf64, Vmask)) {
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): (Vf64, Vmask)) {
         let x = Vf64::select(m & c.active(), v, Vf64::splat(0.0));
-        let k = slot % SLOTS;
-        let s = acc.s[k];
-        let t = s + x;
-        let big = s.abs().ge(x.abs());
-        acc.c[k] += Vf64::select(big, (s - t) + x, (x - t) + s);
-        acc.s[k] = t;
+        Vf64::neumaier_step(&mut acc.s.v[0], &mut acc.c.v[0], x);
+        acc.s.advance();
+        acc.c.advance();
     }
     fn finish_block(&self, acc: Self::Acc) -> (f64, f64) {
-        let s = virtual_lanes(&acc.s);
-        let c = virtual_lanes(&acc.c);
-        // Combine the 16 (sum, compensation) pairs by a fixed pairwise tree.
-        fn tree(s: &[f64], c: &[f64]) -> (f64, f64) {
-            if s.len() == 1 {
-                return (s[0], c[0]);
+        // Combine the (sum, compensation) pairs of the virtual lanes by the same pairwise tree.
+        let (mut s, mut c) = (acc.s.virtual_lanes(), acc.c.virtual_lanes());
+        let mut len = REDUCE_LANES;
+        while len > 1 {
+            len /= 2;
+            for i in 0..len {
+                let (mut t, mut e) = (s[2 * i], c[2 * i] + c[2 * i + 1]);
+                neumaier(&mut t, &mut e, s[2 * i + 1]);
+                s[i] = t;
+                c[i] = e;
             }
-            let mid = s.len() / 2;
-            let (s1, c1) = tree(&s[..mid], &c[..mid]);
-            let (s2, c2) = tree(&s[mid..], &c[mid..]);
-            let (mut t, mut e) = (s1, c1 + c2);
-            neumaier(&mut t, &mut e, s2);
-            (t, e)
         }
-        tree(&s, &c)
+        (s[0], c[0])
     }
     fn combine(&self, p: &[(f64, f64)]) -> f64 {
         combine_compensated(p.iter().copied())
     }
 }
 
-/// Multiplies a slice by a fixed pairwise tree.
-fn tree_product(v: &[f64]) -> f64 {
-    match v.len() {
-        0 => 1.0,
-        1 => v[0],
-        n => {
-            let mid = n.next_power_of_two() / 2;
-            tree_product(&v[..mid]) * tree_product(&v[mid..])
-        }
-    }
-}
-
 impl Reduction for Product<f32> {
     type Input = (Vf32, Vmask);
-    type Acc = [Vf64; SLOTS];
+    type Acc = SlotLanes;
     type Partial = f64;
     type Output = f32;
     #[inline(always)]
     fn init(&self) -> Self::Acc {
-        [Vf64::splat(1.0); SLOTS]
+        SlotLanes::new(1.0)
     }
     #[inline(always)]
-    fn accumulate(&self, acc: &mut Self::Acc, slot: usize, c: &Ctx<'_>, (v, m): (Vf32, Vmask)) {
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): (Vf32, Vmask)) {
         let x = Vf32::select(m & c.active(), v, Vf32::splat(1.0));
-        acc[slot % SLOTS] *= x.to_f64();
+        acc.v[0] *= x.to_f64();
+        acc.advance();
     }
     fn finish_block(&self, acc: Self::Acc) -> f64 {
-        tree_product(&virtual_lanes(&acc))
+        pairwise(acc.virtual_lanes(), |a, b| a * b)
     }
     fn combine(&self, p: &[f64]) -> f32 {
         p.iter().product::<f64>() as f32
@@ -265,19 +293,20 @@ impl Reduction for Product<f32> {
 
 impl Reduction for Product<f64> {
     type Input = (Vf64, Vmask);
-    type Acc = [Vf64; SLOTS];
+    type Acc = SlotLanes;
     type Partial = f64;
     type Output = f64;
     #[inline(always)]
     fn init(&self) -> Self::Acc {
-        [Vf64::splat(1.0); SLOTS]
+        SlotLanes::new(1.0)
     }
     #[inline(always)]
-    fn accumulate(&self, acc: &mut Self::Acc, slot: usize, c: &Ctx<'_>, (v, m): (Vf64, Vmask)) {
-        acc[slot % SLOTS] *= Vf64::select(m & c.active(), v, Vf64::splat(1.0));
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): (Vf64, Vmask)) {
+        acc.v[0] *= Vf64::select(m & c.active(), v, Vf64::splat(1.0));
+        acc.advance();
     }
     fn finish_block(&self, acc: Self::Acc) -> f64 {
-        tree_product(&virtual_lanes(&acc))
+        pairwise(acc.virtual_lanes(), |a, b| a * b)
     }
     fn combine(&self, p: &[f64]) -> f64 {
         p.iter().product()
@@ -339,13 +368,19 @@ macro_rules! int_reductions {
             type Partial = $t;
             type Output = $t;
             #[inline(always)]
-            fn init(&self) -> $l { Sum::<$t>::new().init() }
+            fn init(&self) -> $l {
+                Sum::<$t>::new().init()
+            }
             #[inline(always)]
             fn accumulate(&self, acc: &mut $l, slot: usize, c: &Ctx<'_>, input: ($l, Vmask)) {
                 Sum::<$t>::new().accumulate(acc, slot, c, input)
             }
-            fn finish_block(&self, acc: $l) -> $t { Sum::<$t>::new().finish_block(acc) }
-            fn combine(&self, p: &[$t]) -> $t { (0 as $t).wrapping_sub(Sum::<$t>::new().combine(p)) }
+            fn finish_block(&self, acc: $l) -> $t {
+                Sum::<$t>::new().finish_block(acc)
+            }
+            fn combine(&self, p: &[$t]) -> $t {
+                (0 as $t).wrapping_sub(Sum::<$t>::new().combine(p))
+            }
         }
     };
 }
@@ -476,7 +511,10 @@ macro_rules! f32_extremum {
                 acc.key = acc.key.$pick(k);
             }
             fn finish_block(&self, acc: Self::Acc) -> (i32, bool) {
-                (acc.key.to_array().into_iter().fold(key32(Vf32::splat($id)).to_array()[0], <i32>::$pick), acc.nan.any())
+                (
+                    acc.key.to_array().into_iter().fold(key32(Vf32::splat($id)).to_array()[0], <i32>::$pick),
+                    acc.nan.any(),
+                )
             }
             fn combine(&self, p: &[(i32, bool)]) -> f32 {
                 if p.iter().any(|x| x.1) {
@@ -574,7 +612,11 @@ macro_rules! arg_reduction {
                 (0..LANES).filter(|&l| s[l]).map(|l| (k[l], i[l])).reduce(|a, b| better($max, a, b))
             }
             fn combine(&self, p: &[Option<(i32, i32)>]) -> Option<($t, usize)> {
-                p.iter().flatten().copied().reduce(|a, b| better($max, a, b)).map(|(k, i)| (($unkey)(k), i as usize))
+                p.iter()
+                    .flatten()
+                    .copied()
+                    .reduce(|a, b| better($max, a, b))
+                    .map(|(k, i)| (($unkey)(k), i as usize))
             }
         }
     };

@@ -15,7 +15,7 @@ use crate::lanes::{LANES, MAX_LANES};
 /// accumulate before blocks are combined in order. A multiple of [`MAX_LANES`], so blocks hold
 /// whole chunks at every lane width and reductions associate the same way everywhere.
 pub const BLOCK_VPS: usize = 1024;
-const _: () = assert!(BLOCK_VPS % MAX_LANES == 0 && MAX_LANES % LANES == 0);
+const _: () = assert!(BLOCK_VPS.is_multiple_of(MAX_LANES) && MAX_LANES.is_multiple_of(LANES));
 
 /// Chunks per block in this build.
 pub(crate) const BLOCK_CHUNKS: usize = BLOCK_VPS / LANES;
@@ -50,10 +50,9 @@ impl fmt::Display for SpaceError {
         match self {
             SpaceError::Rank(n) => write!(f, "a space has 1, 2 or 3 extents, not {n}"),
             SpaceError::ZeroExtent { axis } => write!(f, "extent of axis {axis} is zero"),
-            SpaceError::TooLarge { extents } => write!(
-                f,
-                "space {extents:?} holds more than {MAX_VPS} virtual processors"
-            ),
+            SpaceError::TooLarge { extents } => {
+                write!(f, "space {extents:?} holds more than {MAX_VPS} virtual processors")
+            }
             SpaceError::ZeroThreads => write!(f, "thread count must be at least 1"),
             SpaceError::Pool(e) => write!(f, "could not build the thread pool: {e}"),
         }
@@ -86,10 +85,7 @@ pub struct Space {
 
 impl fmt::Debug for Space {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Space")
-            .field("extents", &self.extents())
-            .field("threads", &self.threads())
-            .finish()
+        f.debug_struct("Space").field("extents", &self.extents()).field("threads", &self.threads()).finish()
     }
 }
 

@@ -6,7 +6,7 @@
 
 use core::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
-use crate::lanes::{Lane, Vf32, Vmask, LANES};
+use crate::lanes::{LANES, Lane, Vf32, Vmask};
 
 /// `LANES` three-component f32 vectors in SoA form.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -104,11 +104,7 @@ impl Lane for Vec3v {
     }
     #[inline(always)]
     fn from_array(a: [glam::Vec3; LANES]) -> Self {
-        Vec3v {
-            x: Vf32::from_fn(|i| a[i].x),
-            y: Vf32::from_fn(|i| a[i].y),
-            z: Vf32::from_fn(|i| a[i].z),
-        }
+        Vec3v { x: Vf32::from_fn(|i| a[i].x), y: Vf32::from_fn(|i| a[i].y), z: Vf32::from_fn(|i| a[i].z) }
     }
     #[inline(always)]
     fn to_array(self) -> [glam::Vec3; LANES] {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{shape, Rng};
+use common::{Rng, shape};
 use multic::reduce::{Max, Min, Product, Sum};
 use multic::{Multi, Space, Vf32, Vmask};
 use proptest::prelude::*;

@@ -1,9 +1,10 @@
 //! Every lane operation against its scalar reference, over random shapes and values (NaN,
+#![allow(clippy::type_complexity)]
 //! infinities, signed zeros, subnormals and extremes included).
 
 mod common;
 
-use common::{same_f32, same_f64, shape, Rng};
+use common::{Rng, same_f32, same_f64, shape};
 use multic::{Lane, Multi, Space, Vf32, Vf64, Vi32, Vmask, Vu32};
 use proptest::prelude::*;
 
@@ -35,7 +36,10 @@ fn same_f64_zero(a: f64, b: f64) -> bool {
     same_f64(a, b) || (a == 0.0 && b == 0.0)
 }
 
-fn f32_case(shape: &[usize], seed: u64) -> (Space, Vec<f32>, Vec<f32>, Vec<f32>, Multi<f32>, Multi<f32>, Multi<f32>) {
+fn f32_case(
+    shape: &[usize],
+    seed: u64,
+) -> (Space, Vec<f32>, Vec<f32>, Vec<f32>, Multi<f32>, Multi<f32>, Multi<f32>) {
     let s = Space::new(shape).unwrap();
     let mut r = Rng::new(seed);
     let a: Vec<f32> = (0..s.len()).map(|_| r.f32_any()).collect();

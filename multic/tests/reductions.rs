@@ -5,12 +5,12 @@
 
 mod common;
 
-use common::{awkward_shapes, exact_sum, same_f32, same_f64, shape, Rng};
+use common::{Rng, awkward_shapes, exact_sum, same_f32, same_f64, shape};
 use multic::reduce::*;
-use multic::{Multi, Space, BLOCK_VPS};
+use multic::{BLOCK_VPS, Multi, Space};
 use proptest::prelude::*;
 
-const VLANES: usize = 16;
+const VLANES: usize = multic::reduce::REDUCE_LANES;
 const U32: f64 = 1.0 / (1u64 << 24) as f64;
 const U64: f64 = 1.0 / (1u64 << 53) as f64;
 
@@ -87,13 +87,23 @@ fn canonical_product(v: &[f64], m: &[bool]) -> f64 {
 }
 
 /// IEEE maximum / minimum over the active values: NaN wins, -0 < +0.
-fn ieee_extremum<F: Copy + PartialOrd>(vals: impl Iterator<Item = F>, id: F, max: bool, is_nan: fn(F) -> bool, neg_zero: fn(F) -> bool) -> Option<F> {
+fn ieee_extremum<F: Copy + PartialOrd>(
+    vals: impl Iterator<Item = F>,
+    id: F,
+    max: bool,
+    is_nan: fn(F) -> bool,
+    neg_zero: fn(F) -> bool,
+) -> Option<F> {
     let mut best = id;
     for x in vals {
         if is_nan(x) {
             return None; // NaN
         }
-        let better = if max { x > best || (x == best && !neg_zero(x)) } else { x < best || (x == best && neg_zero(x)) };
+        let better = if max {
+            x > best || (x == best && !neg_zero(x))
+        } else {
+            x < best || (x == best && neg_zero(x))
+        };
         if better {
             best = x;
         }
@@ -103,7 +113,13 @@ fn ieee_extremum<F: Copy + PartialOrd>(vals: impl Iterator<Item = F>, id: F, max
 
 fn data_f32(r: &mut Rng, n: usize, specials: bool) -> Vec<f32> {
     (0..n)
-        .map(|_| if specials { r.f32_any() } else { (r.unit() * 2.0 - 1.0) as f32 * 10f32.powi(r.below(7) as i32 - 3) })
+        .map(|_| {
+            if specials {
+                r.f32_any()
+            } else {
+                (r.unit() * 2.0 - 1.0) as f32 * 10f32.powi(r.below(7) as i32 - 3)
+            }
+        })
         .collect()
 }
 
@@ -334,10 +350,18 @@ fn special_values_in_reductions() {
     v[3] = f32::NAN;
     assert!(Multi::from_slice(&s, &v).unwrap().max().is_nan());
     assert_eq!(Multi::from_slice(&s, &v).unwrap().argmax(), Some((f32::INFINITY, 57)));
-    let z = Multi::from_slice(&s, &[-0.0f32; 100].iter().enumerate().map(|(i, &x)| if i == 9 { 0.0 } else { x }).collect::<Vec<_>>()).unwrap();
+    let z = Multi::from_slice(
+        &s,
+        &[-0.0f32; 100].iter().enumerate().map(|(i, &x)| if i == 9 { 0.0 } else { x }).collect::<Vec<_>>(),
+    )
+    .unwrap();
     assert_eq!(z.max().to_bits(), 0f32.to_bits());
     assert_eq!(z.min().to_bits(), (-0f32).to_bits());
-    let d = Multi::from_slice(&s, &(0..100).map(|i| if i == 50 { f64::INFINITY } else { 1.0 }).collect::<Vec<_>>()).unwrap();
+    let d = Multi::from_slice(
+        &s,
+        &(0..100).map(|i| if i == 50 { f64::INFINITY } else { 1.0 }).collect::<Vec<_>>(),
+    )
+    .unwrap();
     assert_eq!(d.sum(), f64::INFINITY);
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{awkward_shapes, shape, Rng};
+use common::{Rng, awkward_shapes, shape};
 use multic::{Edge, Multi, Space};
 use proptest::prelude::*;
 

@@ -1,9 +1,10 @@
 //! Spaces of every awkward shape: coordinates, construction, conversion and folding.
+#![allow(clippy::type_complexity)]
 
 mod common;
 
-use common::{awkward_shapes, shape, Rng};
-use multic::{Multi, Space, SpaceError, Vf32, LANES};
+use common::{Rng, awkward_shapes, shape};
+use multic::{LANES, Multi, Space, SpaceError, Vf32};
 use proptest::prelude::*;
 
 proptest! {
