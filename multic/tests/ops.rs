@@ -1,6 +1,6 @@
 //! Every lane operation against its scalar reference, over random shapes and values (NaN,
-#![allow(clippy::type_complexity)]
 //! infinities, signed zeros, subnormals and extremes included).
+#![allow(clippy::type_complexity)]
 
 mod common;
 
