@@ -233,7 +233,9 @@ impl<'s> Ctx<'s> {
     /// [`Ctx::shifted`] for chunks whose neighbours cross the border of the space: for a chunk
     /// in one row, a masked load of the lanes that stay in the row, plus the fill value or a
     /// second masked load of the lanes that wrap around. Compact and branch-light, so that it can
-    /// be inlined beside several shifts without spilling the kernel's registers.
+    /// be inlined beside several shifts without spilling the kernel's registers. Marked cold,
+    /// so that the register allocator keeps its spills off the kernel's fast path.
+    #[cold]
     #[inline(always)]
     fn shifted_edge<T: Elem>(
         &self,
