@@ -572,6 +572,15 @@ impl Space {
         });
     }
 
+    /// Runs a fused kernel and stores its output into an existing multi value (no allocation):
+    /// the in-place counterpart of [`Space::map`] for one output.
+    ///
+    /// # Panics
+    /// If `out` belongs to a space of another shape.
+    pub fn map_into<T: Elem>(&self, out: &mut Multi<T>, f: impl Fn(&Ctx<'_>) -> T::Lanes + Sync) {
+        self.update(out, |c, o| *o = f(c));
+    }
+
     /// Runs a kernel for its side effects on captured state only (no outputs). Useful with
     /// [`Space::reduce`]'s sibling [`Space::map_reduce`] when nothing is stored.
     pub fn for_each(&self, f: impl Fn(&Ctx<'_>) + Sync) {

@@ -1,0 +1,128 @@
+//! Interleaved timing of the memory-bound kernels, whose ratios drift most between criterion's
+//! back-to-back groups on a shared machine: each round runs every variant once, in turn, and the
+//! medians over many rounds are compared. Prints a Markdown table.
+//!
+//! `cargo bench -p multic --bench interleaved` (about 10 s).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use multic::{Edge, Multi, Space, Vf32, LANES};
+
+#[cfg(target_feature = "avx512f")]
+type F = wide::f32x16;
+#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
+type F = wide::f32x8;
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
+type F = wide::f32x4;
+
+const W: usize = 1024;
+const H: usize = 1024;
+const ROUNDS: usize = 300;
+const ALPHA: f32 = 0.2;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The hand-written `wide` stencil: plain unaligned loads inside, the scalar rule at the first
+/// and last chunk of every row.
+fn stencil_wide(v: &[f32], dst: &mut [f32]) {
+    let at = |x: isize, y: isize| -> f32 {
+        if x < 0 || y < 0 || x >= W as isize || y >= H as isize { 0.0 } else { v[y as usize * W + x as usize] }
+    };
+    let zero = [0f32; W];
+    for y in 0..H {
+        let row = &v[y * W..][..W];
+        let up = if y > 0 { &v[(y - 1) * W..][..W] } else { &zero[..] };
+        let down = if y + 1 < H { &v[(y + 1) * W..][..W] } else { &zero[..] };
+        let out = &mut dst[y * W..][..W];
+        let load = |s: &[f32], i: usize| F::new(s[i..i + LANES].try_into().unwrap());
+        let mut x = LANES;
+        while x + 2 * LANES <= W {
+            let t = load(row, x);
+            let lap = load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
+            out[x..x + LANES].copy_from_slice(&F::splat(ALPHA).mul_add(lap, t).to_array());
+            x += LANES;
+        }
+        for x in (0..LANES).chain(x..W) {
+            let (xi, yi) = (x as isize, y as isize);
+            let t = at(xi, yi);
+            let lap = at(xi - 1, yi) + at(xi + 1, yi) + at(xi, yi - 1) + at(xi, yi + 1) - 4.0 * t;
+            out[x] = ALPHA.mul_add(lap, t);
+        }
+    }
+}
+
+fn main() {
+    // `cargo test --benches` runs bench targets once with `--bench` absent: keep that quick.
+    let rounds = if std::env::args().any(|a| a == "--bench") { ROUNDS } else { 3 };
+    let space = Space::new_2d(W, H).unwrap().with_threads(1).unwrap();
+    let src: Vec<f32> = (0..W * H).map(|i| ((i * 7919) % 1000) as f32 / 1000.0).collect();
+    let m = Multi::from_slice(&space, &src).unwrap();
+    let mut out = Multi::splat(&space, 0f32);
+    let mut dst = vec![0f32; W * H];
+
+    let names = [
+        "memcpy",
+        "wide stencil",
+        "multic stencil (update)",
+        "multic stencil (map_into)",
+        "multic shift (+1,+1) wrap",
+        "multic shift_into",
+    ];
+    let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
+    for _ in 0..rounds {
+        for (i, t) in times.iter_mut().enumerate() {
+            let start = Instant::now();
+            match i {
+                0 => dst.copy_from_slice(&src),
+                1 => stencil_wide(&src, &mut dst),
+                2 => space.update(&mut out, |c, o| {
+                    let z = Edge::Fill(0.0);
+                    let t = c.load(&m);
+                    let lap = c.shifted(&m, [-1, 0, 0], z)
+                        + c.shifted(&m, [1, 0, 0], z)
+                        + c.shifted(&m, [0, -1, 0], z)
+                        + c.shifted(&m, [0, 1, 0], z)
+                        - Vf32::splat(4.0) * t;
+                    *o = Vf32::splat(ALPHA).mul_add(lap, t);
+                }),
+                3 => space.map_into(&mut out, |c| {
+                    let z = Edge::Fill(0.0);
+                    let t = c.load(&m);
+                    let lap = c.shifted(&m, [-1, 0, 0], z)
+                        + c.shifted(&m, [1, 0, 0], z)
+                        + c.shifted(&m, [0, -1, 0], z)
+                        + c.shifted(&m, [0, 1, 0], z)
+                        - Vf32::splat(4.0) * t;
+                    Vf32::splat(ALPHA).mul_add(lap, t)
+                }),
+                4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
+                _ => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
+            }
+            black_box((&dst, &out));
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    // The multic and wide stencils must agree (same arithmetic, same order).
+    stencil_wide(&src, &mut dst);
+    space.update(&mut out, |c, o| {
+        let z = Edge::Fill(0.0);
+        let t = c.load(&m);
+        let lap = c.shifted(&m, [-1, 0, 0], z) + c.shifted(&m, [1, 0, 0], z) + c.shifted(&m, [0, -1, 0], z)
+            + c.shifted(&m, [0, 1, 0], z)
+            - Vf32::splat(4.0) * t;
+        *o = Vf32::splat(ALPHA).mul_add(lap, t);
+    });
+    assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
+
+    let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+    println!("lanes: {}; {} interleaved rounds on one thread, 1024 x 1024 f32", multic::isa(), rounds);
+    println!("| variant | median | vs memcpy | vs wide stencil |");
+    println!("|---|---:|---:|---:|");
+    for (n, &t) in names.iter().zip(&medians) {
+        println!("| {n} | {t:.1} µs | {:.2}x | {:.2}x |", medians[0] / t, medians[1] / t);
+    }
+}
