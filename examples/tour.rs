@@ -59,8 +59,10 @@ fn run() -> Result<(), String> {
         c.else_(even).assign(&mut y, -x);
         y
     });
-    let want: Vec<f32> =
-        (0..space.len()).map(|i| space.coord(i)[0] as f32).map(|x| if x % 2.0 == 0.0 { x.sqrt() } else { -x }).collect();
+    let want: Vec<f32> = (0..space.len())
+        .map(|i| space.coord(i)[0] as f32)
+        .map(|x| if x % 2.0 == 0.0 { x.sqrt() } else { -x })
+        .collect();
     check("masked kernel", y.as_slice() == want.as_slice())?;
 
     // Communication: every VP reads its right-hand neighbour, wrapping around.
@@ -81,7 +83,7 @@ fn run() -> Result<(), String> {
     println!("max of y = {best} at VP {at} (coordinate {:?})", &space.coord(at)[..space.rank()]);
     let scalar_best = want.iter().copied().fold(f32::NEG_INFINITY, f32::max);
     check("argmax matches the scalar maximum", best == scalar_best && want[at] == best)?;
-    let evens = Multi::from_fn(&space, |i| space.coord(i)[0] % 2 == 0);
+    let evens = Multi::from_fn(&space, |i| space.coord(i)[0].is_multiple_of(2));
     println!("VPs with even x: {} of {}", evens.count(), space.len());
     Ok(())
 }

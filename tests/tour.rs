@@ -29,13 +29,23 @@ fn tour(dims: &[usize], threads: usize) {
     let (best, at) = y.reduce(&ArgMax::<f32>::new()).unwrap();
     assert_eq!(best, want.iter().copied().fold(f32::NEG_INFINITY, f32::max));
     assert_eq!(want[at], best);
-    assert_eq!(Multi::from_fn(&space, |i| space.coord(i)[0] % 2 == 0).count(), (0..space.len()).filter(|&i| space.coord(i)[0] % 2 == 0).count() as u64);
+    assert_eq!(
+        Multi::from_fn(&space, |i| space.coord(i)[0].is_multiple_of(2)).count(),
+        (0..space.len()).filter(|&i| space.coord(i)[0].is_multiple_of(2)).count() as u64
+    );
 }
 
 #[test]
 fn tour_on_awkward_spaces() {
-    let cases: &[(&[usize], usize)] =
-        &[(&[1], 1), (&[7], 3), (&[1000, 777], 2), (&[1, 33], 1), (&[33, 1], 2), (&[5, 3, 17], 4), (&[4099], 2)];
+    let cases: &[(&[usize], usize)] = &[
+        (&[1], 1),
+        (&[7], 3),
+        (&[1000, 777], 2),
+        (&[1, 33], 1),
+        (&[33, 1], 2),
+        (&[5, 3, 17], 4),
+        (&[4099], 2),
+    ];
     for &(dims, threads) in cases {
         tour(dims, threads);
     }

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use multic::{Edge, Multi, Space, Vf32, LANES};
+use multic::{Edge, LANES, Multi, Space, Vf32};
 
 #[cfg(target_feature = "avx512f")]
 type F = wide::f32x16;
@@ -30,7 +30,11 @@ fn median(v: &mut [f64]) -> f64 {
 /// and last chunk of every row.
 fn stencil_wide(v: &[f32], dst: &mut [f32]) {
     let at = |x: isize, y: isize| -> f32 {
-        if x < 0 || y < 0 || x >= W as isize || y >= H as isize { 0.0 } else { v[y as usize * W + x as usize] }
+        if x < 0 || y < 0 || x >= W as isize || y >= H as isize {
+            0.0
+        } else {
+            v[y as usize * W + x as usize]
+        }
     };
     let zero = [0f32; W];
     for y in 0..H {
@@ -111,7 +115,9 @@ fn main() {
     space.update(&mut out, |c, o| {
         let z = Edge::Fill(0.0);
         let t = c.load(&m);
-        let lap = c.shifted(&m, [-1, 0, 0], z) + c.shifted(&m, [1, 0, 0], z) + c.shifted(&m, [0, -1, 0], z)
+        let lap = c.shifted(&m, [-1, 0, 0], z)
+            + c.shifted(&m, [1, 0, 0], z)
+            + c.shifted(&m, [0, -1, 0], z)
             + c.shifted(&m, [0, 1, 0], z)
             - Vf32::splat(4.0) * t;
         *o = Vf32::splat(ALPHA).mul_add(lap, t);
