@@ -1,0 +1,129 @@
+//! Constructive solid geometry by span lists along the ray (Roth 1982).
+//!
+//! A node's spans are the sorted, disjoint intervals of the ray inside it. Union, intersection
+//! and difference sweep the boundaries of both operands in order of distance and emit a boundary
+//! where the combined inside-ness changes. Boundaries at the same distance are applied together
+//! before the state is compared, so coincident faces (a difference cutting exactly at a face,
+//! two touching solids) leave no zero-length sliver, and a span that only grazes (entry equal to
+//! exit) vanishes the same way in every operation. The subtracted operand's normals are flipped
+//! where it bounds the result.
+
+use crate::geom::{Prim, Ray, Span};
+use crate::math::{Real, V3};
+
+/// A CSG tree over primitives.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Csg<R> {
+    /// A primitive solid.
+    Prim(Prim<R>),
+    /// Points in either.
+    Union(Box<Csg<R>>, Box<Csg<R>>),
+    /// Points in both.
+    Intersection(Box<Csg<R>>, Box<Csg<R>>),
+    /// Points in the first and not the second.
+    Difference(Box<Csg<R>>, Box<Csg<R>>),
+}
+
+#[derive(Clone, Copy)]
+enum Op {
+    Union,
+    Intersection,
+    Difference,
+}
+
+impl<R: Real> Csg<R> {
+    /// The spans of the ray inside this solid, sorted and disjoint, appended to `out`.
+    pub fn spans(&self, ray: &Ray<R>, out: &mut Vec<Span<R>>) {
+        match self {
+            Csg::Prim(p) => out.extend(p.span(ray)),
+            Csg::Union(a, b) => combine(a, b, ray, Op::Union, out),
+            Csg::Intersection(a, b) => combine(a, b, ray, Op::Intersection, out),
+            Csg::Difference(a, b) => combine(a, b, ray, Op::Difference, out),
+        }
+    }
+
+    /// Whether the tree is a single primitive (the tracer skips span lists for those).
+    pub fn as_prim(&self) -> Option<&Prim<R>> {
+        match self {
+            Csg::Prim(p) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The nearest surface point along the ray beyond `tmin`: distance and outward normal.
+    pub fn first_hit(&self, ray: &Ray<R>, tmin: R) -> Option<(R, V3<R>)> {
+        if let Some(p) = self.as_prim() {
+            let s = p.span(ray)?;
+            return first_boundary(&s, tmin);
+        }
+        let mut spans = Vec::new();
+        self.spans(ray, &mut spans);
+        spans.iter().find_map(|s| first_boundary(s, tmin))
+    }
+}
+
+/// The first boundary of a span beyond `tmin`.
+#[inline]
+pub fn first_boundary<R: Real>(s: &Span<R>, tmin: R) -> Option<(R, V3<R>)> {
+    if s.t0 > tmin && s.t0.is_finite() {
+        Some((s.t0, s.n0))
+    } else if s.t1 > tmin && s.t1.is_finite() {
+        Some((s.t1, s.n1))
+    } else {
+        None
+    }
+}
+
+fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<Span<R>>) {
+    let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    a.spans(ray, &mut sa);
+    b.spans(ray, &mut sb);
+    // Events: (t, from_b, entering, normal).
+    let mut ev: Vec<(R, bool, bool, V3<R>)> = Vec::with_capacity(2 * (sa.len() + sb.len()));
+    for (list, from_b) in [(&sa, false), (&sb, true)] {
+        for s in list {
+            ev.push((s.t0, from_b, true, s.n0));
+            ev.push((s.t1, from_b, false, s.n1));
+        }
+    }
+    ev.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap_or(core::cmp::Ordering::Equal));
+    let inside = |ia: bool, ib: bool| match op {
+        Op::Union => ia || ib,
+        Op::Intersection => ia && ib,
+        Op::Difference => ia && !ib,
+    };
+    let (mut ia, mut ib) = (false, false);
+    let mut open: Option<(R, V3<R>)> = None;
+    let mut i = 0;
+    while i < ev.len() {
+        let t = ev[i].0;
+        let before = inside(ia, ib);
+        let mut normal = V3::splat(R::ZERO);
+        let mut chosen = false;
+        // Apply every event at this distance before comparing states.
+        while i < ev.len() && ev[i].0 == t {
+            let (_, from_b, entering, n) = ev[i];
+            if from_b { ib = entering } else { ia = entering }
+            // The boundary's normal comes from the operand whose change the result follows;
+            // a subtracted surface faces the other way.
+            let n = if from_b && matches!(op, Op::Difference) { -n } else { n };
+            if !chosen {
+                normal = n;
+                chosen = true;
+            } else if inside(ia, ib) != before {
+                normal = n;
+            }
+            i += 1;
+        }
+        let after = inside(ia, ib);
+        match (before, after) {
+            (false, true) => open = Some((t, normal)),
+            (true, false) => {
+                if let Some((t0, n0)) = open.take() {
+                    out.push(Span { t0, t1: t, n0, n1: normal });
+                }
+            }
+            _ => {}
+        }
+    }
+}

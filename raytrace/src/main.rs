@@ -1,0 +1,130 @@
+//! The `raytrace` command.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use raytrace::output::{png_bytes, stats_json, write_atomic};
+use raytrace::render::{render, Options, Technique};
+use raytrace::scene::Scene;
+use raytrace::trace::Limits;
+
+#[derive(Parser)]
+#[command(name = "raytrace", version, about = "A Whitted ray tracer on multic")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Render a scene (the built-in one when no file is given) to a PNG.
+    Render(RenderArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Tech {
+    Homogeneous,
+    Reference,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Scene file (.csg or .nff); the built-in scene when omitted.
+    scene: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(short, long, default_value = "render.png")]
+    output: PathBuf,
+    /// Technique.
+    #[arg(long, value_enum, default_value = "homogeneous")]
+    technique: Tech,
+    /// Image size WxH (overrides the scene's).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(usize, usize)>,
+    /// Tile side in pixels.
+    #[arg(long, default_value_t = 32)]
+    tile: usize,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Deepest reflection / refraction recursion.
+    #[arg(long, default_value_t = 5)]
+    max_depth: u32,
+    /// Adaptive depth threshold (Hall & Greenberg); 0 disables it.
+    #[arg(long, default_value_t = 1e-3)]
+    threshold: f64,
+    /// Write render statistics as JSON here.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+}
+
+fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WxH, found {s:?}"))?;
+    let p = |v: &str| v.trim().parse::<usize>().map_err(|e| format!("{v:?} in {s:?}: {e}"));
+    Ok((p(w)?, p(h)?))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Render(a) => match run_render(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("raytrace: {e}");
+                ExitCode::FAILURE
+            }
+        },
+    }
+}
+
+fn run_render(a: &RenderArgs) -> Result<(), String> {
+    if let Some(path) = &a.scene {
+        return Err(format!(
+            "{}: scene files are not supported yet (only the built-in scene renders); omit SCENE",
+            path.display()
+        ));
+    }
+    let mut scene = Scene::default_scene();
+    if let Some((w, h)) = a.size {
+        scene.camera.width = w;
+        scene.camera.height = h;
+    }
+    if !(a.threshold >= 0.0 && a.threshold.is_finite()) {
+        return Err(format!("--threshold {} must be a finite number >= 0", a.threshold));
+    }
+    let errs = scene.validate();
+    if !errs.is_empty() {
+        return Err(errs.join("\n"));
+    }
+    let opts = Options {
+        technique: match a.technique {
+            Tech::Homogeneous => Technique::Homogeneous,
+            Tech::Reference => Technique::Reference,
+        },
+        tile: a.tile,
+        threads: a.threads,
+        limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
+    };
+    let info = multic::isa();
+    let (frame, stats) = render(&scene, &opts)?;
+    write_atomic(&a.output, &png_bytes(&frame)?)?;
+    if let Some(p) = &a.stats {
+        write_atomic(p, stats_json(&stats, &frame, info.isa, info.lanes).as_bytes())?;
+    }
+    println!(
+        "{}: {}x{} on {} threads in {:.1} ms; {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate -> {}",
+        stats.technique,
+        frame.width,
+        frame.height,
+        stats.threads,
+        stats.time_total_ms,
+        stats.rays.primary,
+        stats.rays.secondary,
+        stats.rays.shadow,
+        stats.occupancy * 100.0,
+        stats.tiles_degenerate,
+        stats.tiles_total,
+        a.output.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,165 @@
+//! The techniques: the paper's homogeneous one (a master splits the image into tiles, pool
+//! workers trace each tile completely) and the f64 reference (the same tracer in f64, row by
+//! row), and what a render reports.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::math::Real;
+use crate::scene::Scene;
+use crate::trace::{Limits, RayCount, Tracer};
+
+/// How to render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Technique {
+    /// Tiles on the thread pool, each traced completely (primary and secondary rays), in f32.
+    Homogeneous,
+    /// The same tracer in f64 throughout: the accuracy reference.
+    Reference,
+}
+
+impl Technique {
+    /// The name the CLI and the stats use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Technique::Homogeneous => "homogeneous",
+            Technique::Reference => "reference",
+        }
+    }
+}
+
+/// Render settings.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// The technique.
+    pub technique: Technique,
+    /// Tile side in pixels (homogeneous).
+    pub tile: usize,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+    /// Ray-tree limits.
+    pub limits: Limits,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options { technique: Technique::Homogeneous, tile: 32, threads: None, limits: Limits::default() }
+    }
+}
+
+/// A rendered image and its per-pixel outputs.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Linear RGB, row-major from the top-left.
+    pub rgb: Vec<[f32; 3]>,
+    /// Object id of each primary ray's first hit (scene order), -1 for none.
+    pub ids: Vec<i32>,
+    /// Distance to each primary ray's first hit along its unit direction, +inf for none.
+    pub depth: Vec<f32>,
+}
+
+/// What a render measured.
+#[derive(Clone, Debug)]
+pub struct Stats {
+    /// Technique name.
+    pub technique: &'static str,
+    /// Threads used.
+    pub threads: usize,
+    /// Objects in the scene.
+    pub objects: usize,
+    /// Fraction of pixels whose primary ray hits an object.
+    pub occupancy: f64,
+    /// Tiles in the image.
+    pub tiles_total: usize,
+    /// Tiles where no primary ray hits.
+    pub tiles_degenerate: usize,
+    /// Wall time of the whole render, ms.
+    pub time_total_ms: f64,
+    /// Rays traced.
+    pub rays: RayCount,
+}
+
+/// Renders a scene. The scene must have passed [`Scene::validate`].
+///
+/// # Errors
+/// When the thread pool cannot be built or the tile size is zero.
+pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
+    if opts.tile == 0 {
+        return Err("tile size must be at least 1".into());
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        if t == 0 {
+            return Err("thread count must be at least 1".into());
+        }
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
+    let start = Instant::now();
+    let (frame, rays, tiles_total, tiles_degenerate) = pool.install(|| match opts.technique {
+        Technique::Homogeneous => tiled::<f32>(scene, opts),
+        Technique::Reference => tiled::<f64>(scene, &Options { tile: scene.camera.width.max(1), ..*opts }),
+    });
+    let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
+    let stats = Stats {
+        technique: opts.technique.name(),
+        threads: pool.current_num_threads(),
+        objects: scene.objects.len(),
+        occupancy: hits as f64 / frame.ids.len() as f64,
+        tiles_total,
+        tiles_degenerate,
+        time_total_ms: start.elapsed().as_secs_f64() * 1e3,
+        rays,
+    };
+    Ok((frame, stats))
+}
+
+/// Traces the image tile by tile on the current pool; each tile completely.
+fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usize) {
+    let tracer = Tracer::<R>::new(scene, opts.limits);
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let t = opts.tile;
+    let tiles: Vec<(usize, usize)> =
+        (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect();
+    let done: Vec<_> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let mut count = RayCount::default();
+            let mut px = Vec::with_capacity(t * t);
+            for y in y0..(y0 + t).min(h) {
+                for x in x0..(x0 + t).min(w) {
+                    let (c, hit) = tracer.pixel(x, y, &mut count);
+                    px.push((x, y, c, hit.map(|h| (h.object, h.t))));
+                }
+            }
+            (px, count)
+        })
+        .collect();
+    let mut frame = Frame {
+        width: w,
+        height: h,
+        rgb: vec![[0.0; 3]; w * h],
+        ids: vec![-1; w * h],
+        depth: vec![f32::INFINITY; w * h],
+    };
+    let mut rays = RayCount::default();
+    let mut degenerate = 0;
+    for (px, count) in done {
+        rays += count;
+        degenerate += usize::from(px.iter().all(|p| p.3.is_none()));
+        for (x, y, c, hit) in px {
+            let i = y * w + x;
+            frame.rgb[i] = [c.x.f64() as f32, c.y.f64() as f32, c.z.f64() as f32];
+            if let Some((obj, t)) = hit {
+                frame.ids[i] = obj as i32;
+                frame.depth[i] = t.f64() as f32;
+            }
+        }
+    }
+    (frame, rays, tiles.len(), degenerate)
+}

@@ -1,0 +1,206 @@
+//! Whitted shading: ambient, diffuse and specular light from each visible point light, mirror
+//! reflection and refraction (Snell's law, total internal reflection), stopped at a maximum
+//! depth and by Hall & Greenberg's adaptive test (a ray whose contribution to the pixel falls
+//! below a threshold is not traced).
+
+use crate::geom::{offset_origin, Ray};
+use crate::math::{Real, V3};
+use crate::scene::{Compiled, Scene};
+
+/// Ray-tree limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Deepest recursion: 0 traces primary rays and their shadow rays only.
+    pub max_depth: u32,
+    /// Hall & Greenberg's threshold: a secondary ray whose weight (the product of the
+    /// coefficients on its path) is below this is not traced. 0 disables the test.
+    pub threshold: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { max_depth: 5, threshold: 1e-3 }
+    }
+}
+
+/// Rays traced, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCount {
+    /// Primary rays.
+    pub primary: u64,
+    /// Reflection and refraction rays.
+    pub secondary: u64,
+    /// Shadow rays.
+    pub shadow: u64,
+}
+
+impl core::ops::AddAssign for RayCount {
+    fn add_assign(&mut self, o: RayCount) {
+        self.primary += o.primary;
+        self.secondary += o.secondary;
+        self.shadow += o.shadow;
+    }
+}
+
+/// A surface hit: distance, object and outward normal.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit<R> {
+    /// Distance along the (unit) ray direction.
+    pub t: R,
+    /// Object index in scene order.
+    pub object: usize,
+    /// Outward unit normal of the object's surface.
+    pub normal: V3<R>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Mat<R> {
+    colour: V3<R>,
+    diffuse: R,
+    specular: R,
+    shininess: R,
+    reflection: R,
+    transmission: R,
+    ior: R,
+}
+
+/// The scene ready to trace in precision `R`.
+#[derive(Clone, Debug)]
+pub struct Tracer<R> {
+    /// Geometry and camera.
+    pub scene: Compiled<R>,
+    mats: Vec<Mat<R>>,
+    obj_mat: Vec<usize>,
+    lights: Vec<(V3<R>, V3<R>)>,
+    ambient: V3<R>,
+    background: V3<R>,
+    limits: Limits,
+    /// Distances below this (relative to the hit magnitude) do not count as hits for rays that
+    /// leave a surface; primary rays use 0.
+    tmin_primary: R,
+}
+
+impl<R: Real> Tracer<R> {
+    /// Prepares a scene.
+    pub fn new(scene: &Scene, limits: Limits) -> Tracer<R> {
+        let v = |c: [f64; 3]| V3::<R>::of(c);
+        Tracer {
+            scene: Compiled::new(scene),
+            mats: scene
+                .materials
+                .iter()
+                .map(|m| Mat {
+                    colour: v(m.colour),
+                    diffuse: R::of(m.diffuse),
+                    specular: R::of(m.specular),
+                    shininess: R::of(m.shininess),
+                    reflection: R::of(m.reflection),
+                    transmission: R::of(m.transmission),
+                    ior: R::of(m.ior),
+                })
+                .collect(),
+            obj_mat: scene.objects.iter().map(|o| o.material).collect(),
+            lights: scene.lights.iter().map(|l| (v(l.pos), v(l.colour))).collect(),
+            ambient: v(scene.ambient),
+            background: v(scene.background),
+            limits,
+            tmin_primary: R::ZERO,
+        }
+    }
+
+    /// The nearest hit beyond `tmin`, over every object (exhaustive).
+    pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
+        let mut best: Option<Hit<R>> = None;
+        for (object, solid) in self.scene.solids.iter().enumerate() {
+            if let Some((t, normal)) = solid.first_hit(ray, tmin) {
+                if best.is_none_or(|b| t < b.t) {
+                    best = Some(Hit { t, object, normal });
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether anything lies on the ray between `tmin` and `tmax`.
+    fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
+        self.scene.solids.iter().any(|s| s.first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax))
+    }
+
+    /// The colour seen along a primary ray through pixel `(px, py)`, and its first hit.
+    pub fn pixel(&self, px: usize, py: usize, count: &mut RayCount) -> (V3<R>, Option<Hit<R>>) {
+        let ray = Ray { o: self.scene.eye, d: self.scene.primary_dir(px, py) };
+        count.primary += 1;
+        let hit = self.nearest(&ray, self.tmin_primary);
+        let colour = match hit {
+            Some(h) => self.shade(&ray, &h, 0, R::ONE, count),
+            None => self.background,
+        };
+        (colour, hit)
+    }
+
+    /// The colour of a hit (the shading the MIMD phase shares with every technique).
+    pub fn shade(&self, ray: &Ray<R>, hit: &Hit<R>, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
+        let m = self.mats[self.obj_mat[hit.object]];
+        let p = ray.o + ray.d * hit.t;
+        // The normal facing the incoming ray, and whether the ray is entering the solid.
+        let entering = hit.normal.dot(ray.d) <= R::ZERO;
+        let nf = if entering { hit.normal } else { -hit.normal };
+        let above = offset_origin(p, nf);
+        let mut c = self.ambient.mul_elem(m.colour) * m.diffuse.max(R::of(0.2));
+        for &(lp, lc) in &self.lights {
+            let to_l = lp - above;
+            let dist = to_l.length();
+            let l = to_l * (R::ONE / dist);
+            let ndl = nf.dot(l);
+            if ndl <= R::ZERO {
+                continue;
+            }
+            count.shadow += 1;
+            if self.occluded(&Ray { o: above, d: l }, R::ZERO, dist) {
+                continue;
+            }
+            c += m.colour.mul_elem(lc) * (m.diffuse * ndl);
+            if m.specular > R::ZERO {
+                // Phong: the light's mirror direction against the view direction.
+                let r = nf * (R::of(2.0) * ndl) - l;
+                let rv = -r.dot(ray.d);
+                if rv > R::ZERO {
+                    c += lc * (m.specular * rv.powf(m.shininess));
+                }
+            }
+        }
+        if depth >= self.limits.max_depth {
+            return c;
+        }
+        let threshold = R::of(self.limits.threshold);
+        let cosi = -nf.dot(ray.d);
+        let reflect_dir = ray.d + nf * (R::of(2.0) * cosi);
+        let mut kr = m.reflection;
+        if m.transmission > R::ZERO {
+            let eta = if entering { R::ONE / m.ior } else { m.ior };
+            let k = R::ONE - eta * eta * (R::ONE - cosi * cosi);
+            if k < R::ZERO {
+                // Total internal reflection: the transmitted part is reflected instead.
+                kr += m.transmission;
+            } else if weight * m.transmission >= threshold {
+                let dir = (ray.d * eta + nf * (eta * cosi - k.sqrt())).normalize();
+                let below = offset_origin(p, -nf);
+                c += self.trace(&Ray { o: below, d: dir }, depth + 1, weight * m.transmission, count)
+                    * m.transmission;
+            }
+        }
+        if kr > R::ZERO && weight * kr >= threshold {
+            c += self.trace(&Ray { o: above, d: reflect_dir.normalize() }, depth + 1, weight * kr, count) * kr;
+        }
+        c
+    }
+
+    /// The colour seen along a secondary ray.
+    fn trace(&self, ray: &Ray<R>, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
+        count.secondary += 1;
+        match self.nearest(ray, R::ZERO) {
+            Some(h) => self.shade(ray, &h, depth, weight, count),
+            None => self.background,
+        }
+    }
+}
