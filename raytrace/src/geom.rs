@@ -200,8 +200,8 @@ pub fn box_span<R: Real>(ray: &Ray<R>, lo: V3<R>, hi: V3<R>) -> Option<Span<R>> 
 /// scene sits, and stays tiny near the origin.
 #[inline]
 pub fn offset_origin<R: Real>(p: V3<R>, n: V3<R>) -> V3<R> {
-    // The error of a computed hit point is a few ulps of its largest coordinate; 64 ulps, plus
+    // The error of a computed hit point is a few ulps of its largest coordinate; 16 ulps, plus
     // an absolute floor for points at the origin, keeps clear of it.
-    let scale = R::of(64.0) * R::EPSILON * p.max_abs().max(R::ONE);
+    let scale = R::of(16.0) * R::EPSILON * p.max_abs().max(R::ONE);
     p + n * scale
 }

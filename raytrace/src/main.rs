@@ -22,10 +22,12 @@ enum Cmd {
     Render(RenderArgs),
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Tech {
     Homogeneous,
     Reference,
+    /// Every technique in turn, each to OUT-<technique>.png, with a table of times.
+    All,
 }
 
 #[derive(clap::Args)]
@@ -36,7 +38,7 @@ struct RenderArgs {
     #[arg(short, long, default_value = "render.png")]
     output: PathBuf,
     /// Technique.
-    #[arg(long, value_enum, default_value = "homogeneous")]
+    #[arg(long, value_enum, default_value = "all")]
     technique: Tech,
     /// Image size WxH (overrides the scene's).
     #[arg(long, value_parser = parse_size)]
@@ -96,19 +98,54 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     if !errs.is_empty() {
         return Err(errs.join("\n"));
     }
-    let opts = Options {
-        technique: match a.technique {
-            Tech::Homogeneous => Technique::Homogeneous,
-            Tech::Reference => Technique::Reference,
-        },
-        tile: a.tile,
-        threads: a.threads,
-        limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
+    let techniques: Vec<Technique> = match a.technique {
+        Tech::Homogeneous => vec![Technique::Homogeneous],
+        Tech::Reference => vec![Technique::Reference],
+        Tech::All => vec![Technique::Homogeneous, Technique::Reference],
     };
     let info = multic::isa();
-    let (frame, stats) = render(&scene, &opts)?;
-    write_atomic(&a.output, &png_bytes(&frame)?)?;
-    if let Some(p) = &a.stats {
+    println!("lanes: {info}");
+    let mut times = Vec::new();
+    for &technique in &techniques {
+        let opts = Options {
+            technique,
+            tile: a.tile,
+            threads: a.threads,
+            limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
+        };
+        let out = if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };
+        let stats_path = a.stats.as_ref().map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() });
+        let ms = render_one(&scene, &opts, &out, stats_path.as_deref(), &info)?;
+        times.push((technique.name(), ms));
+    }
+    if times.len() > 1 {
+        println!("\n| technique | time (ms) | speed vs reference |");
+        println!("|---|---:|---:|");
+        let reference = times.iter().find(|t| t.0 == "reference").map_or(1.0, |t| t.1);
+        for (name, ms) in &times {
+            println!("| {name} | {ms:.1} | {:.2}x |", reference / ms);
+        }
+    }
+    Ok(())
+}
+
+/// `dir/name.png` -> `dir/name-<tag>.png`.
+fn suffixed(p: &std::path::Path, tag: &str) -> PathBuf {
+    let stem = p.file_stem().map_or_else(|| "render".into(), |s| s.to_string_lossy().into_owned());
+    let ext = p.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    p.with_file_name(format!("{stem}-{tag}{ext}"))
+}
+
+fn render_one(
+    scene: &Scene,
+    opts: &Options,
+    out: &std::path::Path,
+    stats_path: Option<&std::path::Path>,
+    info: &multic::IsaInfo,
+) -> Result<f64, String> {
+    let (frame, stats) = render(scene, opts)?;
+    write_atomic(out, &png_bytes(&frame)?)?;
+    if let Some(p) = stats_path {
         write_atomic(p, stats_json(&stats, &frame, info.isa, info.lanes).as_bytes())?;
     }
     println!(
@@ -124,7 +161,7 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         stats.occupancy * 100.0,
         stats.tiles_degenerate,
         stats.tiles_total,
-        a.output.display()
+        out.display()
     );
-    Ok(())
+    Ok(stats.time_total_ms)
 }

@@ -103,12 +103,16 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
     let start = Instant::now();
     let (frame, rays, tiles_total, tiles_degenerate) = pool.install(|| match opts.technique {
         Technique::Homogeneous => tiled::<f32>(scene, opts),
-        Technique::Reference => tiled::<f64>(scene, &Options { tile: scene.camera.width.max(1), ..*opts }),
+        Technique::Reference => {
+            let side = scene.camera.width.max(scene.camera.height);
+            tiled::<f64>(scene, &Options { tile: side, ..*opts })
+        }
     });
     let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
     let stats = Stats {
         technique: opts.technique.name(),
-        threads: pool.current_num_threads(),
+        // The reference is one path: a single tile, so a single thread does the work.
+        threads: pool.current_num_threads().min(tiles_total),
         objects: scene.objects.len(),
         occupancy: hits as f64 / frame.ids.len() as f64,
         tiles_total,

@@ -78,6 +78,7 @@ pub struct Scene {
     pub objects: Vec<Object>,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn mat(name: &str, colour: [f64; 3], diffuse: f64, specular: f64, shininess: f64, reflection: f64, transmission: f64, ior: f64) -> Material {
     Material { name: name.into(), colour, diffuse, specular, shininess, reflection, transmission, ior }
 }
@@ -144,6 +145,34 @@ impl Scene {
             materials,
             objects,
         }
+    }
+
+    /// The same scene scaled by `s` about the origin, then moved by `t`: camera, lights and
+    /// every solid. A robust tracer renders the same picture for any `s > 0` and `t`.
+    pub fn transformed(&self, s: f64, t: [f64; 3]) -> Scene {
+        let p = |v: [f64; 3]| [v[0] * s + t[0], v[1] * s + t[1], v[2] * s + t[2]];
+        let mut out = self.clone();
+        out.camera.eye = p(self.camera.eye);
+        out.camera.look_at = p(self.camera.look_at);
+        for l in &mut out.lights {
+            l.pos = p(l.pos);
+        }
+        fn map(c: &Csg<f64>, s: f64, t: V3<f64>) -> Csg<f64> {
+            let f = |x: &Csg<f64>| Box::new(map(x, s, t));
+            match c {
+                Csg::Prim(Prim::Sphere { c, r }) => Csg::Prim(Prim::Sphere { c: *c * s + t, r: r * s }),
+                // n.p <= k  becomes  n.(p' - t)/s <= k, i.e. n.p' <= k s + n.t.
+                Csg::Prim(Prim::Plane { n, k }) => Csg::Prim(Prim::Plane { n: *n, k: k * s + n.dot(t) }),
+                Csg::Prim(Prim::Cuboid { lo, hi }) => Csg::Prim(Prim::Cuboid { lo: *lo * s + t, hi: *hi * s + t }),
+                Csg::Union(a, b) => Csg::Union(f(a), f(b)),
+                Csg::Intersection(a, b) => Csg::Intersection(f(a), f(b)),
+                Csg::Difference(a, b) => Csg::Difference(f(a), f(b)),
+            }
+        }
+        for o in &mut out.objects {
+            o.solid = map(&o.solid, s, V3::of(t));
+        }
+        out
     }
 
     /// Checks the values a renderer relies on; returns what is wrong, one line each.

@@ -112,10 +112,10 @@ impl<R: Real> Tracer<R> {
     pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
         let mut best: Option<Hit<R>> = None;
         for (object, solid) in self.scene.solids.iter().enumerate() {
-            if let Some((t, normal)) = solid.first_hit(ray, tmin) {
-                if best.is_none_or(|b| t < b.t) {
-                    best = Some(Hit { t, object, normal });
-                }
+            if let Some((t, normal)) = solid.first_hit(ray, tmin)
+                && best.is_none_or(|b| t < b.t)
+            {
+                best = Some(Hit { t, object, normal });
             }
         }
         best

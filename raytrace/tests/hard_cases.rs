@@ -1,0 +1,193 @@
+//! The numerically hard cases, each against the naive method it replaces, so the reason for
+//! every robust formula stays visible and cannot silently regress.
+
+use raytrace::csg::Csg;
+use raytrace::geom::{offset_origin, sphere_roots, Prim, Ray};
+use raytrace::math::{Real, V3};
+
+/// The textbook roots: `b^2 - 4ac` with the quadratic formula, for comparison only.
+fn naive_roots<R: Real>(ray: &Ray<R>, c: V3<R>, r: R) -> Option<(R, R)> {
+    let f = ray.o - c;
+    let b = R::of(2.0) * f.dot(ray.d);
+    let cc = f.dot(f) - r * r;
+    let disc = b * b - R::of(4.0) * cc;
+    if disc < R::ZERO {
+        return None;
+    }
+    let sq = disc.sqrt();
+    Some(((-b - sq) * R::of(0.5), (-b + sq) * R::of(0.5)))
+}
+
+fn ray<R: Real>(o: [f64; 3], d: [f64; 3]) -> Ray<R> {
+    let d = V3::<f64>::of(d).normalize();
+    Ray { o: V3::of(o), d: V3::of(d.to_f64()) }
+}
+
+/// Hit / miss of rays fanned across a unit sphere 1e4 away: the f32 robust test agrees with f64
+/// on every ray not within a hair (1e-3 of the radius) of the silhouette; the naive f32 test
+/// misclassifies many.
+#[test]
+fn small_sphere_far_away_is_classified_exactly() {
+    let (c, r) = ([0.0, 0.0, -1e4], 1.0);
+    let (mut robust_bad, mut naive_bad, mut checked) = (0, 0, 0);
+    for i in 0..=200 {
+        for j in 0..=20 {
+            // Directions whose closest approach ranges over 0..2 radii.
+            let x = (i as f64 / 100.0) * r;
+            let y = (j as f64 / 10.0 - 1.0) * 0.01;
+            let d = [x / 1e4, y / 1e4, -1.0];
+            let exact = {
+                let rr = ray::<f64>([0.0; 3], d);
+                let f = rr.o - V3::of(c);
+                let g = f - rr.d * f.dot(rr.d);
+                g.length() - r
+            };
+            if exact.abs() < 1e-3 * r {
+                continue; // on the silhouette: either answer is right to f32 precision
+            }
+            checked += 1;
+            let want = exact < 0.0;
+            let rf = ray::<f32>([0.0; 3], d);
+            robust_bad += usize::from(sphere_roots(&rf, V3::of(c), 1.0f32).is_some() != want);
+            naive_bad += usize::from(naive_roots(&rf, V3::of(c), 1.0f32).is_some() != want);
+        }
+    }
+    assert!(checked > 3000);
+    assert_eq!(robust_bad, 0, "robust f32 misclassified {robust_bad} of {checked}");
+    assert!(naive_bad > checked / 20, "the naive test should fail here; it missed only {naive_bad}");
+}
+
+/// A huge sphere (r = 1e4) just under the eye: the robust hit points lie on the surface to f32
+/// precision of the distance travelled; the naive ones are off by orders of magnitude more.
+#[test]
+fn huge_sphere_under_the_eye_hits_on_the_surface() {
+    let (c, r) = ([0.0, -1e4 - 1.0, 0.0], 1e4);
+    let (mut worst_robust, mut worst_naive) = (0.0f64, 0.0f64);
+    for i in 1..100 {
+        let d = [0.0, -1.0, -(i as f64) * 0.2];
+        let rf = ray::<f32>([0.0; 3], d);
+        let surf = |t: f32| {
+            let p = V3::<f64>::of(rf.o.to_f64()) + V3::<f64>::of(rf.d.to_f64()) * f64::from(t);
+            ((p - V3::of(c)).length() - r).abs() / f64::from(t)
+        };
+        let (t0, _) = sphere_roots(&rf, V3::of(c), 1e4f32).expect("hits");
+        let (n0, _) = naive_roots(&rf, V3::of(c), 1e4f32).expect("hits");
+        worst_robust = worst_robust.max(surf(t0));
+        worst_naive = worst_naive.max(surf(n0));
+    }
+    assert!(worst_robust < 1e-5, "robust: surface error {worst_robust} per unit distance");
+    assert!(worst_naive > 100.0 * worst_robust, "naive should be far worse: {worst_naive}");
+}
+
+/// Shadow rays from a sphere far from the origin, towards a light on the lit side, must not hit
+/// the sphere itself: the scaled offset gives no self-shadowing; a fixed 1e-4 offset does.
+#[test]
+fn no_self_shadowing_far_from_the_origin() {
+    let c = V3::<f32>::of([1e4, 1e4, 1e4]);
+    let r = 1.0f32;
+    let light = c + V3::of([0.0, 10.0, 0.0]);
+    let (mut robust, mut naive, mut lit) = (0, 0, 0);
+    for i in 0..40 {
+        for j in 0..40 {
+            let d = V3::<f64>::of([i as f64 / 40.0 - 0.5, -1.0, j as f64 / 40.0 - 0.5]).normalize();
+            let eye = c - V3::of((d * 5.0).to_f64());
+            let rr = Ray { o: eye, d: V3::of(d.to_f64()) };
+            let Some((t0, _)) = sphere_roots(&rr, c, r) else { continue };
+            let p = rr.o + rr.d * t0;
+            let n = (p - c).normalize();
+            let l = (light - p).normalize();
+            if n.dot(l) <= 0.1 {
+                continue;
+            }
+            lit += 1;
+            let blocked = |o: V3<f32>| {
+                sphere_roots(&Ray { o, d: l }, c, r).is_some_and(|(a, b)| (a > 0.0 && a < 1e3) || (b > 0.0 && b < 1e3))
+            };
+            robust += usize::from(blocked(offset_origin(p, n)));
+            naive += usize::from(blocked(p + n * 1e-4));
+        }
+    }
+    assert!(lit > 100);
+    assert_eq!(robust, 0, "self-shadowed with the scaled offset: {robust} of {lit}");
+    assert!(naive > 0, "a fixed offset should self-shadow at 1e4 (got 0 of {lit})");
+}
+
+/// A ray starting inside a sphere finds the exit.
+#[test]
+fn ray_inside_a_sphere_hits_the_exit() {
+    let s = Csg::Prim(Prim::Sphere { c: V3::<f32>::of([0.0, 0.0, -2.0]), r: 3.0 });
+    let (t, n) = s.first_hit(&ray::<f32>([0.0; 3], [0.0, 0.0, -1.0]), 0.0).unwrap();
+    assert!((t - 5.0).abs() < 1e-5, "{t}");
+    assert!((n.z + 1.0).abs() < 1e-6, "outward normal at the exit: {n:?}");
+}
+
+/// A tangent ray: the same classification and distance in f32 and f64.
+#[test]
+fn tangent_rays_classify_alike_in_both_precisions() {
+    let cases = [([1.0, 0.0, 0.0], [0.0, 0.0, -1.0]), ([0.0, 1.0, 0.0], [0.0, 0.0, -1.0]), ([-1.0, 0.0, 3.0], [0.0, 0.0, -1.0])];
+    for (o, d) in cases {
+        let a = sphere_roots(&ray::<f32>(o, d), V3::of([0.0, 0.0, -5.0]), 1.0f32);
+        let b = sphere_roots(&ray::<f64>(o, d), V3::of([0.0, 0.0, -5.0]), 1.0f64);
+        assert_eq!(a.is_some(), b.is_some(), "{o:?}");
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert_eq!(a.0, a.1, "tangent: both roots equal");
+        assert!((f64::from(a.0) - b.0).abs() < 1e-5);
+    }
+}
+
+/// A CSG difference whose cut shares faces with the solid: no zero-length slivers, the cut face
+/// found with the flipped normal.
+#[test]
+fn csg_difference_with_coincident_faces() {
+    let cube = |lo: [f64; 3], hi: [f64; 3]| Box::new(Csg::Prim(Prim::Cuboid { lo: V3::<f64>::of(lo), hi: V3::of(hi) }));
+    let s = Csg::Difference(cube([0.0; 3], [1.0; 3]), cube([0.0, 0.0, 0.5], [1.0, 1.0, 1.0]));
+    let r = ray::<f64>([0.5, 0.5, 2.0], [0.0, 0.0, -1.0]);
+    let mut spans = Vec::new();
+    s.spans(&r, &mut spans);
+    assert_eq!(spans.len(), 1, "{spans:?}");
+    assert_eq!((spans[0].t0, spans[0].t1), (1.5, 2.0));
+    assert_eq!(spans[0].n0, V3::of([0.0, 0.0, 1.0]), "the cut face faces the ray");
+    // Grazing along the shared side face (x = 0): no sliver either.
+    let g = ray::<f64>([0.0, 0.5, 2.0], [0.0, 0.0, -1.0]);
+    let mut spans = Vec::new();
+    s.spans(&g, &mut spans);
+    assert!(spans.iter().all(|sp| sp.t1 > sp.t0), "{spans:?}");
+}
+
+/// Total internal reflection inside glass gives a finite colour (no NaN from the square root).
+#[test]
+fn total_internal_reflection_has_no_nan() {
+    use raytrace::scene::{Camera, Light, Material, Object, Scene};
+    use raytrace::trace::{Hit, Limits, RayCount, Tracer};
+    let glass = Material {
+        name: "glass".into(),
+        colour: [1.0; 3],
+        diffuse: 0.1,
+        specular: 0.5,
+        shininess: 50.0,
+        reflection: 0.0,
+        transmission: 0.9,
+        ior: 1.5,
+    };
+    let scene = Scene {
+        camera: Camera { eye: [0.0, 0.0, 5.0], look_at: [0.0; 3], up: [0.0, 1.0, 0.0], fov_deg: 40.0, width: 8, height: 8 },
+        lights: vec![Light { pos: [3.0, 3.0, 3.0], colour: [1.0; 3] }],
+        ambient: [0.1; 3],
+        background: [0.2; 3],
+        materials: vec![glass],
+        objects: vec![Object { solid: Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), material: 0 }],
+    };
+    let tr = Tracer::<f32>::new(&scene, Limits { max_depth: 8, threshold: 0.0 });
+    // From inside, at a grazing angle to the surface: beyond the critical angle (41.8 deg).
+    let r = ray::<f32>([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]);
+    let r = Ray { o: V3::of([0.0, 0.9, 0.0]), d: r.d };
+    let (t, n) = scene_hit(&tr, &r);
+    let mut count = RayCount::default();
+    let c = tr.shade(&r, &Hit { t, object: 0, normal: n }, 0, 1.0, &mut count);
+    assert!(c.x.is_finite() && c.y.is_finite() && c.z.is_finite(), "{c:?}");
+    assert!(count.secondary > 0);
+    fn scene_hit(tr: &Tracer<f32>, r: &Ray<f32>) -> (f32, V3<f32>) {
+        let h = tr.nearest(r, 0.0).expect("inside the sphere");
+        (h.t, h.normal)
+    }
+}

@@ -1,0 +1,69 @@
+//! The techniques agree: homogeneous (f32) against the f64 reference, and the same scene scaled
+//! or moved far from the origin renders the same picture.
+
+use raytrace::render::{render, Frame, Options, Technique};
+use raytrace::scene::Scene;
+
+fn small() -> Scene {
+    let mut s = Scene::default_scene();
+    s.camera.width = 160;
+    s.camera.height = 120;
+    s
+}
+
+fn frame(scene: &Scene, technique: Technique) -> Frame {
+    render(scene, &Options { technique, ..Options::default() }).unwrap().0
+}
+
+/// Pixels whose object id differs, and the RMSE of the colour over the pixels whose ids agree.
+fn compare(a: &Frame, b: &Frame) -> (usize, f64) {
+    let mut bad = 0;
+    let (mut se, mut n) = (0.0, 0);
+    for i in 0..a.ids.len() {
+        if a.ids[i] != b.ids[i] {
+            bad += 1;
+            continue;
+        }
+        for k in 0..3 {
+            se += f64::from(a.rgb[i][k] - b.rgb[i][k]).powi(2);
+        }
+        n += 3;
+    }
+    (bad, (se / n as f64).sqrt())
+}
+
+/// Homogeneous f32 against the f64 reference on the built-in scene: ids differ on at most 0.2%
+/// of pixels (silhouettes), and colours agree to an RMSE of 2e-3 elsewhere.
+#[test]
+fn homogeneous_matches_the_reference() {
+    let s = small();
+    let (h, r) = (frame(&s, Technique::Homogeneous), frame(&s, Technique::Reference));
+    let (bad, rmse) = compare(&h, &r);
+    assert!(bad <= h.ids.len() / 500, "{bad} id mismatches");
+    assert!(rmse <= 2e-3, "rmse {rmse}");
+}
+
+/// The same scene scaled by 1e-3 and 1e3 and moved by 1e4 renders the same picture: ids differ
+/// on at most 1% of pixels and colours agree to an RMSE of 0.02 elsewhere (f32: the hit points
+/// of a scene 1e4 away carry only ~1e-3 of absolute precision).
+#[test]
+fn scaled_and_moved_scenes_render_the_same_picture() {
+    let base = frame(&small(), Technique::Homogeneous);
+    for (scale, shift) in [(1e-3, [0.0; 3]), (1e3, [0.0; 3]), (1.0, [1e4, 1e4, 1e4])] {
+        let s = small().transformed(scale, shift);
+        let f = frame(&s, Technique::Homogeneous);
+        let (bad, rmse) = compare(&base, &f);
+        assert!(bad <= base.ids.len() / 100, "scale {scale} shift {shift:?}: {bad} id mismatches");
+        assert!(rmse <= 0.02, "scale {scale} shift {shift:?}: rmse {rmse}");
+    }
+}
+
+/// Results do not depend on the thread count or the tile size.
+#[test]
+fn threads_and_tiles_do_not_change_the_image() {
+    let s = small();
+    let one = render(&s, &Options { threads: Some(1), tile: 7, ..Options::default() }).unwrap().0;
+    let two = render(&s, &Options { threads: Some(2), tile: 32, ..Options::default() }).unwrap().0;
+    assert_eq!(one.ids, two.ids);
+    assert_eq!(one.rgb, two.rgb);
+}
