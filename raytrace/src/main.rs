@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use raytrace::output::{png_bytes, stats_json, write_atomic};
+use raytrace::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
 use raytrace::render::{render, Options, Technique};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
@@ -58,6 +58,12 @@ struct RenderArgs {
     /// Write render statistics as JSON here.
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Write the object id each primary ray hits first (int32 .npy, height x width, -1: none).
+    #[arg(long)]
+    ids: Option<PathBuf>,
+    /// Write each primary ray's hit distance (float32 .npy, height x width, +inf: none).
+    #[arg(long)]
+    depth: Option<PathBuf>,
 }
 
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
@@ -114,8 +120,11 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
         };
         let out = if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };
-        let stats_path = a.stats.as_ref().map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() });
-        let ms = render_one(&scene, &opts, &out, stats_path.as_deref(), &info)?;
+        let tag = |p: &Option<PathBuf>| {
+            p.as_ref().map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() })
+        };
+        let extra = Extra { stats: tag(&a.stats), ids: tag(&a.ids), depth: tag(&a.depth) };
+        let ms = render_one(&scene, &opts, &out, &extra, &info)?;
         times.push((technique.name(), ms));
     }
     if times.len() > 1 {
@@ -136,17 +145,30 @@ fn suffixed(p: &std::path::Path, tag: &str) -> PathBuf {
     p.with_file_name(format!("{stem}-{tag}{ext}"))
 }
 
+/// Optional outputs beside the PNG.
+struct Extra {
+    stats: Option<PathBuf>,
+    ids: Option<PathBuf>,
+    depth: Option<PathBuf>,
+}
+
 fn render_one(
     scene: &Scene,
     opts: &Options,
     out: &std::path::Path,
-    stats_path: Option<&std::path::Path>,
+    extra: &Extra,
     info: &multic::IsaInfo,
 ) -> Result<f64, String> {
     let (frame, stats) = render(scene, opts)?;
     write_atomic(out, &png_bytes(&frame)?)?;
-    if let Some(p) = stats_path {
+    if let Some(p) = &extra.stats {
         write_atomic(p, stats_json(&stats, &frame, info.isa, info.lanes).as_bytes())?;
+    }
+    if let Some(p) = &extra.ids {
+        write_atomic(p, &ids_npy(&frame))?;
+    }
+    if let Some(p) = &extra.depth {
+        write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
         "{}: {}x{} on {} threads in {:.1} ms; {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate -> {}",

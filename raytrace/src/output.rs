@@ -72,3 +72,51 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         s.rays.shadow,
     )
 }
+
+/// A 2-D `.npy` array (NumPy format 1.0, little-endian, C order) of `i4` or `f4` values.
+fn npy(descr: &str, shape: (usize, usize), data: &[u8]) -> Vec<u8> {
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}), }}", shape.0, shape.1);
+    // Magic (6) + version (2) + header length (2) + header, padded with spaces to a multiple of
+    // 64 and ended by a newline.
+    let total = 10 + header.len() + 1;
+    header.push_str(&" ".repeat(total.next_multiple_of(64) - total));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+/// The object ids as an int32 `.npy` of shape (height, width); -1 where nothing is hit.
+pub fn ids_npy(frame: &Frame) -> Vec<u8> {
+    let data: Vec<u8> = frame.ids.iter().flat_map(|v| v.to_le_bytes()).collect();
+    npy("<i4", (frame.height, frame.width), &data)
+}
+
+/// The primary hit distances as a float32 `.npy` of shape (height, width); +inf where nothing is
+/// hit.
+pub fn depth_npy(frame: &Frame) -> Vec<u8> {
+    let data: Vec<u8> = frame.depth.iter().flat_map(|v| v.to_le_bytes()).collect();
+    npy("<f4", (frame.height, frame.width), &data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_aligned_and_parsable() {
+        let frame = Frame { width: 3, height: 2, rgb: vec![[0.0; 3]; 6], ids: vec![-1, 0, 1, 2, 3, 4], depth: vec![1.5; 6] };
+        let b = ids_npy(&frame);
+        assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
+        let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
+        assert_eq!((10 + hlen) % 64, 0);
+        let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
+        assert!(header.contains("'shape': (2, 3)") && header.contains("<i4") && header.ends_with('\n'));
+        assert_eq!(b.len(), 10 + hlen + 6 * 4);
+        assert_eq!(i32::from_le_bytes(b[10 + hlen..14 + hlen].try_into().unwrap()), -1);
+        assert_eq!(depth_npy(&frame).len(), 10 + hlen + 6 * 4);
+    }
+}
