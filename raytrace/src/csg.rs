@@ -103,7 +103,11 @@ fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<
         // Apply every event at this distance before comparing states.
         while i < ev.len() && ev[i].0 == t {
             let (_, from_b, entering, n) = ev[i];
-            if from_b { ib = entering } else { ia = entering }
+            if from_b {
+                ib = entering
+            } else {
+                ia = entering
+            }
             // The boundary's normal comes from the operand whose change the result follows;
             // a subtracted surface faces the other way.
             let n = if from_b && matches!(op, Op::Difference) { -n } else { n };

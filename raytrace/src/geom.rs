@@ -79,7 +79,9 @@ impl<R: Real> Prim<R> {
                 // The face the point is closest to.
                 let mut best = (R::INFINITY, V3::splat(R::ZERO));
                 for a in 0..3 {
-                    for (dist, sign) in [((p.get(a) - lo.get(a)).abs(), -R::ONE), ((hi.get(a) - p.get(a)).abs(), R::ONE)] {
+                    for (dist, sign) in
+                        [((p.get(a) - lo.get(a)).abs(), -R::ONE), ((hi.get(a) - p.get(a)).abs(), R::ONE)]
+                    {
                         if dist < best.0 {
                             let mut e = V3::splat(R::ZERO);
                             match a {

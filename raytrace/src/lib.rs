@@ -11,6 +11,7 @@
 
 pub mod csg;
 pub mod geom;
+pub mod lang;
 pub mod math;
 pub mod output;
 pub mod render;

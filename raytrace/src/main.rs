@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use raytrace::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
-use raytrace::render::{render, Options, Technique};
+use raytrace::render::{Options, Technique, render};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
 
@@ -78,7 +78,9 @@ fn main() -> ExitCode {
         Cmd::Render(a) => match run_render(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("raytrace: {e}");
+                for line in e.lines() {
+                    eprintln!("raytrace: {line}");
+                }
                 ExitCode::FAILURE
             }
         },
@@ -86,13 +88,10 @@ fn main() -> ExitCode {
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
-    if let Some(path) = &a.scene {
-        return Err(format!(
-            "{}: scene files are not supported yet (only the built-in scene renders); omit SCENE",
-            path.display()
-        ));
-    }
-    let mut scene = Scene::default_scene();
+    let mut scene = match &a.scene {
+        None => Scene::default_scene(),
+        Some(path) => load_scene(path)?,
+    };
     if let Some((w, h)) = a.size {
         scene.camera.width = w;
         scene.camera.height = h;
@@ -119,9 +118,11 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             threads: a.threads,
             limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
         };
-        let out = if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };
+        let out =
+            if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };
         let tag = |p: &Option<PathBuf>| {
-            p.as_ref().map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() })
+            p.as_ref()
+                .map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() })
         };
         let extra = Extra { stats: tag(&a.stats), ids: tag(&a.ids), depth: tag(&a.depth) };
         let ms = render_one(&scene, &opts, &out, &extra, &info)?;
@@ -136,6 +137,23 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Reads and parses a scene file, chosen by extension; every diagnostic on its own line.
+fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if ext == "nff" {
+        return Err(format!(
+            "{}: NFF files are not read yet; use the CSG scene language (.csg)",
+            path.display()
+        ));
+    }
+    if ext != "csg" {
+        return Err(format!("{}: unknown scene extension {ext:?}; expected .csg", path.display()));
+    }
+    let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    raytrace::lang::parse(&src)
+        .map_err(|errs| errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n"))
 }
 
 /// `dir/name.png` -> `dir/name-<tag>.png`.

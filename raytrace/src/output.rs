@@ -75,7 +75,8 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
 
 /// A 2-D `.npy` array (NumPy format 1.0, little-endian, C order) of `i4` or `f4` values.
 fn npy(descr: &str, shape: (usize, usize), data: &[u8]) -> Vec<u8> {
-    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}), }}", shape.0, shape.1);
+    let mut header =
+        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}), }}", shape.0, shape.1);
     // Magic (6) + version (2) + header length (2) + header, padded with spaces to a multiple of
     // 64 and ended by a newline.
     let total = 10 + header.len() + 1;
@@ -108,7 +109,13 @@ mod tests {
 
     #[test]
     fn npy_header_is_aligned_and_parsable() {
-        let frame = Frame { width: 3, height: 2, rgb: vec![[0.0; 3]; 6], ids: vec![-1, 0, 1, 2, 3, 4], depth: vec![1.5; 6] };
+        let frame = Frame {
+            width: 3,
+            height: 2,
+            rgb: vec![[0.0; 3]; 6],
+            ids: vec![-1, 0, 1, 2, 3, 4],
+            depth: vec![1.5; 6],
+        };
         let b = ids_npy(&frame);
         assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
         let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;

@@ -79,7 +79,16 @@ pub struct Scene {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn mat(name: &str, colour: [f64; 3], diffuse: f64, specular: f64, shininess: f64, reflection: f64, transmission: f64, ior: f64) -> Material {
+fn mat(
+    name: &str,
+    colour: [f64; 3],
+    diffuse: f64,
+    specular: f64,
+    shininess: f64,
+    reflection: f64,
+    transmission: f64,
+    ior: f64,
+) -> Material {
     Material { name: name.into(), colour, diffuse, specular, shininess, reflection, transmission, ior }
 }
 
@@ -104,10 +113,7 @@ impl Scene {
             mat("blue", [0.15, 0.3, 0.85], 0.8, 0.5, 60.0, 0.15, 0.0, 1.0),
         ];
         let objects = vec![
-            Object {
-                solid: Csg::Prim(Prim::Plane { n: V3::of([0.0, 1.0, 0.0]), k: 0.0 }),
-                material: 0,
-            },
+            Object { solid: Csg::Prim(Prim::Plane { n: V3::of([0.0, 1.0, 0.0]), k: 0.0 }), material: 0 },
             Object { solid: *sphere([-1.6, 1.0, -0.5], 1.0), material: 1 },
             Object { solid: *sphere([0.9, 0.8, 1.4], 0.8), material: 2 },
             Object {
@@ -163,7 +169,9 @@ impl Scene {
                 Csg::Prim(Prim::Sphere { c, r }) => Csg::Prim(Prim::Sphere { c: *c * s + t, r: r * s }),
                 // n.p <= k  becomes  n.(p' - t)/s <= k, i.e. n.p' <= k s + n.t.
                 Csg::Prim(Prim::Plane { n, k }) => Csg::Prim(Prim::Plane { n: *n, k: k * s + n.dot(t) }),
-                Csg::Prim(Prim::Cuboid { lo, hi }) => Csg::Prim(Prim::Cuboid { lo: *lo * s + t, hi: *hi * s + t }),
+                Csg::Prim(Prim::Cuboid { lo, hi }) => {
+                    Csg::Prim(Prim::Cuboid { lo: *lo * s + t, hi: *hi * s + t })
+                }
                 Csg::Union(a, b) => Csg::Union(f(a), f(b)),
                 Csg::Intersection(a, b) => Csg::Intersection(f(a), f(b)),
                 Csg::Difference(a, b) => Csg::Difference(f(a), f(b)),

@@ -3,7 +3,7 @@
 //! depth and by Hall & Greenberg's adaptive test (a ray whose contribution to the pixel falls
 //! below a threshold is not traced).
 
-use crate::geom::{offset_origin, Ray};
+use crate::geom::{Ray, offset_origin};
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, Scene};
 
@@ -190,7 +190,8 @@ impl<R: Real> Tracer<R> {
             }
         }
         if kr > R::ZERO && weight * kr >= threshold {
-            c += self.trace(&Ray { o: above, d: reflect_dir.normalize() }, depth + 1, weight * kr, count) * kr;
+            c +=
+                self.trace(&Ray { o: above, d: reflect_dir.normalize() }, depth + 1, weight * kr, count) * kr;
         }
         c
     }

@@ -2,7 +2,7 @@
 //! every robust formula stays visible and cannot silently regress.
 
 use raytrace::csg::Csg;
-use raytrace::geom::{offset_origin, sphere_roots, Prim, Ray};
+use raytrace::geom::{Prim, Ray, offset_origin, sphere_roots};
 use raytrace::math::{Real, V3};
 
 /// The textbook roots: `b^2 - 4ac` with the quadratic formula, for comparison only.
@@ -101,7 +101,8 @@ fn no_self_shadowing_far_from_the_origin() {
             }
             lit += 1;
             let blocked = |o: V3<f32>| {
-                sphere_roots(&Ray { o, d: l }, c, r).is_some_and(|(a, b)| (a > 0.0 && a < 1e3) || (b > 0.0 && b < 1e3))
+                sphere_roots(&Ray { o, d: l }, c, r)
+                    .is_some_and(|(a, b)| (a > 0.0 && a < 1e3) || (b > 0.0 && b < 1e3))
             };
             robust += usize::from(blocked(offset_origin(p, n)));
             naive += usize::from(blocked(p + n * 1e-4));
@@ -124,7 +125,11 @@ fn ray_inside_a_sphere_hits_the_exit() {
 /// A tangent ray: the same classification and distance in f32 and f64.
 #[test]
 fn tangent_rays_classify_alike_in_both_precisions() {
-    let cases = [([1.0, 0.0, 0.0], [0.0, 0.0, -1.0]), ([0.0, 1.0, 0.0], [0.0, 0.0, -1.0]), ([-1.0, 0.0, 3.0], [0.0, 0.0, -1.0])];
+    let cases = [
+        ([1.0, 0.0, 0.0], [0.0, 0.0, -1.0]),
+        ([0.0, 1.0, 0.0], [0.0, 0.0, -1.0]),
+        ([-1.0, 0.0, 3.0], [0.0, 0.0, -1.0]),
+    ];
     for (o, d) in cases {
         let a = sphere_roots(&ray::<f32>(o, d), V3::of([0.0, 0.0, -5.0]), 1.0f32);
         let b = sphere_roots(&ray::<f64>(o, d), V3::of([0.0, 0.0, -5.0]), 1.0f64);
@@ -139,7 +144,9 @@ fn tangent_rays_classify_alike_in_both_precisions() {
 /// found with the flipped normal.
 #[test]
 fn csg_difference_with_coincident_faces() {
-    let cube = |lo: [f64; 3], hi: [f64; 3]| Box::new(Csg::Prim(Prim::Cuboid { lo: V3::<f64>::of(lo), hi: V3::of(hi) }));
+    let cube = |lo: [f64; 3], hi: [f64; 3]| {
+        Box::new(Csg::Prim(Prim::Cuboid { lo: V3::<f64>::of(lo), hi: V3::of(hi) }))
+    };
     let s = Csg::Difference(cube([0.0; 3], [1.0; 3]), cube([0.0, 0.0, 0.5], [1.0, 1.0, 1.0]));
     let r = ray::<f64>([0.5, 0.5, 2.0], [0.0, 0.0, -1.0]);
     let mut spans = Vec::new();
@@ -170,7 +177,14 @@ fn total_internal_reflection_has_no_nan() {
         ior: 1.5,
     };
     let scene = Scene {
-        camera: Camera { eye: [0.0, 0.0, 5.0], look_at: [0.0; 3], up: [0.0, 1.0, 0.0], fov_deg: 40.0, width: 8, height: 8 },
+        camera: Camera {
+            eye: [0.0, 0.0, 5.0],
+            look_at: [0.0; 3],
+            up: [0.0, 1.0, 0.0],
+            fov_deg: 40.0,
+            width: 8,
+            height: 8,
+        },
         lights: vec![Light { pos: [3.0, 3.0, 3.0], colour: [1.0; 3] }],
         ambient: [0.1; 3],
         background: [0.2; 3],

@@ -1,7 +1,7 @@
 //! The techniques agree: homogeneous (f32) against the f64 reference, and the same scene scaled
 //! or moved far from the origin renders the same picture.
 
-use raytrace::render::{render, Frame, Options, Technique};
+use raytrace::render::{Frame, Options, Technique, render};
 use raytrace::scene::Scene;
 
 fn small() -> Scene {

@@ -1,0 +1,123 @@
+//! The `raytrace` command end to end: renders write their files, bad input writes nothing and
+//! exits non-zero with one line per error naming file, line and column.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_raytrace"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("raytrace-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn render_writes_png_ids_depth_and_stats() {
+    let d = tmpdir("ok");
+    let out = bin()
+        .args(["render", "--technique", "homogeneous", "--size", "64x48", "-o"])
+        .arg(d.join("a.png"))
+        .arg("--ids")
+        .arg(d.join("ids.npy"))
+        .arg("--depth")
+        .arg(d.join("depth.npy"))
+        .arg("--stats")
+        .arg(d.join("s.json"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let png = std::fs::read(d.join("a.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert_eq!(std::fs::read(d.join("ids.npy")).unwrap().len(), 128 + 64 * 48 * 4);
+    let stats = std::fs::read_to_string(d.join("s.json")).unwrap();
+    for key in [
+        "technique",
+        "width",
+        "height",
+        "objects",
+        "occupancy",
+        "tiles_total",
+        "tiles_degenerate",
+        "threads",
+        "isa",
+        "lanes",
+        "time_total_ms",
+        "rays_primary",
+        "rays_secondary",
+    ] {
+        assert!(stats.contains(&format!("\"{key}\"")), "{key} missing from {stats}");
+    }
+}
+
+#[test]
+fn the_scene_file_renders_like_the_built_in_scene() {
+    let d = tmpdir("file");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/default.csg");
+    for (args, name) in [(vec![scene], "f.png"), (vec![], "b.png")] {
+        let st = bin()
+            .arg("render")
+            .args(&args)
+            .args(["--technique", "homogeneous", "--size", "48x36", "-o"])
+            .arg(d.join(name))
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    assert_eq!(std::fs::read(d.join("f.png")).unwrap(), std::fs::read(d.join("b.png")).unwrap());
+}
+
+#[test]
+fn bad_scenes_fail_with_diagnostics_and_write_nothing() {
+    let d = tmpdir("bad");
+    let cases = [
+        (
+            "truncated.csg",
+            "camera { eye 0 0 5\n",
+            vec!["truncated.csg:2:1: error: expected '}' to close camera, found end of file"],
+        ),
+        (
+            "typo.csg",
+            "camera { }\nmaterial m { }\nobjekt m { }\n",
+            vec!["typo.csg:3:1: error: unknown keyword 'objekt'"],
+        ),
+        (
+            "nan.csg",
+            "camera { fov nan }\n",
+            vec!["nan.csg:1:14: error: expected a finite number for fov, found 'nan'"],
+        ),
+        (
+            "radius.csg",
+            "camera { }\nmaterial m { }\nobject m { sphere { centre 0 0 0 radius -1 } }\nobject m { sphere { centre 0 0 0 radius 0 } }\n",
+            vec![
+                "radius.csg:3:41: error: expected a radius > 0, found '-1'",
+                "radius.csg:4:41: error: expected a radius > 0, found '0'",
+            ],
+        ),
+    ];
+    for (name, src, want) in cases {
+        let path = d.join(name);
+        std::fs::write(&path, src).unwrap();
+        let png = d.join(format!("{name}.png"));
+        let out = bin().arg("render").arg(&path).arg("-o").arg(&png).output().unwrap();
+        assert!(!out.status.success(), "{name} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), want.len(), "{name}: {err}");
+        for (l, w) in lines.iter().zip(&want) {
+            assert!(l.ends_with(&w[..]) || l.contains(w), "{name}: got {l:?}, want {w:?}");
+        }
+        assert!(!png.exists(), "{name}: no output may be written");
+        assert!(
+            std::fs::read_dir(&d).unwrap().all(|e| !e
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp")),
+            "no temporary left"
+        );
+    }
+}

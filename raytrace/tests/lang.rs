@@ -1,0 +1,110 @@
+//! The scene language: good and bad inputs as data, with the diagnostics they must give.
+
+use raytrace::lang::parse;
+use raytrace::scene::Scene;
+
+#[test]
+fn the_default_scene_file_parses_to_the_built_in_scene() {
+    let src = include_str!("../scenes/default.csg");
+    assert_eq!(parse(src).unwrap(), Scene::default_scene());
+}
+
+const HEAD: &str =
+    "camera { eye 0 0 5 look_at 0 0 0 up 0 1 0 fov 40 resolution 64 48 }\nmaterial m { colour 1 0 0 }\n";
+
+/// (scene body after HEAD, expected diagnostics as "line:col: text fragment"). Lines count from
+/// the first line of HEAD, which has two lines.
+const BAD: &[(&str, &[&str])] = &[
+    ("object m { sphere { centre 0 0 0 radius -1 } }", &["3:41: expected a radius > 0, found '-1'"]),
+    (
+        "object m { sphere { centre 0 0 NaN radius 1 } }",
+        &["3:32: expected a finite number for the centre, found 'NaN'"],
+    ),
+    (
+        "object m { sphere { centre 0 0 inf radius 1 } }",
+        &["3:32: expected a finite number for the centre, found 'inf'"],
+    ),
+    (
+        "object m { spher { centre 0 0 0 radius 1 } }",
+        &["3:12: expected a solid (sphere, plane, box, union, intersection, difference), found 'spher'"],
+    ),
+    ("objekt m { sphere { centre 0 0 0 radius 1 } }", &["3:1: unknown keyword 'objekt'"]),
+    (
+        "object m { sphere { centre 0 0 0 radius 1 }",
+        &["3:44: expected '}' after the object's solid, found end of file"],
+    ),
+    ("object m { sphere { centre 0 0 0", &["3:33: expected '}' to close sphere, found end of file"]),
+    ("object q { sphere { centre 0 0 0 radius 1 } }", &["3:8: unknown material 'q'"]),
+    ("object m { sphere { centre 0 0 0 radius 1 colour 1 } }", &["3:43: unknown keyword 'colour' in sphere"]),
+    (
+        "object m { union { sphere { centre 0 0 0 radius 1 } } }",
+        &["3:12: union needs at least two solids, found 1"],
+    ),
+    ("object m { box { min 1 1 1 max 0 2 2 } }", &["3:12: box: min must not exceed max"]),
+    ("material m2 { diffuse 1.5 }", &["3:23: expected diffuse in [0, 1], found '1.5'"]),
+    (
+        "object m { sphere { centre 0 0 0 radius 1x } }",
+        &["3:41: expected a number for the radius, found '1x'"],
+    ),
+    // Several errors are all reported, in order.
+    (
+        "object m { sphere { centre 0 0 0 radius -2 } }\nobject m { plane { normal 0 0 0 } }\nobjekt",
+        &["3:41: expected a radius > 0", "4:27: expected a non-zero normal", "5:1: unknown keyword 'objekt'"],
+    ),
+];
+
+#[test]
+fn bad_scenes_give_one_diagnostic_per_error_with_line_and_column() {
+    for (body, want) in BAD {
+        let src = format!("{HEAD}{body}");
+        let errs = parse(&src).expect_err(body);
+        let got: Vec<String> = errs.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
+        assert_eq!(got.len(), want.len(), "{body}\ngot: {got:#?}");
+        for (g, w) in got.iter().zip(want.iter()) {
+            assert!(
+                g.starts_with(w.split(": ").next().unwrap()) && g.contains(&w[w.find(": ").unwrap() + 2..]),
+                "{body}\ngot:  {g}\nwant: {w}"
+            );
+        }
+    }
+}
+
+#[test]
+fn missing_camera_and_bad_resolution_are_refused() {
+    let errs = parse("material m { }\nobject m { sphere { centre 0 0 0 radius 1 } }").unwrap_err();
+    assert!(errs.iter().any(|d| d.message.contains("no camera")));
+    let errs = parse("camera { resolution 0 480 }").unwrap_err();
+    assert_eq!(errs[0].message, "expected a whole number of pixels in 1..=32768, found '0'");
+    let errs = parse("camera { resolution 100000 480 }").unwrap_err();
+    assert!(errs[0].message.contains("1..=32768"));
+}
+
+#[test]
+fn transforms_scale_then_translate() {
+    let src = format!("{HEAD}object m {{ sphere {{ centre 1 0 0 radius 1 scale 2 translate 0 3 0 }} }}");
+    let s = parse(&src).unwrap();
+    let want = raytrace::csg::Csg::Prim(raytrace::geom::Prim::Sphere {
+        c: raytrace::math::V3::of([2.0, 3.0, 0.0]),
+        r: 2.0,
+    });
+    assert_eq!(s.objects[0].solid, want);
+}
+
+proptest::proptest! {
+    /// Whatever the input, the parser returns (a scene or diagnostics) and never panics; every
+    /// diagnostic points inside the text.
+    #[test]
+    fn the_parser_never_panics(words in proptest::collection::vec(proptest::sample::select(vec![
+        "camera", "{", "}", "eye", "1", "-2.5", "nan", "inf", "1e400", "x", "material", "m", "object",
+        "sphere", "centre", "radius", "union", "difference", "box", "min", "max", "plane", "normal",
+        "light", "position", "\n", "#", "resolution", "0", "99999", "fov", "scale", "translate", "é",
+    ]), 0..60)) {
+        let src = words.join(" ");
+        if let Err(errs) = parse(&src) {
+            let lines = src.matches('\n').count() + 1;
+            for d in errs {
+                proptest::prop_assert!(d.line >= 1 && d.line <= lines && d.col >= 1, "{d:?} in {src:?}");
+            }
+        }
+    }
+}
