@@ -129,11 +129,11 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         times.push((technique.name(), ms));
     }
     if times.len() > 1 {
-        println!("\n| technique | time (ms) | speed vs reference |");
-        println!("|---|---:|---:|");
-        let reference = times.iter().find(|t| t.0 == "reference").map_or(1.0, |t| t.1);
-        for (name, ms) in &times {
-            println!("| {name} | {ms:.1} | {:.2}x |", reference / ms);
+        println!("\n| technique | total (ms) | primary (ms) | secondary (ms) | speed vs reference |");
+        println!("|---|---:|---:|---:|---:|");
+        let reference = times.iter().find(|t| t.0 == "reference").map_or(1.0, |t| t.1.0);
+        for (name, (ms, p, s)) in &times {
+            println!("| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x |", reference / ms);
         }
     }
     Ok(())
@@ -176,7 +176,7 @@ fn render_one(
     out: &std::path::Path,
     extra: &Extra,
     info: &multic::IsaInfo,
-) -> Result<f64, String> {
+) -> Result<(f64, f64, f64), String> {
     let (frame, stats) = render(scene, opts)?;
     write_atomic(out, &png_bytes(&frame)?)?;
     if let Some(p) = &extra.stats {
@@ -189,12 +189,14 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
-        "{}: {}x{} on {} threads in {:.1} ms; {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate -> {}",
+        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate -> {}",
         stats.technique,
         frame.width,
         frame.height,
         stats.threads,
         stats.time_total_ms,
+        stats.time_primary_ms,
+        stats.time_secondary_ms,
         stats.rays.primary,
         stats.rays.secondary,
         stats.rays.shadow,
@@ -203,5 +205,5 @@ fn render_one(
         stats.tiles_total,
         out.display()
     );
-    Ok(stats.time_total_ms)
+    Ok((stats.time_total_ms, stats.time_primary_ms, stats.time_secondary_ms))
 }

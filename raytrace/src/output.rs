@@ -54,7 +54,8 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         concat!(
             "{{\"technique\":\"{}\",\"width\":{},\"height\":{},\"objects\":{},\"occupancy\":{:.6},",
             "\"tiles_total\":{},\"tiles_degenerate\":{},\"threads\":{},\"isa\":\"{}\",\"lanes\":{},",
-            "\"time_total_ms\":{:.3},\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{}}}\n"
+            "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
+            "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{}}}\n"
         ),
         s.technique,
         frame.width,
@@ -67,6 +68,8 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         isa,
         lanes,
         s.time_total_ms,
+        s.time_primary_ms,
+        s.time_secondary_ms,
         s.rays.primary,
         s.rays.secondary,
         s.rays.shadow,

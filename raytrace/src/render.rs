@@ -80,6 +80,13 @@ pub struct Stats {
     pub tiles_degenerate: usize,
     /// Wall time of the whole render, ms.
     pub time_total_ms: f64,
+    /// Time in the primary phase (primary rays and their nearest hits), ms, summed over the
+    /// workers and divided by the thread count (so that primary + secondary is about the
+    /// wall time when the workers are busy).
+    pub time_primary_ms: f64,
+    /// Time in the secondary phase (shading, shadow rays, reflection and refraction), ms, on
+    /// the same scale.
+    pub time_secondary_ms: f64,
     /// Rays traced.
     pub rays: RayCount,
 }
@@ -101,7 +108,7 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
     }
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
-    let (frame, rays, tiles_total, tiles_degenerate) = pool.install(|| match opts.technique {
+    let (frame, rays, tiles_total, tiles_degenerate, phase_ms) = pool.install(|| match opts.technique {
         Technique::Homogeneous => tiled::<f32>(scene, opts),
         Technique::Reference => {
             let side = scene.camera.width.max(scene.camera.height);
@@ -109,7 +116,10 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
         }
     });
     let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
+    let workers = pool.current_num_threads().min(tiles_total).max(1) as f64;
     let stats = Stats {
+        time_primary_ms: phase_ms.0 / workers,
+        time_secondary_ms: phase_ms.1 / workers,
         technique: opts.technique.name(),
         // The reference is one path: a single tile, so a single thread does the work.
         threads: pool.current_num_threads().min(tiles_total),
@@ -124,7 +134,7 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
 }
 
 /// Traces the image tile by tile on the current pool; each tile completely.
-fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usize) {
+fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usize, (f64, f64)) {
     let tracer = Tracer::<R>::new(scene, opts.limits);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
@@ -133,15 +143,26 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usi
     let done: Vec<_> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
+            // The tile's primary rays first, then their shading, timed apart.
             let mut count = RayCount::default();
-            let mut px = Vec::with_capacity(t * t);
+            let t0 = Instant::now();
+            let mut prim = Vec::with_capacity(t * t);
             for y in y0..(y0 + t).min(h) {
                 for x in x0..(x0 + t).min(w) {
-                    let (c, hit) = tracer.pixel(x, y, &mut count);
-                    px.push((x, y, c, hit.map(|h| (h.object, h.t))));
+                    let (ray, hit) = tracer.primary(x, y, &mut count);
+                    prim.push((x, y, ray, hit));
                 }
             }
-            (px, count)
+            let t1 = Instant::now();
+            let px: Vec<_> = prim
+                .iter()
+                .map(|(x, y, ray, hit)| {
+                    let c = tracer.shade_primary(ray, hit.as_ref(), &mut count);
+                    (*x, *y, c, hit.map(|h| (h.object, h.t)))
+                })
+                .collect();
+            let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+            (px, count, (ms(t0, t1), ms(t1, Instant::now())))
         })
         .collect();
     let mut frame = Frame {
@@ -153,8 +174,11 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usi
     };
     let mut rays = RayCount::default();
     let mut degenerate = 0;
-    for (px, count) in done {
+    let mut phase = (0.0, 0.0);
+    for (px, count, (p, s)) in done {
         rays += count;
+        phase.0 += p;
+        phase.1 += s;
         degenerate += usize::from(px.iter().all(|p| p.3.is_none()));
         for (x, y, c, hit) in px {
             let i = y * w + x;
@@ -165,5 +189,5 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usi
             }
         }
     }
-    (frame, rays, tiles.len(), degenerate)
+    (frame, rays, tiles.len(), degenerate, phase)
 }

@@ -128,14 +128,25 @@ impl<R: Real> Tracer<R> {
 
     /// The colour seen along a primary ray through pixel `(px, py)`, and its first hit.
     pub fn pixel(&self, px: usize, py: usize, count: &mut RayCount) -> (V3<R>, Option<Hit<R>>) {
+        let (ray, hit) = self.primary(px, py, count);
+        (self.shade_primary(&ray, hit.as_ref(), count), hit)
+    }
+
+    /// The primary ray through pixel `(px, py)` and its first hit: the primary phase.
+    pub fn primary(&self, px: usize, py: usize, count: &mut RayCount) -> (Ray<R>, Option<Hit<R>>) {
         let ray = Ray { o: self.scene.eye, d: self.scene.primary_dir(px, py) };
         count.primary += 1;
         let hit = self.nearest(&ray, self.tmin_primary);
-        let colour = match hit {
-            Some(h) => self.shade(&ray, &h, 0, R::ONE, count),
+        (ray, hit)
+    }
+
+    /// The colour of a primary ray given its first hit: the secondary phase (local shading,
+    /// shadow rays and the ray tree), or the background.
+    pub fn shade_primary(&self, ray: &Ray<R>, hit: Option<&Hit<R>>, count: &mut RayCount) -> V3<R> {
+        match hit {
+            Some(h) => self.shade(ray, h, 0, R::ONE, count),
             None => self.background,
-        };
-        (colour, hit)
+        }
     }
 
     /// The colour of a hit (the shading the MIMD phase shares with every technique).
