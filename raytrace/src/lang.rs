@@ -633,3 +633,73 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
         Err(p.errs)
     }
 }
+
+/// Writes a scene in the scene language; [`parse`] reads it back to the same scene (numbers are
+/// written with Rust's shortest round-trip formatting).
+pub fn write(scene: &Scene) -> String {
+    use std::fmt::Write;
+    let v = |a: [f64; 3]| format!("{} {} {}", a[0], a[1], a[2]);
+    let mut s = String::new();
+    let c = &scene.camera;
+    let _ = writeln!(
+        s,
+        "camera {{\n  eye {}\n  look_at {}\n  up {}\n  fov {}\n  resolution {} {}\n}}",
+        v(c.eye),
+        v(c.look_at),
+        v(c.up),
+        c.fov_deg,
+        c.width,
+        c.height
+    );
+    let _ = writeln!(s, "ambient {}\nbackground {}", v(scene.ambient), v(scene.background));
+    for l in &scene.lights {
+        let _ = writeln!(s, "light {{ position {}  colour {} }}", v(l.pos), v(l.colour));
+    }
+    for m in &scene.materials {
+        let _ = writeln!(
+            s,
+            "material {} {{ colour {}  diffuse {}  specular {}  shininess {}  reflection {}  transmission {}  ior {} }}",
+            m.name,
+            v(m.colour),
+            m.diffuse,
+            m.specular,
+            m.shininess,
+            m.reflection,
+            m.transmission,
+            m.ior
+        );
+    }
+    fn solid(c: &Csg<f64>, out: &mut String) {
+        let v = |a: V3<f64>| format!("{} {} {}", a.x, a.y, a.z);
+        match c {
+            Csg::Prim(Prim::Sphere { c, r }) => {
+                out.push_str(&format!("sphere {{ centre {}  radius {} }}", v(*c), r))
+            }
+            Csg::Prim(Prim::Plane { n, k }) => {
+                out.push_str(&format!("plane {{ normal {}  offset {} }}", v(*n), k))
+            }
+            Csg::Prim(Prim::Cuboid { lo, hi }) => {
+                out.push_str(&format!("box {{ min {}  max {} }}", v(*lo), v(*hi)))
+            }
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
+                let kw = match c {
+                    Csg::Union(..) => "union",
+                    Csg::Intersection(..) => "intersection",
+                    _ => "difference",
+                };
+                out.push_str(kw);
+                out.push_str(" { ");
+                solid(a, out);
+                out.push(' ');
+                solid(b, out);
+                out.push_str(" }");
+            }
+        }
+    }
+    for o in &scene.objects {
+        let _ = write!(s, "object {} {{ ", scene.materials[o.material].name);
+        solid(&o.solid, &mut s);
+        s.push_str(" }\n");
+    }
+    s
+}

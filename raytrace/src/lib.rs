@@ -14,6 +14,7 @@ pub mod geom;
 pub mod lang;
 pub mod math;
 pub mod output;
+pub mod random;
 pub mod render;
 pub mod scene;
 pub mod trace;

@@ -20,6 +20,36 @@ struct Cli {
 enum Cmd {
     /// Render a scene (the built-in one when no file is given) to a PNG.
     Render(RenderArgs),
+    /// Generate a scene file.
+    Gen {
+        #[command(subcommand)]
+        what: GenWhat,
+    },
+}
+
+#[derive(Subcommand)]
+enum GenWhat {
+    /// Random spheres as in the paper's experiments, scaled to a target occupancy.
+    Spheres(SpheresArgs),
+}
+
+#[derive(clap::Args)]
+struct SpheresArgs {
+    /// Number of spheres.
+    #[arg(long)]
+    count: usize,
+    /// Target fraction of pixels whose primary ray hits a sphere, strictly between 0 and 1.
+    #[arg(long)]
+    occupancy: f64,
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 384)]
+    size: usize,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output scene file (.csg).
+    #[arg(short, long)]
+    output: PathBuf,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -74,16 +104,18 @@ fn parse_size(s: &str) -> Result<(usize, usize), String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.cmd {
-        Cmd::Render(a) => match run_render(&a) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                for line in e.lines() {
-                    eprintln!("raytrace: {line}");
-                }
-                ExitCode::FAILURE
+    let result = match cli.cmd {
+        Cmd::Render(a) => run_render(&a),
+        Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            for line in e.lines() {
+                eprintln!("raytrace: {line}");
             }
-        },
+            ExitCode::FAILURE
+        }
     }
 }
 
@@ -136,6 +168,27 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             println!("| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x |", reference / ms);
         }
     }
+    Ok(())
+}
+
+fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
+    let (scene, achieved) = raytrace::random::spheres(a.count, a.occupancy, a.size, a.seed)?;
+    let text = format!(
+        "# {} random spheres, seed {}, target occupancy {}, achieved {:.4}\n{}",
+        a.count,
+        a.seed,
+        a.occupancy,
+        achieved,
+        raytrace::lang::write(&scene)
+    );
+    write_atomic(&a.output, text.as_bytes())?;
+    println!(
+        "{}: {} spheres, occupancy {:.4} (target {})",
+        a.output.display(),
+        a.count,
+        achieved,
+        a.occupancy
+    );
     Ok(())
 }
 

@@ -108,3 +108,26 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn written_scenes_parse_back_to_the_same_scene() {
+    let s = Scene::default_scene();
+    assert_eq!(parse(&raytrace::lang::write(&s)).unwrap(), s);
+    let (r, _) = raytrace::random::spheres(25, 0.4, 64, 9).unwrap();
+    assert_eq!(parse(&raytrace::lang::write(&r)).unwrap(), r);
+}
+
+/// Random-sphere scenes reach their target occupancy within 2 points (the generator aims for
+/// half a point), and the figure it reports is what the scene measures.
+#[test]
+fn random_spheres_reach_their_occupancy() {
+    for (count, target, seed) in [(10, 0.2, 1), (30, 0.5, 2), (50, 0.8, 3), (1, 0.3, 4)] {
+        let (scene, got) = raytrace::random::spheres(count, target, 96, seed).unwrap();
+        assert_eq!(scene.objects.len(), count);
+        assert!((got - target).abs() <= 0.02, "{count} spheres: {got} for {target}");
+        assert_eq!(raytrace::random::occupancy(&scene), got);
+    }
+    for (count, target, size) in [(0, 0.5, 64), (5, 0.0, 64), (5, 1.0, 64), (5, f64::NAN, 64), (5, 0.5, 2)] {
+        assert!(raytrace::random::spheres(count, target, size, 1).is_err(), "{count} {target} {size}");
+    }
+}
