@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use raytrace::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
-use raytrace::render::{Options, Technique, render};
+use raytrace::render::{Options, Technique, render_with_progress};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
 
@@ -230,7 +230,23 @@ fn render_one(
     extra: &Extra,
     info: &multic::IsaInfo,
 ) -> Result<(f64, f64, f64), String> {
-    let (frame, stats) = render(scene, opts)?;
+    // A progress bar on stderr, drawn only when it is a terminal, and only for renders big
+    // enough to take a while.
+    let pixels = scene.camera.width * scene.camera.height;
+    let bar = indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr_with_hz(4));
+    if pixels < 1 << 20 {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(opts.technique.name());
+    let (frame, stats) = render_with_progress(scene, opts, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
     write_atomic(out, &png_bytes(&frame)?)?;
     if let Some(p) = &extra.stats {
         write_atomic(p, stats_json(&stats, &frame, info.isa, info.lanes).as_bytes())?;

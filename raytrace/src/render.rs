@@ -96,6 +96,18 @@ pub struct Stats {
 /// # Errors
 /// When the thread pool cannot be built or the tile size is zero.
 pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
+    render_with_progress(scene, opts, &|_, _| {})
+}
+
+/// [`render`], calling `progress(done, total)` from the workers as tiles finish.
+///
+/// # Errors
+/// As [`render`].
+pub fn render_with_progress(
+    scene: &Scene,
+    opts: &Options,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Frame, Stats), String> {
     if opts.tile == 0 {
         return Err("tile size must be at least 1".into());
     }
@@ -109,10 +121,10 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
     let (frame, rays, tiles_total, tiles_degenerate, phase_ms) = pool.install(|| match opts.technique {
-        Technique::Homogeneous => tiled::<f32>(scene, opts),
+        Technique::Homogeneous => tiled::<f32>(scene, opts, progress),
         Technique::Reference => {
             let side = scene.camera.width.max(scene.camera.height);
-            tiled::<f64>(scene, &Options { tile: side, ..*opts })
+            tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress)
         }
     });
     let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
@@ -134,12 +146,17 @@ pub fn render(scene: &Scene, opts: &Options) -> Result<(Frame, Stats), String> {
 }
 
 /// Traces the image tile by tile on the current pool; each tile completely.
-fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usize, (f64, f64)) {
+fn tiled<R: Real>(
+    scene: &Scene,
+    opts: &Options,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> (Frame, RayCount, usize, usize, (f64, f64)) {
     let tracer = Tracer::<R>::new(scene, opts.limits);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
     let tiles: Vec<(usize, usize)> =
         (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect();
+    let finished = std::sync::atomic::AtomicUsize::new(0);
     let done: Vec<_> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
@@ -162,6 +179,8 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options) -> (Frame, RayCount, usize, usi
                 })
                 .collect();
             let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, tiles.len());
             (px, count, (ms(t0, t1), ms(t1, Instant::now())))
         })
         .collect();
