@@ -9,7 +9,7 @@
 //! where it bounds the result.
 
 use crate::geom::{Prim, Ray, Span};
-use crate::math::{Real, V3};
+use crate::math::{Affine, Real, V3};
 
 /// A CSG tree over primitives.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,6 +22,16 @@ pub enum Csg<R> {
     Intersection(Box<Csg<R>>, Box<Csg<R>>),
     /// Points in the first and not the second.
     Difference(Box<Csg<R>>, Box<Csg<R>>),
+    /// A solid moved by an affine map (rotations, non-uniform scales, placed cylinders and
+    /// cones): rays are taken into the solid's own frame, distances and normals brought back.
+    Transform {
+        /// The solid, in its own frame.
+        solid: Box<Csg<R>>,
+        /// World to local.
+        to_local: Affine<R>,
+        /// Local to world.
+        to_world: Affine<R>,
+    },
 }
 
 #[derive(Clone, Copy)]
@@ -39,6 +49,70 @@ impl<R: Real> Csg<R> {
             Csg::Union(a, b) => combine(a, b, ray, Op::Union, out),
             Csg::Intersection(a, b) => combine(a, b, ray, Op::Intersection, out),
             Csg::Difference(a, b) => combine(a, b, ray, Op::Difference, out),
+            Csg::Transform { solid, to_local, .. } => {
+                let d = to_local.vector(ray.d);
+                let len = d.length();
+                if len == R::ZERO || !len.is_finite() {
+                    return;
+                }
+                let local = Ray { o: to_local.point(ray.o), d: d * (R::ONE / len) };
+                let start = out.len();
+                solid.spans(&local, out);
+                // Local distances along the unit local direction are `len` times the world's.
+                let n = |v: V3<R>| {
+                    if v == V3::splat(R::ZERO) { v } else { to_local.transpose_vector(v).normalize() }
+                };
+                for s in &mut out[start..] {
+                    *s = Span { t0: s.t0 / len, t1: s.t1 / len, n0: n(s.n0), n1: n(s.n1) };
+                }
+            }
+        }
+    }
+
+    /// This solid moved by `a`: baked into the primitives' parameters where `a` is a uniform
+    /// scale and a translation (spheres, planes and boxes stay primitives, which the tracer
+    /// intersects fastest), wrapped in a [`Csg::Transform`] otherwise.
+    ///
+    /// # Panics
+    /// If `a` is singular.
+    #[must_use]
+    pub fn moved(&self, a: &Affine<R>) -> Csg<R> {
+        if *a == Affine::identity() {
+            return self.clone();
+        }
+        let m = |x: &Csg<R>| Box::new(x.moved(a));
+        match (a.as_uniform_scale().filter(|&s| s > R::ZERO), self) {
+            (Some(s), Csg::Prim(Prim::Sphere { c, r })) => {
+                Csg::Prim(Prim::Sphere { c: a.point(*c), r: *r * s })
+            }
+            // n.p <= k with p = (p' - t) / s becomes n.p' <= k s + n.t.
+            (Some(s), Csg::Prim(Prim::Plane { n, k })) => {
+                Csg::Prim(Prim::Plane { n: *n, k: *k * s + n.dot(a.t) })
+            }
+            (Some(_), Csg::Prim(Prim::Cuboid { lo, hi })) => {
+                Csg::Prim(Prim::Cuboid { lo: a.point(*lo), hi: a.point(*hi) })
+            }
+            (_, Csg::Union(x, y)) => Csg::Union(m(x), m(y)),
+            (_, Csg::Intersection(x, y)) => Csg::Intersection(m(x), m(y)),
+            (_, Csg::Difference(x, y)) => Csg::Difference(m(x), m(y)),
+            (_, other) => other.clone().transformed(*a),
+        }
+    }
+
+    /// This solid moved by `a` (local to world), as one [`Csg::Transform`] (composed with one
+    /// already there).
+    ///
+    /// # Panics
+    /// If `a` is singular.
+    pub fn transformed(self, a: Affine<R>) -> Csg<R> {
+        let inv = a.inverse().expect("a non-singular transform");
+        match self {
+            Csg::Transform { solid, to_world, .. } => {
+                let to_world = a.after(&to_world);
+                let to_local = to_world.inverse().expect("a non-singular transform");
+                Csg::Transform { solid, to_local, to_world }
+            }
+            other => Csg::Transform { solid: Box::new(other), to_local: inv, to_world: a },
         }
     }
 

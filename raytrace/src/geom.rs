@@ -57,6 +57,11 @@ pub enum Prim<R> {
         /// Highest corner.
         hi: V3<R>,
     },
+    /// The canonical capped cylinder `x^2 + z^2 <= 1, 0 <= y <= 1`; place it with a
+    /// [`crate::csg::Csg::Transform`].
+    Cylinder,
+    /// The canonical capped cone `x^2 + z^2 <= (1 - y)^2, 0 <= y <= 1` (apex at `y = 1`).
+    Cone,
 }
 
 impl<R: Real> Prim<R> {
@@ -67,6 +72,8 @@ impl<R: Real> Prim<R> {
             Prim::Sphere { c, r } => sphere_span(ray, c, r),
             Prim::Plane { n, k } => plane_span(ray, n, k),
             Prim::Cuboid { lo, hi } => box_span(ray, lo, hi),
+            Prim::Cylinder => cylinder_span(ray),
+            Prim::Cone => cone_span(ray),
         }
     }
 
@@ -95,9 +102,150 @@ impl<R: Real> Prim<R> {
                 }
                 best.1
             }
+            Prim::Cylinder => {
+                if p.y <= R::of(1e-6) {
+                    V3::new(R::ZERO, -R::ONE, R::ZERO)
+                } else if p.y >= R::ONE - R::of(1e-6) {
+                    V3::new(R::ZERO, R::ONE, R::ZERO)
+                } else {
+                    V3::new(p.x, R::ZERO, p.z).normalize()
+                }
+            }
+            Prim::Cone => {
+                if p.y <= R::of(1e-6) {
+                    V3::new(R::ZERO, -R::ONE, R::ZERO)
+                } else {
+                    V3::new(p.x, R::ONE - p.y, p.z).normalize()
+                }
+            }
         }
     }
 }
+
+/// The interval where the ray lies in the slab `0 <= y <= 1`, with the cap normals.
+#[inline]
+fn unit_slab<R: Real>(ray: &Ray<R>) -> Option<(R, R, V3<R>, V3<R>)> {
+    let (up, down) = (V3::new(R::ZERO, R::ONE, R::ZERO), V3::new(R::ZERO, -R::ONE, R::ZERO));
+    let (oy, dy) = (ray.o.y, ray.d.y);
+    if dy == R::ZERO {
+        return (oy >= R::ZERO && oy <= R::ONE).then_some((-R::INFINITY, R::INFINITY, down, up));
+    }
+    let (a, b) = (-oy / dy, (R::ONE - oy) / dy);
+    Some(if a <= b { (a, b, down, up) } else { (b, a, up, down) })
+}
+
+/// The canonical capped cylinder: the side by a geometric discriminant in the xz-plane, then
+/// clipped to the cap slab.
+pub fn cylinder_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
+    let (s0, s1, c0, c1) = unit_slab(ray)?;
+    let len = (ray.d.x * ray.d.x + ray.d.z * ray.d.z).sqrt();
+    let (mut t0, mut t1, mut n0, mut n1) = (s0, s1, c0, c1);
+    let side = |t: R| {
+        let p = ray.o + ray.d * t;
+        V3::new(p.x, R::ZERO, p.z).normalize()
+    };
+    if len == R::ZERO {
+        // Parallel to the axis: inside the side for all t, or never.
+        if ray.o.x * ray.o.x + ray.o.z * ray.o.z > R::ONE {
+            return None;
+        }
+    } else {
+        // In the xz-plane: a unit circle against a line with unit direction u.
+        let (ux, uz) = (ray.d.x / len, ray.d.z / len);
+        let b = -(ray.o.x * ux + ray.o.z * uz);
+        let (gx, gz) = (ray.o.x + ux * b, ray.o.z + uz * b);
+        let disc = R::ONE - (gx * gx + gz * gz);
+        if disc < R::ZERO {
+            return None;
+        }
+        let sq = disc.sqrt();
+        let q = if b < R::ZERO { b - sq } else { b + sq };
+        let fl = (ray.o.x * ray.o.x + ray.o.z * ray.o.z).sqrt();
+        let c = (fl - R::ONE) * (fl + R::ONE);
+        let (mut a, mut z) = if q == R::ZERO { (R::ZERO, R::ZERO) } else { (c / q, q) };
+        if a > z {
+            core::mem::swap(&mut a, &mut z);
+        }
+        let (a, z) = (a / len, z / len);
+        if a > t0 {
+            t0 = a;
+            n0 = side(a);
+        }
+        if z < t1 {
+            t1 = z;
+            n1 = side(z);
+        }
+    }
+    (t0 <= t1).then_some(Span { t0, t1, n0, n1 })
+}
+
+/// The canonical capped cone, by the quadratic `x^2 + z^2 - (1 - y)^2 = 0` clipped to the slab.
+pub fn cone_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
+    let (s0, s1, c0, c1) = unit_slab(ray)?;
+    let (o, d) = (ray.o, ray.d);
+    let w = R::ONE - o.y;
+    let a = d.x * d.x + d.z * d.z - d.y * d.y;
+    let b = R::of(2.0) * (o.x * d.x + o.z * d.z + w * d.y);
+    let c = o.x * o.x + o.z * o.z - w * w;
+    let side = |t: R| {
+        let p = o + d * t;
+        V3::new(p.x, R::ONE - p.y, p.z).normalize()
+    };
+    // The line inside the solid cone {sqrt(x^2 + z^2) <= 1 - y}: where the quadratic is <= 0
+    // and on the lower nappe (y <= 1), then within the slab.
+    let inf = R::INFINITY;
+    let lower = |t: R| o.y + d.y * t <= R::ONE;
+    let inside: Option<(R, R)> = if a == R::ZERO {
+        if b == R::ZERO {
+            (c <= R::ZERO).then_some((-inf, inf))
+        } else {
+            let t = -c / b;
+            Some(if b > R::ZERO { (-inf, t) } else { (t, inf) })
+        }
+    } else {
+        let disc = b * b - R::of(4.0) * a * c;
+        if disc < R::ZERO {
+            // No crossing: all inside the double cone (a < 0) or all outside.
+            if a > R::ZERO { None } else { Some((-inf, inf)) }
+        } else {
+            let sq = disc.sqrt();
+            let q = if b < R::ZERO { -(b - sq) * R::of(0.5) } else { -(b + sq) * R::of(0.5) };
+            // The quadratic's roots carry the cancellation of its coefficients (large for rays
+            // from far away); one Newton step on the implicit function at the root brings them to
+            // the rounding error of the hit point itself, below the secondary rays' offset.
+            let polish = |t: R| {
+                let p = o + d * t;
+                let f = p.x * p.x + p.z * p.z - (R::ONE - p.y) * (R::ONE - p.y);
+                let df = R::of(2.0) * (p.x * d.x + p.z * d.z + (R::ONE - p.y) * d.y);
+                if df != R::ZERO && f.is_finite() { t - f / df } else { t }
+            };
+            let (mut r0, mut r1) = (polish(q / a), polish(if q == R::ZERO { R::ZERO } else { c / q }));
+            if r0 > r1 {
+                core::mem::swap(&mut r0, &mut r1);
+            }
+            if a > R::ZERO {
+                // One segment, in one nappe.
+                lower(R::of(0.5) * (r0 + r1)).then_some((r0, r1))
+            } else {
+                // Steeper than the cone: two half-lines, one in each nappe; a point well inside
+                // each tells which (the roots meet at the apex).
+                let far = |t: R| t.abs().max(R::ONE);
+                if lower(r0 - far(r0)) {
+                    Some((-inf, r0))
+                } else if lower(r1 + far(r1)) {
+                    Some((r1, inf))
+                } else {
+                    None
+                }
+            }
+        }
+    };
+    let (q0, q1) = inside?;
+    let (t0, n0) = if q0 > s0 { (q0, side(q0)) } else { (s0, c0) };
+    let (t1, n1) = if q1 < s1 { (q1, side(q1)) } else { (s1, c1) };
+    (t0 <= t1).then_some(Span { t0, t1, n0, n1 })
+}
+
 
 /// Sphere span by the geometric discriminant and the stable root pair.
 #[inline]
@@ -206,4 +354,34 @@ pub fn offset_origin<R: Real>(p: V3<R>, n: V3<R>) -> V3<R> {
     // an absolute floor for points at the origin, keeps clear of it.
     let scale = R::of(16.0) * R::EPSILON * p.max_abs().max(R::ONE);
     p + n * scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ray(o: [f64; 3], d: [f64; 3]) -> Ray<f64> {
+        Ray { o: V3::of(o), d: V3::<f64>::of(d).normalize() }
+    }
+
+    #[test]
+    fn cylinder_and_cone_spans() {
+        // Through the cylinder's side, at mid height.
+        let s = cylinder_span(&ray([-3.0, 0.5, 0.0], [1.0, 0.0, 0.0])).unwrap();
+        assert!((s.t0 - 2.0).abs() < 1e-12 && (s.t1 - 4.0).abs() < 1e-12);
+        assert_eq!(s.n0, V3::of([-1.0, 0.0, 0.0]));
+        // Down the axis: through both caps.
+        let s = cylinder_span(&ray([0.2, 3.0, 0.0], [0.0, -1.0, 0.0])).unwrap();
+        assert!((s.t0 - 2.0).abs() < 1e-12 && (s.t1 - 3.0).abs() < 1e-12);
+        assert_eq!(s.n0, V3::of([0.0, 1.0, 0.0]));
+        assert!(cylinder_span(&ray([2.0, 3.0, 0.0], [0.0, -1.0, 0.0])).is_none());
+        // The cone at height 0.5 has radius 0.5.
+        let s = cone_span(&ray([-3.0, 0.5, 0.0], [1.0, 0.0, 0.0])).unwrap();
+        assert!((s.t0 - 2.5).abs() < 1e-12 && (s.t1 - 3.5).abs() < 1e-12, "{s:?}");
+        // Down the axis from above the apex: enters at the apex, leaves through the base.
+        let s = cone_span(&ray([0.0, 3.0, 0.0], [0.0, -1.0, 0.0])).unwrap();
+        assert!((s.t0 - 2.0).abs() < 1e-9 && (s.t1 - 3.0).abs() < 1e-12, "{s:?}");
+        // Above the apex, sideways: misses (the upper nappe is not part of the solid).
+        assert!(cone_span(&ray([-3.0, 1.5, 0.0], [1.0, 0.0, 0.0])).is_none());
+    }
 }

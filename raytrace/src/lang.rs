@@ -7,7 +7,7 @@ use std::fmt;
 
 use crate::csg::Csg;
 use crate::geom::Prim;
-use crate::math::V3;
+use crate::math::{Affine, V3};
 use crate::scene::{Camera, Light, Material, Object, Scene};
 
 /// One problem in a scene file.
@@ -227,7 +227,7 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
         "union" | "intersection" | "difference" => {
             p.expect_open(&kind)?;
             let mut parts = Vec::new();
-            let mut transform = (1.0, [0.0; 3]);
+            let mut transform = Affine::<f64>::identity();
             loop {
                 match p.peek().tok.clone() {
                     Tok::Close => {
@@ -240,7 +240,7 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                             p.error_at(&e, format!("expected '}}' to close {kind}, found end of file"))
                         );
                     }
-                    Tok::Word(w) if w == "translate" || w == "scale" => {
+                    Tok::Word(w) if TRANSFORMS.contains(&w.as_str()) => {
                         p.next();
                         transform_field(p, &w, &mut transform)?;
                     }
@@ -263,13 +263,13 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                 "intersection" => Csg::Intersection(boxed(a), boxed(b)),
                 _ => Csg::Difference(boxed(a), boxed(b)),
             });
-            Ok(apply(&node, transform))
+            Ok(node.moved(&transform))
         }
-        "sphere" | "plane" | "box" => {
+        "sphere" | "plane" | "box" | "cylinder" | "cone" => {
             p.expect_open(&kind)?;
             let (mut centre, mut radius, mut normal, mut offset, mut lo, mut hi) =
                 (None, None, None, None, None, None);
-            let mut transform = (1.0, [0.0; 3]);
+            let mut transform = Affine::<f64>::identity();
             let before = p.errs.len();
             p.fields(&kind, |p, key, _| {
                 Ok(match (kind.as_str(), key) {
@@ -310,7 +310,34 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                         hi = Some(p.vec3("the highest corner")?);
                         true
                     }
-                    (_, "translate" | "scale") => {
+                    ("cylinder" | "cone", "base") => {
+                        lo = Some(p.vec3("the base centre")?);
+                        true
+                    }
+                    ("cylinder", "top") | ("cone", "apex") => {
+                        let at = p.peek().clone();
+                        let v = p.vec3(key)?;
+                        if lo == Some(v) {
+                            return Err(p.error_at(
+                                &at,
+                                format!("expected the {key} away from the base, found the base point"),
+                            ));
+                        }
+                        hi = Some(v);
+                        true
+                    }
+                    ("cylinder" | "cone", "radius") => {
+                        let at = p.peek().clone();
+                        let r = p.number("the radius")?;
+                        if r <= 0.0 {
+                            return Err(
+                                p.error_at(&at, format!("expected a radius > 0, found '{}'", at.text))
+                            );
+                        }
+                        radius = Some(r);
+                        true
+                    }
+                    (_, k) if TRANSFORMS.contains(&k) => {
                         transform_field(p, key, &mut transform)?;
                         true
                     }
@@ -323,7 +350,25 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
             }
             let missing =
                 |p: &mut Parser, what: &str| p.error_at(&t, format!("{kind} is missing its {what}"));
+            let mut frame = Affine::identity();
             let prim = match kind.as_str() {
+                "cylinder" | "cone" => match (lo, hi, radius) {
+                    (Some(b), Some(top), Some(r)) => {
+                        // The canonical solid's frame: y along the axis, x and z across it.
+                        let (b, top) = (V3::<f64>::of(b), V3::<f64>::of(top));
+                        let axis = top - b;
+                        let y = axis.normalize();
+                        let x0 =
+                            if y.x.abs() < 0.9 { V3::new(1.0, 0.0, 0.0) } else { V3::new(0.0, 0.0, 1.0) };
+                        let e1 = (x0 - y * y.dot(x0)).normalize();
+                        let e2 = e1.cross(y);
+                        frame = Affine::from_columns(e1 * r, axis, e2 * r, b);
+                        if kind == "cylinder" { Prim::Cylinder } else { Prim::Cone }
+                    }
+                    (None, ..) => return Err(missing(p, "base")),
+                    (_, None, _) => return Err(missing(p, if kind == "cone" { "apex" } else { "top" })),
+                    _ => return Err(missing(p, "radius")),
+                },
                 "sphere" => match (centre, radius) {
                     (Some(c), Some(r)) => Prim::Sphere { c: V3::of(c), r },
                     (None, _) => return Err(missing(p, "centre")),
@@ -343,7 +388,7 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "min and max corners")),
                 },
             };
-            Ok(apply(&Csg::Prim(prim), transform))
+            Ok(Csg::Prim(prim).moved(&frame).moved(&transform))
         }
         other => Err(p.error_at(
             &t,
@@ -354,42 +399,48 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
     }
 }
 
-fn transform_field(p: &mut Parser, key: &str, tr: &mut (f64, [f64; 3])) -> P<()> {
-    if key == "translate" {
-        let v = p.vec3("translate")?;
-        for (t, d) in tr.1.iter_mut().zip(v) {
-            *t += d;
-        }
-    } else {
-        let at = p.peek().clone();
-        let s = p.number("scale")?;
-        if s <= 0.0 {
-            return Err(p.error_at(&at, format!("expected a scale > 0, found '{}'", at.text)));
-        }
-        tr.0 *= s;
-        for a in 0..3 {
-            tr.1[a] *= s;
-        }
-    }
-    Ok(())
-}
+/// Transform keywords, accepted in every solid's block.
+const TRANSFORMS: [&str; 4] = ["translate", "scale", "rotate", "affine"];
 
-/// Applies a uniform scale about the origin, then a translation (in the order written:
-/// transforms compose left to right).
-fn apply(c: &Csg<f64>, (s, t): (f64, [f64; 3])) -> Csg<f64> {
-    if s == 1.0 && t == [0.0; 3] {
-        return c.clone();
-    }
-    let t = V3::of(t);
-    let f = |x: &Csg<f64>| Box::new(apply(x, (s, t.to_f64())));
-    match c {
-        Csg::Prim(Prim::Sphere { c, r }) => Csg::Prim(Prim::Sphere { c: *c * s + t, r: r * s }),
-        Csg::Prim(Prim::Plane { n, k }) => Csg::Prim(Prim::Plane { n: *n, k: k * s + n.dot(t) }),
-        Csg::Prim(Prim::Cuboid { lo, hi }) => Csg::Prim(Prim::Cuboid { lo: *lo * s + t, hi: *hi * s + t }),
-        Csg::Union(a, b) => Csg::Union(f(a), f(b)),
-        Csg::Intersection(a, b) => Csg::Intersection(f(a), f(b)),
-        Csg::Difference(a, b) => Csg::Difference(f(a), f(b)),
-    }
+/// Reads one transform and composes it after those already read (transforms apply in the
+/// order written).
+fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
+    let next = match key {
+        "translate" => Affine::translate(V3::of(p.vec3("translate")?)),
+        "scale" => {
+            let at = p.peek().clone();
+            let s = p.number("scale")?;
+            if s <= 0.0 {
+                return Err(p.error_at(&at, format!("expected a scale > 0, found '{}'", at.text)));
+            }
+            Affine::scale(s)
+        }
+        "rotate" => {
+            let at = p.peek().clone();
+            let axis = V3::<f64>::of(p.vec3("the rotation axis")?);
+            if axis.length() == 0.0 {
+                return Err(p.error_at(&at, "expected a non-zero rotation axis, found 0 0 0".into()));
+            }
+            Affine::rotate(axis, p.number("the rotation angle")?)
+        }
+        _ => {
+            let at = p.peek().clone();
+            let mut v = [0.0; 12];
+            for x in &mut v {
+                *x = p.number("affine")?;
+            }
+            let a = Affine {
+                m: [[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]],
+                t: V3::new(v[9], v[10], v[11]),
+            };
+            if a.inverse().is_none() {
+                return Err(p.error_at(&at, "expected an invertible affine map, found a singular one".into()));
+            }
+            a
+        }
+    };
+    *acc = next.after(acc);
+    Ok(())
 }
 
 /// Parses a scene. On failure, every problem found, in file order.
@@ -670,8 +721,38 @@ pub fn write(scene: &Scene) -> String {
         );
     }
     fn solid(c: &Csg<f64>, out: &mut String) {
+        solid_with(c, out, "");
+    }
+    /// Writes a solid, with `extra` (a transform) inside its block.
+    fn solid_with(c: &Csg<f64>, out: &mut String, extra: &str) {
         let v = |a: V3<f64>| format!("{} {} {}", a.x, a.y, a.z);
+        let sep = if extra.is_empty() { "" } else { " " };
         match c {
+            Csg::Transform { solid: inner, to_world: a, .. } => {
+                let m = &a.m;
+                let aff = format!(
+                    "affine {} {} {} {} {} {} {} {} {} {} {} {}",
+                    m[0][0],
+                    m[0][1],
+                    m[0][2],
+                    m[1][0],
+                    m[1][1],
+                    m[1][2],
+                    m[2][0],
+                    m[2][1],
+                    m[2][2],
+                    a.t.x,
+                    a.t.y,
+                    a.t.z
+                );
+                solid_with(inner, out, &format!("{aff}{sep}{extra}"));
+            }
+            Csg::Prim(Prim::Cylinder) => {
+                out.push_str(&format!("cylinder {{ base 0 0 0  top 0 1 0  radius 1 {extra} }}"))
+            }
+            Csg::Prim(Prim::Cone) => {
+                out.push_str(&format!("cone {{ base 0 0 0  apex 0 1 0  radius 1 {extra} }}"))
+            }
             Csg::Prim(Prim::Sphere { c, r }) => {
                 out.push_str(&format!("sphere {{ centre {}  radius {} }}", v(*c), r))
             }
@@ -692,7 +773,7 @@ pub fn write(scene: &Scene) -> String {
                 solid(a, out);
                 out.push(' ');
                 solid(b, out);
-                out.push_str(" }");
+                out.push_str(&format!(" {extra} }}"));
             }
         }
     }

@@ -233,7 +233,8 @@ fn render_one(
     // A progress bar on stderr, drawn only when it is a terminal, and only for renders big
     // enough to take a while.
     let pixels = scene.camera.width * scene.camera.height;
-    let bar = indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr_with_hz(4));
+    let bar =
+        indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr_with_hz(4));
     if pixels < 1 << 20 {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }

@@ -212,3 +212,106 @@ impl<R: Real> AddAssign for V3<R> {
         *self = *self + o;
     }
 }
+
+/// An affine map `p -> m p + t` (`m` row-major).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Affine<R> {
+    /// The linear part, rows.
+    pub m: [[R; 3]; 3],
+    /// The translation.
+    pub t: V3<R>,
+}
+
+impl<R: Real> Affine<R> {
+    /// The identity.
+    pub fn identity() -> Affine<R> {
+        let (o, z) = (R::ONE, R::ZERO);
+        Affine { m: [[o, z, z], [z, o, z], [z, z, o]], t: V3::splat(z) }
+    }
+    /// The map whose linear part has the given columns (images of x, y, z), then moves by `t`.
+    pub fn from_columns(x: V3<R>, y: V3<R>, z: V3<R>, t: V3<R>) -> Affine<R> {
+        Affine { m: [[x.x, y.x, z.x], [x.y, y.y, z.y], [x.z, y.z, z.z]], t }
+    }
+    /// A uniform scale about the origin.
+    pub fn scale(s: R) -> Affine<R> {
+        let mut a = Affine::identity();
+        for i in 0..3 {
+            a.m[i][i] = s;
+        }
+        a
+    }
+    /// A translation.
+    pub fn translate(t: V3<R>) -> Affine<R> {
+        Affine { t, ..Affine::identity() }
+    }
+    /// A rotation by `deg` degrees about the unit `axis` (right-handed).
+    pub fn rotate(axis: V3<R>, deg: f64) -> Affine<R> {
+        let a = axis.normalize();
+        let (s, c) = deg.to_radians().sin_cos();
+        let (s, c) = (R::of(s), R::of(c));
+        let k = R::ONE - c;
+        let (x, y, z) = (a.x, a.y, a.z);
+        Affine {
+            m: [
+                [c + x * x * k, x * y * k - z * s, x * z * k + y * s],
+                [y * x * k + z * s, c + y * y * k, y * z * k - x * s],
+                [z * x * k - y * s, z * y * k + x * s, c + z * z * k],
+            ],
+            t: V3::splat(R::ZERO),
+        }
+    }
+    /// `m v` (a direction).
+    pub fn vector(&self, v: V3<R>) -> V3<R> {
+        let r = |i: usize| self.m[i][0] * v.x + self.m[i][1] * v.y + self.m[i][2] * v.z;
+        V3::new(r(0), r(1), r(2))
+    }
+    /// `m^T v`: maps normals by the inverse transpose when `self` is the inverse map.
+    pub fn transpose_vector(&self, v: V3<R>) -> V3<R> {
+        let c = |j: usize| self.m[0][j] * v.x + self.m[1][j] * v.y + self.m[2][j] * v.z;
+        V3::new(c(0), c(1), c(2))
+    }
+    /// `m p + t` (a point).
+    pub fn point(&self, p: V3<R>) -> V3<R> {
+        self.vector(p) + self.t
+    }
+    /// `self` after `first`: `p -> self(first(p))`.
+    pub fn after(&self, first: &Affine<R>) -> Affine<R> {
+        let mut m = [[R::ZERO; 3]; 3];
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, e) in row.iter_mut().enumerate() {
+                *e = self.m[i][0] * first.m[0][j]
+                    + self.m[i][1] * first.m[1][j]
+                    + self.m[i][2] * first.m[2][j];
+            }
+        }
+        Affine { m, t: self.point(first.t) }
+    }
+    /// The inverse map, or `None` when the linear part is singular.
+    pub fn inverse(&self) -> Option<Affine<R>> {
+        let m = &self.m;
+        let cof = |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+        let det = m[0][0] * cof(1, 2, 1, 2) - m[0][1] * cof(1, 2, 0, 2) + m[0][2] * cof(1, 2, 0, 1);
+        if det == R::ZERO || !det.is_finite() {
+            return None;
+        }
+        let inv = R::ONE / det;
+        let im = [
+            [cof(1, 2, 1, 2) * inv, -cof(0, 2, 1, 2) * inv, cof(0, 1, 1, 2) * inv],
+            [-cof(1, 2, 0, 2) * inv, cof(0, 2, 0, 2) * inv, -cof(0, 1, 0, 2) * inv],
+            [cof(1, 2, 0, 1) * inv, -cof(0, 2, 0, 1) * inv, cof(0, 1, 0, 1) * inv],
+        ];
+        let a = Affine { m: im, t: V3::splat(R::ZERO) };
+        let t = -a.vector(self.t);
+        Some(Affine { m: im, t })
+    }
+    /// The uniform scale factor when the linear part is `s I` exactly.
+    pub fn as_uniform_scale(&self) -> Option<R> {
+        let s = self.m[0][0];
+        let z = R::ZERO;
+        (self.m == [[s, z, z], [z, s, z], [z, z, s]]).then_some(s)
+    }
+    /// Converts the precision.
+    pub fn convert<S: Real>(&self) -> Affine<S> {
+        Affine { m: self.m.map(|row| row.map(|e| S::of(e.f64()))), t: V3::of(self.t.to_f64()) }
+    }
+}

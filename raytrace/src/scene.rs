@@ -3,7 +3,10 @@
 
 use crate::csg::Csg;
 use crate::geom::Prim;
-use crate::math::{Real, V3};
+use crate::math::{Affine, Real, V3};
+
+/// The built-in scene's source.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.csg");
 
 /// A pinhole camera.
 #[derive(Clone, Debug, PartialEq)]
@@ -78,79 +81,14 @@ pub struct Scene {
     pub objects: Vec<Object>,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn mat(
-    name: &str,
-    colour: [f64; 3],
-    diffuse: f64,
-    specular: f64,
-    shininess: f64,
-    reflection: f64,
-    transmission: f64,
-    ior: f64,
-) -> Material {
-    Material { name: name.into(), colour, diffuse, specular, shininess, reflection, transmission, ior }
-}
-
-fn sphere(c: [f64; 3], r: f64) -> Box<Csg<f64>> {
-    Box::new(Csg::Prim(Prim::Sphere { c: V3::of(c), r }))
-}
-
-fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> Box<Csg<f64>> {
-    Box::new(Csg::Prim(Prim::Cuboid { lo: V3::of(lo), hi: V3::of(hi) }))
-}
-
 impl Scene {
-    /// The built-in scene: a chequer-free floor, a mirror sphere, a glass sphere, a CSG piece
-    /// (a box with a sphere cut out of it, intersected with a larger sphere), under two lights
-    /// that cast shadows. It shows every feature the tracer has.
+    /// The built-in scene, `raytrace/scenes/default.csg`: a floor, a mirror sphere, a glass
+    /// sphere, a CSG piece (a box with a spherical bite, rounded by a sphere), a pair of united
+    /// spheres, a tilted cylinder and a cone, under two lights that cast shadows. It shows every
+    /// feature the tracer has.
     pub fn default_scene() -> Scene {
-        let materials = vec![
-            mat("floor", [0.8, 0.8, 0.75], 0.8, 0.1, 10.0, 0.1, 0.0, 1.0),
-            mat("mirror", [0.9, 0.9, 0.95], 0.1, 0.8, 200.0, 0.8, 0.0, 1.0),
-            mat("glass", [1.0, 1.0, 1.0], 0.05, 0.9, 300.0, 0.1, 0.85, 1.5),
-            mat("red", [0.85, 0.15, 0.1], 0.85, 0.4, 40.0, 0.0, 0.0, 1.0),
-            mat("blue", [0.15, 0.3, 0.85], 0.8, 0.5, 60.0, 0.15, 0.0, 1.0),
-        ];
-        let objects = vec![
-            Object { solid: Csg::Prim(Prim::Plane { n: V3::of([0.0, 1.0, 0.0]), k: 0.0 }), material: 0 },
-            Object { solid: *sphere([-1.6, 1.0, -0.5], 1.0), material: 1 },
-            Object { solid: *sphere([0.9, 0.8, 1.4], 0.8), material: 2 },
-            Object {
-                // A cube with a spherical bite out of its top corner, rounded by a sphere.
-                solid: Csg::Intersection(
-                    Box::new(Csg::Difference(
-                        cuboid([1.0, 0.0, -2.2], [2.6, 1.6, -0.6]),
-                        sphere([2.6, 1.6, -0.6], 0.9),
-                    )),
-                    sphere([1.8, 0.8, -1.4], 1.05),
-                ),
-                material: 3,
-            },
-            Object {
-                // Two overlapping spheres, united.
-                solid: Csg::Union(sphere([-0.3, 0.45, 2.2], 0.45), sphere([0.2, 0.35, 2.6], 0.35)),
-                material: 4,
-            },
-        ];
-        Scene {
-            camera: Camera {
-                eye: [0.0, 2.2, 7.0],
-                look_at: [0.0, 0.7, 0.0],
-                up: [0.0, 1.0, 0.0],
-                fov_deg: 45.0,
-                width: 640,
-                height: 480,
-            },
-            lights: vec![
-                Light { pos: [-4.0, 7.0, 5.0], colour: [0.75, 0.75, 0.7] },
-                Light { pos: [5.0, 5.0, 3.0], colour: [0.35, 0.35, 0.45] },
-            ],
-            ambient: [0.12, 0.12, 0.14],
-            background: [0.35, 0.5, 0.75],
-            materials,
-            objects,
-        }
+        // The file is part of the crate and parsed by a test, so this cannot fail at run time.
+        crate::lang::parse(DEFAULT_SCENE).expect("the built-in scene parses")
     }
 
     /// The same scene scaled by `s` about the origin, then moved by `t`: camera, lights and
@@ -163,22 +101,9 @@ impl Scene {
         for l in &mut out.lights {
             l.pos = p(l.pos);
         }
-        fn map(c: &Csg<f64>, s: f64, t: V3<f64>) -> Csg<f64> {
-            let f = |x: &Csg<f64>| Box::new(map(x, s, t));
-            match c {
-                Csg::Prim(Prim::Sphere { c, r }) => Csg::Prim(Prim::Sphere { c: *c * s + t, r: r * s }),
-                // n.p <= k  becomes  n.(p' - t)/s <= k, i.e. n.p' <= k s + n.t.
-                Csg::Prim(Prim::Plane { n, k }) => Csg::Prim(Prim::Plane { n: *n, k: k * s + n.dot(t) }),
-                Csg::Prim(Prim::Cuboid { lo, hi }) => {
-                    Csg::Prim(Prim::Cuboid { lo: *lo * s + t, hi: *hi * s + t })
-                }
-                Csg::Union(a, b) => Csg::Union(f(a), f(b)),
-                Csg::Intersection(a, b) => Csg::Intersection(f(a), f(b)),
-                Csg::Difference(a, b) => Csg::Difference(f(a), f(b)),
-            }
-        }
+        let a = Affine::translate(V3::of(t)).after(&Affine::scale(s));
         for o in &mut out.objects {
-            o.solid = map(&o.solid, s, V3::of(t));
+            o.solid = o.solid.moved(&a);
         }
         out
     }
@@ -231,12 +156,19 @@ fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
         Prim::Sphere { c, r } => Prim::Sphere { c: V3::of(c.to_f64()), r: R::of(r) },
         Prim::Plane { n, k } => Prim::Plane { n: V3::of(n.to_f64()), k: R::of(k) },
         Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: V3::of(lo.to_f64()), hi: V3::of(hi.to_f64()) },
+        Prim::Cylinder => Prim::Cylinder,
+        Prim::Cone => Prim::Cone,
     };
     match c {
         Csg::Prim(x) => Csg::Prim(p(x)),
         Csg::Union(a, b) => Csg::Union(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Intersection(a, b) => Csg::Intersection(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Difference(a, b) => Csg::Difference(Box::new(convert(a)), Box::new(convert(b))),
+        Csg::Transform { solid, to_local, to_world } => Csg::Transform {
+            solid: Box::new(convert(solid)),
+            to_local: to_local.convert(),
+            to_world: to_world.convert(),
+        },
     }
 }
 

@@ -157,6 +157,10 @@ impl<R: Real> Tracer<R> {
         let entering = hit.normal.dot(ray.d) <= R::ZERO;
         let nf = if entering { hit.normal } else { -hit.normal };
         let above = offset_origin(p, nf);
+        // Secondary rays also ignore hits closer than the offset: quadrics solved by the
+        // quadratic formula (the cone) can report a root within rounding error of their own
+        // surface for rays that leave it at a grazing angle.
+        let tmin = R::of(16.0) * R::EPSILON * p.max_abs().max(R::ONE);
         let mut c = self.ambient.mul_elem(m.colour) * m.diffuse.max(R::of(0.2));
         for &(lp, lc) in &self.lights {
             let to_l = lp - above;
@@ -167,7 +171,7 @@ impl<R: Real> Tracer<R> {
                 continue;
             }
             count.shadow += 1;
-            if self.occluded(&Ray { o: above, d: l }, R::ZERO, dist) {
+            if self.occluded(&Ray { o: above, d: l }, tmin, dist) {
                 continue;
             }
             c += m.colour.mul_elem(lc) * (m.diffuse * ndl);
@@ -196,21 +200,26 @@ impl<R: Real> Tracer<R> {
             } else if weight * m.transmission >= threshold {
                 let dir = (ray.d * eta + nf * (eta * cosi - k.sqrt())).normalize();
                 let below = offset_origin(p, -nf);
-                c += self.trace(&Ray { o: below, d: dir }, depth + 1, weight * m.transmission, count)
+                c += self.trace(&Ray { o: below, d: dir }, tmin, depth + 1, weight * m.transmission, count)
                     * m.transmission;
             }
         }
         if kr > R::ZERO && weight * kr >= threshold {
-            c +=
-                self.trace(&Ray { o: above, d: reflect_dir.normalize() }, depth + 1, weight * kr, count) * kr;
+            c += self.trace(
+                &Ray { o: above, d: reflect_dir.normalize() },
+                tmin,
+                depth + 1,
+                weight * kr,
+                count,
+            ) * kr;
         }
         c
     }
 
     /// The colour seen along a secondary ray.
-    fn trace(&self, ray: &Ray<R>, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
+    fn trace(&self, ray: &Ray<R>, tmin: R, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
         count.secondary += 1;
-        match self.nearest(ray, R::ZERO) {
+        match self.nearest(ray, tmin) {
             Some(h) => self.shade(ray, &h, depth, weight, count),
             None => self.background,
         }

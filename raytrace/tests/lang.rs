@@ -4,9 +4,46 @@ use raytrace::lang::parse;
 use raytrace::scene::Scene;
 
 #[test]
-fn the_default_scene_file_parses_to_the_built_in_scene() {
-    let src = include_str!("../scenes/default.csg");
-    assert_eq!(parse(src).unwrap(), Scene::default_scene());
+fn the_default_scene_file_parses() {
+    let s = parse(raytrace::scene::DEFAULT_SCENE).unwrap();
+    assert_eq!(s, Scene::default_scene());
+    assert_eq!(s.objects.len(), 7);
+}
+
+/// Placed and turned solids hit where the geometry says.
+#[test]
+fn cylinders_cones_and_rotations_hit_where_expected() {
+    use raytrace::geom::Ray;
+    use raytrace::math::V3;
+    let hit = |solid: &str, o: [f64; 3], d: [f64; 3]| {
+        let s = parse(&format!("{HEAD}object m {{ {solid} }}")).unwrap();
+        let ray = Ray { o: V3::of(o), d: V3::<f64>::of(d).normalize() };
+        s.objects[0].solid.first_hit(&ray, 0.0)
+    };
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+    let (t, n) =
+        hit("cylinder { base 0 0 0 top 0 2 0 radius 0.5 }", [-3.0, 1.0, 0.0], [1.0, 0.0, 0.0]).unwrap();
+    assert!(close(t, 2.5) && close(n.x, -1.0), "{t} {n:?}");
+    let (t, n) =
+        hit("cylinder { base 0 0 0 top 0 2 0 radius 0.5 }", [0.1, 5.0, 0.0], [0.0, -1.0, 0.0]).unwrap();
+    assert!(close(t, 3.0) && close(n.y, 1.0), "top cap: {t} {n:?}");
+    let (t, _) = hit("cone { base 0 0 0 apex 0 2 0 radius 1 }", [-3.0, 1.0, 0.0], [1.0, 0.0, 0.0]).unwrap();
+    assert!(close(t, 2.5), "half way up, the radius is 0.5: {t}");
+    // A unit cube turned 45 degrees about y is a diamond |x| + |z| <= 0.7071 across.
+    let (t, n) =
+        hit("box { min -0.5 -0.5 -0.5 max 0.5 0.5 0.5 rotate 0 1 0 45 }", [0.6, 0.0, 2.0], [0.0, 0.0, -1.0])
+            .unwrap();
+    assert!(close(t, 2.0 - (0.5f64.sqrt() - 0.6)), "{t}");
+    assert!(close(n.x, 0.5f64.sqrt()) && close(n.z, 0.5f64.sqrt()), "{n:?}");
+    assert!(
+        hit("box { min -0.5 -0.5 -0.5 max 0.5 0.5 0.5 rotate 0 1 0 45 }", [0.75, 0.0, 2.0], [0.0, 0.0, -1.0])
+            .is_none()
+    );
+    // Transforms apply in the order written.
+    let (t, _) =
+        hit("sphere { centre 0 0 0 radius 1 translate 1 0 0 scale 2 }", [-5.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+            .unwrap();
+    assert!(close(t, 5.0), "centre at 2, radius 2: {t}");
 }
 
 const HEAD: &str =
@@ -112,7 +149,8 @@ proptest::proptest! {
 #[test]
 fn written_scenes_parse_back_to_the_same_scene() {
     let s = Scene::default_scene();
-    assert_eq!(parse(&raytrace::lang::write(&s)).unwrap(), s);
+    let text = raytrace::lang::write(&s);
+    assert_eq!(parse(&text).unwrap(), s, "{text}");
     let (r, _) = raytrace::random::spheres(25, 0.4, 64, 9).unwrap();
     assert_eq!(parse(&raytrace::lang::write(&r)).unwrap(), r);
 }
