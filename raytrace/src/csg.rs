@@ -22,6 +22,14 @@ pub enum Csg<R> {
     Intersection(Box<Csg<R>>, Box<Csg<R>>),
     /// Points in the first and not the second.
     Difference(Box<Csg<R>>, Box<Csg<R>>),
+    /// A flat polygon (not a solid: CSG operations ignore it; it is seen from both sides), as
+    /// NFF's `p` gives them. Vertices in order, all in the plane `n . p = k`.
+    Polygon {
+        /// Vertices, in order.
+        verts: Vec<V3<R>>,
+        /// Unit normal.
+        n: V3<R>,
+    },
     /// A solid moved by an affine map (rotations, non-uniform scales, placed cylinders and
     /// cones): rays are taken into the solid's own frame, distances and normals brought back.
     Transform {
@@ -46,6 +54,10 @@ impl<R: Real> Csg<R> {
     pub fn spans(&self, ray: &Ray<R>, out: &mut Vec<Span<R>>) {
         match self {
             Csg::Prim(p) => out.extend(p.span(ray)),
+            Csg::Polygon { verts, n } => out.extend(polygon_hit(ray, verts, *n).map(|t| {
+                let nf = if n.dot(ray.d) <= R::ZERO { *n } else { -*n };
+                Span { t0: t, t1: t, n0: nf, n1: -nf }
+            })),
             Csg::Union(a, b) => combine(a, b, ray, Op::Union, out),
             Csg::Intersection(a, b) => combine(a, b, ray, Op::Intersection, out),
             Csg::Difference(a, b) => combine(a, b, ray, Op::Difference, out),
@@ -95,6 +107,14 @@ impl<R: Real> Csg<R> {
             (_, Csg::Union(x, y)) => Csg::Union(m(x), m(y)),
             (_, Csg::Intersection(x, y)) => Csg::Intersection(m(x), m(y)),
             (_, Csg::Difference(x, y)) => Csg::Difference(m(x), m(y)),
+            (_, Csg::Polygon { verts, n }) => {
+                // Points map directly; the normal by the inverse transpose.
+                let inv = a.inverse().expect("a non-singular transform");
+                Csg::Polygon {
+                    verts: verts.iter().map(|v| a.point(*v)).collect(),
+                    n: inv.transpose_vector(*n).normalize(),
+                }
+            }
             (_, other) => other.clone().transformed(*a),
         }
     }
@@ -130,10 +150,48 @@ impl<R: Real> Csg<R> {
             let s = p.span(ray)?;
             return first_boundary(&s, tmin);
         }
+        if let Csg::Polygon { verts, n } = self {
+            // Outward is the side the ray comes from, so shading sees it entering.
+            let t = polygon_hit(ray, verts, *n).filter(|&t| t > tmin)?;
+            return Some((t, if n.dot(ray.d) <= R::ZERO { *n } else { -*n }));
+        }
         let mut spans = Vec::new();
         self.spans(ray, &mut spans);
         spans.iter().find_map(|s| first_boundary(s, tmin))
     }
+}
+
+/// Where the ray crosses a planar polygon, by the crossing-number test in the plane's best 2-D
+/// projection (any simple polygon, convex or not).
+pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>) -> Option<R> {
+    let dn = n.dot(ray.d);
+    if dn == R::ZERO || verts.len() < 3 {
+        return None;
+    }
+    let t = n.dot(verts[0] - ray.o) / dn;
+    if !t.is_finite() {
+        return None;
+    }
+    let p = ray.o + ray.d * t;
+    // Drop the axis the normal is largest along.
+    let (ax, ay) = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
+        (1, 2)
+    } else if n.y.abs() >= n.z.abs() {
+        (0, 2)
+    } else {
+        (0, 1)
+    };
+    let (px, py) = (p.get(ax), p.get(ay));
+    let mut inside = false;
+    let mut j = verts.len() - 1;
+    for i in 0..verts.len() {
+        let (xi, yi, xj, yj) = (verts[i].get(ax), verts[i].get(ay), verts[j].get(ax), verts[j].get(ay));
+        if (yi > py) != (yj > py) && px < (xj - xi) * (py - yi) / (yj - yi) + xi {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside.then_some(t)
 }
 
 /// The first boundary of a span beyond `tmin`.

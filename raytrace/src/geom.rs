@@ -246,7 +246,6 @@ pub fn cone_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
     (t0 <= t1).then_some(Span { t0, t1, n0, n1 })
 }
 
-
 /// Sphere span by the geometric discriminant and the stable root pair.
 #[inline]
 pub fn sphere_span<R: Real>(ray: &Ray<R>, c: V3<R>, r: R) -> Option<Span<R>> {

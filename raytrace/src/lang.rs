@@ -221,7 +221,8 @@ impl Parser {
 
 /// A solid with its position in the file, for messages.
 fn solid(p: &mut Parser) -> P<Csg<f64>> {
-    let (kind, t) = p.word("a solid (sphere, plane, box, union, intersection, difference)")?;
+    let (kind, t) =
+        p.word("a solid (sphere, plane, box, cylinder, cone, polygon, union, intersection, difference)")?;
     let boxed = |c: Csg<f64>| Box::new(c);
     match kind.as_str() {
         "union" | "intersection" | "difference" => {
@@ -264,6 +265,31 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                 _ => Csg::Difference(boxed(a), boxed(b)),
             });
             Ok(node.moved(&transform))
+        }
+        "polygon" => {
+            p.expect_open("polygon")?;
+            let mut verts: Vec<V3<f64>> = Vec::new();
+            let mut transform = Affine::<f64>::identity();
+            let before = p.errs.len();
+            p.fields("polygon", |p, key, _| {
+                Ok(match key {
+                    "vertex" => {
+                        verts.push(V3::of(p.vec3("a vertex")?));
+                        true
+                    }
+                    k if TRANSFORMS.contains(&k) => {
+                        transform_field(p, key, &mut transform)?;
+                        true
+                    }
+                    _ => false,
+                })
+            })?;
+            if p.errs.len() > before {
+                return Err(Failed);
+            }
+            let n = newell_normal(&verts)
+                .ok_or_else(|| p.error_at(&t, format!("polygon needs 3 or more vertices not in a line, found {}", verts.len())))?;
+            Ok(Csg::Polygon { verts, n }.moved(&transform))
         }
         "sphere" | "plane" | "box" | "cylinder" | "cone" => {
             p.expect_open(&kind)?;
@@ -393,10 +419,27 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
         other => Err(p.error_at(
             &t,
             format!(
-                "expected a solid (sphere, plane, box, union, intersection, difference), found '{other}'"
+                "expected a solid (sphere, plane, box, cylinder, cone, polygon, union, intersection, difference), found '{other}'"
             ),
         )),
     }
+}
+
+/// A polygon's unit normal by Newell's method (robust for any simple polygon), or `None` when
+/// it has fewer than 3 vertices or they are collinear.
+pub fn newell_normal(v: &[V3<f64>]) -> Option<V3<f64>> {
+    if v.len() < 3 {
+        return None;
+    }
+    let mut n = V3::splat(0.0);
+    for i in 0..v.len() {
+        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+        n.x += (a.y - b.y) * (a.z + b.z);
+        n.y += (a.z - b.z) * (a.x + b.x);
+        n.z += (a.x - b.x) * (a.y + b.y);
+    }
+    let len = n.length();
+    (len > 0.0 && len.is_finite()).then(|| n * (1.0 / len))
 }
 
 /// Transform keywords, accepted in every solid's block.
@@ -754,13 +797,20 @@ pub fn write(scene: &Scene) -> String {
                 out.push_str(&format!("cone {{ base 0 0 0  apex 0 1 0  radius 1 {extra} }}"))
             }
             Csg::Prim(Prim::Sphere { c, r }) => {
-                out.push_str(&format!("sphere {{ centre {}  radius {} }}", v(*c), r))
+                out.push_str(&format!("sphere {{ centre {}  radius {} {extra} }}", v(*c), r))
             }
             Csg::Prim(Prim::Plane { n, k }) => {
-                out.push_str(&format!("plane {{ normal {}  offset {} }}", v(*n), k))
+                out.push_str(&format!("plane {{ normal {}  offset {} {extra} }}", v(*n), k))
             }
             Csg::Prim(Prim::Cuboid { lo, hi }) => {
-                out.push_str(&format!("box {{ min {}  max {} }}", v(*lo), v(*hi)))
+                out.push_str(&format!("box {{ min {}  max {} {extra} }}", v(*lo), v(*hi)))
+            }
+            Csg::Polygon { verts, .. } => {
+                out.push_str("polygon {");
+                for p in verts {
+                    out.push_str(&format!(" vertex {}", v(*p)));
+                }
+                out.push_str(&format!(" {extra} }}"));
             }
             Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
                 let kw = match c {

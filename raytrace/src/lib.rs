@@ -13,6 +13,7 @@ pub mod csg;
 pub mod geom;
 pub mod lang;
 pub mod math;
+pub mod nff;
 pub mod output;
 pub mod random;
 pub mod render;

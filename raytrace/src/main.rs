@@ -195,17 +195,15 @@ fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
 /// Reads and parses a scene file, chosen by extension; every diagnostic on its own line.
 fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    if ext == "nff" {
-        return Err(format!(
-            "{}: NFF files are not read yet; use the CSG scene language (.csg)",
-            path.display()
-        ));
-    }
-    if ext != "csg" {
-        return Err(format!("{}: unknown scene extension {ext:?}; expected .csg", path.display()));
-    }
+    let parse = match ext.as_str() {
+        "csg" => raytrace::lang::parse,
+        "nff" => raytrace::nff::parse,
+        _ => {
+            return Err(format!("{}: unknown scene extension {ext:?}; expected .csg or .nff", path.display()));
+        }
+    };
     let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    raytrace::lang::parse(&src)
+    parse(&src)
         .map_err(|errs| errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n"))
 }
 

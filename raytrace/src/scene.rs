@@ -164,6 +164,9 @@ fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
         Csg::Union(a, b) => Csg::Union(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Intersection(a, b) => Csg::Intersection(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Difference(a, b) => Csg::Difference(Box::new(convert(a)), Box::new(convert(b))),
+        Csg::Polygon { verts, n } => {
+            Csg::Polygon { verts: verts.iter().map(|v| V3::of(v.to_f64())).collect(), n: V3::of(n.to_f64()) }
+        }
         Csg::Transform { solid, to_local, to_world } => Csg::Transform {
             solid: Box::new(convert(solid)),
             to_local: to_local.convert(),

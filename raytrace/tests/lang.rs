@@ -63,7 +63,9 @@ const BAD: &[(&str, &[&str])] = &[
     ),
     (
         "object m { spher { centre 0 0 0 radius 1 } }",
-        &["3:12: expected a solid (sphere, plane, box, union, intersection, difference), found 'spher'"],
+        &[
+            "3:12: expected a solid (sphere, plane, box, cylinder, cone, polygon, union, intersection, difference), found 'spher'",
+        ],
     ),
     ("objekt m { sphere { centre 0 0 0 radius 1 } }", &["3:1: unknown keyword 'objekt'"]),
     (

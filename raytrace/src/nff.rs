@@ -1,0 +1,325 @@
+//! NFF, the Neutral File Format of Eric Haines' Standard Procedural Databases, read by tokens
+//! (so the one-line and multi-line forms both parse), with every error collected.
+//!
+//! Mapping to the tracer's scene:
+//! - `v` / `from` / `at` / `up` / `angle` / `hither` / `resolution`: the camera. NFF's angle
+//!   spans the centres of the edge pixels, so the field of view over the full image height is
+//!   `2 atan(tan(angle / 2) h / (h - 1))`. `hither` is read and not used (no near clipping).
+//! - `b`: background; `l x y z [r g b]`: a point light (without a colour, every light gets
+//!   `1 / sqrt(number of lights)`, so the total stays near 1); ambient is 0.
+//! - `f r g b Kd Ks Shine T ior`: the material of the primitives that follow; `Ks` is also the
+//!   mirror reflection, as in the SPD renderers.
+//! - `s`: sphere; `c`: cylinder or (truncated) cone, rendered capped (as a solid); `p`: polygon;
+//!   `pp`: polygon patch, rendered flat (its vertex normals are read and not used).
+
+use crate::csg::Csg;
+use crate::geom::Prim;
+use crate::lang::{Diagnostic, newell_normal};
+use crate::math::{Affine, V3};
+use crate::scene::{Camera, Light, Material, Object, Scene};
+
+struct Tok<'a> {
+    text: &'a str,
+    line: usize,
+    col: usize,
+}
+
+struct Reader<'a> {
+    toks: Vec<Tok<'a>>,
+    pos: usize,
+    errs: Vec<Diagnostic>,
+    eof: (usize, usize),
+}
+
+impl<'a> Reader<'a> {
+    fn new(src: &'a str) -> Reader<'a> {
+        let mut toks = Vec::new();
+        for (ln, line) in src.lines().enumerate() {
+            let line = line.split('#').next().unwrap_or("");
+            let mut chars = line.char_indices().peekable();
+            while let Some(&(start, c)) = chars.peek() {
+                if c.is_whitespace() {
+                    chars.next();
+                    continue;
+                }
+                let mut end = line.len();
+                while let Some(&(j, c2)) = chars.peek() {
+                    if c2.is_whitespace() {
+                        end = j;
+                        break;
+                    }
+                    chars.next();
+                }
+                toks.push(Tok {
+                    text: &line[start..end],
+                    line: ln + 1,
+                    col: line[..start].chars().count() + 1,
+                });
+            }
+        }
+        let eof =
+            (src.matches('\n').count() + 1, src.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1);
+        Reader { toks, pos: 0, errs: Vec::new(), eof }
+    }
+    fn at(&self) -> (usize, usize, String) {
+        self.toks.get(self.pos).map_or((self.eof.0, self.eof.1, "end of file".into()), |t| {
+            (t.line, t.col, format!("'{}'", t.text))
+        })
+    }
+    fn err(&mut self, message: String) {
+        let (line, col, _) = self.at();
+        self.errs.push(Diagnostic { line, col, message });
+    }
+    fn num(&mut self, what: &str) -> Option<f64> {
+        let v = self.toks.get(self.pos).map(|t| t.text.parse::<f64>());
+        match v {
+            Some(Ok(x)) if x.is_finite() => {
+                self.pos += 1;
+                Some(x)
+            }
+            Some(Ok(_)) => {
+                let (_, _, found) = self.at();
+                self.err(format!("expected a finite number for {what}, found {found}"));
+                None
+            }
+            _ => {
+                let (_, _, found) = self.at();
+                self.err(format!("expected a number for {what}, found {found}"));
+                None
+            }
+        }
+    }
+    fn vec3(&mut self, what: &str) -> Option<[f64; 3]> {
+        Some([self.num(what)?, self.num(what)?, self.num(what)?])
+    }
+    fn keyword(&mut self, kw: &str) -> Option<()> {
+        if self.toks.get(self.pos).is_some_and(|t| t.text == kw) {
+            self.pos += 1;
+            Some(())
+        } else {
+            let (_, _, found) = self.at();
+            self.err(format!("expected '{kw}', found {found}"));
+            None
+        }
+    }
+    fn next_is_number(&self) -> bool {
+        self.toks.get(self.pos).is_some_and(|t| t.text.parse::<f64>().is_ok())
+    }
+    fn count(&mut self, what: &str) -> Option<usize> {
+        let (_, _, found) = self.at();
+        let v = self.num(what)?;
+        if v.fract() != 0.0 || !(3.0..=1e6).contains(&v) {
+            self.pos -= 1;
+            self.err(format!("expected a vertex count of at least 3, found {found}"));
+            self.pos += 1;
+            return None;
+        }
+        Some(v as usize)
+    }
+}
+
+/// A capped cylinder or cone between two points: a cone from `b` (radius `rb`) narrowing to a
+/// point, or the truncated cone between radii `rb` and `ra`, as CSG.
+fn cone_between(b: V3<f64>, rb: f64, a: V3<f64>, ra: f64) -> Csg<f64> {
+    let frame = |base: V3<f64>, axis: V3<f64>, r: f64| {
+        let y = axis.normalize();
+        let x0 = if y.x.abs() < 0.9 { V3::new(1.0, 0.0, 0.0) } else { V3::new(0.0, 0.0, 1.0) };
+        let e1 = (x0 - y * y.dot(x0)).normalize();
+        Affine::from_columns(e1 * r, axis, e1.cross(y) * r, base)
+    };
+    let axis = a - b;
+    if (rb - ra).abs() <= 1e-12 * rb.max(ra) {
+        return Csg::Prim(Prim::Cylinder).moved(&frame(b, axis, rb));
+    }
+    // Orient from the wide end; extend to the tip, then cut at the narrow end.
+    let (base, r_wide, r_narrow, dir) = if rb > ra { (b, rb, ra, axis) } else { (a, ra, rb, -axis) };
+    let full = dir * (r_wide / (r_wide - r_narrow));
+    let cone = Csg::Prim(Prim::Cone).moved(&frame(base, full, r_wide));
+    if r_narrow == 0.0 {
+        return cone;
+    }
+    let slab = Csg::Prim(Prim::Cylinder).moved(&frame(base, dir, r_wide));
+    Csg::Intersection(Box::new(cone), Box::new(slab))
+}
+
+/// Parses an NFF scene.
+///
+/// # Errors
+/// Every problem found, with line and column, in file order.
+pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
+    let mut r = Reader::new(src);
+    let mut camera: Option<Camera> = None;
+    let mut lights: Vec<(Light, bool)> = Vec::new();
+    let mut background = [0.0; 3];
+    let mut materials: Vec<Material> = Vec::new();
+    let mut objects = Vec::new();
+    while r.pos < r.toks.len() {
+        let kw = r.toks[r.pos].text;
+        let start = r.pos;
+        r.pos += 1;
+        let ok: Option<()> = (|| {
+            match kw {
+                "v" => {
+                    r.keyword("from")?;
+                    let from = r.vec3("from")?;
+                    r.keyword("at")?;
+                    let at = r.vec3("at")?;
+                    r.keyword("up")?;
+                    let up = r.vec3("up")?;
+                    r.keyword("angle")?;
+                    let angle = r.num("angle")?;
+                    if !(angle > 0.0 && angle < 180.0) {
+                        r.pos -= 1;
+                        r.err(format!("expected an angle in (0, 180) degrees, found '{angle}'"));
+                        r.pos += 1;
+                        return None;
+                    }
+                    r.keyword("hither")?;
+                    r.num("hither")?;
+                    r.keyword("resolution")?;
+                    let (w, h) = (r.num("resolution")?, r.num("resolution")?);
+                    if !(1.0..=32768.0).contains(&w)
+                        || !(1.0..=32768.0).contains(&h)
+                        || w.fract() != 0.0
+                        || h.fract() != 0.0
+                    {
+                        r.pos -= 1;
+                        r.err(format!("expected a resolution of whole pixels in 1..=32768, found {w} {h}"));
+                        r.pos += 1;
+                        return None;
+                    }
+                    let (w, h) = (w as usize, h as usize);
+                    let half = (angle.to_radians() * 0.5).tan()
+                        * if h > 1 { h as f64 / (h as f64 - 1.0) } else { 1.0 };
+                    camera = Some(Camera {
+                        eye: from,
+                        look_at: at,
+                        up,
+                        fov_deg: 2.0 * half.atan().to_degrees(),
+                        width: w,
+                        height: h,
+                    });
+                }
+                "b" => background = r.vec3("the background colour")?,
+                "l" => {
+                    let pos = r.vec3("the light position")?;
+                    let colour = if r.next_is_number() { Some(r.vec3("the light colour")?) } else { None };
+                    lights.push((Light { pos, colour: colour.unwrap_or([1.0; 3]) }, colour.is_some()));
+                }
+                "f" => {
+                    let colour = r.vec3("the colour")?;
+                    let (kd, ks, shine, t, ior) = (
+                        r.num("Kd")?,
+                        r.num("Ks")?,
+                        r.num("Shine")?,
+                        r.num("T")?,
+                        r.num("the index of refraction")?,
+                    );
+                    materials.push(Material {
+                        name: format!("f{}", materials.len()),
+                        colour,
+                        diffuse: kd.clamp(0.0, 1.0),
+                        specular: ks.clamp(0.0, 1.0),
+                        shininess: shine.clamp(0.0, 1e4),
+                        reflection: ks.clamp(0.0, 1.0),
+                        transmission: t.clamp(0.0, 1.0),
+                        ior: if ior > 0.0 { ior } else { 1.0 },
+                    });
+                }
+                "s" | "c" | "p" | "pp" => {
+                    let solid = match kw {
+                        "s" => {
+                            let c = r.vec3("the centre")?;
+                            let rad = r.num("the radius")?;
+                            if rad <= 0.0 {
+                                r.pos -= 1;
+                                r.err(format!("expected a radius > 0, found '{rad}'"));
+                                r.pos += 1;
+                                return None;
+                            }
+                            Csg::Prim(Prim::Sphere { c: V3::of(c), r: rad })
+                        }
+                        "c" => {
+                            let (b, rb) = (r.vec3("the base")?, r.num("the base radius")?);
+                            let (a, ra) = (r.vec3("the apex")?, r.num("the apex radius")?);
+                            if rb < 0.0 || ra < 0.0 || rb.max(ra) == 0.0 || b == a {
+                                let end = r.pos;
+                                r.pos = start;
+                                r.err("expected a cone with distinct ends and radii >= 0, not both 0".into());
+                                r.pos = end;
+                                return None;
+                            }
+                            cone_between(V3::of(b), rb, V3::of(a), ra)
+                        }
+                        _ => {
+                            let n = r.count("the vertex count")?;
+                            let mut verts = Vec::with_capacity(n);
+                            for _ in 0..n {
+                                verts.push(V3::of(r.vec3("a vertex")?));
+                                if kw == "pp" {
+                                    r.vec3("a vertex normal")?;
+                                }
+                            }
+                            let Some(normal) = newell_normal(&verts) else {
+                                let end = r.pos;
+                                r.pos = start;
+                                r.err("expected a polygon whose vertices are not all in a line".into());
+                                r.pos = end;
+                                return None;
+                            };
+                            Csg::Polygon { verts, n: normal }
+                        }
+                    };
+                    if materials.is_empty() {
+                        r.pos = start;
+                        r.err(format!("'{kw}' before any 'f': a primitive needs a material"));
+                        r.pos = start + 1;
+                        return None;
+                    }
+                    objects.push(Object { solid, material: materials.len() - 1 });
+                }
+                other => {
+                    r.pos = start;
+                    r.err(format!("unknown keyword '{other}'; expected v, b, l, f, s, c, p, pp or #"));
+                    r.pos = start + 1;
+                    return None;
+                }
+            }
+            Some(())
+        })();
+        if ok.is_none() {
+            // Skip to the next token that starts a statement.
+            while r.pos < r.toks.len()
+                && !["v", "b", "l", "f", "s", "c", "p", "pp"].contains(&r.toks[r.pos].text)
+            {
+                r.pos += 1;
+            }
+        }
+    }
+    let Some(camera) = camera else {
+        r.errs.push(Diagnostic { line: 1, col: 1, message: "the file has no viewpoint ('v')".into() });
+        return Err(r.errs);
+    };
+    let uncoloured = (lights.len() as f64).sqrt().max(1.0);
+    let lights = lights
+        .into_iter()
+        .map(|(mut l, coloured)| {
+            if !coloured {
+                l.colour = [1.0 / uncoloured; 3];
+            }
+            l
+        })
+        .collect();
+    let scene = Scene { camera, lights, ambient: [0.0; 3], background, materials, objects };
+    if r.errs.is_empty() {
+        let more: Vec<Diagnostic> =
+            scene.validate().into_iter().map(|m| Diagnostic { line: 1, col: 1, message: m }).collect();
+        r.errs.extend(more);
+    }
+    if r.errs.is_empty() {
+        Ok(scene)
+    } else {
+        r.errs.sort_by_key(|d| (d.line, d.col));
+        Err(r.errs)
+    }
+}

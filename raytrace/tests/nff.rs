@@ -1,0 +1,59 @@
+//! NFF: both forms parse alike, the camera follows NFF's angle convention, errors carry line and
+//! column, and NFF scenes round-trip through the scene language.
+
+use raytrace::nff::parse;
+
+const SAMPLE: &str = include_str!("../scenes/sample.nff");
+
+#[test]
+fn one_line_and_multi_line_forms_parse_alike() {
+    let multi = parse(SAMPLE).unwrap();
+    let one: String = SAMPLE.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join(" ");
+    assert_eq!(parse(&one).unwrap(), multi);
+    assert_eq!(multi.objects.len(), 4);
+    assert_eq!(multi.materials.len(), 4);
+    assert_eq!(multi.lights[1].colour, [0.4, 0.4, 0.5]);
+    assert_eq!(multi.lights[0].colour, [1.0 / 2f64.sqrt(); 3], "uncoloured lights share 1/sqrt(n)");
+}
+
+#[test]
+fn the_angle_spans_the_centres_of_the_edge_pixels() {
+    let s = parse(SAMPLE).unwrap();
+    // 40 degrees between the centres of rows 0 and 191 of 192.
+    let want = 2.0 * ((20f64).to_radians().tan() * 192.0 / 191.0).atan().to_degrees();
+    assert!((s.camera.fov_deg - want).abs() < 1e-12, "{} vs {want}", s.camera.fov_deg);
+    assert_eq!((s.camera.width, s.camera.height), (256, 192));
+}
+
+#[test]
+fn nff_scenes_round_trip_through_the_scene_language() {
+    let s = parse(SAMPLE).unwrap();
+    let text = raytrace::lang::write(&s);
+    assert_eq!(raytrace::lang::parse(&text).unwrap(), s, "{text}");
+}
+
+#[test]
+fn bad_nff_gives_located_errors() {
+    let head = "v from 0 0 5 at 0 0 0 up 0 1 0 angle 40 hither 1 resolution 10 10\n";
+    let cases: &[(&str, &[&str])] = &[
+        ("s 0 0 0 1", &["2:1: 's' before any 'f'"]),
+        ("f 1 1 1 1 0 0 0 1\ns 0 0 0 -1", &["3:9: expected a radius > 0"]),
+        ("f 1 1 1 1 0 0 0 1\ns 0 0 nan 1", &["3:7: expected a finite number for the centre, found 'nan'"]),
+        ("f 1 1 1 1 0 0 0 1\nq 1 2 3", &["3:1: unknown keyword 'q'"]),
+        ("f 1 1 1 1 0 0 0 1\np 3 0 0 0 1 1 1", &["3:16: expected a number for a vertex, found end of file"]),
+        (
+            "f 1 1 1 1 0 0 0 1\np 3 0 0 0 1 1 1 2 2 2",
+            &["3:1: expected a polygon whose vertices are not all in a line"],
+        ),
+    ];
+    for (body, want) in cases {
+        let errs = parse(&format!("{head}{body}")).expect_err(body);
+        let got: Vec<String> = errs.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
+        assert_eq!(got.len(), want.len(), "{body}: {got:?}");
+        for (g, w) in got.iter().zip(want.iter()) {
+            let (pos, text) = w.split_once(": ").unwrap();
+            assert!(g.starts_with(pos) && g.contains(text), "{body}\ngot:  {g}\nwant: {w}");
+        }
+    }
+    assert!(parse("f 1 1 1 1 0 0 0 1").unwrap_err()[0].message.contains("no viewpoint"));
+}
