@@ -59,6 +59,19 @@ fn stencil_wide(v: &[f32], dst: &mut [f32]) {
     }
 }
 
+/// The multic stencil's body for one chunk.
+#[inline(always)]
+fn stencil_chunk(c: &multic::Ctx<'_>, m: &Multi<f32>) -> Vf32 {
+    let z = Edge::Fill(0.0);
+    let t = c.load(m);
+    let lap = c.shifted(m, [-1, 0, 0], z)
+        + c.shifted(m, [1, 0, 0], z)
+        + c.shifted(m, [0, -1, 0], z)
+        + c.shifted(m, [0, 1, 0], z)
+        - Vf32::splat(4.0) * t;
+    Vf32::splat(ALPHA).mul_add(lap, t)
+}
+
 fn main() {
     // `cargo test --benches` runs bench targets once with `--bench` absent: keep that quick.
     let rounds = if std::env::args().any(|a| a == "--bench") { ROUNDS } else { 3 };
@@ -83,26 +96,8 @@ fn main() {
             match i {
                 0 => dst.copy_from_slice(&src),
                 1 => stencil_wide(&src, &mut dst),
-                2 => space.update(&mut out, |c, o| {
-                    let z = Edge::Fill(0.0);
-                    let t = c.load(&m);
-                    let lap = c.shifted(&m, [-1, 0, 0], z)
-                        + c.shifted(&m, [1, 0, 0], z)
-                        + c.shifted(&m, [0, -1, 0], z)
-                        + c.shifted(&m, [0, 1, 0], z)
-                        - Vf32::splat(4.0) * t;
-                    *o = Vf32::splat(ALPHA).mul_add(lap, t);
-                }),
-                3 => space.map_into(&mut out, |c| {
-                    let z = Edge::Fill(0.0);
-                    let t = c.load(&m);
-                    let lap = c.shifted(&m, [-1, 0, 0], z)
-                        + c.shifted(&m, [1, 0, 0], z)
-                        + c.shifted(&m, [0, -1, 0], z)
-                        + c.shifted(&m, [0, 1, 0], z)
-                        - Vf32::splat(4.0) * t;
-                    Vf32::splat(ALPHA).mul_add(lap, t)
-                }),
+                2 => space.update(&mut out, |c, o| *o = stencil_chunk(c, &m)),
+                3 => space.map_into(&mut out, |c| stencil_chunk(c, &m)),
                 4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
                 _ => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
             }
@@ -112,16 +107,7 @@ fn main() {
     }
     // The multic and wide stencils must agree (same arithmetic, same order).
     stencil_wide(&src, &mut dst);
-    space.update(&mut out, |c, o| {
-        let z = Edge::Fill(0.0);
-        let t = c.load(&m);
-        let lap = c.shifted(&m, [-1, 0, 0], z)
-            + c.shifted(&m, [1, 0, 0], z)
-            + c.shifted(&m, [0, -1, 0], z)
-            + c.shifted(&m, [0, 1, 0], z)
-            - Vf32::splat(4.0) * t;
-        *o = Vf32::splat(ALPHA).mul_add(lap, t);
-    });
+    space.map_into(&mut out, |c| stencil_chunk(c, &m));
     assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
 
     let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();

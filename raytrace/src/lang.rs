@@ -150,6 +150,15 @@ impl Parser {
             _ => Err(self.error_at(&t, format!("expected a number for {what}, found {}", Self::found(&t)))),
         }
     }
+    /// A number that must be > 0 (`what` for a missing number, `noun` for a wrong one).
+    fn positive(&mut self, what: &str, noun: &str) -> P<f64> {
+        let at = self.peek().clone();
+        let v = self.number(what)?;
+        if v <= 0.0 {
+            return Err(self.error_at(&at, format!("expected {noun} > 0, found '{}'", at.text)));
+        }
+        Ok(v)
+    }
     fn vec3(&mut self, what: &str) -> P<[f64; 3]> {
         Ok([self.number(what)?, self.number(what)?, self.number(what)?])
     }
@@ -303,15 +312,8 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                         centre = Some(p.vec3("the centre")?);
                         true
                     }
-                    ("sphere", "radius") => {
-                        let at = p.peek().clone();
-                        let r = p.number("the radius")?;
-                        if r <= 0.0 {
-                            return Err(
-                                p.error_at(&at, format!("expected a radius > 0, found '{}'", at.text))
-                            );
-                        }
-                        radius = Some(r);
+                    ("sphere" | "cylinder" | "cone", "radius") => {
+                        radius = Some(p.positive("the radius", "a radius")?);
                         true
                     }
                     ("plane", "normal") => {
@@ -350,17 +352,6 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                             ));
                         }
                         hi = Some(v);
-                        true
-                    }
-                    ("cylinder" | "cone", "radius") => {
-                        let at = p.peek().clone();
-                        let r = p.number("the radius")?;
-                        if r <= 0.0 {
-                            return Err(
-                                p.error_at(&at, format!("expected a radius > 0, found '{}'", at.text))
-                            );
-                        }
-                        radius = Some(r);
                         true
                     }
                     (_, k) if TRANSFORMS.contains(&k) => {
@@ -450,14 +441,7 @@ const TRANSFORMS: [&str; 4] = ["translate", "scale", "rotate", "affine"];
 fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
     let next = match key {
         "translate" => Affine::translate(V3::of(p.vec3("translate")?)),
-        "scale" => {
-            let at = p.peek().clone();
-            let s = p.number("scale")?;
-            if s <= 0.0 {
-                return Err(p.error_at(&at, format!("expected a scale > 0, found '{}'", at.text)));
-            }
-            Affine::scale(s)
-        }
+        "scale" => Affine::scale(p.positive("scale", "a scale")?),
         "rotate" => {
             let at = p.peek().clone();
             let axis = V3::<f64>::of(p.vec3("the rotation axis")?);

@@ -199,7 +199,10 @@ fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
         "csg" => raytrace::lang::parse,
         "nff" => raytrace::nff::parse,
         _ => {
-            return Err(format!("{}: unknown scene extension {ext:?}; expected .csg or .nff", path.display()));
+            return Err(format!(
+                "{}: unknown scene extension {ext:?}; expected .csg or .nff",
+                path.display()
+            ));
         }
     };
     let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
