@@ -323,3 +323,69 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
         Err(r.errs)
     }
 }
+
+/// Writes a scene as NFF, when NFF can say it: spheres and polygons with their materials, point
+/// lights, the background and the camera (angle converted back to NFF's edge-pixel-centre
+/// convention). Reading the result with [`parse`] gives the same scene.
+///
+/// # Errors
+/// When the scene has something NFF cannot express (CSG, planes, boxes, transformed solids,
+/// ambient light), naming it.
+pub fn write(scene: &Scene) -> Result<String, String> {
+    use std::fmt::Write;
+    let c = &scene.camera;
+    if scene.ambient != [0.0; 3] {
+        return Err("NFF has no ambient light".into());
+    }
+    let h = c.height as f64;
+    let half = (c.fov_deg.to_radians() * 0.5).tan() / if c.height > 1 { h / (h - 1.0) } else { 1.0 };
+    let v = |a: [f64; 3]| format!("{} {} {}", a[0], a[1], a[2]);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "v\nfrom {}\nat {}\nup {}\nangle {}\nhither 0\nresolution {} {}",
+        v(c.eye),
+        v(c.look_at),
+        v(c.up),
+        2.0 * half.atan().to_degrees(),
+        c.width,
+        c.height
+    );
+    let _ = writeln!(s, "b {}", v(scene.background));
+    for l in &scene.lights {
+        let _ = writeln!(s, "l {} {}", v(l.pos), v(l.colour));
+    }
+    let mut current = None;
+    for (i, o) in scene.objects.iter().enumerate() {
+        if current != Some(o.material) {
+            let m = &scene.materials[o.material];
+            if m.reflection != m.specular {
+                return Err(format!("material '{}': NFF's Ks is both specular and reflection", m.name));
+            }
+            let _ = writeln!(
+                s,
+                "f {} {} {} {} {} {}",
+                v(m.colour),
+                m.diffuse,
+                m.specular,
+                m.shininess,
+                m.transmission,
+                m.ior
+            );
+            current = Some(o.material);
+        }
+        match &o.solid {
+            Csg::Prim(Prim::Sphere { c, r }) => {
+                let _ = writeln!(s, "s {} {} {} {}", c.x, c.y, c.z, r);
+            }
+            Csg::Polygon { verts, .. } => {
+                let _ = writeln!(s, "p {}", verts.len());
+                for p in verts {
+                    let _ = writeln!(s, "{} {} {}", p.x, p.y, p.z);
+                }
+            }
+            _ => return Err(format!("object {i}: NFF writes only spheres and polygons")),
+        }
+    }
+    Ok(s)
+}
