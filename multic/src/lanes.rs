@@ -1244,6 +1244,55 @@ impl Vf64 {
     }
 }
 
+/// f64 lanes as i64 keys whose integer order is IEEE 754's total order (`-0 < +0`, NaN at the
+/// ends): what float max / min reductions compare.
+#[derive(Clone, Copy, Debug)]
+pub struct Vkey64 {
+    lo: I64H,
+    hi: I64H,
+}
+
+impl Vkey64 {
+    #[inline(always)]
+    fn key(h: F64H) -> I64H {
+        let b: I64H = bytemuck::cast(h);
+        b ^ ((b >> 63_u32) & I64H::splat(i64::MAX))
+    }
+    /// The keys of `v`.
+    #[inline(always)]
+    pub(crate) fn of(v: Vf64) -> Vkey64 {
+        Vkey64 { lo: Self::key(v.lo), hi: Self::key(v.hi) }
+    }
+    /// All lanes `k`.
+    #[inline(always)]
+    pub(crate) fn splat(k: i64) -> Vkey64 {
+        Vkey64 { lo: I64H::splat(k), hi: I64H::splat(k) }
+    }
+    /// Lane-wise maximum.
+    #[inline(always)]
+    pub(crate) fn max(self, o: Vkey64) -> Vkey64 {
+        Vkey64 { lo: self.lo.max(o.lo), hi: self.hi.max(o.hi) }
+    }
+    /// Lane-wise minimum.
+    #[inline(always)]
+    pub(crate) fn min(self, o: Vkey64) -> Vkey64 {
+        Vkey64 { lo: self.lo.min(o.lo), hi: self.hi.min(o.hi) }
+    }
+    /// `a` where `m` is set, `b` elsewhere.
+    #[inline(always)]
+    pub(crate) fn select(m: Vmask, a: Vkey64, b: Vkey64) -> Vkey64 {
+        let (ml, mh) = m.halves();
+        let (ml, mh): (I64H, I64H) = (bytemuck::cast(ml), bytemuck::cast(mh));
+        Vkey64 { lo: ml.select(a.lo, b.lo), hi: mh.select(a.hi, b.hi) }
+    }
+    /// The keys, lane 0 first.
+    #[inline(always)]
+    pub(crate) fn to_array(self) -> [i64; LANES] {
+        let (lo, hi) = (self.lo.to_array(), self.hi.to_array());
+        core::array::from_fn(|i| if i < HALF { lo[i] } else { hi[i - HALF] })
+    }
+}
+
 impl Vf64 {
     /// One step of Neumaier's compensated summation on every lane: `s += x`, with the rounding
     /// error added to `c`. Works on the half registers directly (no mask conversions).

@@ -40,7 +40,7 @@
 use core::marker::PhantomData;
 
 use crate::kernel::Ctx;
-use crate::lanes::{LANES, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32};
+use crate::lanes::{LANES, MAX_LANES, Vf32, Vf64, Vi32, Vkey64, Vmask, Vu32};
 use crate::multi::{Elem, Multi};
 
 /// Virtual lanes of the canonical order: as if every machine had 32 lanes. Wider than any
@@ -532,26 +532,22 @@ macro_rules! f64_extremum {
     ($name:ident, $id:expr, $pick:ident) => {
         impl Reduction for $name<f64> {
             type Input = (Vf64, Vmask);
-            type Acc = (i64, bool);
+            type Acc = ExtremumLanes<Vkey64>;
             type Partial = (i64, bool);
             type Output = f64;
             #[inline(always)]
             fn init(&self) -> Self::Acc {
-                (key64($id), false)
+                ExtremumLanes { key: Vkey64::splat(key64($id)), nan: Vmask::none_set() }
             }
             #[inline(always)]
             fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): (Vf64, Vmask)) {
-                let m = (m & c.active()).bitmask();
-                let vals = v.to_array();
-                for (l, &x) in vals.iter().enumerate() {
-                    if m & (1 << l) != 0 {
-                        acc.1 |= x.is_nan();
-                        acc.0 = acc.0.$pick(key64(x));
-                    }
-                }
+                let m = m & c.active();
+                acc.nan |= m & v.is_nan();
+                let k = Vkey64::select(m, Vkey64::of(v), Vkey64::splat(key64($id)));
+                acc.key = acc.key.$pick(k);
             }
             fn finish_block(&self, acc: Self::Acc) -> (i64, bool) {
-                acc
+                (acc.key.to_array().into_iter().fold(key64($id), <i64>::$pick), acc.nan.any())
             }
             fn combine(&self, p: &[(i64, bool)]) -> f64 {
                 if p.iter().any(|x| x.1) {

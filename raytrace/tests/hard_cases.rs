@@ -53,7 +53,9 @@ fn small_sphere_far_away_is_classified_exactly() {
         }
     }
     assert!(checked > 3000);
-    eprintln!("small sphere 1e4 away: misclassified rays, robust {robust_bad} / naive {naive_bad} of {checked}");
+    eprintln!(
+        "small sphere 1e4 away: misclassified rays, robust {robust_bad} / naive {naive_bad} of {checked}"
+    );
     assert_eq!(robust_bad, 0, "robust f32 misclassified {robust_bad} of {checked}");
     assert!(naive_bad > checked / 20, "the naive test should fail here; it missed only {naive_bad}");
 }
@@ -76,7 +78,9 @@ fn huge_sphere_under_the_eye_hits_on_the_surface() {
         worst_robust = worst_robust.max(surf(t0));
         worst_naive = worst_naive.max(surf(n0));
     }
-    eprintln!("huge sphere under the eye: worst surface error per unit distance, robust {worst_robust:.2e} / naive {worst_naive:.2e}");
+    eprintln!(
+        "huge sphere under the eye: worst surface error per unit distance, robust {worst_robust:.2e} / naive {worst_naive:.2e}"
+    );
     assert!(worst_robust < 1e-5, "robust: surface error {worst_robust} per unit distance");
     assert!(worst_naive > 100.0 * worst_robust, "naive should be far worse: {worst_naive}");
 }
