@@ -405,6 +405,9 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "min and max corners")),
                 },
             };
+            if !usable(&transform.after(&frame)) {
+                return Err(p.error_at(&t, format!("{kind}: its size and transforms make a degenerate solid")));
+            }
             Ok(Csg::Prim(prim).moved(&frame).moved(&transform))
         }
         other => Err(p.error_at(
@@ -438,7 +441,14 @@ const TRANSFORMS: [&str; 4] = ["translate", "scale", "rotate", "affine"];
 
 /// Reads one transform and composes it after those already read (transforms apply in the
 /// order written).
+/// Whether a map can place a solid: finite, with a well-conditioned enough inverse.
+fn usable(a: &Affine<f64>) -> bool {
+    let finite = a.m.iter().flatten().all(|v| v.is_finite()) && a.t.to_f64().iter().all(|v| v.is_finite());
+    finite && a.inverse().is_some_and(|i| i.m.iter().flatten().all(|v| v.is_finite()))
+}
+
 fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
+    let at_key = p.toks[p.pos.saturating_sub(1)].clone();
     let next = match key {
         "translate" => Affine::translate(V3::of(p.vec3("translate")?)),
         "scale" => Affine::scale(p.positive("scale", "a scale")?),
@@ -466,7 +476,14 @@ fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
             a
         }
     };
-    *acc = next.after(acc);
+    let composed = next.after(acc);
+    if !usable(&composed) {
+        return Err(p.error_at(
+            &at_key,
+            format!("'{key}' makes the transforms degenerate (a zero, infinite or singular map)"),
+        ));
+    }
+    *acc = composed;
     Ok(())
 }
 

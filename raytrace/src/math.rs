@@ -286,24 +286,36 @@ impl<R: Real> Affine<R> {
         }
         Affine { m, t: self.point(first.t) }
     }
-    /// The inverse map, or `None` when the linear part is singular.
+    /// The inverse map, or `None` when the linear part is singular. The matrix is scaled by its
+    /// largest entry first, so that tiny or huge (but regular) maps invert without the
+    /// determinant under- or overflowing.
     pub fn inverse(&self) -> Option<Affine<R>> {
-        let m = &self.m;
+        let big = self.m.iter().flatten().fold(R::ZERO, |a, &v| a.max(v.abs()));
+        if big == R::ZERO || !big.is_finite() {
+            return None;
+        }
+        let k = R::ONE / big;
+        let m = self.m.map(|row| row.map(|v| v * k));
         let cof = |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
         let det = m[0][0] * cof(1, 2, 1, 2) - m[0][1] * cof(1, 2, 0, 2) + m[0][2] * cof(1, 2, 0, 1);
         if det == R::ZERO || !det.is_finite() {
             return None;
         }
-        let inv = R::ONE / det;
+        // inverse(M) = inverse(k M) k.
+        let inv = k / det;
         let im = [
             [cof(1, 2, 1, 2) * inv, -cof(0, 2, 1, 2) * inv, cof(0, 1, 1, 2) * inv],
             [-cof(1, 2, 0, 2) * inv, cof(0, 2, 0, 2) * inv, -cof(0, 1, 0, 2) * inv],
             [cof(1, 2, 0, 1) * inv, -cof(0, 2, 0, 1) * inv, cof(0, 1, 0, 1) * inv],
         ];
+        if !im.iter().flatten().all(|v| v.is_finite()) {
+            return None;
+        }
         let a = Affine { m: im, t: V3::splat(R::ZERO) };
         let t = -a.vector(self.t);
         Some(Affine { m: im, t })
     }
+
     /// The uniform scale factor when the linear part is `s I` exactly.
     pub fn as_uniform_scale(&self) -> Option<R> {
         let s = self.m[0][0];

@@ -120,26 +120,32 @@ impl<'a> Reader<'a> {
 
 /// A capped cylinder or cone between two points: a cone from `b` (radius `rb`) narrowing to a
 /// point, or the truncated cone between radii `rb` and `ra`, as CSG.
-fn cone_between(b: V3<f64>, rb: f64, a: V3<f64>, ra: f64) -> Csg<f64> {
+fn cone_between(b: V3<f64>, rb: f64, a: V3<f64>, ra: f64) -> Option<Csg<f64>> {
     let frame = |base: V3<f64>, axis: V3<f64>, r: f64| {
         let y = axis.normalize();
         let x0 = if y.x.abs() < 0.9 { V3::new(1.0, 0.0, 0.0) } else { V3::new(0.0, 0.0, 1.0) };
         let e1 = (x0 - y * y.dot(x0)).normalize();
         Affine::from_columns(e1 * r, axis, e1.cross(y) * r, base)
     };
+    let ok = |f: &Affine<f64>| f.inverse().is_some_and(|i| i.m.iter().flatten().all(|v| v.is_finite()));
     let axis = a - b;
     if (rb - ra).abs() <= 1e-12 * rb.max(ra) {
-        return Csg::Prim(Prim::Cylinder).moved(&frame(b, axis, rb));
+        let f = frame(b, axis, rb);
+        return ok(&f).then(|| Csg::Prim(Prim::Cylinder).moved(&f));
     }
     // Orient from the wide end; extend to the tip, then cut at the narrow end.
     let (base, r_wide, r_narrow, dir) = if rb > ra { (b, rb, ra, axis) } else { (a, ra, rb, -axis) };
     let full = dir * (r_wide / (r_wide - r_narrow));
-    let cone = Csg::Prim(Prim::Cone).moved(&frame(base, full, r_wide));
-    if r_narrow == 0.0 {
-        return cone;
+    let (fc, fs) = (frame(base, full, r_wide), frame(base, dir, r_wide));
+    if !ok(&fc) || !ok(&fs) {
+        return None;
     }
-    let slab = Csg::Prim(Prim::Cylinder).moved(&frame(base, dir, r_wide));
-    Csg::Intersection(Box::new(cone), Box::new(slab))
+    let cone = Csg::Prim(Prim::Cone).moved(&fc);
+    if r_narrow == 0.0 {
+        return Some(cone);
+    }
+    let slab = Csg::Prim(Prim::Cylinder).moved(&fs);
+    Some(Csg::Intersection(Box::new(cone), Box::new(slab)))
 }
 
 /// Parses an NFF scene.
@@ -249,7 +255,16 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                                 r.pos = end;
                                 return None;
                             }
-                            cone_between(V3::of(b), rb, V3::of(a), ra)
+                            match cone_between(V3::of(b), rb, V3::of(a), ra) {
+                                Some(c) => c,
+                                None => {
+                                    let end = r.pos;
+                                    r.pos = start;
+                                    r.err("expected a cone whose size can be represented (not vanishingly small)".into());
+                                    r.pos = end;
+                                    return None;
+                                }
+                            }
                         }
                         _ => {
                             let n = r.count("the vertex count")?;

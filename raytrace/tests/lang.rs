@@ -82,6 +82,14 @@ const BAD: &[(&str, &[&str])] = &[
     ("object m { box { min 1 1 1 max 0 2 2 } }", &["3:12: box: min must not exceed max"]),
     ("material m2 { diffuse 1.5 }", &["3:23: expected diffuse in [0, 1], found '1.5'"]),
     (
+        "object m { sphere { centre 0 0 0 radius 1 scale 1e-200 scale 1e-200 } }",
+        &["3:56: 'scale' makes the transforms degenerate"],
+    ),
+    (
+        "object m { cylinder { base 0 0 0 top 0 1e-320 0 radius 1e-320 } }",
+        &["3:12: cylinder: its size and transforms make a degenerate solid"],
+    ),
+    (
         "object m { sphere { centre 0 0 0 radius 1x } }",
         &["3:41: expected a number for the radius, found '1x'"],
     ),
