@@ -83,10 +83,8 @@ impl<R: Real> Csg<R> {
 
     /// This solid moved by `a`: baked into the primitives' parameters where `a` is a uniform
     /// scale and a translation (spheres, planes and boxes stay primitives, which the tracer
-    /// intersects fastest), wrapped in a [`Csg::Transform`] otherwise.
-    ///
-    /// # Panics
-    /// If `a` is singular.
+    /// intersects fastest), wrapped in a [`Csg::Transform`] otherwise. A singular `a` gives a
+    /// solid that is never hit ([`Csg::is_degenerate`]).
     #[must_use]
     pub fn moved(&self, a: &Affine<R>) -> Csg<R> {
         if *a == Affine::identity() {
@@ -108,8 +106,9 @@ impl<R: Real> Csg<R> {
             (_, Csg::Intersection(x, y)) => Csg::Intersection(m(x), m(y)),
             (_, Csg::Difference(x, y)) => Csg::Difference(m(x), m(y)),
             (_, Csg::Polygon { verts, n }) => {
-                // Points map directly; the normal by the inverse transpose.
-                let inv = a.inverse().expect("a non-singular transform");
+                // Points map directly; the normal by the inverse transpose (NaN, never hit, for
+                // a singular map: see `is_degenerate`).
+                let inv = a.inverse().unwrap_or_else(nan_affine);
                 Csg::Polygon {
                     verts: verts.iter().map(|v| a.point(*v)).collect(),
                     n: inv.transpose_vector(*n).normalize(),
@@ -121,18 +120,27 @@ impl<R: Real> Csg<R> {
 
     /// This solid moved by `a` (local to world), as one [`Csg::Transform`] (composed with one
     /// already there).
-    ///
-    /// # Panics
-    /// If `a` is singular.
     pub fn transformed(self, a: Affine<R>) -> Csg<R> {
-        let inv = a.inverse().expect("a non-singular transform");
         match self {
             Csg::Transform { solid, to_world, .. } => {
                 let to_world = a.after(&to_world);
-                let to_local = to_world.inverse().expect("a non-singular transform");
+                let to_local = to_world.inverse().unwrap_or_else(nan_affine);
                 Csg::Transform { solid, to_local, to_world }
             }
-            other => Csg::Transform { solid: Box::new(other), to_local: inv, to_world: a },
+            other => Csg::Transform { solid: Box::new(other), to_local: a.inverse().unwrap_or_else(nan_affine), to_world: a },
+        }
+    }
+
+    /// Whether a transform in the tree is singular (such a solid is never hit; scene readers
+    /// refuse it).
+    pub fn is_degenerate(&self) -> bool {
+        match self {
+            Csg::Prim(_) => false,
+            Csg::Polygon { n, .. } => !n.length().is_finite(),
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => a.is_degenerate() || b.is_degenerate(),
+            Csg::Transform { solid, to_local, .. } => {
+                !to_local.m.iter().flatten().all(|v| v.is_finite()) || solid.is_degenerate()
+            }
         }
     }
 
@@ -159,6 +167,13 @@ impl<R: Real> Csg<R> {
         self.spans(ray, &mut spans);
         spans.iter().find_map(|s| first_boundary(s, tmin))
     }
+}
+
+/// A map that sends everything to NaN: the inverse of a singular map, so that the solid is never
+/// hit instead of the program stopping.
+fn nan_affine<R: Real>() -> Affine<R> {
+    let n = R::of(f64::NAN);
+    Affine { m: [[n; 3]; 3], t: V3::splat(n) }
 }
 
 /// Where the ray crosses a planar polygon, by the crossing-number test in the plane's best 2-D

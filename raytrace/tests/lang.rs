@@ -90,6 +90,10 @@ const BAD: &[(&str, &[&str])] = &[
         &["3:12: cylinder: its size and transforms make a degenerate solid"],
     ),
     (
+        "object m { union { cylinder { base 0 0 0 top 0 1 0 radius 1 scale 1e-200 } sphere { centre 0 0 0 radius 1 } scale 1e-200 } }",
+        &["3:1: the object's transforms compose to a degenerate map"],
+    ),
+    (
         "object m { sphere { centre 0 0 0 radius 1x } }",
         &["3:41: expected a number for the radius, found '1x'"],
     ),
