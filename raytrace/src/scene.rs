@@ -5,6 +5,9 @@ use crate::csg::Csg;
 use crate::geom::Prim;
 use crate::math::{Affine, Real, V3};
 
+/// Most pixels an image may have (8192 x 8192): a frame costs about 20 bytes a pixel.
+pub const MAX_PIXELS: usize = 1 << 26;
+
 /// The built-in scene's source.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.csg");
 
@@ -114,6 +117,11 @@ impl Scene {
         let c = &self.camera;
         if c.width == 0 || c.height == 0 || c.width > 1 << 15 || c.height > 1 << 15 {
             errs.push(format!("image size {}x{} is outside 1..=32768 per side", c.width, c.height));
+        } else if c.width * c.height > MAX_PIXELS {
+            errs.push(format!(
+                "image size {}x{} has more than {MAX_PIXELS} pixels (8192 x 8192); the frame would not fit in memory comfortably",
+                c.width, c.height
+            ));
         }
         if !(c.fov_deg > 0.0 && c.fov_deg < 180.0) {
             errs.push(format!("field of view {} is outside (0, 180) degrees", c.fov_deg));
