@@ -127,7 +127,11 @@ impl<R: Real> Csg<R> {
                 let to_local = to_world.inverse().unwrap_or_else(nan_affine);
                 Csg::Transform { solid, to_local, to_world }
             }
-            other => Csg::Transform { solid: Box::new(other), to_local: a.inverse().unwrap_or_else(nan_affine), to_world: a },
+            other => Csg::Transform {
+                solid: Box::new(other),
+                to_local: a.inverse().unwrap_or_else(nan_affine),
+                to_world: a,
+            },
         }
     }
 
@@ -137,7 +141,9 @@ impl<R: Real> Csg<R> {
         match self {
             Csg::Prim(_) => false,
             Csg::Polygon { n, .. } => !n.length().is_finite(),
-            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => a.is_degenerate() || b.is_degenerate(),
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
+                a.is_degenerate() || b.is_degenerate()
+            }
             Csg::Transform { solid, to_local, .. } => {
                 !to_local.m.iter().flatten().all(|v| v.is_finite()) || solid.is_degenerate()
             }

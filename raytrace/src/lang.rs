@@ -658,7 +658,9 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                     // A broken solid has been reported; the statement is skipped as a whole.
                     let s = solid(&mut p)?;
                     if s.is_degenerate() {
-                        return Err(p.error_at(&t, "the object's transforms compose to a degenerate map".into()));
+                        return Err(
+                            p.error_at(&t, "the object's transforms compose to a degenerate map".into())
+                        );
                     }
                     let close = p.next();
                     if close.tok != Tok::Close {
