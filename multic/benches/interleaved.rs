@@ -9,12 +9,8 @@ use std::time::Instant;
 
 use multic::{Edge, LANES, Multi, Space, Vf32};
 
-#[cfg(target_feature = "avx512f")]
-type F = wide::f32x16;
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-type F = wide::f32x8;
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-type F = wide::f32x4;
+mod common;
+use common::F;
 
 const W: usize = 1024;
 const H: usize = 1024;

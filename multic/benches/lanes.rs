@@ -13,25 +13,8 @@ use glam::Vec3;
 use multic::reduce::{Max, Sum};
 use multic::{Edge, LANES, Multi, Space, Vf32, Vi32};
 
-#[cfg(target_feature = "avx512f")]
-mod w {
-    pub type F = wide::f32x16;
-    pub type I = wide::i32x16;
-    pub type D = wide::f64x8;
-}
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-mod w {
-    pub type F = wide::f32x8;
-    pub type I = wide::i32x8;
-    pub type D = wide::f64x4;
-}
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-mod w {
-    pub type F = wide::f32x4;
-    pub type I = wide::i32x4;
-    pub type D = wide::f64x2;
-}
-use w::{D, F, I};
+mod common;
+use common::{D, F, I};
 
 fn iota() -> F {
     F::new(core::array::from_fn(|i| i as f32))

@@ -12,12 +12,8 @@ use std::time::Instant;
 use multic::reduce::Sum;
 use multic::{LANES, Multi, Space};
 
-#[cfg(target_feature = "avx512f")]
-type F = wide::f32x16;
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-type F = wide::f32x8;
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-type F = wide::f32x4;
+mod common;
+use common::F;
 
 const N: usize = 1 << 20;
 

@@ -581,8 +581,8 @@ impl Space {
         self.update(out, |c, o| *o = f(c));
     }
 
-    /// Runs a kernel for its side effects on captured state only (no outputs). Useful with
-    /// [`Space::reduce`]'s sibling [`Space::map_reduce`] when nothing is stored.
+    /// Runs a kernel for its side effects on captured state only (no outputs); for a kernel whose
+    /// result is a reduction, use [`Space::reduce`].
     pub fn for_each(&self, f: impl Fn(&Ctx<'_>) + Sync) {
         run_blocks(self, |b| for_chunks_of_block(self, b, &f));
     }

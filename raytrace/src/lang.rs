@@ -187,14 +187,16 @@ impl Parser {
         }
     }
     /// Parses `key values...` pairs until `}`; `f` handles one key and returns false for an
-    /// unknown one.
+    /// unknown one. Every bad field is reported and the block is read to its end; the result is
+    /// then `Err`, so that the caller does not go on to report what the bad field left missing.
     fn fields(&mut self, block: &str, mut f: impl FnMut(&mut Parser, &str, &Token) -> P<bool>) -> P<()> {
+        let before = self.errs.len();
         loop {
             let t = self.peek().clone();
             match &t.tok {
                 Tok::Close => {
                     self.next();
-                    return Ok(());
+                    return if self.errs.len() > before { Err(Failed) } else { Ok(()) };
                 }
                 Tok::Eof => {
                     return Err(
@@ -279,7 +281,6 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
             p.expect_open("polygon")?;
             let mut verts: Vec<V3<f64>> = Vec::new();
             let mut transform = Affine::<f64>::identity();
-            let before = p.errs.len();
             p.fields("polygon", |p, key, _| {
                 Ok(match key {
                     "vertex" => {
@@ -293,9 +294,6 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => false,
                 })
             })?;
-            if p.errs.len() > before {
-                return Err(Failed);
-            }
             let n = newell_normal(&verts)
                 .ok_or_else(|| p.error_at(&t, format!("polygon needs 3 or more vertices not in a line, found {}", verts.len())))?;
             Ok(Csg::Polygon { verts, n }.moved(&transform))
@@ -305,7 +303,6 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
             let (mut centre, mut radius, mut normal, mut offset, mut lo, mut hi) =
                 (None, None, None, None, None, None);
             let mut transform = Affine::<f64>::identity();
-            let before = p.errs.len();
             p.fields(&kind, |p, key, _| {
                 Ok(match (kind.as_str(), key) {
                     ("sphere", "centre" | "center") => {
@@ -361,25 +358,14 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => false,
                 })
             })?;
-            if p.errs.len() > before {
-                // A field was wrong: report that, not the missing value it leaves behind.
-                return Err(Failed);
-            }
             let missing =
                 |p: &mut Parser, what: &str| p.error_at(&t, format!("{kind} is missing its {what}"));
             let mut frame = Affine::identity();
             let prim = match kind.as_str() {
                 "cylinder" | "cone" => match (lo, hi, radius) {
                     (Some(b), Some(top), Some(r)) => {
-                        // The canonical solid's frame: y along the axis, x and z across it.
                         let (b, top) = (V3::<f64>::of(b), V3::<f64>::of(top));
-                        let axis = top - b;
-                        let y = axis.normalize();
-                        let x0 =
-                            if y.x.abs() < 0.9 { V3::new(1.0, 0.0, 0.0) } else { V3::new(0.0, 0.0, 1.0) };
-                        let e1 = (x0 - y * y.dot(x0)).normalize();
-                        let e2 = e1.cross(y);
-                        frame = Affine::from_columns(e1 * r, axis, e2 * r, b);
+                        frame = Affine::axis_frame(b, top - b, r);
                         if kind == "cylinder" { Prim::Cylinder } else { Prim::Cone }
                     }
                     (None, ..) => return Err(missing(p, "base")),
@@ -405,7 +391,7 @@ fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "min and max corners")),
                 },
             };
-            if !usable(&transform.after(&frame)) {
+            if !transform.after(&frame).is_usable() {
                 return Err(p.error_at(&t, format!("{kind}: its size and transforms make a degenerate solid")));
             }
             Ok(Csg::Prim(prim).moved(&frame).moved(&transform))
@@ -441,12 +427,6 @@ const TRANSFORMS: [&str; 4] = ["translate", "scale", "rotate", "affine"];
 
 /// Reads one transform and composes it after those already read (transforms apply in the
 /// order written).
-/// Whether a map can place a solid: finite, with a well-conditioned enough inverse.
-fn usable(a: &Affine<f64>) -> bool {
-    let finite = a.m.iter().flatten().all(|v| v.is_finite()) && a.t.to_f64().iter().all(|v| v.is_finite());
-    finite && a.inverse().is_some_and(|i| i.m.iter().flatten().all(|v| v.is_finite()))
-}
-
 fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
     let at_key = p.toks[p.pos.saturating_sub(1)].clone();
     let next = match key {
@@ -477,7 +457,7 @@ fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
         }
     };
     let composed = next.after(acc);
-    if !usable(&composed) {
+    if !composed.is_usable() {
         return Err(p.error_at(
             &at_key,
             format!("'{key}' makes the transforms degenerate (a zero, infinite or singular map)"),
@@ -620,7 +600,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                         transmission: 0.0,
                         ior: 1.0,
                     };
-                    p.fields("material", |p, key, _| {
+                    let read = p.fields("material", |p, key, _| {
                         let at = p.peek().clone();
                         let coef = |p: &mut Parser, dst: &mut f64, lo: f64, hi: f64| -> P<bool> {
                             let v = p.number(key)?;
@@ -646,11 +626,14 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                             "ior" => coef(p, &mut m.ior, 1e-3, 10.0),
                             _ => Ok(false),
                         }
-                    })?;
+                    });
+                    // A material with a bad field is still defined, so that the objects using it
+                    // are not reported too.
                     if mat_index.insert(name.clone(), materials.len()).is_some() {
                         p.error_at(&nt, format!("material '{name}' is defined twice"));
                     }
                     materials.push(m);
+                    read?;
                 }
                 "object" => {
                     let (name, nt) = p.word("a material name")?;

@@ -316,6 +316,26 @@ impl<R: Real> Affine<R> {
         Some(Affine { m: im, t })
     }
 
+    /// The frame of a canonical solid placed along a segment: local y to `axis` (from `base`),
+    /// local x and z to unit vectors across it scaled by `r`.
+    pub fn axis_frame(base: V3<R>, axis: V3<R>, r: R) -> Affine<R> {
+        let y = axis.normalize();
+        let x0 = if y.x.abs() < R::of(0.9) {
+            V3::new(R::ONE, R::ZERO, R::ZERO)
+        } else {
+            V3::new(R::ZERO, R::ZERO, R::ONE)
+        };
+        let e1 = (x0 - y * y.dot(x0)).normalize();
+        Affine::from_columns(e1 * r, axis, e1.cross(y) * r, base)
+    }
+
+    /// Whether the map can place a solid: finite, with a finite inverse.
+    pub fn is_usable(&self) -> bool {
+        let finite = self.m.iter().flatten().all(|v| v.is_finite())
+            && [self.t.x, self.t.y, self.t.z].iter().all(|v| v.is_finite());
+        finite && self.inverse().is_some()
+    }
+
     /// The uniform scale factor when the linear part is `s I` exactly.
     pub fn as_uniform_scale(&self) -> Option<R> {
         let s = self.m[0][0];

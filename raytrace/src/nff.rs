@@ -121,13 +121,8 @@ impl<'a> Reader<'a> {
 /// A capped cylinder or cone between two points: a cone from `b` (radius `rb`) narrowing to a
 /// point, or the truncated cone between radii `rb` and `ra`, as CSG.
 fn cone_between(b: V3<f64>, rb: f64, a: V3<f64>, ra: f64) -> Option<Csg<f64>> {
-    let frame = |base: V3<f64>, axis: V3<f64>, r: f64| {
-        let y = axis.normalize();
-        let x0 = if y.x.abs() < 0.9 { V3::new(1.0, 0.0, 0.0) } else { V3::new(0.0, 0.0, 1.0) };
-        let e1 = (x0 - y * y.dot(x0)).normalize();
-        Affine::from_columns(e1 * r, axis, e1.cross(y) * r, base)
-    };
-    let ok = |f: &Affine<f64>| f.inverse().is_some_and(|i| i.m.iter().flatten().all(|v| v.is_finite()));
+    let frame = Affine::axis_frame;
+    let ok = Affine::is_usable;
     let axis = a - b;
     if (rb - ra).abs() <= 1e-12 * rb.max(ra) {
         let f = frame(b, axis, rb);

@@ -75,9 +75,6 @@ pub struct Tracer<R> {
     ambient: V3<R>,
     background: V3<R>,
     limits: Limits,
-    /// Distances below this (relative to the hit magnitude) do not count as hits for rays that
-    /// leave a surface; primary rays use 0.
-    tmin_primary: R,
 }
 
 impl<R: Real> Tracer<R> {
@@ -104,7 +101,6 @@ impl<R: Real> Tracer<R> {
             ambient: v(scene.ambient),
             background: v(scene.background),
             limits,
-            tmin_primary: R::ZERO,
         }
     }
 
@@ -136,7 +132,7 @@ impl<R: Real> Tracer<R> {
     pub fn primary(&self, px: usize, py: usize, count: &mut RayCount) -> (Ray<R>, Option<Hit<R>>) {
         let ray = Ray { o: self.scene.eye, d: self.scene.primary_dir(px, py) };
         count.primary += 1;
-        let hit = self.nearest(&ray, self.tmin_primary);
+        let hit = self.nearest(&ray, R::ZERO);
         (ray, hit)
     }
 

@@ -81,6 +81,12 @@ const BAD: &[(&str, &[&str])] = &[
     ),
     ("object m { box { min 1 1 1 max 0 2 2 } }", &["3:12: box: min must not exceed max"]),
     ("material m2 { diffuse 1.5 }", &["3:23: expected diffuse in [0, 1], found '1.5'"]),
+    // One error each, not the missing value or unknown material it would leave behind.
+    ("light { position 1 2 nan }", &["3:22: expected a finite number for position, found 'nan'"]),
+    (
+        "material m2 { diffuse 1.5 }\nobject m2 { sphere { centre 0 0 0 radius 1 } }",
+        &["3:23: expected diffuse in [0, 1], found '1.5'"],
+    ),
     (
         "object m { sphere { centre 0 0 0 radius 1 scale 1e-200 scale 1e-200 } }",
         &["3:56: 'scale' makes the transforms degenerate"],
