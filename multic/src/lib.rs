@@ -53,6 +53,7 @@
 )]
 
 pub mod comm;
+pub mod dsl;
 pub mod kernel;
 pub mod lanes;
 pub mod multi;
@@ -61,6 +62,7 @@ pub mod space;
 pub mod vec3;
 
 pub use comm::Edge;
+pub use dsl::Updates;
 pub use kernel::{Ctx, Neighbor, Outputs};
 pub use lanes::{FlatLane, IsaInfo, LANES, Lane, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32, isa};
 pub use multi::{Elem, LenMismatch, Multi};
@@ -71,8 +73,13 @@ pub use vec3::Vec3v;
 /// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::comm::Edge;
+    pub use crate::dsl::{CastTo, Float, IntAbs, MinMax, Updates, Vector, check_space, splat};
     pub use crate::kernel::{Ctx, Neighbor, Outputs};
     pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
+    pub use crate::reduce;
     pub use crate::space::Space;
+    pub use crate::vec3::Vec3v;
+    pub use glam::Vec3;
 }

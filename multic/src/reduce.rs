@@ -687,3 +687,50 @@ mod tests {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Several reductions in one pass.
+
+impl Reduction for () {
+    type Input = ();
+    type Acc = ();
+    type Partial = ();
+    type Output = ();
+    #[inline(always)]
+    fn init(&self) {}
+    #[inline(always)]
+    fn accumulate(&self, (): &mut (), _: usize, _: &Ctx<'_>, (): ()) {}
+    fn finish_block(&self, (): ()) {}
+    fn combine(&self, _: &[()]) {}
+}
+
+macro_rules! tuple_reduction {
+    ($($t:ident $i:tt),*) => {
+        /// Several reductions fed by one pass; each sees its own input.
+        impl<$($t: Reduction),*> Reduction for ($($t,)*)
+        where
+            $($t::Partial: Clone,)*
+        {
+            type Input = ($($t::Input,)*);
+            type Acc = ($($t::Acc,)*);
+            type Partial = ($($t::Partial,)*);
+            type Output = ($($t::Output,)*);
+            #[inline(always)]
+            fn init(&self) -> Self::Acc { ($(self.$i.init(),)*) }
+            #[inline(always)]
+            fn accumulate(&self, acc: &mut Self::Acc, slot: usize, ctx: &Ctx<'_>, input: Self::Input) {
+                $(self.$i.accumulate(&mut acc.$i, slot, ctx, input.$i);)*
+            }
+            fn finish_block(&self, acc: Self::Acc) -> Self::Partial { ($(self.$i.finish_block(acc.$i),)*) }
+            fn combine(&self, p: &[Self::Partial]) -> Self::Output {
+                ($(self.$i.combine(&p.iter().map(|p| p.$i.clone()).collect::<Vec<_>>()),)*)
+            }
+        }
+    };
+}
+tuple_reduction!(A 0);
+tuple_reduction!(A 0, B 1);
+tuple_reduction!(A 0, B 1, C 2);
+tuple_reduction!(A 0, B 1, C 2, D 3);
+tuple_reduction!(A 0, B 1, C 2, D 3, E 4);
+tuple_reduction!(A 0, B 1, C 2, D 3, E 4, F 5);

@@ -4,7 +4,7 @@
 //! kernel loads a whole chunk of vectors with three aligned loads and computes on all lanes at
 //! once.
 
-use core::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
 use crate::lanes::{LANES, Lane, Vf32, Vmask};
 
@@ -155,6 +155,20 @@ impl Mul<f32> for Vec3v {
     #[inline(always)]
     fn mul(self, s: f32) -> Vec3v {
         self * Vf32::splat(s)
+    }
+}
+impl Mul<Vec3v> for Vf32 {
+    type Output = Vec3v;
+    #[inline(always)]
+    fn mul(self, v: Vec3v) -> Vec3v {
+        v * self
+    }
+}
+impl Div<Vf32> for Vec3v {
+    type Output = Vec3v;
+    #[inline(always)]
+    fn div(self, s: Vf32) -> Vec3v {
+        Vec3v { x: self.x / s, y: self.y / s, z: self.z / s }
     }
 }
 impl Add<glam::Vec3> for Vec3v {
