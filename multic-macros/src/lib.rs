@@ -1,4 +1,111 @@
-//! Procedural macros for multic's MultiC-like kernel language.
+//! Procedural macros for multic's MultiC-like kernel language. Use them through `multic`
+//! (`multic::kernel!`); the language is described in the workspace's `docs/LANGUAGE.md`.
 //!
-//! The kernel language itself is not written yet (see the project's issues); this crate exists so
-//! that the workspace has its final shape and `multic` can re-export the macros once they land.
+//! The stages follow serde_derive's: [`ast`] parses, [`check`] resolves names and types
+//! (collecting every error with its span), [`plan`] splits kernels into passes, [`expand`]
+//! generates Rust over `::multic::__private`.
+
+mod ast;
+mod check;
+mod expand;
+mod ir;
+mod plan;
+
+use proc_macro::TokenStream;
+use quote::quote;
+
+/// Defines data-parallel kernels in the multic language. See `multic::kernel!`.
+#[proc_macro]
+pub fn kernel(input: TokenStream) -> TokenStream {
+    let kernels = syn::parse_macro_input!(input as ast::Kernels);
+    expand_all(&kernels).into()
+}
+
+fn expand_all(kernels: &ast::Kernels) -> proc_macro2::TokenStream {
+    let mut errors = Vec::new();
+    let mut sigs = Vec::new();
+    let mut checked = Vec::new();
+    for k in &kernels.fns {
+        if k.params.iter().any(|p| p.name == "space") {
+            let p = k.params.iter().find(|p| p.name == "space").unwrap();
+            errors.push(syn::Error::new(p.name.span(), "`space` is the name of every kernel's first argument (the space it runs over): rename this parameter"));
+        }
+        let before = errors.len();
+        let (kern, sig) = check::Checker::new(&mut errors, &sigs).kernel(k);
+        let ok = errors.len() == before;
+        sigs.push(sig);
+        checked.push((kern, ok));
+    }
+    let names: Vec<syn::Ident> = kernels.fns.iter().map(|k| k.name.clone()).collect();
+    let all: Vec<ir::Kernel> = Vec::new();
+    let mut out = proc_macro2::TokenStream::new();
+    for ((kern, ok), src) in checked.iter().zip(&kernels.fns) {
+        if *ok {
+            let before = errors.len();
+            let code = expand::kernel(src, kern, &all, &names, &mut errors);
+            if errors.len() == before {
+                out.extend(code);
+                continue;
+            }
+        }
+        out.extend(fallback(src, kern));
+    }
+    for e in errors {
+        out.extend(e.into_compile_error());
+    }
+    out
+}
+
+/// A kernel with errors still gets its signature, so that its callers do not add errors of
+/// their own (thiserror's fallback does the same).
+fn fallback(src: &ast::KernelFn, k: &ir::Kernel) -> proc_macro2::TokenStream {
+    let ast::KernelFn { attrs, vis, name, .. } = src;
+    let params: Vec<_> = k
+        .params
+        .iter()
+        .zip(&src.params)
+        .map(|(p, sp)| {
+            let info = &k.vars[*p];
+            let n = &sp.name;
+            let t = match (&info.ty.el, info.param) {
+                (ir::El::Known(e), Some(ir::ParamKind::In)) => {
+                    let u = expand::uni_ty(*e);
+                    quote!(&::multic::Multi<#u>)
+                }
+                (ir::El::Known(e), Some(ir::ParamKind::InOut)) => {
+                    let u = expand::uni_ty(*e);
+                    quote!(&mut ::multic::Multi<#u>)
+                }
+                (ir::El::Known(e), _) => expand::uni_ty(*e),
+                (ir::El::Opaque(Some(t)), _) => t.clone(),
+                _ => quote!(()),
+            };
+            quote!(#n: #t)
+        })
+        .collect();
+    let ret = match &k.ret {
+        None => quote!(),
+        Some(tys) => {
+            let ts: Vec<_> = tys
+                .iter()
+                .map(|t| match (&t.el, t.var) {
+                    (ir::El::Known(e), ir::Var::Multi) => {
+                        let u = expand::uni_ty(*e);
+                        quote!(::multic::Multi<#u>)
+                    }
+                    (ir::El::Known(e), _) => expand::uni_ty(*e),
+                    (ir::El::Opaque(Some(t)), _) => t.clone(),
+                    _ => quote!(()),
+                })
+                .collect();
+            if ts.len() == 1 { quote!(-> #(#ts)*) } else { quote!(-> (#(#ts),*)) }
+        }
+    };
+    quote! {
+        #(#attrs)*
+        #[allow(unused_variables)]
+        #vis fn #name(space: &::multic::Space, #(#params),*) #ret {
+            ::core::unreachable!("this kernel did not compile")
+        }
+    }
+}

@@ -83,3 +83,25 @@ pub mod __private {
     pub use crate::vec3::Vec3v;
     pub use glam::Vec3;
 }
+
+/// Defines data-parallel kernels in the multic language (MultiC's `multi` / `uni` values,
+/// masked control flow, shifts and reductions); each becomes a Rust function whose first
+/// argument is the [`Space`] it runs over. The language is described in `docs/LANGUAGE.md`.
+///
+/// ```
+/// multic::kernel! {
+///     /// One explicit step of the heat equation, with a cold border.
+///     pub fn heat(t: multi f32, alpha: uni f32) -> multi f32 {
+///         let lap = [.-1][.](t else 0.0) + [.+1][.](t else 0.0)
+///             + [.][.-1](t else 0.0) + [.][.+1](t else 0.0) - 4.0 * t;
+///         t + alpha * lap
+///     }
+/// }
+/// let space = multic::Space::new_2d(3, 3)?;
+/// let mut t = multic::Multi::splat(&space, 0.0_f32);
+/// t.set(4, 1.0);
+/// let next = heat(&space, &t, 0.25);
+/// assert_eq!(next.to_vec(), [0.0, 0.25, 0.0, 0.25, 0.0, 0.25, 0.0, 0.25, 0.0]);
+/// # Ok::<(), multic::SpaceError>(())
+/// ```
+pub use multic_macros::kernel;

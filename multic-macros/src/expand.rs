@@ -1,0 +1,700 @@
+//! Code generation: each kernel becomes a Rust function over `::multic::__private` whose passes
+//! are `Space::run` calls with the statements fused into one closure per pass.
+
+use std::collections::HashSet;
+
+use proc_macro2::{Span, TokenStream};
+use quote::{format_ident, quote};
+use syn::Ident;
+
+use crate::ast::{self, BinOp, Elem, KernelFn, RedOp, UnOp};
+use crate::ir::{El, IExpr, IK, IStmt, Kernel, ParamKind, RedKind, Ty, Var};
+use crate::plan::{self, Item, Planner};
+
+fn rt() -> TokenStream {
+    quote!(::multic::__private)
+}
+
+pub fn lane_ty(e: Elem) -> TokenStream {
+    let r = rt();
+    match e {
+        Elem::F32 => quote!(#r::Vf32),
+        Elem::F64 => quote!(#r::Vf64),
+        Elem::I32 => quote!(#r::Vi32),
+        Elem::U32 => quote!(#r::Vu32),
+        Elem::Bool => quote!(#r::Vmask),
+        Elem::Vec3 => quote!(#r::Vec3v),
+        // Uni-only elements never reach lanes (the checker refuses them).
+        Elem::Usize | Elem::U64 | Elem::I64 => quote!(()),
+    }
+}
+
+pub fn uni_ty(e: Elem) -> TokenStream {
+    match e {
+        Elem::Vec3 => {
+            let r = rt();
+            quote!(#r::Vec3)
+        }
+        e => {
+            let i = Ident::new(e.name(), Span::call_site());
+            quote!(#i)
+        }
+    }
+}
+
+fn rust_ty(t: &Ty) -> TokenStream {
+    match (&t.el, t.var) {
+        (El::Known(e), Var::Multi) => lane_ty(*e),
+        (El::Known(e), Var::Uni) => uni_ty(*e),
+        (El::Opaque(Some(t)), _) => t.clone(),
+        _ => quote!(_),
+    }
+}
+
+/// Where the code being generated runs.
+#[derive(Clone)]
+struct Cx {
+    /// The current activity mask.
+    mask: Ident,
+    /// Whether the mask is the pass's whole active set (assignments need no select).
+    full: bool,
+    /// Enclosing loops, innermost last: `Some((alive, body))` for a multi loop.
+    loops: Vec<Option<(Ident, Ident)>>,
+}
+
+pub struct Gen<'k> {
+    k: &'k Kernel,
+    all: &'k [Kernel],
+    names: &'k [Ident],
+    homes: HashSet<usize>,
+    fresh: usize,
+}
+
+impl<'k> Gen<'k> {
+    fn id(&mut self, what: &str) -> Ident {
+        self.fresh += 1;
+        format_ident!("__{}{}", what, self.fresh)
+    }
+
+    /// A variable as a register (multi) or plain (uni) value.
+    fn val(&self, v: usize) -> Ident {
+        let info = &self.k.vars[v];
+        let p = if info.ty.var == Var::Multi { "v" } else { "u" };
+        format_ident!("{}{}_{}", p, v, info.name.to_string().trim_start_matches('_'))
+    }
+
+    /// A multi variable's home in memory.
+    fn home(&self, v: usize) -> Ident {
+        format_ident!("h{}_{}", v, self.k.vars[v].name.to_string().trim_start_matches('_'))
+    }
+
+    /// `&Multi<T>` of a home.
+    fn home_ref(&self, v: usize) -> TokenStream {
+        let h = self.home(v);
+        if self.k.vars[v].param.is_some() { quote!(&*#h) } else { quote!(&#h) }
+    }
+
+    fn expr(&mut self, e: &IExpr, cx: &Cx) -> TokenStream {
+        let r = rt();
+        match &e.k {
+            IK::Float(l) => match &e.ty.el {
+                El::Known(x @ (Elem::F32 | Elem::F64)) => {
+                    let lit = syn::LitFloat::new(&format!("{}{}", l.base10_digits(), x.name()), l.span());
+                    quote!(#lit)
+                }
+                _ => quote!(#l),
+            },
+            IK::Int(l) => match &e.ty.el {
+                El::Known(x) if x.is_int() || x.is_float() => {
+                    let digits = l.base10_digits();
+                    if x.is_float() {
+                        let lit = syn::LitFloat::new(&format!("{digits}.0{}", x.name()), l.span());
+                        quote!(#lit)
+                    } else {
+                        let lit = syn::LitInt::new(&format!("{digits}{}", x.name()), l.span());
+                        quote!(#lit)
+                    }
+                }
+                _ => quote!(#l),
+            },
+            IK::Bool(b) => quote!(#b),
+            IK::Zero => quote!(::core::default::Default::default()),
+            IK::Var(v) => {
+                let i = self.val(*v);
+                quote!(#i)
+            }
+            IK::Splat(inner) => {
+                let v = self.expr(inner, cx);
+                let lt = rust_ty(&e.ty);
+                if e.ty.elem() == Some(Elem::Vec3) {
+                    quote!(#r::Vec3v::splat(#v))
+                } else {
+                    quote!(<#lt as #r::Lane>::splat(#v))
+                }
+            }
+            IK::Un(op, a) => {
+                let a = self.expr(a, cx);
+                match op {
+                    UnOp::Neg => quote!((-(#a))),
+                    UnOp::Not => quote!((!(#a))),
+                }
+            }
+            IK::Bin(op, a, b) => {
+                let multi = a.ty.is_multi() || b.ty.is_multi();
+                let is_bool = a.ty.elem() == Some(Elem::Bool);
+                let (a, b) = (self.expr(a, cx), self.expr(b, cx));
+                if multi {
+                    match op {
+                        BinOp::Add => quote!((#a + #b)),
+                        BinOp::Sub => quote!((#a - #b)),
+                        BinOp::Mul => quote!((#a * #b)),
+                        BinOp::Div => quote!((#a / #b)),
+                        BinOp::Rem => quote!((#a % #b)),
+                        BinOp::BitAnd | BinOp::And => quote!((#a & #b)),
+                        BinOp::BitOr | BinOp::Or => quote!((#a | #b)),
+                        BinOp::BitXor => quote!((#a ^ #b)),
+                        BinOp::Eq if is_bool => quote!((!(#a ^ #b))),
+                        BinOp::Ne if is_bool => quote!((#a ^ #b)),
+                        BinOp::Lt => quote!((#a).lt(#b)),
+                        BinOp::Le => quote!((#a).le(#b)),
+                        BinOp::Gt => quote!((#a).gt(#b)),
+                        BinOp::Ge => quote!((#a).ge(#b)),
+                        BinOp::Eq => quote!((#a).eq(#b)),
+                        BinOp::Ne => quote!((#a).ne(#b)),
+                    }
+                } else {
+                    let o: TokenStream = op.token().parse().unwrap();
+                    quote!((#a #o #b))
+                }
+            }
+            IK::Cast(a, to) => {
+                let multi = a.ty.is_multi();
+                let a = self.expr(a, cx);
+                if multi {
+                    let lt = lane_ty(*to);
+                    quote!(<_ as #r::CastTo<#lt>>::cast_to(#a))
+                } else {
+                    let t = uni_ty(*to);
+                    quote!(((#a) as #t))
+                }
+            }
+            IK::Builtin(tr, m, args) => {
+                let tr = format_ident!("{}", tr);
+                let m = format_ident!("{}", m);
+                let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
+                quote!(#r::#tr::#m(#(#args),*))
+            }
+            IK::Vec3New(args) => {
+                let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
+                if e.ty.is_multi() { quote!(#r::Vec3v::new(#(#args),*)) } else { quote!(#r::Vec3::new(#(#args),*)) }
+            }
+            IK::Select(c, a, b) => {
+                let (c, a, b) = (self.expr(c, cx), self.expr(a, cx), self.expr(b, cx));
+                if e.ty.is_multi() {
+                    let lt = rust_ty(&e.ty);
+                    quote!(<#lt as #r::Lane>::select(#c, #a, #b))
+                } else {
+                    quote!((if #c { #a } else { #b }))
+                }
+            }
+            IK::PCoord(a) => {
+                let a = self.expr(a, cx);
+                quote!(__c.pcoord((#a) as usize))
+            }
+            IK::VpIndex => quote!(__c.vp_index()),
+            IK::Extent(a) => {
+                let a = self.expr(a, cx);
+                quote!(__space.extent((#a) as usize))
+            }
+            IK::Field(a, f) => {
+                let a = self.expr(a, cx);
+                quote!((#a).#f)
+            }
+            IK::Method(a, m, args) => {
+                let a = self.expr(a, cx);
+                let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
+                quote!((#a).#m(#(#args),*))
+            }
+            IK::Index(a, i) => {
+                let (a, i) = (self.expr(a, cx), self.expr(i, cx));
+                quote!((#a)[#i])
+            }
+            IK::Shift { var, offsets, fill } => {
+                let h = self.home_ref(*var);
+                let mut offs = Vec::new();
+                for a in 0..3 {
+                    offs.push(match offsets.get(a) {
+                        Some(Some((neg, amount))) => {
+                            let amt = match &amount.k {
+                                IK::Int(l) => {
+                                    let lit = syn::LitInt::new(&format!("{}isize", l.base10_digits()), l.span());
+                                    quote!(#lit)
+                                }
+                                _ => {
+                                    let a = self.expr(amount, cx);
+                                    quote!(((#a) as isize))
+                                }
+                            };
+                            if *neg { quote!(-#amt) } else { amt }
+                        }
+                        _ => quote!(0isize),
+                    });
+                }
+                let edge = match fill {
+                    Some(f) => {
+                        let f = self.expr(f, cx);
+                        quote!(#r::Edge::Fill(#f))
+                    }
+                    None => quote!(#r::Edge::Wrap),
+                };
+                quote!(__c.shifted(#h, [#(#offs),*], #edge))
+            }
+            IK::Reduce { .. } => quote!(::core::unreachable!()),
+            IK::Call { kernel, args } => {
+                let f = format_ident!("__multic_lanes_{}", self.names[*kernel]);
+                let m = &cx.mask;
+                let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
+                let _ = self.all;
+                quote!(#f(__c, #m, #(#args),*))
+            }
+        }
+    }
+
+    /// Statements inside a pass (per chunk).
+    fn stmts(&mut self, stmts: &[IStmt], cx: &Cx, out: &mut TokenStream) {
+        for s in stmts {
+            self.stmt(s, cx, out);
+            // A `break` / `continue` inside took lanes out of the loop: narrow this level too.
+            if let Some(Some((_, body))) = cx.loops.last()
+                && *body != cx.mask
+                && escapes(s)
+            {
+                let m = &cx.mask;
+                out.extend(quote!(#m = #m & #body;));
+            }
+        }
+    }
+
+    fn stmt(&mut self, s: &IStmt, cx: &Cx, out: &mut TokenStream) {
+        let r = rt();
+        match s {
+            IStmt::Let(v, e) => {
+                let name = self.val(*v);
+                if let IK::Reduce { operand, .. } = &e.k {
+                    let val = self.expr(operand, cx);
+                    let m = &cx.mask;
+                    out.extend(quote!(let #name = (#val, #m);));
+                    return;
+                }
+                let val = self.expr(e, cx);
+                let t = rust_ty(&self.k.vars[*v].ty);
+                out.extend(quote!(let mut #name: #t = #val;));
+            }
+            IStmt::Assign(v, e) => {
+                let name = self.val(*v);
+                let val = self.expr(e, cx);
+                if self.k.vars[*v].ty.is_multi() && !cx.full {
+                    let m = &cx.mask;
+                    let t = rust_ty(&self.k.vars[*v].ty);
+                    out.extend(quote!(#name = <#t as #r::Lane>::select(#m, #val, #name);));
+                } else {
+                    out.extend(quote!(#name = #val;));
+                }
+            }
+            IStmt::Eval(e) => {
+                let val = self.expr(e, cx);
+                out.extend(quote!(let _ = #val;));
+            }
+            IStmt::If { cond, then, els } => {
+                let c = self.expr(cond, cx);
+                if cond.ty.is_multi() {
+                    let (cv, mt, me) = (self.id("cond"), self.id("m"), self.id("m"));
+                    let m = &cx.mask;
+                    let mut tb = TokenStream::new();
+                    self.stmts(then, &Cx { mask: mt.clone(), full: false, loops: cx.loops.clone() }, &mut tb);
+                    let mut eb = TokenStream::new();
+                    self.stmts(els, &Cx { mask: me.clone(), full: false, loops: cx.loops.clone() }, &mut eb);
+                    let mut code = quote! {
+                        let #cv: #r::Vmask = #c;
+                        #[allow(unused_mut)]
+                        let mut #mt = #m & #cv;
+                        if #mt.any() { #tb }
+                    };
+                    if !els.is_empty() {
+                        code.extend(quote! {
+                            #[allow(unused_mut)]
+                            let mut #me = #m.and_not(#cv);
+                            if #me.any() { #eb }
+                        });
+                    }
+                    out.extend(quote!({ #code }));
+                } else {
+                    let mut tb = TokenStream::new();
+                    self.stmts(then, cx, &mut tb);
+                    let mut eb = TokenStream::new();
+                    self.stmts(els, cx, &mut eb);
+                    out.extend(quote!(if #c { #tb } else { #eb }));
+                }
+            }
+            IStmt::While { cond, body } => {
+                if cond.ty.is_multi() {
+                    let (alive, bm) = (self.id("alive"), self.id("body"));
+                    let m = &cx.mask;
+                    let mut loops = cx.loops.clone();
+                    loops.push(Some((alive.clone(), bm.clone())));
+                    let c = self.expr(cond, cx);
+                    let mut bb = TokenStream::new();
+                    self.stmts(body, &Cx { mask: bm.clone(), full: false, loops }, &mut bb);
+                    out.extend(quote! {{
+                        let mut #alive: #r::Vmask = #m;
+                        loop {
+                            #alive = #alive & #c;
+                            if !#alive.any() { break; }
+                            #[allow(unused_mut)]
+                            let mut #bm = #alive;
+                            #bb
+                        }
+                    }});
+                } else {
+                    let c = self.expr(cond, cx);
+                    let mut loops = cx.loops.clone();
+                    loops.push(None);
+                    let mut bb = TokenStream::new();
+                    self.stmts(body, &Cx { loops, ..cx.clone() }, &mut bb);
+                    out.extend(quote!(while #c { #bb }));
+                }
+            }
+            IStmt::For { var, lo, hi, body } => {
+                let (l, h) = (self.expr(lo, cx), self.expr(hi, cx));
+                let name = self.val(*var);
+                let mut loops = cx.loops.clone();
+                loops.push(None);
+                let mut bb = TokenStream::new();
+                self.stmts(body, &Cx { loops, ..cx.clone() }, &mut bb);
+                out.extend(quote!(for #name in (#l)..(#h) { #bb }));
+            }
+            IStmt::Break | IStmt::Continue => match cx.loops.last() {
+                Some(Some((alive, body))) => {
+                    let m = &cx.mask;
+                    let none = quote!(#r::Vmask::none_set());
+                    if matches!(s, IStmt::Break) {
+                        out.extend(quote!(#alive = #alive.and_not(#m);));
+                    }
+                    if *body == *m {
+                        out.extend(quote!(#body = #none;));
+                    } else {
+                        out.extend(quote!(#body = #body.and_not(#m); #m = #none;));
+                    }
+                }
+                _ => out.extend(if matches!(s, IStmt::Break) { quote!(break;) } else { quote!(continue;) }),
+            },
+        }
+    }
+
+    /// One pass: a `Space::run` with the statements fused into its closure.
+    fn pass(&mut self, stmts: &[&IStmt], out: &mut TokenStream) {
+        let r = rt();
+        // What the pass does with each home.
+        let mut born = Vec::new();
+        let mut reads = HashSet::new();
+        let mut shifted = HashSet::new();
+        let mut assigned = HashSet::new();
+        let mut reductions = Vec::new();
+        for s in stmts {
+            let t = plan::touch(self.k, s);
+            reads.extend(t.multi_reads);
+            shifted.extend(t.shifted);
+            assigned.extend(t.assigned.iter().copied());
+            if let IStmt::Let(v, e) = s {
+                if self.homes.contains(v) {
+                    born.push(*v);
+                }
+                if let IK::Reduce { kind, elem, .. } = &e.k {
+                    reductions.push((*v, *kind, *elem));
+                }
+            }
+        }
+        let mut touched: Vec<usize> =
+            reads.iter().chain(&shifted).chain(&assigned).copied().filter(|v| self.homes.contains(v)).collect();
+        touched.sort_unstable();
+        touched.dedup();
+        let mut updates = Vec::new(); // (var) updated in place
+        let mut outputs = born.clone(); // fresh multi values, then replaced
+        let mut replaced = Vec::new();
+        let mut loads = TokenStream::new();
+        for &v in &touched {
+            if born.contains(&v) {
+                continue;
+            }
+            let name = self.val(v);
+            if assigned.contains(&v) && !shifted.contains(&v) {
+                updates.push(v);
+                let slot = format_ident!("__slot{}", v);
+                loads.extend(quote!(let mut #name = *#slot;));
+            } else {
+                let h = self.home_ref(v);
+                if reads.contains(&v) || assigned.contains(&v) {
+                    loads.extend(quote!(#[allow(unused_mut)] let mut #name = __c.load(#h);));
+                }
+                if assigned.contains(&v) {
+                    outputs.push(v);
+                    replaced.push(v);
+                }
+            }
+        }
+        let cx = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+        let mut body = TokenStream::new();
+        for s in stmts {
+            self.stmt(s, &cx, &mut body);
+        }
+        let upd_args: Vec<TokenStream> = updates
+            .iter()
+            .map(|v| {
+                let h = self.home(*v);
+                if self.k.vars[*v].param.is_some() { quote!(&mut *#h) } else { quote!(&mut #h) }
+            })
+            .collect();
+        let slots: Vec<Ident> = updates.iter().map(|v| format_ident!("__slot{}", v)).collect();
+        let stores: Vec<TokenStream> = updates
+            .iter()
+            .map(|v| {
+                let (s, n) = (format_ident!("__slot{}", v), self.val(*v));
+                quote!(*#s = #n;)
+            })
+            .collect();
+        let out_vals: Vec<Ident> = outputs.iter().map(|v| self.val(*v)).collect();
+        let red_vals: Vec<Ident> = reductions.iter().map(|(v, ..)| self.val(*v)).collect();
+        let red_objs: Vec<TokenStream> = reductions.iter().map(|(_, k, e)| reduction_obj(*k, *e)).collect();
+        let (o, rd) = (self.id("out"), self.id("red"));
+        out.extend(quote! {
+            #[allow(unused_variables, unused_mut, clippy::let_unit_value)]
+            let (#o, #rd) = __space.run(
+                (#(#upd_args,)*),
+                &(#(#red_objs,)*),
+                |__c: &#r::Ctx<'_>, (#(#slots,)*)| {
+                    let __m0: #r::Vmask = __c.active();
+                    #loads
+                    #body
+                    #(#stores)*
+                    ((#(#out_vals,)*), (#(#red_vals,)*))
+                },
+            );
+        });
+        for (i, v) in outputs.iter().enumerate() {
+            let idx = syn::Index::from(i);
+            let h = self.home(*v);
+            if replaced.contains(v) {
+                if self.k.vars[*v].param.is_some() {
+                    out.extend(quote!(*#h = #o.#idx;));
+                } else {
+                    out.extend(quote!(#h = #o.#idx;));
+                }
+            } else {
+                out.extend(quote!(#[allow(unused_mut)] let mut #h = #o.#idx;));
+            }
+        }
+        for (i, (v, ..)) in reductions.iter().enumerate() {
+            let idx = syn::Index::from(i);
+            let n = self.val(*v);
+            out.extend(quote!(#[allow(unused_mut)] let mut #n = #rd.#idx;));
+        }
+    }
+
+    /// Host code: uni statements, passes, and uni control flow around passes.
+    fn items(&mut self, items: &[Item<'_>], out: &mut TokenStream) {
+        let host = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+        for it in items {
+            match it {
+                Item::Host(s) => self.stmt(s, &host, out),
+                Item::Pass(stmts) => self.pass(stmts, out),
+                Item::HostIf { stmt: IStmt::If { cond, .. }, then, els } => {
+                    let c = self.expr(cond, &host);
+                    let (mut tb, mut eb) = (TokenStream::new(), TokenStream::new());
+                    self.items(then, &mut tb);
+                    self.items(els, &mut eb);
+                    out.extend(quote!(if #c { #tb } else { #eb }));
+                }
+                Item::HostLoop { stmt, body } => {
+                    let mut bb = TokenStream::new();
+                    self.items(body, &mut bb);
+                    match stmt {
+                        IStmt::While { cond, .. } => {
+                            let c = self.expr(cond, &host);
+                            out.extend(quote!(while #c { #bb }));
+                        }
+                        IStmt::For { var, lo, hi, .. } => {
+                            let (l, h) = (self.expr(lo, &host), self.expr(hi, &host));
+                            let name = self.val(*var);
+                            out.extend(quote!(for #name in (#l)..(#h) { #bb }));
+                        }
+                        _ => unreachable!(),
+                    }
+                }
+                Item::HostIf { .. } => unreachable!(),
+            }
+        }
+    }
+}
+
+fn escapes(s: &IStmt) -> bool {
+    fn go(s: &IStmt, depth: usize) -> bool {
+        match s {
+            IStmt::Break | IStmt::Continue => depth == 0,
+            IStmt::If { then, els, .. } => then.iter().chain(els).any(|s| go(s, depth)),
+            IStmt::While { body, .. } | IStmt::For { body, .. } => body.iter().any(|s| go(s, depth + 1)),
+            _ => false,
+        }
+    }
+    go(s, 0)
+}
+
+fn reduction_obj(kind: RedKind, e: Elem) -> TokenStream {
+    let r = rt();
+    let t = uni_ty(e);
+    let name = match kind {
+        RedKind::Count => return quote!(#r::reduce::Count::new()),
+        RedKind::ArgMax => "ArgMax",
+        RedKind::ArgMin => "ArgMin",
+        RedKind::Op(op) => match op {
+            RedOp::Add => "Sum",
+            RedOp::Sub => "Subtract",
+            RedOp::Mul => "Product",
+            RedOp::Div => "Divide",
+            RedOp::And => "And",
+            RedOp::Or => "Or",
+            RedOp::Xor => "Xor",
+            RedOp::Max => "Max",
+            RedOp::Min => "Min",
+        },
+    };
+    let n = format_ident!("{}", name);
+    quote!(#r::reduce::#n::<#t>::new())
+}
+
+fn param_ty(t: &Ty, kind: ParamKind) -> TokenStream {
+    match (&t.el, kind) {
+        (El::Known(e), ParamKind::In) => {
+            let u = uni_ty(*e);
+            quote!(&::multic::Multi<#u>)
+        }
+        (El::Known(e), ParamKind::InOut) => {
+            let u = uni_ty(*e);
+            quote!(&mut ::multic::Multi<#u>)
+        }
+        _ => rust_ty(t),
+    }
+}
+
+fn ret_ty(t: &Ty) -> TokenStream {
+    match (&t.el, t.var) {
+        (El::Known(e), Var::Multi) => {
+            let u = uni_ty(*e);
+            quote!(::multic::Multi<#u>)
+        }
+        _ => rust_ty(t),
+    }
+}
+
+/// The Rust items for one checked kernel.
+pub fn kernel(src: &KernelFn, k: &Kernel, all: &[Kernel], names: &[Ident], errors: &mut Vec<syn::Error>) -> TokenStream {
+    let mut planner = Planner { k, errors: Vec::new() };
+    let items = planner.plan(&k.body);
+    errors.append(&mut planner.errors);
+    let homes = plan::homes(k, &items);
+    let mut g = Gen { k, all, names, homes, fresh: 0 };
+    let r = rt();
+    let KernelFn { attrs, vis, name, .. } = src;
+    let mut params = Vec::new();
+    let mut prologue = TokenStream::new();
+    for (p, ast::Param { name: pname, .. }) in k.params.iter().zip(&src.params) {
+        let info = &k.vars[*p];
+        let kind = info.param.unwrap();
+        let t = param_ty(&info.ty, kind);
+        params.push(quote!(#pname: #t));
+        if info.ty.is_multi() {
+            let h = g.home(*p);
+            let s = pname.to_string();
+            prologue.extend(quote!(#r::check_space(__space, &*#pname, #s); let #h = #pname;));
+        } else {
+            let u = g.val(*p);
+            prologue.extend(quote!(#[allow(unused_mut)] let mut #u = #pname;));
+        }
+    }
+    let mut body = TokenStream::new();
+    g.items(&items, &mut body);
+    let results: Vec<TokenStream> = k
+        .results
+        .iter()
+        .map(|v| {
+            if k.vars[*v].ty.is_multi() {
+                let h = g.home(*v);
+                quote!(#h)
+            } else {
+                let u = g.val(*v);
+                quote!(#u)
+            }
+        })
+        .collect();
+    let (ret, value) = match &k.ret {
+        None => (quote!(), quote!()),
+        Some(tys) if tys.len() == 1 => {
+            let t = ret_ty(&tys[0]);
+            (quote!(-> #t), quote!(#(#results)*))
+        }
+        Some(tys) => {
+            let ts: Vec<_> = tys.iter().map(ret_ty).collect();
+            (quote!(-> (#(#ts),*)), quote!((#(#results),*)))
+        }
+    };
+    let mut code = quote! {
+        #(#attrs)*
+        #[allow(unused_mut, unused_variables, unused_parens, unreachable_code, clippy::all, clippy::pedantic)]
+        #vis fn #name(space: &::multic::Space, #(#params),*) #ret {
+            let __space: &::multic::Space = space;
+            #prologue
+            #body
+            #value
+        }
+    };
+    if k.elemental {
+        code.extend(lanes_fn(&mut g, src, k));
+    }
+    code
+}
+
+/// The per-chunk form of an elemental kernel, which other kernels call inside their passes.
+fn lanes_fn(g: &mut Gen<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
+    let r = rt();
+    let vis = &src.vis;
+    let f = format_ident!("__multic_lanes_{}", src.name);
+    let mut params = Vec::new();
+    for p in &k.params {
+        let info = &k.vars[*p];
+        let n = g.val(*p);
+        let t = rust_ty(&info.ty);
+        params.push(quote!(#n: #t));
+    }
+    // Everything is in registers here.
+    g.homes.clear();
+    let cx = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+    let mut body = TokenStream::new();
+    g.stmts(&k.body, &cx, &mut body);
+    let (ret, value) = match k.results.first() {
+        Some(v) => {
+            let t = rust_ty(&k.vars[*v].ty);
+            let n = g.val(*v);
+            (quote!(-> #t), quote!(#n))
+        }
+        None => (quote!(), quote!()),
+    };
+    quote! {
+        #[doc(hidden)]
+        #[inline(always)]
+        #[allow(unused_mut, unused_variables, unused_parens, non_snake_case, clippy::all, clippy::pedantic)]
+        #vis fn #f(__c: &#r::Ctx<'_>, __m0: #r::Vmask, #(#params),*) #ret {
+            let __space: &::multic::Space = __c.space();
+            #body
+            #value
+        }
+    }
+}

@@ -1,0 +1,291 @@
+//! Phases: where a kernel's statements split into passes over the space.
+//!
+//! Statements run fused, chunk by chunk, until one of them needs what the pass is still
+//! computing: a shift of a multi value this pass assigns (it needs every VP's value, so the pass
+//! must finish and store it), or a read of a reduction this pass feeds. Uni statements that do
+//! not interfere with the open pass run on the host before it; uni control flow whose body needs
+//! a split (or writes outer uni variables, or leaves a host loop) runs on the host with its body
+//! planned the same way. A multi value that more than one pass touches, or that is shifted,
+//! lives in memory (a "home"); every other one stays in registers.
+
+use std::collections::HashSet;
+
+use crate::ast::Sp;
+use crate::ir::{IK, IStmt, Kernel, Var};
+
+pub enum Item<'k> {
+    Host(&'k IStmt),
+    Pass(Vec<&'k IStmt>),
+    HostIf { stmt: &'k IStmt, then: Vec<Item<'k>>, els: Vec<Item<'k>> },
+    HostLoop { stmt: &'k IStmt, body: Vec<Item<'k>> },
+}
+
+/// What a statement touches.
+#[derive(Default)]
+pub struct Touch {
+    pub multi_reads: HashSet<usize>,
+    pub shifted: HashSet<usize>,
+    pub assigned: HashSet<usize>,
+    pub declared: HashSet<usize>,
+    pub uni_reads: HashSet<usize>,
+    pub needs_pass: bool,
+    pub reduces: bool,
+    /// A `break` / `continue` not inside a loop of the statement itself.
+    pub escapes: bool,
+}
+
+pub fn touch(k: &Kernel, s: &IStmt) -> Touch {
+    let mut t = Touch::default();
+    touch_into(k, s, &mut t, 0);
+    t
+}
+
+fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
+    let expr = |t: &mut Touch, e: &crate::ir::IExpr| {
+        e.walk(&mut |e| {
+            if e.ty.var == Var::Multi {
+                t.needs_pass = true;
+            }
+            match &e.k {
+                IK::Var(v) => {
+                    if k.vars[*v].ty.var == Var::Multi {
+                        t.multi_reads.insert(*v);
+                    } else {
+                        t.uni_reads.insert(*v);
+                    }
+                }
+                IK::Shift { var, .. } => {
+                    t.shifted.insert(*var);
+                    t.needs_pass = true;
+                }
+                IK::Reduce { .. } => {
+                    t.reduces = true;
+                    t.needs_pass = true;
+                }
+                IK::Call { .. } | IK::PCoord(_) | IK::VpIndex => t.needs_pass = true,
+                _ => {}
+            }
+        });
+    };
+    match s {
+        IStmt::Let(v, e) => {
+            expr(t, e);
+            t.declared.insert(*v);
+            t.assigned.insert(*v);
+            if k.vars[*v].ty.var == Var::Multi {
+                t.needs_pass = true;
+            }
+        }
+        IStmt::Assign(v, e) => {
+            expr(t, e);
+            t.assigned.insert(*v);
+            if k.vars[*v].ty.var == Var::Multi {
+                t.needs_pass = true;
+            }
+        }
+        IStmt::Eval(e) => expr(t, e),
+        IStmt::If { cond, then, els } => {
+            expr(t, cond);
+            then.iter().chain(els).for_each(|s| touch_into(k, s, t, loops));
+        }
+        IStmt::While { cond, body } => {
+            expr(t, cond);
+            body.iter().for_each(|s| touch_into(k, s, t, loops + 1));
+        }
+        IStmt::For { var, lo, hi, body } => {
+            expr(t, lo);
+            expr(t, hi);
+            t.declared.insert(*var);
+            body.iter().for_each(|s| touch_into(k, s, t, loops + 1));
+        }
+        IStmt::Break | IStmt::Continue => {
+            if loops == 0 {
+                t.escapes = true;
+            }
+        }
+    }
+}
+
+pub struct Planner<'k> {
+    pub k: &'k Kernel,
+    pub errors: Vec<syn::Error>,
+}
+
+impl<'k> Planner<'k> {
+    pub fn plan(&mut self, stmts: &'k [IStmt]) -> Vec<Item<'k>> {
+        let mut items = Vec::new();
+        let mut cur: Vec<&'k IStmt> = Vec::new();
+        let mut dirty = HashSet::new();
+        let mut pending = HashSet::new();
+        let mut uni_reads = HashSet::new();
+        let flush = |items: &mut Vec<Item<'k>>,
+                     cur: &mut Vec<&'k IStmt>,
+                     dirty: &mut HashSet<usize>,
+                     pending: &mut HashSet<usize>,
+                     uni_reads: &mut HashSet<usize>| {
+            if !cur.is_empty() {
+                items.push(Item::Pass(std::mem::take(cur)));
+            }
+            dirty.clear();
+            pending.clear();
+            uni_reads.clear();
+        };
+        for s in stmts {
+            let t = touch(self.k, s);
+            let uni_writes: HashSet<usize> = t
+                .assigned
+                .iter()
+                .copied()
+                .filter(|v| self.k.vars[*v].ty.var == Var::Uni && !t.declared.contains(v))
+                .collect();
+            if !t.needs_pass {
+                let conflict = !uni_writes.is_disjoint(&uni_reads)
+                    || !t.uni_reads.is_disjoint(&pending)
+                    || !uni_writes.is_disjoint(&pending)
+                    || matches!(s, IStmt::Break | IStmt::Continue)
+                    || t.escapes;
+                if conflict {
+                    flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                }
+                items.push(Item::Host(s));
+                continue;
+            }
+            let uni_control = match s {
+                IStmt::If { cond, .. } | IStmt::While { cond, .. } => cond.ty.var == Var::Uni,
+                IStmt::For { .. } => true,
+                _ => false,
+            };
+            let self_split = !self.shift_after_assign(s).is_empty();
+            if uni_control && (t.reduces || !uni_writes.is_empty() || t.escapes || self_split) {
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                items.push(match s {
+                    IStmt::If { then, els, .. } => Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) },
+                    IStmt::While { body, .. } | IStmt::For { body, .. } => {
+                        Item::HostLoop { stmt: s, body: self.plan(body) }
+                    }
+                    _ => unreachable!(),
+                });
+                continue;
+            }
+            for (v, sp) in self.shift_after_assign(s) {
+                let name = &self.k.vars[v].name;
+                self.errors.push(sp.error(format!(
+                    "`{name}` is shifted after this statement assigns it: a shift needs every VP's value, so assign `{name}` in an earlier statement (outside this `if` / loop) and shift it after"
+                )));
+            }
+            if !t.shifted.is_disjoint(&dirty) || !t.uni_reads.is_disjoint(&pending) {
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+            }
+            cur.push(s);
+            dirty.extend(t.assigned.iter().copied().filter(|v| self.k.vars[*v].ty.var == Var::Multi));
+            if let IStmt::Let(v, e) = s
+                && matches!(e.k, IK::Reduce { .. })
+            {
+                pending.insert(*v);
+            }
+            uni_reads.extend(t.uni_reads.iter().copied());
+        }
+        flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+        items
+    }
+
+    /// Shifts inside `s` of a variable `s` has already assigned (in evaluation order; a loop
+    /// body counts twice), which no split between statements can serve.
+    fn shift_after_assign(&self, s: &IStmt) -> Vec<(usize, Sp)> {
+        let mut assigned = HashSet::new();
+        let mut bad = Vec::new();
+        self.walk_order(s, &mut assigned, &mut bad);
+        bad
+    }
+
+    fn walk_order(&self, s: &IStmt, assigned: &mut HashSet<usize>, bad: &mut Vec<(usize, Sp)>) {
+        let check = |e: &crate::ir::IExpr, assigned: &HashSet<usize>, bad: &mut Vec<(usize, Sp)>| {
+            e.walk(&mut |e| {
+                if let IK::Shift { var, .. } = e.k
+                    && assigned.contains(&var)
+                    && !bad.iter().any(|(v, _)| *v == var)
+                {
+                    bad.push((var, e.sp));
+                }
+            });
+        };
+        match s {
+            IStmt::Let(v, e) | IStmt::Assign(v, e) => {
+                check(e, assigned, bad);
+                assigned.insert(*v);
+            }
+            IStmt::Eval(e) => check(e, assigned, bad),
+            IStmt::If { cond, then, els } => {
+                check(cond, assigned, bad);
+                then.iter().chain(els).for_each(|s| self.walk_order(s, assigned, bad));
+            }
+            IStmt::While { cond, body } => {
+                for _ in 0..2 {
+                    check(cond, assigned, bad);
+                    body.iter().for_each(|s| self.walk_order(s, assigned, bad));
+                }
+            }
+            IStmt::For { lo, hi, body, .. } => {
+                check(lo, assigned, bad);
+                check(hi, assigned, bad);
+                for _ in 0..2 {
+                    body.iter().for_each(|s| self.walk_order(s, assigned, bad));
+                }
+            }
+            IStmt::Break | IStmt::Continue => {}
+        }
+    }
+}
+
+/// The multi variables that live in memory: parameters, results, shifted values and values that
+/// more than one pass touches.
+pub fn homes(k: &Kernel, items: &[Item<'_>]) -> HashSet<usize> {
+    let mut passes_of: Vec<usize> = vec![0; k.vars.len()];
+    let mut homes = HashSet::new();
+    fn visit(
+        k: &Kernel,
+        items: &[Item<'_>],
+        passes_of: &mut [usize],
+        homes: &mut HashSet<usize>,
+        skip: &HashSet<usize>,
+    ) {
+        for it in items {
+            match it {
+                Item::Host(_) => {}
+                Item::Pass(stmts) => {
+                    let mut seen = HashSet::new();
+                    for s in stmts {
+                        let t = touch(k, s);
+                        seen.extend(t.multi_reads.iter().chain(&t.shifted).chain(&t.assigned).copied());
+                        homes.extend(t.shifted.iter().copied());
+                    }
+                    for v in seen.difference(skip) {
+                        passes_of[*v] += 1;
+                    }
+                }
+                Item::HostIf { then, els, .. } => {
+                    visit(k, then, passes_of, homes, skip);
+                    visit(k, els, passes_of, homes, skip);
+                }
+                Item::HostLoop { stmt, body } => {
+                    // A pass in a loop meets the values earlier iterations left: count it again
+                    // for the variables declared outside the loop.
+                    visit(k, body, passes_of, homes, skip);
+                    let mut inner = touch(k, stmt).declared;
+                    inner.extend(skip.iter().copied());
+                    visit(k, body, passes_of, homes, &inner);
+                }
+            }
+        }
+    }
+    visit(k, items, &mut passes_of, &mut homes, &HashSet::new());
+    for (v, n) in passes_of.iter().enumerate() {
+        if *n > 1 {
+            homes.insert(v);
+        }
+    }
+    homes.extend(k.params.iter().copied().filter(|p| k.vars[*p].ty.var == Var::Multi));
+    homes.extend(k.results.iter().copied().filter(|r| k.vars[*r].ty.var == Var::Multi));
+    homes.retain(|v| k.vars[*v].ty.var == Var::Multi);
+    homes
+}
