@@ -301,7 +301,11 @@ pub enum ExprKind {
     Field(Box<Expr>, Ident),
     Index(Box<Expr>, Box<Expr>),
     /// `[.-1][.]t` or `[.-1][.](t else 0.0)`.
-    Shift { axes: Vec<ShiftAxis>, operand: Box<Expr>, fill: Option<Box<Expr>> },
+    Shift {
+        axes: Vec<ShiftAxis>,
+        operand: Box<Expr>,
+        fill: Option<Box<Expr>>,
+    },
     /// `(+= e)`.
     Reduce(RedOp, Box<Expr>),
     If(Box<IfAst>),
@@ -340,7 +344,10 @@ impl Parse for KernelFn {
             }
             let ty = parse_type(&content, true)?;
             if inout && !matches!(ty, TyAst::Multi(..)) {
-                return Err(syn::Error::new(pname.span(), "only a multi parameter can be `mut`: write `mut multi T`"));
+                return Err(syn::Error::new(
+                    pname.span(),
+                    "only a multi parameter can be `mut`: write `mut multi T`",
+                ));
             }
             params.push(Param { name: pname, ty, inout });
             if content.is_empty() {
@@ -414,14 +421,22 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
         return Ok(TyAst::Uni(UniTy::Rust(Box::new(ty)), sp));
     }
     let e: Ident = input.parse().map_err(|err| {
-        syn::Error::new(err.span(), if need_kind { "expected `multi T` or `uni T`" } else { "expected a type" })
+        syn::Error::new(
+            err.span(),
+            if need_kind { "expected `multi T` or `uni T`" } else { "expected a type" },
+        )
     })?;
     if need_kind {
-        return Err(syn::Error::new(e.span(), "expected `multi T` or `uni T`: say whether the value is per VP or shared"));
+        return Err(syn::Error::new(
+            e.span(),
+            "expected `multi T` or `uni T`: say whether the value is per VP or shared",
+        ));
     }
     match Elem::from_ident(&e.to_string()) {
         Some(el) => Ok(TyAst::Bare(el, Sp::one(e.span()))),
-        None => Err(e_err(&e, "an element type (f32, f64, i32, u32, bool, Vec3, usize, u64, i64), or `uni T`")),
+        None => {
+            Err(e_err(&e, "an element type (f32, f64, i32, u32, bool, Vec3, usize, u64, i64), or `uni T`"))
+        }
     }
 }
 
@@ -824,7 +839,10 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         let content;
         let paren = syn::parenthesized!(content in input);
         let name: Ident = content.parse().map_err(|_| {
-            syn::Error::new(paren.span.open(), "malformed shift: the operand is a multi variable, `(name else fill)`")
+            syn::Error::new(
+                paren.span.open(),
+                "malformed shift: the operand is a multi variable, `(name else fill)`",
+            )
         })?;
         let operand = Expr { sp: Sp::one(name.span()), kind: ExprKind::Name(name) };
         if !content.peek(Token![else]) {

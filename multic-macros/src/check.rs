@@ -34,6 +34,13 @@ pub struct Checker<'a> {
     /// Inside a loop condition or range, where nothing can be hoisted.
     no_hoist: bool,
     synth: usize,
+    /// `let`s seen so far, and those (by ordinal) to make multi.
+    lets: usize,
+    promote: &'a std::collections::HashSet<usize>,
+    /// Unannotated uni `let`s that turned out to need multi: the next round promotes them.
+    pub wants_promotion: Vec<usize>,
+    /// Every kernel of the invocation, for the "defined later" hint.
+    all_names: &'a [String],
 }
 
 fn ty_of(t: &TyAst) -> (Ty, Option<Var>) {
@@ -88,7 +95,12 @@ fn reduction_result(kind: RedKind, e: Elem) -> Option<Ty> {
 }
 
 impl<'a> Checker<'a> {
-    pub fn new(errors: &'a mut Vec<syn::Error>, earlier: &'a [Sig]) -> Checker<'a> {
+    pub fn new(
+        errors: &'a mut Vec<syn::Error>,
+        earlier: &'a [Sig],
+        promote: &'a std::collections::HashSet<usize>,
+        all_names: &'a [String],
+    ) -> Checker<'a> {
         Checker {
             errors,
             earlier,
@@ -100,6 +112,10 @@ impl<'a> Checker<'a> {
             pre: Vec::new(),
             no_hoist: false,
             synth: 0,
+            lets: 0,
+            promote,
+            wants_promotion: Vec::new(),
+            all_names,
         }
     }
 
@@ -112,7 +128,7 @@ impl<'a> Checker<'a> {
         if !synthetic {
             self.scopes.last_mut().unwrap().insert(name.to_string(), id);
         }
-        self.vars.push(VarInfo { name, ty, param });
+        self.vars.push(VarInfo { name, ty, param, inferred_let: None });
         self.decl_depth.push(self.multi_depth);
         id
     }
@@ -128,7 +144,8 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks one kernel.
-    pub fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig) {
+    /// Checks one kernel; also returns the `let`s the next round should make multi.
+    pub fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, Vec<usize>) {
         let mut params = Vec::new();
         let mut sig_params = Vec::new();
         for p in &k.params {
@@ -168,7 +185,10 @@ impl<'a> Checker<'a> {
                     _ => vec![t],
                 };
                 if items.len() != tys.len() {
-                    self.err(t.sp, format!("the kernel returns {} values but this has {}", tys.len(), items.len()));
+                    self.err(
+                        t.sp,
+                        format!("the kernel returns {} values but this has {}", tys.len(), items.len()),
+                    );
                 } else {
                     for (e, want) in items.into_iter().zip(tys) {
                         let v = self.expr(e);
@@ -198,7 +218,7 @@ impl<'a> Checker<'a> {
             elemental = false;
         }
         let sig = Sig { name: k.name.to_string(), params: sig_params, ret: ret.clone(), elemental };
-        (Kernel { vars: self.vars, params, body, results, ret, elemental }, sig)
+        (Kernel { vars: self.vars, params, body, results, ret, elemental }, sig, self.wants_promotion)
     }
 
     /// Checks a block's statements into `out`; returns its tail expression, unchecked, when
@@ -238,6 +258,7 @@ impl<'a> Checker<'a> {
             Stmt::Let { name, ty, init, sp } => {
                 let v = self.expr(init);
                 let want = ty.as_ref().map(ty_of);
+                let annotated = want.is_some();
                 let (v, ty) = match want {
                     Some((t, Some(_))) => {
                         let v = self.coerce(v, &t, "assigned");
@@ -255,7 +276,19 @@ impl<'a> Checker<'a> {
                     }
                 };
                 let _ = sp;
+                let ordinal = self.lets;
+                self.lets += 1;
+                let inferred = !annotated && !ty.is_multi();
+                let (v, ty) = if inferred && self.promote.contains(&ordinal) {
+                    let t = Ty { var: Var::Multi, el: ty.el };
+                    (self.coerce(v, &t, "assigned"), t)
+                } else {
+                    (v, ty)
+                };
                 let id = self.declare(name.clone(), ty, None, false);
+                if inferred {
+                    self.vars[id].inferred_let = Some(ordinal);
+                }
                 Some(IStmt::Let(id, v))
             }
             Stmt::Assign { target, op, value, sp } => self.assign(target, *op, value, *sp),
@@ -351,6 +384,14 @@ impl<'a> Checker<'a> {
             self.err(tsp, format!("cannot assign to the multi parameter `{target}`: declare it `{target}: mut multi T` to update it in place"));
         }
         let v = self.expr(value);
+        let multi_into_uni = !tty.is_multi() && v.ty.is_multi() && op == AssignOp::Set;
+        if let Some(ord) = self.vars[id].inferred_let
+            && (multi_into_uni || (!tty.is_multi() && self.multi_depth > self.decl_depth[id]))
+        {
+            // `let n = 0;` later given per-VP values: the variable is multi.
+            self.wants_promotion.push(ord);
+            return None;
+        }
         if !tty.is_multi() && self.multi_depth > self.decl_depth[id] {
             self.err(
                 tsp,
@@ -425,8 +466,13 @@ impl<'a> Checker<'a> {
             );
             return v;
         }
-        if unify(&v.ty.el, &want.el).is_none() || matches!((&v.ty.el, &want.el), (El::Known(a), El::Known(b)) if a != b) {
-            self.err(v.sp, format!("mismatched element types: {} expected, found {}", want.describe(), v.ty.describe()));
+        if unify(&v.ty.el, &want.el).is_none()
+            || matches!((&v.ty.el, &want.el), (El::Known(a), El::Known(b)) if a != b)
+        {
+            self.err(
+                v.sp,
+                format!("mismatched element types: {} expected, found {}", want.describe(), v.ty.describe()),
+            );
             return v;
         }
         let mut v = v;
@@ -465,18 +511,27 @@ impl<'a> Checker<'a> {
             return IExpr { k: IK::Zero, ty: rt, sp };
         }
         if self.no_hoist {
-            self.err(sp, "a reduction in a loop condition or range: compute it into a uni variable in the loop body");
+            self.err(
+                sp,
+                "a reduction in a loop condition or range: compute it into a uni variable in the loop body",
+            );
             return IExpr { k: IK::Zero, ty: rt, sp };
         }
         let id = self.fresh("red", rt.clone(), sp);
-        self.pre.push(IStmt::Let(id, IExpr { k: IK::Reduce { kind, elem: e, operand: Box::new(v) }, ty: rt.clone(), sp }));
+        self.pre.push(IStmt::Let(
+            id,
+            IExpr { k: IK::Reduce { kind, elem: e, operand: Box::new(v) }, ty: rt.clone(), sp },
+        ));
         IExpr { k: IK::Var(id), ty: rt, sp }
     }
 
     fn binary(&mut self, op: BinOp, a: IExpr, b: IExpr, sp: Sp) -> IExpr {
         let var = var_max(&a.ty, &b.ty);
         let bad = |me: &mut Self, a: &IExpr, b: &IExpr| {
-            me.err(sp, format!("`{}` cannot combine {} and {}", op.token(), a.ty.describe(), b.ty.describe()));
+            me.err(
+                sp,
+                format!("`{}` cannot combine {} and {}", op.token(), a.ty.describe(), b.ty.describe()),
+            );
             IExpr { k: IK::Zero, ty: Ty::err(), sp }
         };
         if matches!(a.ty.el, El::Err) || matches!(b.ty.el, El::Err) {
@@ -488,7 +543,10 @@ impl<'a> Checker<'a> {
             let scalar = |e: &El| matches!(e, El::Known(Elem::F32) | El::FloatLit);
             let ok = match op {
                 BinOp::Add | BinOp::Sub => ae == be,
-                BinOp::Mul => (ae == Some(Elem::Vec3) && scalar(&b.ty.el)) || (be == Some(Elem::Vec3) && scalar(&a.ty.el)),
+                BinOp::Mul => {
+                    (ae == Some(Elem::Vec3) && scalar(&b.ty.el))
+                        || (be == Some(Elem::Vec3) && scalar(&a.ty.el))
+                }
                 BinOp::Div => ae == Some(Elem::Vec3) && scalar(&b.ty.el),
                 _ => false,
             };
@@ -496,7 +554,11 @@ impl<'a> Checker<'a> {
                 return bad(self, &a, &b);
             }
             let (a, b) = (self.settle(a, var, Elem::F32), self.settle(b, var, Elem::F32));
-            return IExpr { k: IK::Bin(op, Box::new(a), Box::new(b)), ty: Ty { var, el: El::Known(Elem::Vec3) }, sp };
+            return IExpr {
+                k: IK::Bin(op, Box::new(a), Box::new(b)),
+                ty: Ty { var, el: El::Known(Elem::Vec3) },
+                sp,
+            };
         }
         let Some(el) = unify(&a.ty.el, &b.ty.el) else { return bad(self, &a, &b) };
         let e = match &el {
@@ -516,8 +578,18 @@ impl<'a> Checker<'a> {
             BinOp::Eq | BinOp::Ne => true,
         };
         if !ok {
-            if var == Var::Multi && matches!(op, BinOp::Div | BinOp::Rem) && e.is_some_and(|e| e.is_int() || e.is_float()) {
-                self.err(sp, format!("`{}` of multi {} is not supported by the lanes (convert to f32 or f64)", op.token(), e.unwrap().name()));
+            if var == Var::Multi
+                && matches!(op, BinOp::Div | BinOp::Rem)
+                && e.is_some_and(|e| e.is_int() || e.is_float())
+            {
+                self.err(
+                    sp,
+                    format!(
+                        "`{}` of multi {} is not supported by the lanes (convert to f32 or f64)",
+                        op.token(),
+                        e.unwrap().name()
+                    ),
+                );
                 return IExpr { k: IK::Zero, ty: Ty::err(), sp };
             }
             return bad(self, &a, &b);
@@ -535,17 +607,14 @@ impl<'a> Checker<'a> {
         } else {
             (a, b)
         };
-        let ty = if op.is_cmp() {
-            Ty { var, el: El::Known(Elem::Bool) }
-        } else {
-            Ty { var, el: settled_el }
-        };
+        let ty = if op.is_cmp() { Ty { var, el: El::Known(Elem::Bool) } } else { Ty { var, el: settled_el } };
         IExpr { k: IK::Bin(op, Box::new(a), Box::new(b)), ty, sp }
     }
 
     /// Settles a literal operand to `e` and broadcasts a uni operand of a multi operation.
     fn settle(&mut self, mut v: IExpr, var: Var, e: Elem) -> IExpr {
-        if matches!(v.ty.el, El::FloatLit | El::IntLit) {
+        // An opaque uni operand is taken to be of the other operand's type (rustc checks it).
+        if matches!(v.ty.el, El::FloatLit | El::IntLit | El::Opaque(_)) {
             v.ty.el = El::Known(e);
         }
         if var == Var::Multi && !v.ty.is_multi() {
@@ -579,7 +648,7 @@ impl<'a> Checker<'a> {
             ExprKind::Name(n) => match self.lookup(&n.to_string()) {
                 Some(id) => IExpr { k: IK::Var(id), ty: self.vars[id].ty.clone(), sp },
                 None => {
-                    let hint = if self.earlier.iter().any(|s| s.name == n.to_string()) {
+                    let hint = if self.all_names.iter().any(|s| *s == n.to_string()) {
                         " (a kernel is called with arguments)"
                     } else {
                         " (values from outside a kernel come in as parameters)"
@@ -593,7 +662,9 @@ impl<'a> Checker<'a> {
                 let v = self.expr(inner);
                 let ok = match (op, &v.ty.el) {
                     (_, El::Err | El::Opaque(_)) => true,
-                    (UnOp::Neg, El::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3)) => true,
+                    (UnOp::Neg, El::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3)) => {
+                        true
+                    }
                     (UnOp::Neg, El::FloatLit | El::IntLit) => true,
                     (UnOp::Not, El::Known(Elem::Bool | Elem::I32 | Elem::U32)) => true,
                     (UnOp::Not, El::IntLit) => true,
@@ -636,7 +707,10 @@ impl<'a> Checker<'a> {
                     if !ok {
                         self.err(sp, format!("no lane conversion from {} to {}", v.ty.describe(), to.name()));
                     }
-                } else if matches!(from, Some(Elem::Vec3)) || to == Elem::Vec3 || (to == Elem::Bool && from != Some(Elem::Bool)) {
+                } else if matches!(from, Some(Elem::Vec3))
+                    || to == Elem::Vec3
+                    || (to == Elem::Bool && from != Some(Elem::Bool))
+                {
                     self.err(sp, format!("no conversion from {} to {}", v.ty.describe(), to.name()));
                 }
                 let var = v.ty.var;
@@ -670,7 +744,11 @@ impl<'a> Checker<'a> {
                             "any" => RedKind::Op(RedOp::Or),
                             _ => RedKind::Op(RedOp::And),
                         };
-                        if matches!(kind, RedKind::Count | RedKind::Op(_)) && v.ty.is_multi() && v.ty.elem() != Some(Elem::Bool) && !matches!(v.ty.el, El::Err) {
+                        if matches!(kind, RedKind::Count | RedKind::Op(_))
+                            && v.ty.is_multi()
+                            && v.ty.elem() != Some(Elem::Bool)
+                            && !matches!(v.ty.el, El::Err)
+                        {
                             self.err(v.sp, format!("`{n}` needs a multi bool, found {}", v.ty.describe()));
                             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
                         }
@@ -689,7 +767,11 @@ impl<'a> Checker<'a> {
                     self.err(sp, format!("`.{name}(..)`: methods are for uni Rust values; multi values use the built-in functions (`dot(a, b)`, `length(v)`, `sqrt(x)`, ...)"));
                     return IExpr { k: IK::Zero, ty: Ty::err(), sp };
                 }
-                IExpr { k: IK::Method(Box::new(r), name.clone(), vals), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
+                IExpr {
+                    k: IK::Method(Box::new(r), name.clone(), vals),
+                    ty: Ty { var: Var::Uni, el: El::Opaque(None) },
+                    sp,
+                }
             }
             ExprKind::Field(recv, name) => {
                 let r = self.expr(recv);
@@ -698,9 +780,11 @@ impl<'a> Checker<'a> {
                         let ty = Ty { var: r.ty.var, el: El::Known(Elem::F32) };
                         IExpr { k: IK::Field(Box::new(r), name.clone()), ty, sp }
                     }
-                    (El::Opaque(_), _) if !r.ty.is_multi() => {
-                        IExpr { k: IK::Field(Box::new(r), name.clone()), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
-                    }
+                    (El::Opaque(_), _) if !r.ty.is_multi() => IExpr {
+                        k: IK::Field(Box::new(r), name.clone()),
+                        ty: Ty { var: Var::Uni, el: El::Opaque(None) },
+                        sp,
+                    },
                     (El::Err, _) => r,
                     _ => {
                         self.err(sp, format!("{} has no field `{name}`", r.ty.describe()));
@@ -715,7 +799,11 @@ impl<'a> Checker<'a> {
                     self.err(sp, "indexing is for uni Rust values (a per-VP index into memory is a router operation, which the language does not have)");
                     return IExpr { k: IK::Zero, ty: Ty::err(), sp };
                 }
-                IExpr { k: IK::Index(Box::new(b), Box::new(i)), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
+                IExpr {
+                    k: IK::Index(Box::new(b), Box::new(i)),
+                    ty: Ty { var: Var::Uni, el: El::Opaque(None) },
+                    sp,
+                }
             }
             ExprKind::Shift { axes, operand, fill } => self.shift(axes, operand, fill.as_deref(), sp),
             ExprKind::Reduce(op, inner) => {
@@ -772,7 +860,10 @@ impl<'a> Checker<'a> {
         let el = match unify(&a.ty.el, &b.ty.el) {
             Some(el) => el,
             None => {
-                self.err(sp, format!("the branches have different types: {} and {}", a.ty.describe(), b.ty.describe()));
+                self.err(
+                    sp,
+                    format!("the branches have different types: {} and {}", a.ty.describe(), b.ty.describe()),
+                );
                 El::Err
             }
         };
@@ -796,11 +887,20 @@ impl<'a> Checker<'a> {
         };
         let ty = self.vars[id].ty.clone();
         if !ty.is_multi() {
-            self.err(sp, format!("a shift reads another VP's value, but `{n}` is {}: every VP already has the same", ty.describe()));
+            self.err(
+                sp,
+                format!(
+                    "a shift reads another VP's value, but `{n}` is {}: every VP already has the same",
+                    ty.describe()
+                ),
+            );
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
         if ty.elem() == Some(Elem::Vec3) {
-            self.err(sp, "a multi Vec3 cannot be shifted yet: shift its components (bind `v.x` etc. with `let`)");
+            self.err(
+                sp,
+                "a multi Vec3 cannot be shifted yet: shift its components (bind `v.x` etc. with `let`)",
+            );
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
         let mut offsets = Vec::new();
@@ -811,7 +911,13 @@ impl<'a> Checker<'a> {
                     let v = self.expr(e);
                     if v.ty.is_multi() {
                         self.err(v.sp, "a shift's offset is uni: every VP moves by the same amount");
-                    } else if !matches!(v.ty.el, El::IntLit | El::Known(Elem::I32 | Elem::Usize | Elem::I64 | Elem::U32 | Elem::U64) | El::Opaque(_) | El::Err) {
+                    } else if !matches!(
+                        v.ty.el,
+                        El::IntLit
+                            | El::Known(Elem::I32 | Elem::Usize | Elem::I64 | Elem::U32 | Elem::U64)
+                            | El::Opaque(_)
+                            | El::Err
+                    ) {
                         self.err(v.sp, format!("a shift's offset is an integer, found {}", v.ty.describe()));
                     }
                     offsets.push(Some((a.neg, v)));
@@ -828,7 +934,8 @@ impl<'a> Checker<'a> {
 
     fn kernel_call(&mut self, k: usize, args: &[Expr], sp: Sp) -> IExpr {
         let sig = &self.earlier[k];
-        let (name, params, ret, elemental) = (sig.name.clone(), sig.params.clone(), sig.ret.clone(), sig.elemental);
+        let (name, params, ret, elemental) =
+            (sig.name.clone(), sig.params.clone(), sig.ret.clone(), sig.elemental);
         let vals: Vec<IExpr> = args.iter().map(|a| self.expr(a)).collect();
         if vals.len() != params.len() {
             self.err(sp, format!("kernel `{name}` takes {} arguments, found {}", params.len(), vals.len()));
@@ -846,7 +953,14 @@ impl<'a> Checker<'a> {
     fn builtin_call(&mut self, n: &str, vals: Vec<IExpr>, sp: Sp) -> IExpr {
         let arity = |me: &mut Self, want: usize| {
             if vals.len() != want {
-                me.err(sp, format!("`{n}` takes {want} argument{}, found {}", if want == 1 { "" } else { "s" }, vals.len()));
+                me.err(
+                    sp,
+                    format!(
+                        "`{n}` takes {want} argument{}, found {}",
+                        if want == 1 { "" } else { "s" },
+                        vals.len()
+                    ),
+                );
                 false
             } else {
                 true
@@ -893,7 +1007,14 @@ impl<'a> Checker<'a> {
                     match unify(&el, &v.ty.el) {
                         Some(u) => el = u,
                         None => {
-                            self.err(sp, format!("`{n}` needs arguments of one type, found {} and {}", vals[0].ty.describe(), v.ty.describe()));
+                            self.err(
+                                sp,
+                                format!(
+                                    "`{n}` needs arguments of one type, found {} and {}",
+                                    vals[0].ty.describe(),
+                                    v.ty.describe()
+                                ),
+                            );
                             return err;
                         }
                     }
@@ -925,12 +1046,20 @@ impl<'a> Checker<'a> {
                 let c = self.want_bool(c, "`select`'s condition");
                 let var = var_max(&c.ty, &var_max(&a.ty, &b.ty).into_ty());
                 let Some(el) = unify(&a.ty.el, &b.ty.el) else {
-                    self.err(sp, format!("`select` needs two values of one type, found {} and {}", a.ty.describe(), b.ty.describe()));
+                    self.err(
+                        sp,
+                        format!(
+                            "`select` needs two values of one type, found {} and {}",
+                            a.ty.describe(),
+                            b.ty.describe()
+                        ),
+                    );
                     return err;
                 };
                 let t = Ty { var, el }.defaulted();
                 let e = t.elem().unwrap_or(Elem::F32);
-                let (c, a, b) = (self.settle(c, var, Elem::Bool), self.settle(a, var, e), self.settle(b, var, e));
+                let (c, a, b) =
+                    (self.settle(c, var, Elem::Bool), self.settle(a, var, e), self.settle(b, var, e));
                 IExpr { k: IK::Select(Box::new(c), Box::new(a), Box::new(b)), ty: t, sp }
             }
             "pcoord" | "extent" => {
@@ -988,6 +1117,10 @@ impl<'a> Checker<'a> {
                     _ => ("normalize", Elem::Vec3),
                 };
                 IExpr { k: IK::Builtin("Vector", m, args), ty: Ty { var, el: El::Known(out) }, sp }
+            }
+            _ if self.all_names.iter().any(|s| s == n) => {
+                self.err(sp, format!("kernel `{n}` is defined later in this `kernel!` block: a kernel can call only the kernels defined before it"));
+                err
             }
             _ => {
                 self.err(sp, format!("cannot find function `{n}`: the built-ins are sqrt, abs, floor, ceil, trunc, round, min, max, mul_add, select, pcoord, extent, vp_index, vec3, dot, cross, length, normalize, argmax, argmin, count, any, all, and the kernels defined earlier in this `kernel!` block"));

@@ -169,10 +169,11 @@ impl<'k> Gen<'k> {
             }
             IK::Cast(a, to) => {
                 let multi = a.ty.is_multi();
+                let from = rust_ty(&a.ty);
                 let a = self.expr(a, cx);
                 if multi {
                     let lt = lane_ty(*to);
-                    quote!(<_ as #r::CastTo<#lt>>::cast_to(#a))
+                    quote!(<#from as #r::CastTo<#lt>>::cast_to(#a))
                 } else {
                     let t = uni_ty(*to);
                     quote!(((#a) as #t))
@@ -186,7 +187,11 @@ impl<'k> Gen<'k> {
             }
             IK::Vec3New(args) => {
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
-                if e.ty.is_multi() { quote!(#r::Vec3v::new(#(#args),*)) } else { quote!(#r::Vec3::new(#(#args),*)) }
+                if e.ty.is_multi() {
+                    quote!(#r::Vec3v::new(#(#args),*))
+                } else {
+                    quote!(#r::Vec3::new(#(#args),*))
+                }
             }
             IK::Select(c, a, b) => {
                 let (c, a, b) = (self.expr(c, cx), self.expr(a, cx), self.expr(b, cx));
@@ -227,7 +232,8 @@ impl<'k> Gen<'k> {
                         Some(Some((neg, amount))) => {
                             let amt = match &amount.k {
                                 IK::Int(l) => {
-                                    let lit = syn::LitInt::new(&format!("{}isize", l.base10_digits()), l.span());
+                                    let lit =
+                                        syn::LitInt::new(&format!("{}isize", l.base10_digits()), l.span());
                                     quote!(#lit)
                                 }
                                 _ => {
@@ -414,8 +420,13 @@ impl<'k> Gen<'k> {
                 }
             }
         }
-        let mut touched: Vec<usize> =
-            reads.iter().chain(&shifted).chain(&assigned).copied().filter(|v| self.homes.contains(v)).collect();
+        let mut touched: Vec<usize> = reads
+            .iter()
+            .chain(&shifted)
+            .chain(&assigned)
+            .copied()
+            .filter(|v| self.homes.contains(v))
+            .collect();
         touched.sort_unstable();
         touched.dedup();
         let mut updates = Vec::new(); // (var) updated in place
@@ -596,7 +607,13 @@ fn ret_ty(t: &Ty) -> TokenStream {
 }
 
 /// The Rust items for one checked kernel.
-pub fn kernel(src: &KernelFn, k: &Kernel, all: &[Kernel], names: &[Ident], errors: &mut Vec<syn::Error>) -> TokenStream {
+pub fn kernel(
+    src: &KernelFn,
+    k: &Kernel,
+    all: &[Kernel],
+    names: &[Ident],
+    errors: &mut Vec<syn::Error>,
+) -> TokenStream {
     let mut planner = Planner { k, errors: Vec::new() };
     let items = planner.plan(&k.body);
     errors.append(&mut planner.errors);

@@ -91,6 +91,9 @@ pub struct VarInfo {
     pub name: Ident,
     pub ty: Ty,
     pub param: Option<ParamKind>,
+    /// For a `let` without a type whose value was uni: its ordinal among the kernel's `let`s,
+    /// so that the checker can make it multi when the kernel writes multi values into it.
+    pub inferred_let: Option<usize>,
 }
 
 /// The reductions, as the runtime names them.
@@ -132,11 +135,22 @@ pub enum IK {
     Method(Box<IExpr>, Ident, Vec<IExpr>),
     Index(Box<IExpr>, Box<IExpr>),
     /// A neighbour's value: `var` read at `offset` along each axis (None: 0).
-    Shift { var: usize, offsets: Vec<Option<(bool, IExpr)>>, fill: Option<Box<IExpr>> },
+    Shift {
+        var: usize,
+        offsets: Vec<Option<(bool, IExpr)>>,
+        fill: Option<Box<IExpr>>,
+    },
     /// Only ever the whole initialiser of a `Let` of a synthetic uni variable.
-    Reduce { kind: RedKind, elem: Elem, operand: Box<IExpr> },
+    Reduce {
+        kind: RedKind,
+        elem: Elem,
+        operand: Box<IExpr>,
+    },
     /// A call of an elemental kernel defined earlier in the same invocation.
-    Call { kernel: usize, args: Vec<IExpr> },
+    Call {
+        kernel: usize,
+        args: Vec<IExpr>,
+    },
 }
 
 pub enum IStmt {
@@ -169,9 +183,12 @@ impl IExpr {
         f(self);
         match &self.k {
             IK::Float(_) | IK::Int(_) | IK::Bool(_) | IK::Zero | IK::Var(_) | IK::VpIndex => {}
-            IK::Splat(e) | IK::Un(_, e) | IK::Cast(e, _) | IK::PCoord(e) | IK::Extent(e) | IK::Field(e, _) => {
-                e.walk(f)
-            }
+            IK::Splat(e)
+            | IK::Un(_, e)
+            | IK::Cast(e, _)
+            | IK::PCoord(e)
+            | IK::Extent(e)
+            | IK::Field(e, _) => e.walk(f),
             IK::Reduce { operand, .. } => operand.walk(f),
             IK::Bin(_, a, b) | IK::Index(a, b) => {
                 a.walk(f);

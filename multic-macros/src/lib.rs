@@ -18,21 +18,38 @@ use quote::quote;
 #[proc_macro]
 pub fn kernel(input: TokenStream) -> TokenStream {
     let kernels = syn::parse_macro_input!(input as ast::Kernels);
-    expand_all(&kernels).into()
+    let out = expand_all(&kernels);
+    // For developers of the language: `MULTIC_EXPAND=1 cargo build` prints what kernels become.
+    if std::env::var_os("MULTIC_EXPAND").is_some() {
+        eprintln!("{out}");
+    }
+    out.into()
 }
 
 fn expand_all(kernels: &ast::Kernels) -> proc_macro2::TokenStream {
     let mut errors = Vec::new();
     let mut sigs = Vec::new();
+    let all_names: Vec<String> = kernels.fns.iter().map(|k| k.name.to_string()).collect();
     let mut checked = Vec::new();
     for k in &kernels.fns {
         if k.params.iter().any(|p| p.name == "space") {
             let p = k.params.iter().find(|p| p.name == "space").unwrap();
             errors.push(syn::Error::new(p.name.span(), "`space` is the name of every kernel's first argument (the space it runs over): rename this parameter"));
         }
-        let before = errors.len();
-        let (kern, sig) = check::Checker::new(&mut errors, &sigs).kernel(k);
-        let ok = errors.len() == before;
+        // Unannotated `let`s that the kernel later gives multi values are multi: check again
+        // with them promoted until nothing changes (each round promotes at least one).
+        let mut promote = std::collections::HashSet::new();
+        let (kern, sig, errs) = loop {
+            let mut errs = Vec::new();
+            let (kern, sig, wants) = check::Checker::new(&mut errs, &sigs, &promote, &all_names).kernel(k);
+            let before = promote.len();
+            promote.extend(wants);
+            if promote.len() == before {
+                break (kern, sig, errs);
+            }
+        };
+        let ok = errs.is_empty();
+        errors.extend(errs);
         sigs.push(sig);
         checked.push((kern, ok));
     }

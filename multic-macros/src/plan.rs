@@ -159,7 +159,9 @@ impl<'k> Planner<'k> {
             if uni_control && (t.reduces || !uni_writes.is_empty() || t.escapes || self_split) {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
                 items.push(match s {
-                    IStmt::If { then, els, .. } => Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) },
+                    IStmt::If { then, els, .. } => {
+                        Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) }
+                    }
                     IStmt::While { body, .. } | IStmt::For { body, .. } => {
                         Item::HostLoop { stmt: s, body: self.plan(body) }
                     }

@@ -1,0 +1,435 @@
+//! The kernel language against hand-written scalar versions of the same kernels: every
+//! construct, on awkward space shapes (sizes that are not multiples of the lane width, 1 to 3
+//! axes), random inputs and random masks, on one and two threads.
+
+mod common;
+
+use common::{Rng, awkward_shapes, same_f32};
+use multic::{Multi, Space};
+
+multic::kernel! {
+    /// Arithmetic, casts and the float built-ins.
+    fn arith(x: multi f32, y: multi f32, k: uni f32) -> multi f32 {
+        let a = x * k + y / 2.0 - -x;
+        let b = sqrt(abs(a)) + floor(y) * ceil(x) - trunc(a) + round(y);
+        let i = (a as i32) + 3;
+        let m = min(a, b) + max(x, y) + mul_add(x, y, 1.0);
+        m + (i as f32) * 0.5 + select(x > y, 1.0, -1.0)
+    }
+
+    /// Masked `if` / `else`, nested, writing an outer variable; `&&`, `||` and `!` on masks.
+    fn masked(x: multi f32, m: multi bool) -> multi f32 {
+        let out = 0.0;
+        if m && x > 0.0 {
+            out = x;
+            if x > 1.0 { out = out * 10.0; } else { out = -out; }
+        } else if !m || x < -1.0 {
+            out = 100.0;
+        }
+        out
+    }
+
+    fn bit_half(b: multi i32) -> multi i32 {
+        let r = 0;
+        if b == 1 { r = 0; }
+        else if b > 1 { r = ((b as f32) * 0.5) as i32; }
+        r
+    }
+
+    /// `n / 2` for even non-negative `n` without lane division: an elemental kernel others call.
+    fn half(n: multi i32) -> multi i32 {
+        let h = 0;
+        let bit = 1048576;
+        while bit > 0 {
+            if h + h + bit + bit <= n { h = h + bit; }
+            bit = select(bit > 0, bit, 0);
+            bit = bit_half(bit);
+        }
+        h
+    }
+
+    /// A per-VP loop: count Collatz-like steps, leaving at a limit (break) and skipping the
+    /// odd update on some steps (continue).
+    fn steps(start: multi i32, limit: uni i32) -> multi i32 {
+        let n = start;
+        let count = 0;
+        while n > 1 {
+            count += 1;
+            if count >= limit { break; }
+            if (n & 1) == 0 {
+                n = half(n);
+                continue;
+            }
+            n = n * 3 + 1;
+        }
+        count
+    }
+
+    /// Uni control flow inside a pass: a `for` over uni data and a uni `if`.
+    fn poly(x: multi f32, coef: uni &[f32], flip: uni bool) -> multi f32 {
+        let acc = 0.0;
+        for i in 0..coef.len() {
+            acc = acc * x + coef[i];
+        }
+        if flip { acc = -acc; }
+        acc
+    }
+
+    /// Shifts with both edge modes along every axis, and offsets from a uni variable.
+    fn neighbours(t: multi f32, k: uni i32) -> multi f32 {
+        let w = [.-1][.][.]t + [.+1][.][.](t else 0.5);
+        let h = [.][.-1](t else -2.0) + [.][.+1]t;
+        let d = [.][.][.+k](t else 7.0) + [.+k][.-k][.]t;
+        w + 2.0 * h + 4.0 * d
+    }
+
+    /// A shift of a value the kernel itself computes: the kernel splits into two passes.
+    fn smooth_of_square(t: multi f32) -> multi f32 {
+        let s = t * t;
+        let r = ([.-1](s else 0.0) + s + [.+1](s else 0.0)) / 3.0;
+        r - s
+    }
+
+    /// Reductions as operators and as assignments, all in one pass.
+    fn stats(x: multi f32, i: multi i32, u: multi u32, b: multi bool) -> (uni f32, uni f32, uni f32, uni f32, uni i32, uni u32) {
+        let total = (+= x);
+        let neg = (-= x);
+        let hi = (>?= x);
+        let lo = 0.0;
+        lo <?= x;
+        let ib = (&= i) ^ (|= i) ^ (^= i);
+        let n = (+= b);
+        let uu = (+= u) + (*= u) + (>?= u) + (<?= u);
+        (total, neg + lo, hi, (*= x) + (/= x), ib + (n as i32), uu)
+    }
+
+    /// A reduction used by the same kernel: a barrier between two passes.
+    fn normalise(x: multi f32) -> multi f32 {
+        let m = x * x;
+        x / sqrt((+= m))
+    }
+
+    /// `if` as a value; vectors.
+    fn vectors(x: multi f32, y: multi f32, c: uni Vec3) -> multi f32 {
+        let v = vec3(x, y, 1.0);
+        let n = normalize(v - c);
+        let w = cross(n, vec3(0.0, 0.0, 1.0)) * 2.0 + c;
+        let s = if dot(n, c) > 0.0 { length(w) } else { -w.x };
+        s + n.y
+    }
+
+    /// Updates in place; a `for` loop on the host whose body shifts what it updates (each
+    /// iteration is a pass, double-buffered).
+    fn diffuse(t: mut multi f32, steps: uni usize) {
+        for s in 0..steps {
+            t = 0.5 * t + 0.25 * ([.-1]t + [.+1]t);
+        }
+    }
+
+    /// Iterate while a reduction says so (the condition is a uni computed in the body).
+    fn halve_until(x: mut multi f32, tol: uni f32) -> uni i32 {
+        let rounds = 0;
+        let big = (>?= abs(x));
+        while big > tol {
+            x = x * 0.5;
+            rounds += 1;
+            big = (>?= abs(x));
+        }
+        rounds
+    }
+
+    /// VP coordinates and argument reductions.
+    fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
+        let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
+        (v, argmax(v), argmin(v))
+    }
+}
+
+fn spaces() -> Vec<Space> {
+    let mut out = Vec::new();
+    for sh in awkward_shapes() {
+        let s = Space::new(&sh).unwrap();
+        out.push(s.with_threads(2).unwrap());
+        out.push(s);
+    }
+    out
+}
+
+fn random_f32(s: &Space, rng: &mut Rng, lo: f32, hi: f32) -> Multi<f32> {
+    Multi::from_fn(s, |_| lo + (hi - lo) * rng.unit() as f32)
+}
+
+fn assert_same(got: &[f32], want: &[f32], what: &str) {
+    assert_eq!(got.len(), want.len());
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(same_f32(*g, *w), "{what}: VP {i}: got {g}, want {w}");
+    }
+}
+
+#[test]
+fn arithmetic_matches_scalar() {
+    let mut rng = Rng::new(1);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -50.0, 50.0);
+        let y = random_f32(&s, &mut rng, -50.0, 50.0);
+        let got = arith(&s, &x, &y, 1.5).to_vec();
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .zip(y.to_vec())
+            .map(|(&x, y)| {
+                let a = x * 1.5 + y / 2.0 - -x;
+                let b = a.abs().sqrt() + y.floor() * x.ceil() - a.trunc() + y.round_ties_even();
+                let i = (a as i32) + 3;
+                let m = a.min(b) + x.max(y) + x.mul_add(y, 1.0);
+                m + (i as f32) * 0.5 + if x > y { 1.0 } else { -1.0 }
+            })
+            .collect();
+        assert_same(&got, &want, "arith");
+    }
+}
+
+#[test]
+fn masked_if_matches_scalar() {
+    let mut rng = Rng::new(2);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -3.0, 3.0);
+        let mv = rng.mask(s.len());
+        let m = Multi::from_slice(&s, &mv).unwrap();
+        let got = masked(&s, &x, &m).to_vec();
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .zip(&mv)
+            .map(|(&x, &m)| {
+                if m && x > 0.0 {
+                    if x > 1.0 { x * 10.0 } else { -x }
+                } else if !m || x < -1.0 {
+                    100.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        assert_same(&got, &want, "masked");
+    }
+}
+
+#[test]
+fn while_with_break_and_continue_matches_scalar() {
+    let mut rng = Rng::new(3);
+    for s in spaces() {
+        let start = Multi::from_fn(&s, |_| rng.below(60) as i32 - 5);
+        let got = steps(&s, &start, 40).to_vec();
+        let want: Vec<i32> = start
+            .to_vec()
+            .iter()
+            .map(|&n0| {
+                let (mut n, mut count) = (n0, 0);
+                while n > 1 {
+                    count += 1;
+                    if count >= 40 {
+                        break;
+                    }
+                    if n % 2 == 0 {
+                        n /= 2;
+                        continue;
+                    }
+                    n = n * 3 + 1;
+                }
+                count
+            })
+            .collect();
+        assert_eq!(got, want, "steps on {:?}", s.extents());
+    }
+}
+
+#[test]
+fn uni_control_flow_matches_scalar() {
+    let mut rng = Rng::new(4);
+    let coef = [0.5_f32, -1.0, 2.0, 0.25];
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        for flip in [false, true] {
+            let got = poly(&s, &x, &coef, flip).to_vec();
+            let want: Vec<f32> = x
+                .to_vec()
+                .iter()
+                .map(|&x| {
+                    let v = coef.iter().fold(0.0_f32, |a, &c| a * x + c);
+                    if flip { -v } else { v }
+                })
+                .collect();
+            assert_same(&got, &want, "poly");
+        }
+    }
+}
+
+/// `t` at `c + off`, wrapped or filled.
+fn at(s: &Space, t: &[f32], c: [usize; 3], off: [isize; 3], fill: Option<f32>) -> f32 {
+    let mut src = [0; 3];
+    for a in 0..3 {
+        let e = s.extent(a) as isize;
+        let v = c[a] as isize + off[a];
+        src[a] = if (0..e).contains(&v) {
+            v as usize
+        } else if let Some(f) = fill {
+            return f;
+        } else {
+            v.rem_euclid(e) as usize
+        };
+    }
+    t[s.linear(src)]
+}
+
+#[test]
+fn shifts_match_scalar() {
+    let mut rng = Rng::new(5);
+    for s in spaces() {
+        let t = random_f32(&s, &mut rng, -1.0, 1.0);
+        let tv = t.to_vec();
+        for k in [0, 1, 3] {
+            let got = neighbours(&s, &t, k).to_vec();
+            let k = k as isize;
+            let want: Vec<f32> = (0..s.len())
+                .map(|i| {
+                    let c = s.coord(i);
+                    let w = at(&s, &tv, c, [-1, 0, 0], None) + at(&s, &tv, c, [1, 0, 0], Some(0.5));
+                    let h = at(&s, &tv, c, [0, -1, 0], Some(-2.0)) + at(&s, &tv, c, [0, 1, 0], None);
+                    let d = at(&s, &tv, c, [0, 0, k], Some(7.0)) + at(&s, &tv, c, [k, -k, 0], None);
+                    w + 2.0 * h + 4.0 * d
+                })
+                .collect();
+            assert_same(&got, &want, "neighbours");
+        }
+        let got = smooth_of_square(&s, &t).to_vec();
+        let want: Vec<f32> = (0..s.len())
+            .map(|i| {
+                let c = s.coord(i);
+                let sq: Vec<f32> = tv.iter().map(|v| v * v).collect();
+                let r =
+                    (at(&s, &sq, c, [-1, 0, 0], Some(0.0)) + sq[i] + at(&s, &sq, c, [1, 0, 0], Some(0.0)))
+                        / 3.0;
+                r - sq[i]
+            })
+            .collect();
+        assert_same(&got, &want, "smooth_of_square");
+    }
+}
+
+#[test]
+fn reductions_match_the_runtime() {
+    use multic::reduce::{And, Divide, Or, Xor};
+    let mut rng = Rng::new(6);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, 0.5, 1.5);
+        let i = Multi::from_fn(&s, |_| rng.i32_any());
+        let u = Multi::from_fn(&s, |_| rng.below(1000) as u32);
+        let b = Multi::from_slice(&s, &rng.mask(s.len())).unwrap();
+        let (total, neg_lo, hi, pd, ib, uu) = stats(&s, &x, &i, &u, &b);
+        assert_eq!(total.to_bits(), x.sum().to_bits());
+        let lo = 0.0_f32.min(x.min());
+        assert_eq!(neg_lo.to_bits(), (-x.sum() + lo).to_bits());
+        assert_eq!(hi.to_bits(), x.max().to_bits());
+        assert_eq!(pd.to_bits(), (x.product() + x.reduce(&Divide::<f32>::new())).to_bits());
+        let ib_want =
+            (i.reduce(&And::<i32>::new()) ^ i.reduce(&Or::<i32>::new()) ^ i.reduce(&Xor::<i32>::new()))
+                .wrapping_add(b.count() as i32);
+        assert_eq!(ib, ib_want);
+        let uu_want = u.sum().wrapping_add(u.product()).wrapping_add(u.max()).wrapping_add(u.min());
+        assert_eq!(uu, uu_want, "sum {} product {} max {} min {}", u.sum(), u.product(), u.max(), u.min());
+        let n = normalise(&s, &x).to_vec();
+        let norm = x.zip_map(&x, |a, b| a * b).sum().sqrt();
+        let want: Vec<f32> = x.to_vec().iter().map(|v| v / norm).collect();
+        assert_same(&n, &want, "normalise");
+    }
+}
+
+#[test]
+fn vectors_and_if_values_match_scalar() {
+    use glam::Vec3;
+    let mut rng = Rng::new(7);
+    let c = Vec3::new(0.3, -0.2, 0.9);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -1.0, 1.0);
+        let y = random_f32(&s, &mut rng, -1.0, 1.0);
+        let got = vectors(&s, &x, &y, c).to_vec();
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .zip(y.to_vec())
+            .map(|(&x, y)| {
+                let v = Vec3::new(x, y, 1.0);
+                let d = v - c;
+                let n = d / d.length();
+                let w = n.cross(Vec3::Z) * 2.0 + c;
+                let dot = n.x.mul_add(c.x, n.y.mul_add(c.y, n.z * c.z));
+                let s = if dot > 0.0 { w.length() } else { -w.x };
+                s + n.y
+            })
+            .collect();
+        // The lanes' length and normalise may round differently from glam's: a few ulps.
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-5 * w.abs().max(1.0), "vectors: {g} vs {w}");
+        }
+    }
+}
+
+#[test]
+fn host_loops_around_passes_match_repeated_calls() {
+    let mut rng = Rng::new(8);
+    for s in spaces() {
+        let t0 = random_f32(&s, &mut rng, -1.0, 1.0);
+        let mut t = t0.clone();
+        diffuse(&s, &mut t, 3);
+        let mut want = t0.to_vec();
+        for _ in 0..3 {
+            let prev = want.clone();
+            want = (0..s.len())
+                .map(|i| {
+                    let c = s.coord(i);
+                    0.5 * prev[i]
+                        + 0.25 * (at(&s, &prev, c, [-1, 0, 0], None) + at(&s, &prev, c, [1, 0, 0], None))
+                })
+                .collect();
+        }
+        assert_same(&t.to_vec(), &want, "diffuse");
+
+        let mut x = random_f32(&s, &mut rng, -8.0, 8.0);
+        let start_max = x.to_vec().iter().fold(0.0_f32, |m, v| m.max(v.abs()));
+        let rounds = halve_until(&s, &mut x, 0.5);
+        let mut want_rounds = 0;
+        let mut m = start_max;
+        while m > 0.5 {
+            m *= 0.5;
+            want_rounds += 1;
+        }
+        assert_eq!(rounds, want_rounds);
+    }
+}
+
+#[test]
+fn coordinates_and_arg_reductions_match_scalar() {
+    for s in spaces() {
+        let (v, hi, lo) = coords(&s, 0.25);
+        let want: Vec<f32> = (0..s.len())
+            .map(|i| {
+                let c = s.coord(i);
+                c[0] as f32 + 0.25 * c[1] as f32 - i as f32 * 0.001
+            })
+            .collect();
+        assert_same(&v.to_vec(), &want, "coords");
+        assert_eq!(hi, v.argmax());
+        assert_eq!(lo, v.argmin());
+    }
+}
+
+#[test]
+fn a_multi_argument_of_another_space_is_refused_before_work() {
+    let a = Space::new_1d(10).unwrap();
+    let b = Space::new_1d(11).unwrap();
+    let x = Multi::splat(&b, 1.0_f32);
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| normalise(&a, &x)));
+    let msg = r.err().and_then(|e| e.downcast_ref::<String>().cloned()).unwrap_or_default();
+    assert!(msg.contains("kernel argument `x` belongs to a space of extents [11]"), "{msg}");
+}
