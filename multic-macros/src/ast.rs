@@ -848,7 +848,7 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         if !content.peek(Token![else]) {
             return Err(syn::Error::new(
                 content.span(),
-                "malformed shift: write `(name else fill)` for a fill value at the edge, or the bare name to wrap",
+                "malformed shift: the operand is a multi variable, bare (wrapping at the edge) or as `(name else fill)`; to shift an expression, bind it with `let` first",
             ));
         }
         content.parse::<Token![else]>()?;
