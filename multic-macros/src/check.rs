@@ -647,6 +647,9 @@ impl<'a> Checker<'a> {
             ExprKind::Bool(b) => IExpr { k: IK::Bool(*b), ty: Ty::uni(Elem::Bool), sp },
             ExprKind::Name(n) => match self.lookup(&n.to_string()) {
                 Some(id) => IExpr { k: IK::Var(id), ty: self.vars[id].ty.clone(), sp },
+                None if is_const_name(&n.to_string()) => {
+                    IExpr { k: IK::Const(n.clone()), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
+                }
                 None => {
                     let hint = if self.all_names.iter().any(|s| *s == n.to_string()) {
                         " (a kernel is called with arguments)"
@@ -1128,6 +1131,12 @@ impl<'a> Checker<'a> {
             }
         }
     }
+}
+
+/// `EPS`, `MAX_IT`: the Rust convention for constants.
+fn is_const_name(s: &str) -> bool {
+    s.chars().any(|c| c.is_ascii_uppercase())
+        && s.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
 }
 
 trait IntoTy {

@@ -123,6 +123,7 @@ impl<'k> Gen<'k> {
                 let i = self.val(*v);
                 quote!(#i)
             }
+            IK::Const(c) => quote!(#c),
             IK::Splat(inner) => {
                 let v = self.expr(inner, cx);
                 let lt = rust_ty(&e.ty);

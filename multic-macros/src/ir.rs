@@ -119,6 +119,8 @@ pub enum IK {
     /// The element type's default (zero, false).
     Zero,
     Var(usize),
+    /// An UPPER_CASE name the kernel does not define: a Rust constant of the enclosing scope.
+    Const(Ident),
     /// A uni value broadcast to every lane.
     Splat(Box<IExpr>),
     Un(UnOp, Box<IExpr>),
@@ -182,7 +184,7 @@ impl IExpr {
     pub fn walk(&self, f: &mut impl FnMut(&IExpr)) {
         f(self);
         match &self.k {
-            IK::Float(_) | IK::Int(_) | IK::Bool(_) | IK::Zero | IK::Var(_) | IK::VpIndex => {}
+            IK::Float(_) | IK::Int(_) | IK::Bool(_) | IK::Zero | IK::Var(_) | IK::Const(_) | IK::VpIndex => {}
             IK::Splat(e)
             | IK::Un(_, e)
             | IK::Cast(e, _)

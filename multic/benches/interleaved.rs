@@ -55,6 +55,15 @@ fn stencil_wide(v: &[f32], dst: &mut [f32]) {
     }
 }
 
+multic::kernel! {
+    /// The stencil in the kernel language.
+    fn stencil_dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {
+        let lap = [.-1][.](t else 0.0) + [.+1][.](t else 0.0)
+            + [.][.-1](t else 0.0) + [.][.+1](t else 0.0) - 4.0 * t;
+        out = mul_add(alpha, lap, t);
+    }
+}
+
 /// The multic stencil's body for one chunk.
 #[inline(always)]
 fn stencil_chunk(c: &multic::Ctx<'_>, m: &Multi<f32>) -> Vf32 {
@@ -84,6 +93,7 @@ fn main() {
         "multic stencil (map_into)",
         "multic shift (+1,+1) wrap",
         "multic shift_into",
+        "kernel! stencil",
     ];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
     for _ in 0..rounds {
@@ -95,7 +105,8 @@ fn main() {
                 2 => space.update(&mut out, |c, o| *o = stencil_chunk(c, &m)),
                 3 => space.map_into(&mut out, |c| stencil_chunk(c, &m)),
                 4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
-                _ => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
+                5 => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
+                _ => stencil_dsl(&space, &m, &mut out, ALPHA),
             }
             black_box((&dst, &out));
             t.push(start.elapsed().as_secs_f64() * 1e6);
@@ -105,6 +116,8 @@ fn main() {
     stencil_wide(&src, &mut dst);
     space.map_into(&mut out, |c| stencil_chunk(c, &m));
     assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
+    stencil_dsl(&space, &m, &mut out, ALPHA);
+    assert_eq!(out.as_slice(), dst.as_slice(), "kernel! and wide stencils differ");
 
     let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
     println!("lanes: {}; {} interleaved rounds on one thread, 1024 x 1024 f32", multic::isa(), rounds);

@@ -1,5 +1,6 @@
 //! Microbenchmarks of the lanes: each kernel as a scalar loop, a hand-written `wide` loop of the
-//! build's width, and a multic fused kernel, measured in the same run.
+//! build's width, a multic fused kernel, and (`dsl`) the same kernel in the `kernel!` language,
+//! measured in the same run.
 //!
 //! `cargo bench -p multic --bench lanes`, then `python3 scripts/bench_table.py` to print the
 //! medians and ratios table of BENCHMARKS.md. Every multic variant runs on one thread unless its
@@ -32,6 +33,70 @@ fn one_thread(s: Space) -> Space {
 fn rng(seed: &mut u64) -> f32 {
     *seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
     ((*seed >> 40) as f32) / (1u64 << 24) as f32
+}
+
+// ---------------------------------------------------------------------------------------------
+// The kernels in the language: what a user would write.
+
+multic::kernel! {
+    fn saxpy_dsl(x: multi f32, y: mut multi f32, a: uni f32) {
+        y = mul_add(x, a, y);
+    }
+
+    fn mandel_dsl(out: mut multi i32, x0: uni f32, y0: uni f32, dx: uni f32, dy: uni f32, max_it: uni i32) {
+        let cr = (pcoord(0) as f32) * dx + x0;
+        let ci = (pcoord(1) as f32) * dy + y0;
+        let zr = 0.0;
+        let zi = 0.0;
+        let zr2 = 0.0;
+        let zi2 = 0.0;
+        let n = 0;
+        while n < max_it && zr2 + zi2 <= 4.0 {
+            zi = mul_add(zr + zr, zi, ci);
+            zr = zr2 - zi2 + cr;
+            zr2 = zr * zr;
+            zi2 = zi * zi;
+            n += 1;
+        }
+        out = n;
+    }
+
+    fn raysphere_dsl(
+        sph: uni &[Sphere], sx: uni f32, sy: uni f32, ox: uni f32, oy: uni f32, far: uni f32,
+        t_out: mut multi f32, id_out: mut multi i32,
+    ) {
+        let dx = mul_add((pcoord(0) as f32) + 0.5, sx, ox);
+        let dy = oy - ((pcoord(1) as f32) + 0.5) * sy;
+        let d = normalize(vec3(dx, dy, -1.0));
+        let best = far;
+        let id = -1;
+        for k in 0..sph.len() {
+            let s = sph[k];
+            let bb = dot(d, s.oc);
+            let fx = s.oc.x - bb * d.x;
+            let fy = s.oc.y - bb * d.y;
+            let fz = s.oc.z - bb * d.z;
+            let disc = s.r2 - mul_add(fx, fx, mul_add(fy, fy, fz * fz));
+            if disc >= 0.0 {
+                let sq = sqrt(disc);
+                let q = select(bb < 0.0, bb - sq, bb + sq);
+                let t0 = s.c / q;
+                let t = select(t0 > EPS, t0, q);
+                if t > EPS && t < best {
+                    best = t;
+                    id = k as i32;
+                }
+            }
+        }
+        t_out = best;
+        id_out = id;
+    }
+
+    fn stencil_dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {
+        let lap = [.-1][.](t else 0.0) + [.+1][.](t else 0.0)
+            + [.][.-1](t else 0.0) + [.][.+1](t else 0.0) - 4.0 * t;
+        out = mul_add(alpha, lap, t);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -75,7 +140,20 @@ fn saxpy(c: &mut Criterion) {
     g.bench_function("multic_map", |b| {
         b.iter(|| black_box(s.map(|c| c.load(&mx).mul_add(Vf32::splat(a), c.load(&my)))));
     });
+    let mut dy = Multi::from_slice(&s, &y).unwrap();
+    g.bench_function("dsl", |b| {
+        b.iter(|| {
+            saxpy_dsl(&s, &mx, &mut dy, a);
+            black_box(&dy);
+        });
+    });
     g.finish();
+    // The language's kernel computes what the hand-written one does.
+    let mut check = Multi::from_slice(&s, &y).unwrap();
+    let mut want = Multi::from_slice(&s, &y).unwrap();
+    saxpy_dsl(&s, &mx, &mut check, a);
+    s.update(&mut want, |c, y| *y = c.load(&mx).mul_add(Vf32::splat(a), *y));
+    assert_eq!(check.as_slice(), want.as_slice(), "dsl and multic saxpy differ");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -195,29 +273,42 @@ fn mandelbrot(c: &mut Criterion) {
     });
     let s = one_thread(Space::new_2d(MW, MH).unwrap());
     let mut mo = Multi::splat(&s, 0i32);
+    let multic_kernel = |mo: &mut Multi<i32>| {
+        s.update(mo, |c, o| {
+            let cr = c.pcoord_f32(0) * dx + x0;
+            let ci = c.pcoord_f32(1) * dy + y0;
+            let (mut zr, mut zi, mut n) = (Vf32::splat(0.0), Vf32::splat(0.0), Vi32::splat(0));
+            for _ in 0..MAX_IT {
+                let (zr2, zi2) = (zr * zr, zi * zi);
+                let body = c.where_((zr2 + zi2).le(4.0));
+                if !body.active().any() {
+                    break;
+                }
+                n = body.merge(n, n + 1);
+                let t = zr2 - zi2 + cr;
+                zi = body.merge(zi, (zr + zr).mul_add(zi, ci));
+                zr = body.merge(zr, t);
+            }
+            *o = n;
+        });
+    };
     g.bench_function("multic_update", |b| {
         b.iter(|| {
-            s.update(&mut mo, |c, o| {
-                let cr = c.pcoord_f32(0) * dx + x0;
-                let ci = c.pcoord_f32(1) * dy + y0;
-                let (mut zr, mut zi, mut n) = (Vf32::splat(0.0), Vf32::splat(0.0), Vi32::splat(0));
-                for _ in 0..MAX_IT {
-                    let (zr2, zi2) = (zr * zr, zi * zi);
-                    let body = c.where_((zr2 + zi2).le(4.0));
-                    if !body.active().any() {
-                        break;
-                    }
-                    n = body.merge(n, n + 1);
-                    let t = zr2 - zi2 + cr;
-                    zi = body.merge(zi, (zr + zr).mul_add(zi, ci));
-                    zr = body.merge(zr, t);
-                }
-                *o = n;
-            });
+            multic_kernel(&mut mo);
             black_box(&mo);
         });
     });
+    let mut dm = Multi::splat(&s, 0i32);
+    g.bench_function("dsl", |b| {
+        b.iter(|| {
+            mandel_dsl(&s, &mut dm, x0, y0, dx, dy, MAX_IT);
+            black_box(&dm);
+        });
+    });
     g.finish();
+    mandel_dsl(&s, &mut dm, x0, y0, dx, dy, MAX_IT);
+    multic_kernel(&mut mo);
+    assert_eq!(dm.as_slice(), mo.as_slice(), "dsl and multic mandelbrot differ");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -371,16 +462,33 @@ fn raysphere(c: &mut Criterion) {
     g.bench_function("multic", |b| b.iter(|| black_box(kernel(&s1))));
     let s2 = Space::new_2d(RW, RH).unwrap().with_threads(2).unwrap();
     g.bench_function("multic_2threads", |b| b.iter(|| black_box(kernel(&s2))));
+    let (mut dt, mut di) = (Multi::splat(&s1, 0f32), Multi::splat(&s1, 0i32));
+    g.bench_function("dsl", |b| {
+        b.iter(|| {
+            raysphere_dsl(&s1, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt, &mut di);
+            black_box((&dt, &di));
+        });
+    });
+    let (mut dt2, mut di2) = (Multi::splat(&s2, 0f32), Multi::splat(&s2, 0i32));
+    g.bench_function("dsl_2threads", |b| {
+        b.iter(|| {
+            raysphere_dsl(&s2, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt2, &mut di2);
+            black_box((&dt2, &di2));
+        });
+    });
 
     // The three variants must agree: same hits and ids (the lane code is the same maths; the
     // scalar normalisation may differ in the last bit, so compare t loosely).
     let (mt, mi) = kernel(&s1);
+    raysphere_dsl(&s1, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt, &mut di);
     scalar(&mut t_out, &mut id_out);
     wide(&mut tw, &mut iw);
     let flat_t: Vec<f32> = tw.iter().flat_map(|v| v.to_array()).collect();
     let flat_i: Vec<i32> = iw.iter().flat_map(|v| v.to_array()).collect();
     assert_eq!(mi.as_slice(), flat_i.as_slice(), "multic and wide ids differ");
     assert_eq!(mt.as_slice(), flat_t.as_slice(), "multic and wide t differ");
+    assert_eq!(di.as_slice(), flat_i.as_slice(), "dsl and wide ids differ");
+    assert_eq!(dt.as_slice(), flat_t.as_slice(), "dsl and wide t differ");
     let mismatched = id_out.iter().zip(&flat_i).filter(|(a, b)| a != b).count();
     assert!(mismatched <= RW * RH / 1000, "scalar and lane ids differ on {mismatched} rays");
     g.finish();
@@ -548,7 +656,26 @@ fn stencil(c: &mut Criterion) {
             black_box(&out);
         });
     });
+    let mut dout = Multi::splat(&s, 0f32);
+    g.bench_function("dsl", |b| {
+        b.iter(|| {
+            stencil_dsl(&s, &m, &mut dout, alpha);
+            black_box(&dout);
+        });
+    });
     g.finish();
+    stencil_dsl(&s, &m, &mut dout, alpha);
+    s.update(&mut out, |c, o| {
+        let z = Edge::Fill(0.0);
+        let t = c.load(&m);
+        let lap = c.shifted(&m, [-1, 0, 0], z)
+            + c.shifted(&m, [1, 0, 0], z)
+            + c.shifted(&m, [0, -1, 0], z)
+            + c.shifted(&m, [0, 1, 0], z)
+            - Vf32::splat(4.0) * t;
+        *o = Vf32::splat(alpha).mul_add(lap, t);
+    });
+    assert_eq!(dout.as_slice(), out.as_slice(), "dsl and multic stencils differ");
 }
 
 // ---------------------------------------------------------------------------------------------
