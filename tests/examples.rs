@@ -58,7 +58,7 @@ fn life_matches_scalar_life_and_the_glider_moves() {
         let soup: Vec<i32> = (0..s.len())
             .map(|_| {
                 seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-                i32::from((seed >> 33) % 3 == 0)
+                i32::from((seed >> 33).is_multiple_of(3))
             })
             .collect();
         let mut cells = Multi::from_slice(&s, &soup).unwrap();

@@ -568,7 +568,7 @@ impl<'a> Checker<'a> {
         let is_bool = e == Some(Elem::Bool);
         let ok = match op {
             BinOp::Add | BinOp::Sub | BinOp::Mul => !is_bool,
-            BinOp::Div => !is_bool && !(var == Var::Multi && e.is_some_and(|e| e.is_int())),
+            BinOp::Div => !(is_bool || var == Var::Multi && e.is_some_and(|e| e.is_int())),
             BinOp::Rem => var == Var::Uni && !is_bool,
             BinOp::BitAnd | BinOp::BitOr | BinOp::BitXor => {
                 !e.is_some_and(|e| e.is_float()) && !matches!(el, El::FloatLit)
@@ -651,7 +651,7 @@ impl<'a> Checker<'a> {
                     IExpr { k: IK::Const(n.clone()), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
                 }
                 None => {
-                    let hint = if self.all_names.iter().any(|s| *s == n.to_string()) {
+                    let hint = if self.all_names.iter().any(|s| *n == s) {
                         " (a kernel is called with arguments)"
                     } else {
                         " (values from outside a kernel come in as parameters)"
@@ -663,16 +663,13 @@ impl<'a> Checker<'a> {
             ExprKind::Paren(inner) => self.expr(inner),
             ExprKind::Unary(op, inner) => {
                 let v = self.expr(inner);
-                let ok = match (op, &v.ty.el) {
-                    (_, El::Err | El::Opaque(_)) => true,
-                    (UnOp::Neg, El::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3)) => {
-                        true
-                    }
-                    (UnOp::Neg, El::FloatLit | El::IntLit) => true,
-                    (UnOp::Not, El::Known(Elem::Bool | Elem::I32 | Elem::U32)) => true,
-                    (UnOp::Not, El::IntLit) => true,
-                    _ => false,
-                };
+                let ok = matches!(
+                    (op, &v.ty.el),
+                    (_, El::Err | El::Opaque(_))
+                        | (UnOp::Neg, El::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3))
+                        | (UnOp::Neg, El::FloatLit | El::IntLit)
+                        | (UnOp::Not, El::Known(Elem::Bool | Elem::I32 | Elem::U32) | El::IntLit)
+                );
                 if !ok {
                     let t = if *op == UnOp::Neg { "-" } else { "!" };
                     self.err(sp, format!("`{t}` cannot apply to {}", v.ty.describe()));

@@ -140,6 +140,9 @@ impl Space {
 
 /// Panics unless `m` belongs to `space`: the check a generated kernel makes of each multi
 /// argument before any work starts.
+///
+/// # Panics
+/// If `m` belongs to a space of another shape.
 #[track_caller]
 pub fn check_space<T: Elem>(space: &Space, m: &Multi<T>, name: &str) {
     assert!(
