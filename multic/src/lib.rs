@@ -55,6 +55,8 @@
 pub mod comm;
 pub mod dsl;
 pub mod kernel;
+#[doc = include_str!("../../docs/LANGUAGE.md")]
+pub mod language {}
 pub mod lanes;
 pub mod multi;
 pub mod reduce;
