@@ -4,7 +4,8 @@
 Reads criterion's results under target/criterion (run `cargo bench -p multic --bench lanes`
 first). For each group the ratio column is the variant's speed relative to the group's
 reference (`scalar`, or `memcpy` for the data-movement groups, or `wide_naive_lanes` for sums),
-and `vs wide` compares a multic variant to the hand-written `wide` loop of the same group.
+and `vs wide` compares a multic or `dsl` (kernel language) variant to the hand-written `wide`
+loop of the same group.
 """
 import json
 import pathlib
@@ -47,5 +48,5 @@ for g in groups:
     wide = benches.get(WIDE.get(g.name, "wide"))
     for name, ns in benches.items():
         ratio = f"{ref / ns:.2f}x" if name != ref_name else "1 (ref)"
-        vs_wide = f"{wide / ns:.2f}x" if wide and name.startswith("multic") else ""
+        vs_wide = f"{wide / ns:.2f}x" if wide and name.startswith(("multic", "dsl")) else ""
         print(f"| {g.name} | {name} | {fmt(ns)} | {ratio} | {vs_wide} |")

@@ -321,17 +321,24 @@ impl<'k> Gen<'k> {
                     self.stmts(then, &Cx { mask: mt.clone(), full: false, loops: cx.loops.clone() }, &mut tb);
                     let mut eb = TokenStream::new();
                     self.stmts(els, &Cx { mask: me.clone(), full: false, loops: cx.loops.clone() }, &mut eb);
+                    // A branch is skipped when no lane of the chunk takes it, unless it is so short
+                    // that its selects cost less than a (mispredicted) test.
+                    let guard = |b: &[IStmt], body: TokenStream, m: &Ident| {
+                        if heavy(b) { quote!(if #m.any() { #body }) } else { body }
+                    };
+                    let tg = guard(then, tb, &mt);
                     let mut code = quote! {
                         let #cv: #r::Vmask = #c;
                         #[allow(unused_mut)]
                         let mut #mt = #m & #cv;
-                        if #mt.any() { #tb }
+                        #tg
                     };
                     if !els.is_empty() {
+                        let eg = guard(els, eb, &me);
                         code.extend(quote! {
                             #[allow(unused_mut)]
                             let mut #me = #m.and_not(#cv);
-                            if #me.any() { #eb }
+                            #eg
                         });
                     }
                     out.extend(quote!({ #code }));
@@ -546,6 +553,26 @@ impl<'k> Gen<'k> {
             }
         }
     }
+}
+
+/// Whether a masked branch is worth skipping when no lane takes it: it loops, calls a kernel,
+/// breaks out of a loop, or has more than a few operations.
+fn heavy(stmts: &[IStmt]) -> bool {
+    let mut nodes = 0;
+    let (mut control, mut costly) = (false, false);
+    for s in stmts {
+        s.walk(
+            &mut |s| {
+                control |=
+                    matches!(s, IStmt::While { .. } | IStmt::For { .. } | IStmt::Break | IStmt::Continue)
+            },
+            &mut |e| {
+                nodes += 1;
+                costly |= matches!(e.k, IK::Call { .. } | IK::Shift { .. });
+            },
+        );
+    }
+    control || costly || nodes > 12
 }
 
 fn escapes(s: &IStmt) -> bool {

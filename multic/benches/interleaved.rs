@@ -2,7 +2,8 @@
 //! back-to-back groups on a shared machine: each round runs every variant once, in turn, and the
 //! medians over many rounds are compared. Prints a Markdown table.
 //!
-//! `cargo bench -p multic --bench interleaved` (about 10 s).
+//! `cargo bench -p multic --bench interleaved` (about 15 s): the 5-point stencil and shifts on
+//! 1024 x 1024 f32, then the ray/sphere nearest-hit kernel, each against its `wide` loop.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -11,6 +12,7 @@ use multic::{Edge, LANES, Multi, Space, Vf32};
 
 mod common;
 use common::F;
+use common::raysphere as rs;
 
 const W: usize = 1024;
 const H: usize = 1024;
@@ -125,5 +127,39 @@ fn main() {
     println!("|---|---:|---:|---:|");
     for (n, &t) in names.iter().zip(&medians) {
         println!("| {n} | {t:.1} µs | {:.2}x | {:.2}x |", medians[0] / t, medians[1] / t);
+    }
+    raysphere(if rounds == ROUNDS { 150 } else { 2 });
+}
+
+/// The ray/sphere kernel: `wide`, multic's fused API and the kernel language, interleaved.
+fn raysphere(rounds: usize) {
+    let sph = rs::spheres();
+    let s1 = Space::new_2d(rs::RW, rs::RH).unwrap().with_threads(1).unwrap();
+    let n = rs::RW * rs::RH / LANES;
+    let (mut tw, mut iw) = (vec![F::splat(0.0); n], vec![common::I::splat(0); n]);
+    let (mut dt, mut di) = (Multi::splat(&s1, 0f32), Multi::splat(&s1, 0i32));
+    let names = ["wide", "multic fused", "kernel!"];
+    let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
+    for _ in 0..rounds {
+        for (i, t) in times.iter_mut().enumerate() {
+            let start = Instant::now();
+            match i {
+                0 => rs::wide(&sph, &mut tw, &mut iw),
+                1 => drop(black_box(rs::multic_fused(&s1, &sph))),
+                _ => rs::run_dsl(&s1, &sph, &mut dt, &mut di),
+            }
+            black_box((&tw, &dt));
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    let flat: Vec<i32> = iw.iter().flat_map(|v| v.to_array()).collect();
+    assert_eq!(di.as_slice(), flat.as_slice(), "kernel! and wide ray/sphere ids differ");
+    let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+    println!();
+    println!("{rounds} interleaved rounds on one thread, 384 x 384 rays x 50 spheres");
+    println!("| variant | median | vs wide |");
+    println!("|---|---:|---:|");
+    for (n, &t) in names.iter().zip(&medians) {
+        println!("| {n} | {t:.1} µs | {:.2}x |", medians[0] / t);
     }
 }

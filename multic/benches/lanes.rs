@@ -15,11 +15,8 @@ use multic::reduce::{Max, Sum};
 use multic::{Edge, LANES, Multi, Space, Vf32, Vi32};
 
 mod common;
+use common::raysphere::{iota, rng};
 use common::{D, F, I};
-
-fn iota() -> F {
-    F::new(core::array::from_fn(|i| i as f32))
-}
 
 /// A vector of `wide` registers holding `v` (zero padded), for the hand-written loops.
 fn to_wide(v: &[f32]) -> Vec<F> {
@@ -28,11 +25,6 @@ fn to_wide(v: &[f32]) -> Vec<F> {
 
 fn one_thread(s: Space) -> Space {
     s.with_threads(1).expect("one thread")
-}
-
-fn rng(seed: &mut u64) -> f32 {
-    *seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-    ((*seed >> 40) as f32) / (1u64 << 24) as f32
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -59,37 +51,6 @@ multic::kernel! {
             n += 1;
         }
         out = n;
-    }
-
-    fn raysphere_dsl(
-        sph: uni &[Sphere], sx: uni f32, sy: uni f32, ox: uni f32, oy: uni f32, far: uni f32,
-        t_out: mut multi f32, id_out: mut multi i32,
-    ) {
-        let dx = mul_add((pcoord(0) as f32) + 0.5, sx, ox);
-        let dy = oy - ((pcoord(1) as f32) + 0.5) * sy;
-        let d = normalize(vec3(dx, dy, -1.0));
-        let best = far;
-        let id = -1;
-        for k in 0..sph.len() {
-            let s = sph[k];
-            let bb = dot(d, s.oc);
-            let fx = s.oc.x - bb * d.x;
-            let fy = s.oc.y - bb * d.y;
-            let fz = s.oc.z - bb * d.z;
-            let disc = s.r2 - mul_add(fx, fx, mul_add(fy, fy, fz * fz));
-            if disc >= 0.0 {
-                let sq = sqrt(disc);
-                let q = select(bb < 0.0, bb - sq, bb + sq);
-                let t0 = s.c / q;
-                let t = select(t0 > EPS, t0, q);
-                if t > EPS && t < best {
-                    best = t;
-                    id = k as i32;
-                }
-            }
-        }
-        t_out = best;
-        id_out = id;
     }
 
     fn stencil_dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {
@@ -313,44 +274,10 @@ fn mandelbrot(c: &mut Criterion) {
 
 // ---------------------------------------------------------------------------------------------
 
-const RW: usize = 384;
-const RH: usize = 384;
-const SPHERES: usize = 50;
-const EPS: f32 = 1e-4;
-
-/// A sphere with the per-sphere terms of the intersection hoisted out of the ray loop.
-#[derive(Clone, Copy)]
-struct Sphere {
-    oc: Vec3, // centre minus eye
-    r2: f32,
-    c: f32, // |oc|^2 - r^2
-}
-
-fn spheres() -> Vec<Sphere> {
-    let mut seed = 7;
-    (0..SPHERES)
-        .map(|_| {
-            let centre = Vec3::new(
-                rng(&mut seed) * 8.0 - 4.0,
-                rng(&mut seed) * 8.0 - 4.0,
-                -6.0 - rng(&mut seed) * 10.0,
-            );
-            let r = 0.2 + rng(&mut seed) * 0.9;
-            Sphere { oc: centre, r2: r * r, c: centre.length_squared() - r * r }
-        })
-        .collect()
-}
-
-/// Camera: eye at the origin looking down -z, 60 degree field of view.
-fn ray_scale() -> (f32, f32) {
-    let t = (30f32).to_radians().tan();
-    (2.0 * t / RW as f32, 2.0 * t / RH as f32)
-}
-
 fn raysphere(c: &mut Criterion) {
-    let sph = spheres();
-    let (sx, sy) = ray_scale();
-    let (ox, oy) = (-(RW as f32) * 0.5 * sx, (RH as f32) * 0.5 * sy);
+    use common::raysphere::{self as rs, EPS, RH, RW, SPHERES};
+    let sph = rs::spheres();
+    let (sx, sy, ox, oy) = rs::camera();
     let mut g = c.benchmark_group("raysphere_384x384x50");
     g.throughput(Throughput::Elements((RW * RH * SPHERES) as u64));
     g.sample_size(20);
@@ -387,102 +314,38 @@ fn raysphere(c: &mut Criterion) {
             black_box((&t_out, &id_out));
         });
     });
-
     let (mut tw, mut iw) = (vec![F::splat(0.0); RW * RH / LANES], vec![I::splat(0); RW * RH / LANES]);
-    let wide = |tw: &mut [F], iw: &mut [I]| {
-        for py in 0..RH {
-            for cx in 0..RW / LANES {
-                let px = iota() + F::splat((cx * LANES) as f32);
-                let dx = (px + F::splat(0.5)).mul_add(F::splat(sx), F::splat(ox));
-                let dy = F::splat(oy - (py as f32 + 0.5) * sy);
-                let dz = F::splat(-1.0);
-                let inv = F::splat(1.0) / dx.mul_add(dx, dy.mul_add(dy, dz * dz)).sqrt();
-                let (dx, dy, dz) = (dx * inv, dy * inv, dz * inv);
-                let (mut best, mut id) = (F::splat(f32::INFINITY), I::splat(-1));
-                for (k, s) in sph.iter().enumerate() {
-                    let bb =
-                        dx.mul_add(F::splat(s.oc.x), dy.mul_add(F::splat(s.oc.y), dz * F::splat(s.oc.z)));
-                    let fx = F::splat(s.oc.x) - bb * dx;
-                    let fy = F::splat(s.oc.y) - bb * dy;
-                    let fz = F::splat(s.oc.z) - bb * dz;
-                    let disc = F::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
-                    let m = disc.simd_ge(F::splat(0.0));
-                    if !m.any() {
-                        continue;
-                    }
-                    let sq = disc.sqrt();
-                    let q = bb.simd_lt(F::splat(0.0)).select(bb - sq, bb + sq);
-                    let t0 = F::splat(s.c) / q;
-                    let t = t0.simd_gt(F::splat(EPS)).select(t0, q);
-                    let hit = m & t.simd_gt(F::splat(EPS)) & t.simd_lt(best);
-                    best = hit.select(t, best);
-                    let hi: I = bytemuck::cast(hit);
-                    id = hi.select(I::splat(k as i32), id);
-                }
-                tw[py * (RW / LANES) + cx] = best;
-                iw[py * (RW / LANES) + cx] = id;
-            }
-        }
-    };
     g.bench_function("wide", |b| {
         b.iter(|| {
-            wide(&mut tw, &mut iw);
+            rs::wide(&sph, &mut tw, &mut iw);
             black_box((&tw, &iw));
         });
     });
-
-    let kernel = |s: &Space| {
-        s.map(|c| {
-            let dx = (c.pcoord_f32(0) + 0.5).mul_add(Vf32::splat(sx), Vf32::splat(ox));
-            let dy = Vf32::splat(oy) - (c.pcoord_f32(1) + 0.5) * sy;
-            let d = multic::Vec3v::new(dx, dy, Vf32::splat(-1.0)).normalize();
-            let (mut best, mut id) = (Vf32::splat(f32::INFINITY), Vi32::splat(-1));
-            for (k, s) in sph.iter().enumerate() {
-                let bb = d.dot_uni(s.oc);
-                let fx = Vf32::splat(s.oc.x) - bb * d.x;
-                let fy = Vf32::splat(s.oc.y) - bb * d.y;
-                let fz = Vf32::splat(s.oc.z) - bb * d.z;
-                let disc = Vf32::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
-                let m = disc.ge(0.0);
-                if !c.any(m) {
-                    continue;
-                }
-                let sq = disc.sqrt();
-                let q = Vf32::select(bb.lt(0.0), bb - sq, bb + sq);
-                let t0 = Vf32::splat(s.c) / q;
-                let t = Vf32::select(t0.gt(EPS), t0, q);
-                let hit = m & t.gt(EPS) & t.lt(best);
-                best = Vf32::select(hit, t, best);
-                id = Vi32::select(hit, Vi32::splat(k as i32), id);
-            }
-            (best, id)
-        })
-    };
     let s1 = one_thread(Space::new_2d(RW, RH).unwrap());
-    g.bench_function("multic", |b| b.iter(|| black_box(kernel(&s1))));
+    g.bench_function("multic", |b| b.iter(|| black_box(rs::multic_fused(&s1, &sph))));
     let s2 = Space::new_2d(RW, RH).unwrap().with_threads(2).unwrap();
-    g.bench_function("multic_2threads", |b| b.iter(|| black_box(kernel(&s2))));
+    g.bench_function("multic_2threads", |b| b.iter(|| black_box(rs::multic_fused(&s2, &sph))));
     let (mut dt, mut di) = (Multi::splat(&s1, 0f32), Multi::splat(&s1, 0i32));
     g.bench_function("dsl", |b| {
         b.iter(|| {
-            raysphere_dsl(&s1, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt, &mut di);
+            rs::run_dsl(&s1, &sph, &mut dt, &mut di);
             black_box((&dt, &di));
         });
     });
     let (mut dt2, mut di2) = (Multi::splat(&s2, 0f32), Multi::splat(&s2, 0i32));
     g.bench_function("dsl_2threads", |b| {
         b.iter(|| {
-            raysphere_dsl(&s2, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt2, &mut di2);
+            rs::run_dsl(&s2, &sph, &mut dt2, &mut di2);
             black_box((&dt2, &di2));
         });
     });
 
-    // The three variants must agree: same hits and ids (the lane code is the same maths; the
-    // scalar normalisation may differ in the last bit, so compare t loosely).
-    let (mt, mi) = kernel(&s1);
-    raysphere_dsl(&s1, &sph, sx, sy, ox, oy, f32::INFINITY, &mut dt, &mut di);
+    // The variants must agree: the lane kernels exactly (same maths, same order); the scalar
+    // normalisation may differ in the last bit, so compare its ids loosely.
+    let (mt, mi) = rs::multic_fused(&s1, &sph);
+    rs::run_dsl(&s1, &sph, &mut dt, &mut di);
     scalar(&mut t_out, &mut id_out);
-    wide(&mut tw, &mut iw);
+    rs::wide(&sph, &mut tw, &mut iw);
     let flat_t: Vec<f32> = tw.iter().flat_map(|v| v.to_array()).collect();
     let flat_i: Vec<i32> = iw.iter().flat_map(|v| v.to_array()).collect();
     assert_eq!(mi.as_slice(), flat_i.as_slice(), "multic and wide ids differ");

@@ -21,3 +21,5 @@ mod w {
     pub type D = wide::f64x2;
 }
 pub use w::{D, F, I};
+
+pub mod raysphere;
