@@ -691,8 +691,20 @@ pub fn kernel(
             (quote!(-> (#(#ts),*)), quote!((#(#results),*)))
         }
     };
+    // Generated functions document what they check, after the user's own docs.
+    let has_multi = k.params.iter().any(|p| k.vars[*p].ty.is_multi());
+    let panics = if has_multi {
+        quote! {
+            #[doc = ""]
+            #[doc = "# Panics"]
+            #[doc = "If a multi argument belongs to a space of another shape than `space`."]
+        }
+    } else {
+        quote!()
+    };
     let mut code = quote! {
         #(#attrs)*
+        #panics
         #[allow(unused_mut, unused_variables, unused_parens, unreachable_code, clippy::all, clippy::pedantic)]
         #vis fn #name(space: &::multic::Space, #(#params),*) #ret {
             let __space: &::multic::Space = space;

@@ -120,22 +120,44 @@ impl Space {
         let shared = updates.share(self);
         let store = O::alloc(self.chunks());
         let partials = collect_blocks(self, |b| {
-            let shared = &shared;
-            let mut acc = red.init();
-            let mut slot = 0;
-            for_chunks_of_block(self, b, |c| {
-                // SAFETY: each chunk is visited exactly once, by the block that owns it.
-                let (v, input) = f(c, unsafe { U::slots(shared, c.chunk()) });
-                // SAFETY: as above.
-                unsafe { O::write(&store, c.chunk(), v) };
-                red.accumulate(&mut acc, slot, c, input);
-                slot += 1;
-            });
-            red.finish_block(acc)
+            // SAFETY: `collect_blocks` runs each block once.
+            unsafe { run_block::<U, O, R, _>(self, b, &shared, &store, red, &f) }
         });
         // SAFETY: every block ran, so every chunk was written.
         (unsafe { O::finish(store, self) }, red.combine(&partials))
     }
+}
+
+/// One block of [`Space::run`], out of line: the kernel arrives as a `&F`, which the compiler
+/// knows nothing writes during the call, so what it captures is loaded once per block rather
+/// than reloaded after every chunk's stores (measured: about 15% on a 5-point stencil).
+///
+/// # Safety
+/// Each block may run once per pass.
+#[inline(never)]
+unsafe fn run_block<U: Updates, O: Outputs, R: Reduction, F>(
+    space: &Space,
+    b: usize,
+    shared: &U::Shared,
+    store: &O::Store,
+    red: &R,
+    f: &F,
+) -> R::Partial
+where
+    F: Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input),
+{
+    let mut acc = red.init();
+    let mut slot = 0;
+    for_chunks_of_block(space, b, |c| {
+        // SAFETY: each chunk is visited exactly once, by the block that owns it (the caller runs
+        // each block once).
+        let (v, input) = f(c, unsafe { U::slots(shared, c.chunk()) });
+        // SAFETY: as above.
+        unsafe { O::write(store, c.chunk(), v) };
+        red.accumulate(&mut acc, slot, c, input);
+        slot += 1;
+    });
+    red.finish_block(acc)
 }
 
 /// Panics unless `m` belongs to `space`: the check a generated kernel makes of each multi

@@ -11,8 +11,6 @@
 //! Blocks of [`crate::BLOCK_VPS`] VPs run on the space's threads; within a block the chunks run
 //! in VP order on one thread.
 
-use core::marker::PhantomData;
-
 use rayon::prelude::*;
 
 use crate::comm::Edge;
@@ -23,19 +21,6 @@ use crate::space::{BLOCK_CHUNKS, Exec, Space};
 
 /// Fewest blocks a parallel task takes: keeps rayon's per-task cost small beside the work.
 const MIN_BLOCKS_PER_TASK: usize = 2;
-
-/// Runs `f(block)` for every block of the space, on the space's threads.
-pub(crate) fn run_blocks(space: &Space, f: impl Fn(usize) + Sync) {
-    let nb = space.blocks();
-    match space.exec() {
-        Exec::Serial => (0..nb).for_each(|b| f(b)),
-        _ if nb == 1 => f(0),
-        Exec::Global => (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).for_each(|b| f(b)),
-        Exec::Pool(p) => {
-            p.install(|| (0..nb).into_par_iter().with_min_len(MIN_BLOCKS_PER_TASK).for_each(|b| f(b)));
-        }
-    }
-}
 
 /// Runs `f(block)` for every block and returns the results in block order.
 pub(crate) fn collect_blocks<P: Send>(space: &Space, f: impl Fn(usize) -> P + Sync) -> Vec<P> {
@@ -520,15 +505,6 @@ tuple_output!(A 0, B 1);
 tuple_output!(A 0, B 1, C 2);
 tuple_output!(A 0, B 1, C 2, D 3);
 
-/// Mutable chunk storage shared by blocks that touch disjoint chunks.
-struct SharedMut<'a, L> {
-    ptr: *mut L,
-    len: usize,
-    _life: PhantomData<&'a mut [L]>,
-}
-// SAFETY: blocks touch disjoint chunk indices.
-unsafe impl<L: Send> Sync for SharedMut<'_, L> {}
-
 impl Space {
     /// Runs a fused kernel over every chunk and collects its outputs into multi values.
     ///
@@ -541,16 +517,7 @@ impl Space {
     /// # Ok::<(), multic::SpaceError>(())
     /// ```
     pub fn map<O: Outputs>(&self, f: impl Fn(&Ctx<'_>) -> O + Sync) -> O::Multi {
-        let store = O::alloc(self.chunks());
-        run_blocks(self, |b| {
-            for_chunks_of_block(self, b, |c| {
-                let v = f(c);
-                // SAFETY: each chunk is visited exactly once, by the block that owns it.
-                unsafe { O::write(&store, c.chunk, v) }
-            });
-        });
-        // SAFETY: `run_blocks` visited every block, so every chunk was written.
-        unsafe { O::finish(store, self) }
+        self.run((), &(), |c, ()| (f(c), ())).0
     }
 
     /// Runs a kernel that updates `m` in place, chunk by chunk.
@@ -559,16 +526,9 @@ impl Space {
     /// If `m` belongs to a space of another shape.
     pub fn update<T: Elem>(&self, m: &mut Multi<T>, f: impl Fn(&Ctx<'_>, &mut T::Lanes) + Sync) {
         assert!(m.space() == self, "update: the multi belongs to another space");
-        let data = m.chunks_mut();
-        let shared = SharedMut { ptr: data.as_mut_ptr(), len: data.len(), _life: PhantomData };
-        run_blocks(self, |b| {
-            let shared = &shared;
-            for_chunks_of_block(self, b, |c| {
-                debug_assert!(c.chunk < shared.len);
-                // SAFETY: in bounds; the chunk is touched only by this block.
-                let slot = unsafe { &mut *shared.ptr.add(c.chunk) };
-                f(c, slot);
-            });
+        self.run(m, &(), |c, slot| {
+            f(c, slot);
+            ((), ())
         });
     }
 
@@ -584,7 +544,10 @@ impl Space {
     /// Runs a kernel for its side effects on captured state only (no outputs); for a kernel whose
     /// result is a reduction, use [`Space::reduce`].
     pub fn for_each(&self, f: impl Fn(&Ctx<'_>) + Sync) {
-        run_blocks(self, |b| for_chunks_of_block(self, b, &f));
+        self.run((), &(), |c, ()| {
+            f(c);
+            ((), ())
+        });
     }
 
     /// Runs a fused kernel that stores outputs and feeds a reduction in the same pass. The
@@ -596,21 +559,7 @@ impl Space {
         red: &R,
         f: impl Fn(&Ctx<'_>) -> (O, R::Input) + Sync,
     ) -> (O::Multi, R::Output) {
-        let store = O::alloc(self.chunks());
-        let partials = collect_blocks(self, |b| {
-            let mut acc = red.init();
-            let mut slot = 0;
-            for_chunks_of_block(self, b, |c| {
-                let (v, input) = f(c);
-                // SAFETY: each chunk is visited exactly once, by the block that owns it.
-                unsafe { O::write(&store, c.chunk, v) };
-                red.accumulate(&mut acc, slot, c, input);
-                slot += 1;
-            });
-            red.finish_block(acc)
-        });
-        // SAFETY: every block ran, so every chunk was written.
-        (unsafe { O::finish(store, self) }, red.combine(&partials))
+        self.run((), red, |c, ()| f(c))
     }
 
     /// Runs a kernel whose only result is a reduction: `f` returns the reduction's per-chunk
@@ -624,15 +573,6 @@ impl Space {
     /// # Ok::<(), multic::SpaceError>(())
     /// ```
     pub fn reduce<R: Reduction>(&self, red: &R, f: impl Fn(&Ctx<'_>) -> R::Input + Sync) -> R::Output {
-        let partials = collect_blocks(self, |b| {
-            let mut acc = red.init();
-            let mut slot = 0;
-            for_chunks_of_block(self, b, |c| {
-                red.accumulate(&mut acc, slot, c, f(c));
-                slot += 1;
-            });
-            red.finish_block(acc)
-        });
-        red.combine(&partials)
+        self.run((), red, |c, ()| ((), f(c))).1
     }
 }
