@@ -167,15 +167,11 @@ impl<'a> Checker<'a> {
         let mut results = Vec::new();
         match (&ret, tail) {
             (None, None) => {}
-            (None, Some(t)) => {
-                if let ExprKind::If(i) = &t.kind {
-                    let s = self.stmt_if(i);
-                    body.append(&mut self.pre);
-                    body.extend(s);
-                } else {
-                    self.err(t.sp, "this kernel has no result type, so its body cannot end in a value: add `-> multi T` or `-> uni T`, or a `;`");
-                }
-            }
+            (None, Some(t)) => self.tail_as_stmt(
+                t,
+                &mut body,
+                "this kernel has no result type, so its body cannot end in a value: add `-> multi T` or `-> uni T`, or a `;`",
+            ),
             (Some(_), None) => {
                 self.err(k.body.sp, "this kernel's body must end in its result (an expression without `;`)");
             }
@@ -233,15 +229,21 @@ impl<'a> Checker<'a> {
             b.tail.as_ref()
         } else {
             if let Some(t) = &b.tail {
-                if let ExprKind::If(i) = &t.kind {
-                    let s = self.stmt_if(i);
-                    out.append(&mut self.pre);
-                    out.extend(s);
-                } else {
-                    self.err(t.sp, "a value is not expected here: add `;`");
-                }
+                self.tail_as_stmt(t, out, "a value is not expected here: add `;`");
             }
             None
+        }
+    }
+
+    /// A block's final expression where no value is wanted: an `if` / `else` is a statement
+    /// (the parser cannot tell), anything else an error.
+    fn tail_as_stmt(&mut self, t: &Expr, out: &mut Vec<IStmt>, msg: &str) {
+        if let ExprKind::If(i) = &t.kind {
+            let s = self.stmt_if(i);
+            out.append(&mut self.pre);
+            out.extend(s);
+        } else {
+            self.err(t.sp, msg);
         }
     }
 
@@ -352,6 +354,10 @@ impl<'a> Checker<'a> {
             }
             Stmt::Expr(e) => {
                 let v = self.expr(e);
+                // A call of a kernel without a result has already become its own statement.
+                if matches!(v.k, IK::Zero) {
+                    return None;
+                }
                 Some(IStmt::Eval(v))
             }
         }
@@ -942,12 +948,92 @@ impl<'a> Checker<'a> {
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
         if !elemental {
-            self.err(sp, format!("kernel `{name}` shifts, reduces, updates a `mut` parameter or returns several values, so it cannot run inside another kernel's pass: call it from Rust between kernels"));
-            return IExpr { k: IK::Zero, ty: Ty::err(), sp };
+            return self.host_call(k, &name, &params, ret, vals, sp);
         }
         let args = vals.into_iter().zip(&params).map(|(v, (t, _))| self.coerce(v, t, "passed")).collect();
         let rt = ret.and_then(|r| r.into_iter().next()).unwrap_or_else(Ty::err);
         IExpr { k: IK::Call { kernel: k, args }, ty: rt, sp }
+    }
+
+    /// A kernel with passes of its own: hoisted into its own statement, which runs on the host
+    /// between the caller's passes.
+    fn host_call(
+        &mut self,
+        k: usize,
+        name: &str,
+        params: &[(Ty, ParamKind)],
+        ret: Option<Vec<Ty>>,
+        vals: Vec<IExpr>,
+        sp: Sp,
+    ) -> IExpr {
+        let err = IExpr { k: IK::Zero, ty: Ty::err(), sp };
+        if self.multi_depth > 0 {
+            self.err(sp, format!("kernel `{name}` runs passes of its own (it shifts, reduces or updates in place), so it cannot run under multi control flow"));
+            return err;
+        }
+        if self.no_hoist {
+            self.err(
+                sp,
+                format!(
+                    "kernel `{name}` runs passes of its own: call it in the loop body, not in its condition"
+                ),
+            );
+            return err;
+        }
+        if ret.as_ref().is_some_and(|r| r.len() > 1) {
+            self.err(sp, format!("kernel `{name}` returns several values: call it from Rust"));
+            return err;
+        }
+        let mut args = Vec::new();
+        let mut inout = Vec::new();
+        for (v, (t, kind)) in vals.into_iter().zip(params) {
+            if *kind == ParamKind::Uni {
+                args.push(self.coerce(v, t, "passed"));
+                inout.push(false);
+                continue;
+            }
+            let IK::Var(id) = v.k else {
+                if !matches!(v.ty.el, El::Err) {
+                    self.err(v.sp, format!("kernel `{name}` runs passes of its own and reads its multi arguments from memory: pass a multi variable (bind this value with `let` first)"));
+                }
+                return err;
+            };
+            if !self.vars[id].ty.is_multi() {
+                self.err(
+                    v.sp,
+                    format!(
+                        "kernel `{name}` takes a multi value here: pass a multi variable, found {}",
+                        v.ty.describe()
+                    ),
+                );
+                return err;
+            }
+            if self.vars[id].ty.el_name() != t.el_name() {
+                self.err(
+                    v.sp,
+                    format!("mismatched element types: {} expected, found {}", t.describe(), v.ty.describe()),
+                );
+                return err;
+            }
+            if *kind == ParamKind::InOut && self.vars[id].param == Some(ParamKind::In) {
+                self.err(v.sp, format!("kernel `{name}` updates this argument in place, but it is a read-only multi parameter: declare it `mut multi T`"));
+                return err;
+            }
+            args.push(v);
+            inout.push(*kind == ParamKind::InOut);
+        }
+        let call = |ty: Ty| IExpr { k: IK::HostCall { kernel: k, args, inout }, ty, sp };
+        match ret.and_then(|r| r.into_iter().next()) {
+            Some(rt) => {
+                let id = self.fresh("call", rt.clone(), sp);
+                self.pre.push(IStmt::Let(id, call(rt.clone())));
+                IExpr { k: IK::Var(id), ty: rt, sp }
+            }
+            None => {
+                self.pre.push(IStmt::Eval(call(Ty::err())));
+                IExpr { k: IK::Zero, ty: Ty::err(), sp }
+            }
+        }
     }
 
     fn builtin_call(&mut self, n: &str, vals: Vec<IExpr>, sp: Sp) -> IExpr {

@@ -256,7 +256,8 @@ impl<'k> Gen<'k> {
                 };
                 quote!(__c.shifted(#h, [#(#offs),*], #edge))
             }
-            IK::Reduce { .. } => quote!(::core::unreachable!()),
+            // Both are whole statements (see `stmt`).
+            IK::Reduce { .. } | IK::HostCall { .. } => quote!(::core::unreachable!()),
             IK::Call { kernel, args } => {
                 let f = format_ident!("__multic_lanes_{}", self.names[*kernel]);
                 let m = &cx.mask;
@@ -265,6 +266,24 @@ impl<'k> Gen<'k> {
                 quote!(#f(__c, #m, #(#args),*))
             }
         }
+    }
+
+    /// A call of a kernel with passes of its own, from host code: multi arguments by reference
+    /// to their homes.
+    fn host_call(&mut self, kernel: usize, args: &[IExpr], inout: &[bool], cx: &Cx) -> TokenStream {
+        let f = &self.names[kernel];
+        let mut vals = Vec::new();
+        for (a, io) in args.iter().zip(inout) {
+            vals.push(match (&a.k, io) {
+                (IK::Var(v), true) => {
+                    let h = self.home(*v);
+                    if self.k.vars[*v].param.is_some() { quote!(&mut *#h) } else { quote!(&mut #h) }
+                }
+                (IK::Var(v), false) if self.k.vars[*v].ty.is_multi() => self.home_ref(*v),
+                _ => self.expr(a, cx),
+            });
+        }
+        quote!(#f(__space, #(#vals),*))
     }
 
     /// Statements inside a pass (per chunk).
@@ -285,6 +304,15 @@ impl<'k> Gen<'k> {
     fn stmt(&mut self, s: &IStmt, cx: &Cx, out: &mut TokenStream) {
         let r = rt();
         match s {
+            IStmt::Let(v, IExpr { k: IK::HostCall { kernel, args, inout }, .. }) => {
+                let call = self.host_call(*kernel, args, inout, cx);
+                let name = if self.k.vars[*v].ty.is_multi() { self.home(*v) } else { self.val(*v) };
+                out.extend(quote!(#[allow(unused_mut)] let mut #name = #call;));
+            }
+            IStmt::Eval(IExpr { k: IK::HostCall { kernel, args, inout }, .. }) => {
+                let call = self.host_call(*kernel, args, inout, cx);
+                out.extend(quote!(#call;));
+            }
             IStmt::Let(v, e) => {
                 let name = self.val(*v);
                 if let IK::Reduce { operand, .. } = &e.k {

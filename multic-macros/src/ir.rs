@@ -64,6 +64,11 @@ impl Ty {
         };
         Ty { var: self.var, el }
     }
+    /// The element, as a name to compare.
+    pub fn el_name(&self) -> Option<&'static str> {
+        self.elem().map(Elem::name)
+    }
+
     pub fn describe(&self) -> String {
         let v = if self.is_multi() { "multi" } else { "uni" };
         match &self.el {
@@ -153,6 +158,14 @@ pub enum IK {
         kernel: usize,
         args: Vec<IExpr>,
     },
+    /// A call of a kernel with passes of its own, run on the host between the caller's passes;
+    /// only ever the whole initialiser of a `Let` or an `Eval`. Multi arguments are variables;
+    /// `inout[i]` says whether argument `i` is updated in place.
+    HostCall {
+        kernel: usize,
+        args: Vec<IExpr>,
+        inout: Vec<bool>,
+    },
 }
 
 pub enum IStmt {
@@ -201,7 +214,10 @@ impl IExpr {
                 b.walk(f);
                 c.walk(f);
             }
-            IK::Builtin(_, _, args) | IK::Vec3New(args) | IK::Call { args, .. } => {
+            IK::Builtin(_, _, args)
+            | IK::Vec3New(args)
+            | IK::Call { args, .. }
+            | IK::HostCall { args, .. } => {
                 args.iter().for_each(|a| a.walk(f));
             }
             IK::Method(r, _, args) => {

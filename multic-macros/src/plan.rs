@@ -32,6 +32,8 @@ pub struct Touch {
     pub reduces: bool,
     /// A `break` / `continue` not inside a loop of the statement itself.
     pub escapes: bool,
+    /// A call of a kernel with passes of its own.
+    pub host_call: bool,
 }
 
 pub fn touch(k: &Kernel, s: &IStmt) -> Touch {
@@ -63,6 +65,14 @@ fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
                     t.needs_pass = true;
                 }
                 IK::Call { .. } | IK::PCoord(_) | IK::VpIndex => t.needs_pass = true,
+                IK::HostCall { args, inout, .. } => {
+                    t.host_call = true;
+                    for (a, io) in args.iter().zip(inout) {
+                        if let (IK::Var(v), true) = (&a.k, io) {
+                            t.assigned.insert(*v);
+                        }
+                    }
+                }
                 _ => {}
             }
         });
@@ -138,6 +148,12 @@ impl<'k> Planner<'k> {
                 .copied()
                 .filter(|v| self.k.vars[*v].ty.var == Var::Uni && !t.declared.contains(v))
                 .collect();
+            if t.host_call && matches!(s, IStmt::Let(..) | IStmt::Eval(..)) {
+                // Its multi arguments must be in memory: finish the pass first.
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                items.push(Item::Host(s));
+                continue;
+            }
             if !t.needs_pass {
                 let conflict = !uni_writes.is_disjoint(&uni_reads)
                     || !t.uni_reads.is_disjoint(&pending)
@@ -156,7 +172,8 @@ impl<'k> Planner<'k> {
                 _ => false,
             };
             let self_split = !self.shift_after_assign(s).is_empty();
-            if uni_control && (t.reduces || !uni_writes.is_empty() || t.escapes || self_split) {
+            if uni_control && (t.reduces || t.host_call || !uni_writes.is_empty() || t.escapes || self_split)
+            {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
                 items.push(match s {
                     IStmt::If { then, els, .. } => {
@@ -253,7 +270,13 @@ pub fn homes(k: &Kernel, items: &[Item<'_>]) -> HashSet<usize> {
     ) {
         for it in items {
             match it {
-                Item::Host(_) => {}
+                Item::Host(s) => {
+                    // A called kernel reads and writes its multi arguments in memory.
+                    let t = touch(k, s);
+                    if t.host_call {
+                        homes.extend(t.multi_reads.iter().chain(&t.assigned).copied());
+                    }
+                }
                 Item::Pass(stmts) => {
                     let mut seen = HashSet::new();
                     for s in stmts {

@@ -504,18 +504,21 @@ fn stencil(c: &mut Criterion) {
             black_box(&out);
         });
     });
+    let fused = |out: &mut Multi<f32>| {
+        s.update(out, |c, o| {
+            let z = Edge::Fill(0.0);
+            let t = c.load(&m);
+            let lap = c.shifted(&m, [-1, 0, 0], z)
+                + c.shifted(&m, [1, 0, 0], z)
+                + c.shifted(&m, [0, -1, 0], z)
+                + c.shifted(&m, [0, 1, 0], z)
+                - Vf32::splat(4.0) * t;
+            *o = Vf32::splat(alpha).mul_add(lap, t);
+        });
+    };
     g.bench_function("multic_fused", |b| {
         b.iter(|| {
-            s.update(&mut out, |c, o| {
-                let z = Edge::Fill(0.0);
-                let t = c.load(&m);
-                let lap = c.shifted(&m, [-1, 0, 0], z)
-                    + c.shifted(&m, [1, 0, 0], z)
-                    + c.shifted(&m, [0, -1, 0], z)
-                    + c.shifted(&m, [0, 1, 0], z)
-                    - Vf32::splat(4.0) * t;
-                *o = Vf32::splat(alpha).mul_add(lap, t);
-            });
+            fused(&mut out);
             black_box(&out);
         });
     });
@@ -528,16 +531,7 @@ fn stencil(c: &mut Criterion) {
     });
     g.finish();
     stencil_dsl(&s, &m, &mut dout, alpha);
-    s.update(&mut out, |c, o| {
-        let z = Edge::Fill(0.0);
-        let t = c.load(&m);
-        let lap = c.shifted(&m, [-1, 0, 0], z)
-            + c.shifted(&m, [1, 0, 0], z)
-            + c.shifted(&m, [0, -1, 0], z)
-            + c.shifted(&m, [0, 1, 0], z)
-            - Vf32::splat(4.0) * t;
-        *o = Vf32::splat(alpha).mul_add(lap, t);
-    });
+    fused(&mut out);
     assert_eq!(dout.as_slice(), out.as_slice(), "dsl and multic stencils differ");
 }
 

@@ -138,6 +138,30 @@ multic::kernel! {
         rounds
     }
 
+    /// Kernels with passes of their own, called by other kernels: they run on the host between
+    /// the caller's passes, on the caller's values in memory.
+    fn lap(t: multi f32) -> multi f32 {
+        [.-1](t else 0.0) + [.+1](t else 0.0) - 2.0 * t
+    }
+    fn bump(x: mut multi f32) {
+        x = [.+1]x + 1.0;
+    }
+    fn norm1(x: multi f32) -> uni f32 {
+        (+= abs(x))
+    }
+    fn heat_twice(t: mut multi f32, alpha: uni f32) {
+        for s in 0..2 {
+            let l = lap(t);
+            t = t + alpha * l;
+        }
+    }
+    fn calls(x: multi f32) -> (multi f32, uni f32) {
+        let y = x * 2.0;
+        bump(y);
+        let total = norm1(y) + 1.0;
+        (y, total)
+    }
+
     /// VP coordinates and argument reductions.
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
@@ -432,4 +456,36 @@ fn a_multi_argument_of_another_space_is_refused_before_work() {
     let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| normalise(&a, &x)));
     let msg = r.err().and_then(|e| e.downcast_ref::<String>().cloned()).unwrap_or_default();
     assert!(msg.contains("kernel argument `x` belongs to a space of extents [11]"), "{msg}");
+}
+
+#[test]
+fn kernels_with_passes_called_from_kernels_match_scalar() {
+    let mut rng = Rng::new(9);
+    for s in spaces() {
+        let n = s.len();
+        let x = random_f32(&s, &mut rng, -1.0, 1.0);
+        let xv = x.to_vec();
+        let at = |v: &[f32], i: usize, d: isize, fill: Option<f32>| at(&s, v, s.coord(i), [d, 0, 0], fill);
+        // heat_twice: two explicit steps with the called laplacian.
+        let mut t = x.clone();
+        heat_twice(&s, &mut t, 0.25);
+        let mut want = xv.clone();
+        for _ in 0..2 {
+            let prev = want.clone();
+            want = (0..n)
+                .map(|i| {
+                    let l = at(&prev, i, -1, Some(0.0)) + at(&prev, i, 1, Some(0.0)) - 2.0 * prev[i];
+                    prev[i] + 0.25 * l
+                })
+                .collect();
+        }
+        assert_same(&t.to_vec(), &want, "heat_twice");
+        // calls: an in-place call, then a call with a uni result inside an expression.
+        let (y, total) = calls(&s, &x);
+        let doubled: Vec<f32> = xv.iter().map(|v| v * 2.0).collect();
+        let bumped: Vec<f32> = (0..n).map(|i| at(&doubled, i, 1, None) + 1.0).collect();
+        assert_same(&y.to_vec(), &bumped, "calls");
+        let norm = Multi::from_slice(&s, &bumped).unwrap().zip_map(&x, |a, _| a.abs()).sum();
+        assert_eq!(total, norm + 1.0);
+    }
 }
