@@ -126,3 +126,152 @@ fn fallback(src: &ast::KernelFn, k: &ir::Kernel) -> proc_macro2::TokenStream {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The macro never panics: random mixtures of the language's tokens (most of them wrong)
+    //! either expand or produce compile errors.
+
+    use proptest::prelude::*;
+
+    const FRAGMENTS: &[&str] = &[
+        "fn",
+        "k",
+        "(",
+        ")",
+        "{",
+        "}",
+        "[",
+        "]",
+        ".",
+        "+",
+        "-",
+        "*",
+        "/",
+        "%",
+        "=",
+        "==",
+        "<",
+        ">",
+        ">?=",
+        "<?=",
+        "+=",
+        "-=",
+        "&=",
+        "|=",
+        "^=",
+        "&&",
+        "||",
+        "!",
+        ",",
+        ";",
+        ":",
+        "->",
+        "multi",
+        "uni",
+        "mut",
+        "f32",
+        "i32",
+        "bool",
+        "Vec3",
+        "f64",
+        "u32",
+        "let",
+        "if",
+        "else",
+        "while",
+        "for",
+        "in",
+        "..",
+        "break",
+        "continue",
+        "return",
+        "x",
+        "y",
+        "t",
+        "1",
+        "2.0",
+        "true",
+        "as",
+        "sqrt",
+        "select",
+        "pcoord",
+        "(+= x)",
+        "[.-1]",
+        "[.+1]",
+        "[.]",
+        "(t else 0.0)",
+        "argmax",
+        "vec3",
+        "dot",
+        "k(x)",
+        "x.y",
+        "x[0]",
+        "&[f32]",
+        "-> multi f32",
+        "-> uni f32",
+        "(x: multi f32)",
+        "(x: mut multi f32, a: uni f32)",
+        "EPS",
+    ];
+
+    fn soup() -> impl Strategy<Value = String> {
+        proptest::collection::vec(proptest::sample::select(FRAGMENTS), 0..40).prop_map(|v| v.join(" "))
+    }
+
+    /// A valid kernel with one fragment spliced in somewhere.
+    fn spliced() -> impl Strategy<Value = String> {
+        let base = "fn k(x: multi f32, a: uni f32) -> multi f32 { let y = [.-1](x else 0.0) + a; \
+                    if y > 0.0 { y = y * 2.0; } let s = (+= y); while y < s { y += 1.0; } y / s }";
+        (0..base.len(), proptest::sample::select(FRAGMENTS)).prop_map(move |(at, frag)| {
+            let at = (0..=at).rev().find(|&i| base.is_char_boundary(i)).unwrap_or(0);
+            format!("{} {} {}", &base[..at], frag, &base[at..])
+        })
+    }
+
+    /// Expands `src`; whether it parsed as kernels.
+    fn expand(src: &str) -> bool {
+        let Ok(ts) = src.parse::<proc_macro2::TokenStream>() else { return false };
+        match syn::parse2::<crate::ast::Kernels>(ts) {
+            Ok(k) => {
+                let _ = crate::expand_all(&k);
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    #[test]
+    fn the_unspliced_kernel_expands_without_errors() {
+        let base = "fn k(x: multi f32, a: uni f32) -> multi f32 { let y = [.-1](x else 0.0) + a; \
+                    if y > 0.0 { y = y * 2.0; } let s = (+= y); while y < s { y += 1.0; } y / s }";
+        let ts: proc_macro2::TokenStream = base.parse().unwrap();
+        let k = syn::parse2::<crate::ast::Kernels>(ts).unwrap();
+        let out = crate::expand_all(&k).to_string();
+        assert!(!out.contains("compile_error"), "{out}");
+        assert!(out.contains("run"), "{out}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+        #[test]
+        fn random_tokens_never_panic(src in soup()) {
+            expand(&format!("fn k(x: multi f32) -> multi f32 {{ {src} }}"));
+            expand(&src);
+        }
+
+        #[test]
+        fn spliced_kernels_never_panic(src in spliced()) {
+            expand(&src);
+        }
+
+        #[test]
+        fn splicing_whole_statements_keeps_most_kernels_parsing(n in 0usize..8) {
+            // The generator is not vacuous: statements spliced at statement boundaries parse.
+            let stmts = ["let z = x * a;", "y = sqrt(abs(y));", "if x > 1.0 { y = -y; }", "let c = count(x > 0.0);"];
+            let body: String = (0..n).map(|i| stmts[i % stmts.len()]).collect::<Vec<_>>().join(" ");
+            let src = format!("fn k(x: multi f32, a: uni f32) -> multi f32 {{ let y = x; {body} y }}");
+            prop_assert!(expand(&src), "{}", src);
+        }
+    }
+}
