@@ -543,10 +543,21 @@ impl<'a> Checker<'a> {
         if matches!(a.ty.el, El::Err) || matches!(b.ty.el, El::Err) {
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
-        // Vectors scale by floats.
-        let (ae, be) = (a.ty.elem(), b.ty.elem());
-        if ae == Some(Elem::Vec3) || be == Some(Elem::Vec3) {
-            let scalar = |e: &El| matches!(e, El::Known(Elem::F32) | El::FloatLit);
+        // Vectors scale by floats. An opaque uni operand (a field of a Rust struct) beside a vector
+        // is taken to be a vector in a sum or difference, a scalar in a product (rustc checks).
+        let (mut ae, mut be) = (a.ty.elem(), b.ty.elem());
+        let vec_op = ae == Some(Elem::Vec3) || be == Some(Elem::Vec3);
+        let opaque = |e: &El| matches!(e, El::Opaque(_));
+        if vec_op && matches!(op, BinOp::Add | BinOp::Sub) {
+            if opaque(&a.ty.el) {
+                ae = Some(Elem::Vec3);
+            }
+            if opaque(&b.ty.el) {
+                be = Some(Elem::Vec3);
+            }
+        }
+        if vec_op {
+            let scalar = |e: &El| matches!(e, El::Known(Elem::F32) | El::FloatLit | El::Opaque(_));
             let ok = match op {
                 BinOp::Add | BinOp::Sub => ae == be,
                 BinOp::Mul => {
@@ -559,7 +570,8 @@ impl<'a> Checker<'a> {
             if !ok {
                 return bad(self, &a, &b);
             }
-            let (a, b) = (self.settle(a, var, Elem::F32), self.settle(b, var, Elem::F32));
+            let (a, b) =
+                (self.settle(a, var, ae.unwrap_or(Elem::F32)), self.settle(b, var, be.unwrap_or(Elem::F32)));
             return IExpr {
                 k: IK::Bin(op, Box::new(a), Box::new(b)),
                 ty: Ty { var, el: El::Known(Elem::Vec3) },

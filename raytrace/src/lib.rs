@@ -18,4 +18,5 @@ pub mod output;
 pub mod random;
 pub mod render;
 pub mod scene;
+pub mod simd;
 pub mod trace;

@@ -1,0 +1,113 @@
+//! The SIMD phase of the heterogeneous technique, in multic's kernel language: the primary ray
+//! of every pixel of the image and its nearest object, all at once (the paper's first phase).
+//!
+//! The kernel is specialised to what the scene contains; this module has the spheres-only one so
+//! far. It repeats the scalar tracer's f32 arithmetic operation for operation (the same primary
+//! direction, the same geometric discriminant and stable root pair, the same fused dot products,
+//! the same "nearest, first on ties" rule), so its object ids and distances are bit-identical to
+//! [`crate::trace::Tracer::primary`]'s; the tests check it pixel by pixel.
+
+use glam::Vec3;
+use multic::{Multi, Space, SpaceError};
+
+use crate::geom::Prim;
+use crate::scene::Compiled;
+
+/// What the SIMD phase hands over: per pixel, the nearest object (-1 for none) and its distance.
+pub type Primary = (Multi<i32>, Multi<f32>);
+
+/// A sphere as the kernel reads it: the terms of the intersection that do not depend on the
+/// pixel, computed once in f32 exactly as the scalar tracer computes them per ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereTerms {
+    /// The eye minus the centre (`f = o - c`).
+    pub f: Vec3,
+    /// The squared radius.
+    pub r2: f32,
+    /// `|f|^2 - r^2`, as `(|f| - r)(|f| + r)`: the product of the two roots.
+    pub cc: f32,
+}
+
+multic::kernel! {
+    /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none) and the
+    /// distance to it (+inf for none).
+    pub fn nearest_sphere(
+        spheres: uni &[SphereTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
+        width: uni f64, height: uni f64, far: uni f32,
+    ) -> (multi i32, multi f32) {
+        // The primary direction, as `Compiled::primary_dir` computes it.
+        let u = ((2.0 * ((pcoord(0) as f64) + 0.5)) / width - 1.0) as f32;
+        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + 0.5)) / height) as f32;
+        let d0 = forward + right * u + up * v;
+        let d = d0 * (1.0 / length(d0));
+        let best = far;
+        let id = -1;
+        for k in 0..spheres.len() {
+            let s = spheres[k];
+            // `geom::sphere_roots`: b = -f.d, the squared distance from the centre to the line
+            // as |f + b d|^2, the stable root pair q and cc / q.
+            let b = -dot(d, s.f);
+            let g = s.f + d * b;
+            let disc = s.r2 - dot(g, g);
+            if disc >= 0.0 {
+                let sq = sqrt(disc);
+                let q = select(b < 0.0, b - sq, b + sq);
+                let a = s.cc / q;
+                let t0 = select(a <= q, a, q);
+                let t1 = select(a <= q, q, a);
+                // `csg::first_boundary` beyond 0; a ray tangent at the eye (q = 0) has none.
+                let near_ok = t0 > 0.0 && t0 < far;
+                let t = select(near_ok, t0, t1);
+                if q != 0.0 && (near_ok || (t1 > 0.0 && t1 < far)) && t < best {
+                    best = t;
+                    id = k as i32;
+                }
+            }
+        }
+        (id, best)
+    }
+}
+
+/// The per-sphere terms of a scene whose objects are all plain spheres, or `None`.
+pub fn sphere_terms(scene: &Compiled<f32>) -> Option<Vec<SphereTerms>> {
+    scene
+        .solids
+        .iter()
+        .map(|s| match s.as_prim()? {
+            &Prim::Sphere { c, r } => {
+                let f = scene.eye - c;
+                let fl = f.length();
+                Some(SphereTerms { f: Vec3::new(f.x, f.y, f.z), r2: r * r, cc: (fl - r) * (fl + r) })
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Runs the SIMD phase over the whole image on `threads` threads (`None`: rayon's pool): the
+/// nearest object and its distance per pixel, row-major from the top left. `None` when the
+/// scene has objects other than spheres (no kernel for them yet).
+///
+/// # Errors
+/// When the image is too large for a space or `threads` is 0.
+pub fn primary(
+    scene: &Compiled<f32>,
+    threads: Option<usize>,
+) -> Result<Option<(Multi<i32>, Multi<f32>)>, SpaceError> {
+    let Some(spheres) = sphere_terms(scene) else { return Ok(None) };
+    let mut space = Space::new_2d(scene.width, scene.height)?;
+    if let Some(t) = threads {
+        space = space.with_threads(t)?;
+    }
+    let v = |v: crate::math::V3<f32>| Vec3::new(v.x, v.y, v.z);
+    Ok(Some(nearest_sphere(
+        &space,
+        &spheres,
+        v(scene.forward),
+        v(scene.right),
+        v(scene.up),
+        scene.width as f64,
+        scene.height as f64,
+        f32::INFINITY,
+    )))
+}
