@@ -90,10 +90,7 @@ pub fn sphere_terms(scene: &Compiled<f32>) -> Option<Vec<SphereTerms>> {
 ///
 /// # Errors
 /// When the image is too large for a space or `threads` is 0.
-pub fn primary(
-    scene: &Compiled<f32>,
-    threads: Option<usize>,
-) -> Result<Option<(Multi<i32>, Multi<f32>)>, SpaceError> {
+pub fn primary(scene: &Compiled<f32>, threads: Option<usize>) -> Result<Option<Primary>, SpaceError> {
     let Some(spheres) = sphere_terms(scene) else { return Ok(None) };
     let mut space = Space::new_2d(scene.width, scene.height)?;
     if let Some(t) = threads {
