@@ -306,8 +306,8 @@ pub enum ExprKind {
         operand: Box<Expr>,
         fill: Option<Box<Expr>>,
     },
-    /// `(+= e)`.
-    Reduce(RedOp, Box<Expr>),
+    /// `(+= e)`, or per tile: `(|= e per tw, th)`.
+    Reduce(RedOp, Box<Expr>, Option<Box<(Expr, Expr)>>),
     If(Box<IfAst>),
     Paren(Box<Expr>),
     Tuple(Vec<Expr>),
@@ -766,8 +766,22 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
                 return Err(sp.error(format!("a reduction needs an operand: `({} value)`", op.token())));
             }
             let e = parse_expr(&content)?;
+            let tiles = if peek_ident(&content, "per") {
+                content.parse::<Ident>()?;
+                let tw = parse_expr(&content)?;
+                content.parse::<Token![,]>().map_err(|_| {
+                    syn::Error::new(
+                        content.span(),
+                        "a reduction per tile names both sides: `(|= x per 32, 32)`",
+                    )
+                })?;
+                let th = parse_expr(&content)?;
+                Some(Box::new((tw, th)))
+            } else {
+                None
+            };
             expect_empty(&content)?;
-            return Ok(Expr { kind: ExprKind::Reduce(op, Box::new(e)), sp });
+            return Ok(Expr { kind: ExprKind::Reduce(op, Box::new(e), tiles), sp });
         }
         if run.ends_with('=') && !run.is_empty() && !matches!(run.as_str(), "==" | "!=" | "<=" | ">=") {
             return Err(sp.error(format!(

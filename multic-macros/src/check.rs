@@ -526,9 +526,39 @@ impl<'a> Checker<'a> {
         let id = self.fresh("red", rt.clone(), sp);
         self.pre.push(IStmt::Let(
             id,
-            IExpr { k: IK::Reduce { kind, elem: e, operand: Box::new(v) }, ty: rt.clone(), sp },
+            IExpr { k: IK::Reduce { kind, elem: e, operand: Box::new(v), tiles: None }, ty: rt.clone(), sp },
         ));
         IExpr { k: IK::Var(id), ty: rt, sp }
+    }
+
+    /// Turns the reduction just hoisted (read as `r`) into a reduction per tile.
+    fn make_per_tile(&mut self, r: IExpr, tw: IExpr, th: IExpr, sp: Sp) -> IExpr {
+        let IK::Var(rv) = r.k else { return r };
+        let Some(IStmt::Let(id, e)) = self.pre.last_mut() else { return r };
+        if *id != rv {
+            return r;
+        }
+        let IK::Reduce { kind, elem, tiles, .. } = &mut e.k else { return r };
+        let out = match (*kind, *elem) {
+            (RedKind::Op(RedOp::Or | RedOp::And | RedOp::Xor), Elem::Bool) => "bool",
+            (RedKind::Count, Elem::Bool) => "u64",
+            (
+                RedKind::Op(RedOp::Add | RedOp::Max | RedOp::Min | RedOp::Or | RedOp::And | RedOp::Xor),
+                Elem::I32,
+            ) => "i32",
+            (RedKind::Op(RedOp::Add | RedOp::Max | RedOp::Min), Elem::U32) => "u32",
+            (_, elem) => {
+                let elem = elem.name();
+                self.err(sp, format!("no reduction per tile of this operator for multi {elem} (per tile: or, and, xor and counts of bool; sums, max, min, or, and, xor of i32; sums, max, min of u32)"));
+                return IExpr { k: IK::Zero, ty: Ty::err(), sp };
+            }
+        };
+        *tiles = Some(Box::new((tw, th)));
+        let t: TokenStream = format!("::std::vec::Vec<{out}>").parse().unwrap();
+        let ty = Ty { var: Var::Uni, el: El::Opaque(Some(t)) };
+        e.ty = ty.clone();
+        self.vars[rv].ty = ty.clone();
+        IExpr { k: IK::Var(rv), ty, sp }
     }
 
     fn binary(&mut self, op: BinOp, a: IExpr, b: IExpr, sp: Sp) -> IExpr {
@@ -824,9 +854,27 @@ impl<'a> Checker<'a> {
                 }
             }
             ExprKind::Shift { axes, operand, fill } => self.shift(axes, operand, fill.as_deref(), sp),
-            ExprKind::Reduce(op, inner) => {
+            ExprKind::Reduce(op, inner, None) => {
                 let v = self.expr(inner);
                 self.reduction(RedKind::Op(*op), v, sp)
+            }
+            ExprKind::Reduce(op, inner, Some(tiles)) => {
+                let v = self.expr(inner);
+                let (tw, th) = (self.expr(&tiles.0), self.expr(&tiles.1));
+                for t in [&tw, &th] {
+                    let int = matches!(
+                        t.ty.el,
+                        El::IntLit
+                            | El::Known(Elem::Usize | Elem::I32 | Elem::U32 | Elem::U64 | Elem::I64)
+                            | El::Opaque(_)
+                            | El::Err
+                    );
+                    if t.ty.is_multi() || !int {
+                        self.err(t.sp, format!("a tile side is a uni integer, found {}", t.ty.describe()));
+                    }
+                }
+                let r = self.reduction(RedKind::Op(*op), v, sp);
+                self.make_per_tile(r, tw, th, sp)
             }
             ExprKind::If(i) => self.if_value(i, sp),
             ExprKind::Tuple(_) => {

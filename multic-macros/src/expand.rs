@@ -451,8 +451,10 @@ impl<'k> Gen<'k> {
                 if self.homes.contains(v) {
                     born.push(*v);
                 }
-                if let IK::Reduce { kind, elem, .. } = &e.k {
-                    reductions.push((*v, *kind, *elem));
+                if let IK::Reduce { kind, elem, tiles, .. } = &e.k {
+                    let tiles =
+                        tiles.as_ref().map(|t| (self.expr(&t.0, &host_cx()), self.expr(&t.1, &host_cx())));
+                    reductions.push((*v, *kind, *elem, tiles));
                 }
             }
         }
@@ -511,7 +513,8 @@ impl<'k> Gen<'k> {
             .collect();
         let out_vals: Vec<Ident> = outputs.iter().map(|v| self.val(*v)).collect();
         let red_vals: Vec<Ident> = reductions.iter().map(|(v, ..)| self.val(*v)).collect();
-        let red_objs: Vec<TokenStream> = reductions.iter().map(|(_, k, e)| reduction_obj(*k, *e)).collect();
+        let red_objs: Vec<TokenStream> =
+            reductions.iter().map(|(_, k, e, tiles)| reduction_obj(*k, *e, tiles.as_ref())).collect();
         let (o, rd) = (self.id("out"), self.id("red"));
         out.extend(quote! {
             #[allow(unused_variables, unused_mut, clippy::let_unit_value)]
@@ -615,9 +618,25 @@ fn escapes(s: &IStmt) -> bool {
     go(s, 0)
 }
 
-fn reduction_obj(kind: RedKind, e: Elem) -> TokenStream {
+/// The host context (outside any pass).
+fn host_cx() -> Cx {
+    Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() }
+}
+
+fn reduction_obj(kind: RedKind, e: Elem, tiles: Option<&(TokenStream, TokenStream)>) -> TokenStream {
     let r = rt();
     let t = uni_ty(e);
+    if let Some((tw, th)) = tiles {
+        let op = match kind {
+            RedKind::Count | RedKind::Op(RedOp::Add) => quote!(Sum),
+            RedKind::Op(RedOp::Or) => quote!(Or),
+            RedKind::Op(RedOp::And) => quote!(And),
+            RedKind::Op(RedOp::Xor) => quote!(Xor),
+            RedKind::Op(RedOp::Max) => quote!(Max),
+            _ => quote!(Min),
+        };
+        return quote!(#r::per_tile::<#r::reduce::#op<#t>>(__space, (#tw) as usize, (#th) as usize));
+    }
     let name = match kind {
         RedKind::Count => return quote!(#r::reduce::Count::new()),
         RedKind::ArgMax => "ArgMax",

@@ -148,10 +148,12 @@ pub enum IK {
         fill: Option<Box<IExpr>>,
     },
     /// Only ever the whole initialiser of a `Let` of a synthetic uni variable.
+    /// With `tiles`, one value per tile of that size (a `Vec`).
     Reduce {
         kind: RedKind,
         elem: Elem,
         operand: Box<IExpr>,
+        tiles: Option<Box<(IExpr, IExpr)>>,
     },
     /// A call of an elemental kernel defined earlier in the same invocation.
     Call {
@@ -204,7 +206,13 @@ impl IExpr {
             | IK::PCoord(e)
             | IK::Extent(e)
             | IK::Field(e, _) => e.walk(f),
-            IK::Reduce { operand, .. } => operand.walk(f),
+            IK::Reduce { operand, tiles, .. } => {
+                operand.walk(f);
+                if let Some(t) = tiles {
+                    t.0.walk(f);
+                    t.1.walk(f);
+                }
+            }
             IK::Bin(_, a, b) | IK::Index(a, b) => {
                 a.walk(f);
                 b.walk(f);

@@ -61,6 +61,7 @@ pub mod lanes;
 pub mod multi;
 pub mod reduce;
 pub mod space;
+pub mod tiles;
 pub mod vec3;
 
 pub use comm::Edge;
@@ -82,6 +83,7 @@ pub mod __private {
     pub use crate::multi::{Elem, Multi};
     pub use crate::reduce;
     pub use crate::space::Space;
+    pub use crate::tiles::per_tile;
     pub use crate::vec3::Vec3v;
     pub use glam::Vec3;
 }

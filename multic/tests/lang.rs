@@ -162,6 +162,11 @@ multic::kernel! {
         (y, total)
     }
 
+    /// Reductions per tile.
+    fn per_tile(b: multi bool, i: multi i32, tw: uni usize) -> (uni Vec<bool>, uni Vec<u64>, uni Vec<i32>, uni Vec<i32>) {
+        ((|= b per tw, 3), (+= b per tw, 3), (>?= i per 5, 2), (^= i per 1, 1))
+    }
+
     /// VP coordinates and argument reductions.
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
@@ -487,5 +492,44 @@ fn kernels_with_passes_called_from_kernels_match_scalar() {
         assert_same(&y.to_vec(), &bumped, "calls");
         let norm = Multi::from_slice(&s, &bumped).unwrap().zip_map(&x, |a, _| a.abs()).sum();
         assert_eq!(total, norm + 1.0);
+    }
+}
+
+#[test]
+fn reductions_per_tile_match_scalar_folds() {
+    let mut rng = Rng::new(10);
+    for s in spaces() {
+        let bv = rng.mask(s.len());
+        let b = Multi::from_slice(&s, &bv).unwrap();
+        let i = Multi::from_fn(&s, |_| rng.i32_any());
+        let iv = i.to_vec();
+        for tw in [1, 4, 7] {
+            let (any, count, max, xor) = per_tile(&s, &b, &i, tw);
+            // Scalar folds, tile index (z * tiles_y + ty) * tiles_x + tx.
+            let fold = |w: usize, h: usize| {
+                let (nx, ny) = (s.extent(0).div_ceil(w), s.extent(1).div_ceil(h));
+                let s = &s;
+                let tile = move |k: usize| {
+                    let c = s.coord(k);
+                    (c[2] * ny + c[1] / h) * nx + c[0] / w
+                };
+                (nx * ny * s.extent(2), tile)
+            };
+            let (n, tile) = fold(tw, 3);
+            let mut want_any = vec![false; n];
+            let mut want_count = vec![0u64; n];
+            for k in 0..s.len() {
+                want_any[tile(k)] |= bv[k];
+                want_count[tile(k)] += u64::from(bv[k]);
+            }
+            assert_eq!((any, count), (want_any, want_count), "{:?} tw {tw}", s.extents());
+            let (n, tile) = fold(5, 2);
+            let mut want_max = vec![i32::MIN; n];
+            for k in 0..s.len() {
+                want_max[tile(k)] = want_max[tile(k)].max(iv[k]);
+            }
+            assert_eq!(max, want_max);
+            assert_eq!(xor, iv, "1 x 1 tiles are the VPs themselves (rank <= 2) or their slices");
+        }
     }
 }

@@ -1,0 +1,146 @@
+//! Reductions per tile: a 2-D space cut into `tw` x `th` tiles (the last ones clipped), each
+//! tile's active VPs reduced to one value; the result is one value per tile, row-major. The ray
+//! tracer's SIMD phase uses `(|= hit per 32, 32)` to tell the MIMD phase which tiles no primary
+//! ray hits.
+//!
+//! Only operations that are exact whatever the order are offered (or, and, xor, integer sums,
+//! max and min of integers, counts), so a tile's value does not depend on how blocks or threads
+//! cut it. Spaces of rank 3 reduce each z-slice's tiles apart (tile index
+//! `(z * tiles_y + ty) * tiles_x + tx`).
+
+use crate::kernel::Ctx;
+use crate::lanes::{LANES, Lane, Vi32, Vmask, Vu32};
+use crate::reduce::{And, Max, Min, Or, Reduction, Sum, Xor};
+use crate::space::Space;
+
+/// An order-independent operation a tile reduction can use: `Sum<bool>` counts.
+pub trait TileOp: Sync {
+    /// The lanes reduced.
+    type Lanes: Lane;
+    /// One tile's value.
+    type Out: Copy + Send + Sync + PartialEq + core::fmt::Debug;
+    /// The value of a tile with no active VP.
+    fn identity(&self) -> Self::Out;
+    /// One VP's contribution.
+    fn lift(&self, e: <Self::Lanes as Lane>::Elem) -> Self::Out;
+    /// Two contributions combined.
+    fn combine(&self, a: Self::Out, b: Self::Out) -> Self::Out;
+}
+
+macro_rules! tile_op {
+    ($op:ident < $t:ty >, $l:ty, $out:ty, $id:expr, |$e:ident| $lift:expr, |$a:ident, $b:ident| $comb:expr) => {
+        impl TileOp for $op<$t> {
+            type Lanes = $l;
+            type Out = $out;
+            #[inline(always)]
+            fn identity(&self) -> $out {
+                $id
+            }
+            #[inline(always)]
+            fn lift(&self, $e: <$l as Lane>::Elem) -> $out {
+                $lift
+            }
+            #[inline(always)]
+            fn combine(&self, $a: $out, $b: $out) -> $out {
+                $comb
+            }
+        }
+    };
+}
+tile_op!(Or<bool>, Vmask, bool, false, |e| e, |a, b| a | b);
+tile_op!(And<bool>, Vmask, bool, true, |e| e, |a, b| a & b);
+tile_op!(Xor<bool>, Vmask, bool, false, |e| e, |a, b| a ^ b);
+tile_op!(Sum<bool>, Vmask, u64, 0, |e| u64::from(e), |a, b| a + b);
+tile_op!(Sum<i32>, Vi32, i32, 0, |e| e, |a, b| a.wrapping_add(b));
+tile_op!(Max<i32>, Vi32, i32, i32::MIN, |e| e, |a, b| a.max(b));
+tile_op!(Min<i32>, Vi32, i32, i32::MAX, |e| e, |a, b| a.min(b));
+tile_op!(Or<i32>, Vi32, i32, 0, |e| e, |a, b| a | b);
+tile_op!(And<i32>, Vi32, i32, !0, |e| e, |a, b| a & b);
+tile_op!(Xor<i32>, Vi32, i32, 0, |e| e, |a, b| a ^ b);
+tile_op!(Sum<u32>, Vu32, u32, 0, |e| e, |a, b| a.wrapping_add(b));
+tile_op!(Max<u32>, Vu32, u32, 0, |e| e, |a, b| a.max(b));
+tile_op!(Min<u32>, Vu32, u32, u32::MAX, |e| e, |a, b| a.min(b));
+
+/// [`TileOp`] `O` over the tiles of a space.
+#[derive(Clone, Debug)]
+pub struct PerTile<O> {
+    op: O,
+    tw: usize,
+    th: usize,
+    tiles_x: usize,
+    tiles_y: usize,
+    tiles: usize,
+}
+
+impl<O: TileOp> PerTile<O> {
+    /// `op` over `tw` x `th` tiles of `space` (at least 1 x 1: a zero side counts as 1).
+    #[must_use]
+    pub fn new(op: O, space: &Space, tw: usize, th: usize) -> PerTile<O> {
+        let (tw, th) = (tw.max(1), th.max(1));
+        let tiles_x = space.extent(0).div_ceil(tw);
+        let tiles_y = space.extent(1).div_ceil(th);
+        PerTile { op, tw, th, tiles_x, tiles_y, tiles: tiles_x * tiles_y * space.extent(2) }
+    }
+
+    /// Tiles across and down (per z-slice).
+    #[must_use]
+    pub fn grid(&self) -> (usize, usize) {
+        (self.tiles_x, self.tiles_y)
+    }
+}
+
+/// Contributions of one block, as runs of (tile, value) in VP order.
+pub type TileRuns<T> = Vec<(usize, T)>;
+
+impl<O: TileOp> Reduction for PerTile<O> {
+    type Input = (O::Lanes, Vmask);
+    type Acc = TileRuns<O::Out>;
+    type Partial = TileRuns<O::Out>;
+    type Output = Vec<O::Out>;
+
+    fn init(&self) -> Self::Acc {
+        Vec::new()
+    }
+
+    #[inline]
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): Self::Input) {
+        let m = (m & c.active()).bitmask();
+        if m == 0 {
+            return;
+        }
+        let (x, y, z) = (c.pcoord(0).to_array(), c.pcoord(1).to_array(), c.pcoord(2).to_array());
+        let v = v.to_array();
+        for l in 0..LANES {
+            if m & (1 << l) == 0 {
+                continue;
+            }
+            let tile = ((z[l] as usize * self.tiles_y) + y[l] as usize / self.th) * self.tiles_x
+                + x[l] as usize / self.tw;
+            let e = self.op.lift(v[l]);
+            match acc.last_mut() {
+                Some((t, a)) if *t == tile => *a = self.op.combine(*a, e),
+                _ => acc.push((tile, e)),
+            }
+        }
+    }
+
+    fn finish_block(&self, acc: Self::Acc) -> Self::Partial {
+        acc
+    }
+
+    fn combine(&self, partials: &[Self::Partial]) -> Vec<O::Out> {
+        let mut out = vec![self.op.identity(); self.tiles];
+        for p in partials {
+            for &(t, v) in p {
+                out[t] = self.op.combine(out[t], v);
+            }
+        }
+        out
+    }
+}
+
+/// `PerTile::new` with the operation named by its type: what generated code calls.
+#[doc(hidden)]
+pub fn per_tile<O: TileOp + Default>(space: &Space, tw: usize, th: usize) -> PerTile<O> {
+    PerTile::new(O::default(), space, tw, th)
+}
