@@ -13,8 +13,19 @@ use multic::{Multi, Space, SpaceError};
 use crate::geom::Prim;
 use crate::scene::Compiled;
 
-/// What the SIMD phase hands over: per pixel, the nearest object (-1 for none) and its distance.
-pub type Primary = (Multi<i32>, Multi<f32>);
+/// What the SIMD phase hands over to the MIMD phase.
+#[derive(Clone, Debug)]
+pub struct Primary {
+    /// Per pixel (row-major from the top left), the nearest object, -1 for none.
+    pub ids: Multi<i32>,
+    /// Per pixel, the distance to it along the unit primary direction, +inf for none.
+    pub t: Multi<f32>,
+    /// Per tile (row-major), whether any primary ray in it hits an object: the tiles that are
+    /// not degenerate.
+    pub live: Vec<bool>,
+    /// Tiles across and down.
+    pub tiles: (usize, usize),
+}
 
 /// A sphere as the kernel reads it: the terms of the intersection that do not depend on the
 /// pixel, computed once in f32 exactly as the scalar tracer computes them per ray.
@@ -30,11 +41,11 @@ pub struct SphereTerms {
 
 multic::kernel! {
     /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none) and the
-    /// distance to it (+inf for none).
+    /// distance to it (+inf for none); per `tile` x `tile` tile, whether any ray hits.
     pub fn nearest_sphere(
         spheres: uni &[SphereTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
-        width: uni f64, height: uni f64, far: uni f32,
-    ) -> (multi i32, multi f32) {
+        width: uni f64, height: uni f64, far: uni f32, tile: uni usize,
+    ) -> (multi i32, multi f32, uni Vec<bool>) {
         // The primary direction, as `Compiled::primary_dir` computes it.
         let u = ((2.0 * ((pcoord(0) as f64) + 0.5)) / width - 1.0) as f32;
         let v = (1.0 - (2.0 * ((pcoord(1) as f64) + 0.5)) / height) as f32;
@@ -64,7 +75,7 @@ multic::kernel! {
                 }
             }
         }
-        (id, best)
+        (id, best, (|= id >= 0 per tile, tile))
     }
 }
 
@@ -84,20 +95,25 @@ pub fn sphere_terms(scene: &Compiled<f32>) -> Option<Vec<SphereTerms>> {
         .collect()
 }
 
-/// Runs the SIMD phase over the whole image on `threads` threads (`None`: rayon's pool): the
-/// nearest object and its distance per pixel, row-major from the top left. `None` when the
-/// scene has objects other than spheres (no kernel for them yet).
+/// Runs the SIMD phase over the whole image on `threads` threads (`None`: rayon's pool), with
+/// `tile` x `tile` tiles for the MIMD phase. `None` when the scene has objects other than
+/// spheres (no kernel for them yet).
 ///
 /// # Errors
 /// When the image is too large for a space or `threads` is 0.
-pub fn primary(scene: &Compiled<f32>, threads: Option<usize>) -> Result<Option<Primary>, SpaceError> {
+pub fn primary(
+    scene: &Compiled<f32>,
+    threads: Option<usize>,
+    tile: usize,
+) -> Result<Option<Primary>, SpaceError> {
     let Some(spheres) = sphere_terms(scene) else { return Ok(None) };
     let mut space = Space::new_2d(scene.width, scene.height)?;
     if let Some(t) = threads {
         space = space.with_threads(t)?;
     }
     let v = |v: crate::math::V3<f32>| Vec3::new(v.x, v.y, v.z);
-    Ok(Some(nearest_sphere(
+    let tile = tile.max(1);
+    let (ids, t, live) = nearest_sphere(
         &space,
         &spheres,
         v(scene.forward),
@@ -106,5 +122,7 @@ pub fn primary(scene: &Compiled<f32>, threads: Option<usize>) -> Result<Option<P
         scene.width as f64,
         scene.height as f64,
         f32::INFINITY,
-    )))
+        tile,
+    );
+    Ok(Some(Primary { ids, t, live, tiles: (scene.width.div_ceil(tile), scene.height.div_ceil(tile)) }))
 }

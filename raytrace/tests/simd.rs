@@ -10,9 +10,17 @@ use raytrace::trace::{Limits, RayCount, Tracer};
 /// and pixels that hit something.
 fn mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let tracer = Tracer::<f32>::new(scene, Limits::default());
-    let (ids, ts) = simd::primary(&tracer.scene, threads).unwrap().expect("a spheres-only scene");
-    let (ids, ts) = (ids.to_vec(), ts.to_vec());
+    let p = simd::primary(&tracer.scene, threads, 16).unwrap().expect("a spheres-only scene");
+    let (ids, ts) = (p.ids.to_vec(), p.t.to_vec());
     let (w, h) = (scene.camera.width, scene.camera.height);
+    // The live-tile map: a 16 x 16 tile is live when any of its pixels hits.
+    let (tx, ty) = p.tiles;
+    assert_eq!((tx, ty), (w.div_ceil(16), h.div_ceil(16)));
+    let mut want_live = vec![false; tx * ty];
+    for (i, &id) in ids.iter().enumerate() {
+        want_live[(i / w / 16) * tx + (i % w) / 16] |= id >= 0;
+    }
+    assert_eq!(p.live, want_live);
     let mut count = RayCount::default();
     let mut bad = 0;
     let hits = ids.iter().filter(|&&i| i >= 0).count();
@@ -97,6 +105,6 @@ fn hard_sphere_cases_match_the_scalar_primary_phase() {
 fn scenes_with_other_objects_have_no_sphere_kernel() {
     let scene = Scene::default_scene();
     let tracer = Tracer::<f32>::new(&scene, Limits::default());
-    assert!(simd::primary(&tracer.scene, Some(1)).unwrap().is_none());
+    assert!(simd::primary(&tracer.scene, Some(1), 32).unwrap().is_none());
     assert!(simd::sphere_terms(&Compiled::<f32>::new(&scene)).is_none());
 }
