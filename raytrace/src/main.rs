@@ -55,6 +55,9 @@ struct SpheresArgs {
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Tech {
     Homogeneous,
+    /// SIMD phase (a multic kernel over the whole image) then MIMD shading of the live tiles;
+    /// spheres-only scenes so far.
+    Heterogeneous,
     Reference,
     /// Every technique in turn, each to OUT-<technique>.png, with a table of times.
     All,
@@ -135,10 +138,21 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     if !errs.is_empty() {
         return Err(errs.join("\n"));
     }
+    let spheres_only = raytrace::simd::sphere_terms(&raytrace::scene::Compiled::<f32>::new(&scene)).is_some();
     let techniques: Vec<Technique> = match a.technique {
         Tech::Homogeneous => vec![Technique::Homogeneous],
+        Tech::Heterogeneous => vec![Technique::Heterogeneous],
         Tech::Reference => vec![Technique::Reference],
-        Tech::All => vec![Technique::Homogeneous, Technique::Reference],
+        Tech::All if spheres_only => {
+            vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::Reference]
+        }
+        Tech::All => {
+            println!(
+                "note: the heterogeneous technique's SIMD phase handles spheres-only scenes so far; \
+                 this scene has other objects, so it is left out"
+            );
+            vec![Technique::Homogeneous, Technique::Reference]
+        }
     };
     let info = multic::isa();
     println!("lanes: {info}");

@@ -1,20 +1,27 @@
 //! The techniques: the paper's homogeneous one (a master splits the image into tiles, pool
-//! workers trace each tile completely) and the f64 reference (the same tracer in f64, row by
-//! row), and what a render reports.
+//! workers trace each tile completely), its heterogeneous one (a SIMD phase finds every primary
+//! ray's nearest object at once, then pool workers shade the live tiles), and the f64 reference
+//! (the same tracer in f64, row by row), and what a render reports.
 
 use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::geom::Ray;
 use crate::math::Real;
 use crate::scene::Scene;
-use crate::trace::{Limits, RayCount, Tracer};
+use crate::trace::{Hit, Limits, RayCount, Tracer};
 
 /// How to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Technique {
     /// Tiles on the thread pool, each traced completely (primary and secondary rays), in f32.
     Homogeneous,
+    /// The paper's heterogeneous technique, in f32: the SIMD phase (a multic kernel over the
+    /// whole image) finds each pixel's nearest object and the tiles no primary ray hits; pool
+    /// workers then shade the other tiles and trace their secondary rays. Spheres-only scenes
+    /// for now.
+    Heterogeneous,
     /// The same tracer in f64 throughout: the accuracy reference.
     Reference,
 }
@@ -24,6 +31,7 @@ impl Technique {
     pub fn name(self) -> &'static str {
         match self {
             Technique::Homogeneous => "homogeneous",
+            Technique::Heterogeneous => "heterogeneous",
             Technique::Reference => "reference",
         }
     }
@@ -120,21 +128,26 @@ pub fn render_with_progress(
     }
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
+    let threads = pool.current_num_threads();
     let (frame, rays, tiles_total, tiles_degenerate, phase_ms) = pool.install(|| match opts.technique {
-        Technique::Homogeneous => tiled::<f32>(scene, opts, progress),
+        Technique::Homogeneous => Ok(tiled::<f32>(scene, opts, progress)),
+        Technique::Heterogeneous => heterogeneous(scene, opts, progress),
         Technique::Reference => {
             let side = scene.camera.width.max(scene.camera.height);
-            tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress)
+            Ok(tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress))
         }
-    });
+    })?;
     let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
-    let workers = pool.current_num_threads().min(tiles_total).max(1) as f64;
+    // The heterogeneous technique's phases are wall times already (they run one after the
+    // other, each on every worker); the others' are summed over the workers.
+    let workers =
+        if opts.technique == Technique::Heterogeneous { 1.0 } else { threads.min(tiles_total).max(1) as f64 };
     let stats = Stats {
         time_primary_ms: phase_ms.0 / workers,
         time_secondary_ms: phase_ms.1 / workers,
         technique: opts.technique.name(),
         // The reference is one path: a single tile, so a single thread does the work.
-        threads: pool.current_num_threads().min(tiles_total),
+        threads: threads.min(tiles_total),
         objects: scene.objects.len(),
         occupancy: hits as f64 / frame.ids.len() as f64,
         tiles_total,
@@ -145,12 +158,88 @@ pub fn render_with_progress(
     Ok((frame, stats))
 }
 
-/// Traces the image tile by tile on the current pool; each tile completely.
-fn tiled<R: Real>(
+/// What a technique returns: the frame, rays traced, tiles, degenerate tiles, and the time of
+/// the primary and secondary phases (ms).
+type Rendered = (Frame, RayCount, usize, usize, (f64, f64));
+
+/// The heterogeneous technique on the current pool: the SIMD phase over the whole image, then
+/// the MIMD phase over the live tiles only. The SIMD phase hands over one object id per pixel
+/// (4 bytes; the direction follows from the pixel, and the hit itself is recomputed exactly for
+/// that one object), so shading sees the same hits as the homogeneous technique and the images
+/// are bit-identical.
+fn heterogeneous(
     scene: &Scene,
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> (Frame, RayCount, usize, usize, (f64, f64)) {
+) -> Result<Rendered, String> {
+    let tracer = Tracer::<f32>::new(scene, opts.limits);
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let t = opts.tile;
+    let t0 = Instant::now();
+    // On the current pool (the render's), like the MIMD phase after it.
+    let simd = crate::simd::primary(&tracer.scene, None, t)
+        .map_err(|e| format!("SIMD phase: {e}"))?
+        .ok_or("the heterogeneous technique's SIMD phase handles spheres-only scenes so far; this scene has other objects")?;
+    let ids = simd.ids.as_slice();
+    let t1 = Instant::now();
+    let (tx, ty) = simd.tiles;
+    let live: Vec<(usize, usize)> = (0..ty)
+        .flat_map(|y| (0..tx).map(move |x| (x, y)))
+        .filter(|&(x, y)| simd.live[y * tx + x])
+        .map(|(x, y)| (x * t, y * t))
+        .collect();
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let done: Vec<_> = live
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let mut count = RayCount::default();
+            let mut px = Vec::with_capacity(t * t);
+            for y in y0..(y0 + t).min(h) {
+                for x in x0..(x0 + t).min(w) {
+                    let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
+                    let id = ids[y * w + x];
+                    // The one object the SIMD phase found: its hit, exactly as the scalar
+                    // tracer computes it.
+                    let hit = usize::try_from(id).ok().and_then(|object| {
+                        let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
+                        Some(Hit { t, object, normal })
+                    });
+                    let c = tracer.shade_primary(&ray, hit.as_ref(), &mut count);
+                    px.push((x, y, c, hit.map(|h| (h.object, h.t))));
+                }
+            }
+            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, live.len());
+            (px, count)
+        })
+        .collect();
+    let background = [scene.background[0] as f32, scene.background[1] as f32, scene.background[2] as f32];
+    let mut frame = Frame {
+        width: w,
+        height: h,
+        rgb: vec![background; w * h],
+        ids: vec![-1; w * h],
+        depth: vec![f32::INFINITY; w * h],
+    };
+    let mut rays = RayCount { primary: (w * h) as u64, ..RayCount::default() };
+    for (px, count) in done {
+        rays += count;
+        for (x, y, c, hit) in px {
+            let i = y * w + x;
+            frame.rgb[i] = [c.x, c.y, c.z];
+            if let Some((obj, t)) = hit {
+                frame.ids[i] = obj as i32;
+                frame.depth[i] = t;
+            }
+        }
+    }
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    let degenerate = tx * ty - live.len();
+    Ok((frame, rays, tx * ty, degenerate, (ms(t0, t1), ms(t1, Instant::now()))))
+}
+
+/// Traces the image tile by tile on the current pool; each tile completely.
+fn tiled<R: Real>(scene: &Scene, opts: &Options, progress: &(dyn Fn(usize, usize) + Sync)) -> Rendered {
     let tracer = Tracer::<R>::new(scene, opts.limits);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
