@@ -58,6 +58,9 @@ enum Tech {
     /// SIMD phase (a multic kernel over the whole image) then MIMD shading of the live tiles;
     /// spheres-only scenes so far.
     Heterogeneous,
+    /// Each worker runs the SIMD kernel on its own tile (SIMD inside MIMD); spheres-only scenes
+    /// so far.
+    TiledSimd,
     Reference,
     /// Every technique in turn, each to OUT-<technique>.png, with a table of times.
     All,
@@ -142,14 +145,15 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     let techniques: Vec<Technique> = match a.technique {
         Tech::Homogeneous => vec![Technique::Homogeneous],
         Tech::Heterogeneous => vec![Technique::Heterogeneous],
+        Tech::TiledSimd => vec![Technique::TiledSimd],
         Tech::Reference => vec![Technique::Reference],
         Tech::All if spheres_only => {
-            vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::Reference]
+            vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
         }
         Tech::All => {
             println!(
-                "note: the heterogeneous technique's SIMD phase handles spheres-only scenes so far; \
-                 this scene has other objects, so it is left out"
+                "note: the SIMD kernels (heterogeneous, tiled-simd) handle spheres-only scenes so far; \
+                 this scene has other objects, so they are left out"
             );
             vec![Technique::Homogeneous, Technique::Reference]
         }

@@ -22,6 +22,9 @@ pub enum Technique {
     /// workers then shade the other tiles and trace their secondary rays. Spheres-only scenes
     /// for now.
     Heterogeneous,
+    /// SIMD inside MIMD, as modern SPMD renderers do: each pool worker runs the SIMD phase's
+    /// kernel on its own tile, then shades it. Spheres-only scenes for now.
+    TiledSimd,
     /// The same tracer in f64 throughout: the accuracy reference.
     Reference,
 }
@@ -32,6 +35,7 @@ impl Technique {
         match self {
             Technique::Homogeneous => "homogeneous",
             Technique::Heterogeneous => "heterogeneous",
+            Technique::TiledSimd => "tiled-simd",
             Technique::Reference => "reference",
         }
     }
@@ -132,6 +136,7 @@ pub fn render_with_progress(
     let (frame, rays, tiles_total, tiles_degenerate, phase_ms) = pool.install(|| match opts.technique {
         Technique::Homogeneous => Ok(tiled::<f32>(scene, opts, progress)),
         Technique::Heterogeneous => heterogeneous(scene, opts, progress),
+        Technique::TiledSimd => tiled_simd(scene, opts, progress),
         Technique::Reference => {
             let side = scene.camera.width.max(scene.camera.height);
             Ok(tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress))
@@ -193,49 +198,122 @@ fn heterogeneous(
         .par_iter()
         .map(|&(x0, y0)| {
             let mut count = RayCount::default();
-            let mut px = Vec::with_capacity(t * t);
-            for y in y0..(y0 + t).min(h) {
-                for x in x0..(x0 + t).min(w) {
-                    let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-                    let id = ids[y * w + x];
-                    // The one object the SIMD phase found: its hit, exactly as the scalar
-                    // tracer computes it.
-                    let hit = usize::try_from(id).ok().and_then(|object| {
-                        let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
-                        Some(Hit { t, object, normal })
-                    });
-                    let c = tracer.shade_primary(&ray, hit.as_ref(), &mut count);
-                    px.push((x, y, c, hit.map(|h| (h.object, h.t))));
-                }
-            }
+            let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
+            let px = shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[y * w + x], &mut count);
             let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(n, live.len());
             (px, count)
         })
         .collect();
-    let background = [scene.background[0] as f32, scene.background[1] as f32, scene.background[2] as f32];
-    let mut frame = Frame {
-        width: w,
-        height: h,
-        rgb: vec![background; w * h],
-        ids: vec![-1; w * h],
-        depth: vec![f32::INFINITY; w * h],
-    };
+    let mut frame = background_frame(scene);
     let mut rays = RayCount { primary: (w * h) as u64, ..RayCount::default() };
     for (px, count) in done {
         rays += count;
-        for (x, y, c, hit) in px {
-            let i = y * w + x;
-            frame.rgb[i] = [c.x, c.y, c.z];
-            if let Some((obj, t)) = hit {
-                frame.ids[i] = obj as i32;
-                frame.depth[i] = t;
-            }
-        }
+        put(&mut frame, px);
     }
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     let degenerate = tx * ty - live.len();
     Ok((frame, rays, tx * ty, degenerate, (ms(t0, t1), ms(t1, Instant::now()))))
+}
+
+/// One pixel's colour and hit, with its coordinates.
+type Shaded = (usize, usize, crate::math::V3<f32>, Option<(usize, f32)>);
+
+/// The MIMD phase's work on the pixels `(x0..x1, y0..y1)` given each one's nearest object from
+/// a SIMD phase: the hit on that one object, exactly as the scalar tracer computes it, and the
+/// shading every technique shares.
+fn shade_from_ids(
+    tracer: &Tracer<f32>,
+    (x0, y0): (usize, usize),
+    (x1, y1): (usize, usize),
+    id_at: impl Fn(usize, usize) -> i32,
+    count: &mut RayCount,
+) -> Vec<Shaded> {
+    let mut px = Vec::with_capacity((x1 - x0) * (y1 - y0));
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
+            let hit = usize::try_from(id_at(x, y)).ok().and_then(|object| {
+                let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
+                Some(Hit { t, object, normal })
+            });
+            let c = tracer.shade_primary(&ray, hit.as_ref(), count);
+            px.push((x, y, c, hit.map(|h| (h.object, h.t))));
+        }
+    }
+    px
+}
+
+/// A frame of background pixels that no ray hit.
+fn background_frame(scene: &Scene) -> Frame {
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let b = scene.background.map(|c| c as f32);
+    Frame {
+        width: w,
+        height: h,
+        rgb: vec![b; w * h],
+        ids: vec![-1; w * h],
+        depth: vec![f32::INFINITY; w * h],
+    }
+}
+
+/// Writes shaded pixels into the frame.
+fn put(frame: &mut Frame, px: Vec<Shaded>) {
+    for (x, y, c, hit) in px {
+        let i = y * frame.width + x;
+        frame.rgb[i] = [c.x, c.y, c.z];
+        if let Some((obj, t)) = hit {
+            frame.ids[i] = obj as i32;
+            frame.depth[i] = t;
+        }
+    }
+}
+
+/// The tiled-simd technique: each worker runs the SIMD kernel on its own tile, then shades it.
+fn tiled_simd(
+    scene: &Scene,
+    opts: &Options,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Rendered, String> {
+    let tracer = Tracer::<f32>::new(scene, opts.limits);
+    let spheres = crate::simd::sphere_terms(&tracer.scene).ok_or(
+        "the tiled-simd technique's kernel handles spheres-only scenes so far; this scene has other objects",
+    )?;
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let t = opts.tile;
+    let tiles: Vec<(usize, usize)> =
+        (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect();
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let done: Vec<_> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let mut count = RayCount::default();
+            let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
+            let t0 = Instant::now();
+            let (ids, _) = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
+                .map_err(|e| format!("SIMD phase: {e}"))?;
+            let ids = ids.as_slice();
+            let t1 = Instant::now();
+            let tw = x1 - x0;
+            let px =
+                shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[(y - y0) * tw + x - x0], &mut count);
+            count.primary = (tw * (y1 - y0)) as u64;
+            let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, tiles.len());
+            Ok((px, count, (ms(t0, t1), ms(t1, Instant::now()))))
+        })
+        .collect::<Result<_, String>>()?;
+    let mut frame = background_frame(scene);
+    let (mut rays, mut degenerate, mut phase) = (RayCount::default(), 0, (0.0, 0.0));
+    for (px, count, (p, s)) in done {
+        rays += count;
+        phase.0 += p;
+        phase.1 += s;
+        degenerate += usize::from(px.iter().all(|p| p.3.is_none()));
+        put(&mut frame, px);
+    }
+    Ok((frame, rays, tiles.len(), degenerate, phase))
 }
 
 /// Traces the image tile by tile on the current pool; each tile completely.

@@ -44,11 +44,12 @@ multic::kernel! {
     /// distance to it (+inf for none); per `tile` x `tile` tile, whether any ray hits.
     pub fn nearest_sphere(
         spheres: uni &[SphereTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
-        width: uni f64, height: uni f64, far: uni f32, tile: uni usize,
+        width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
     ) -> (multi i32, multi f32, uni Vec<bool>) {
-        // The primary direction, as `Compiled::primary_dir` computes it.
-        let u = ((2.0 * ((pcoord(0) as f64) + 0.5)) / width - 1.0) as f32;
-        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + 0.5)) / height) as f32;
+        // The primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir` computes
+        // it (the sums are exact in f64).
+        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) / width - 1.0) as f32;
+        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) / height) as f32;
         let d0 = forward + right * u + up * v;
         let d = d0 * (1.0 / length(d0));
         let best = far;
@@ -121,8 +122,40 @@ pub fn primary(
         v(scene.up),
         scene.width as f64,
         scene.height as f64,
+        0.0,
+        0.0,
         f32::INFINITY,
         tile,
     );
     Ok(Some(Primary { ids, t, live, tiles: (scene.width.div_ceil(tile), scene.height.div_ceil(tile)) }))
+}
+
+/// The SIMD phase of one `w` x `h` tile whose top-left pixel is `(x0, y0)`, on the calling
+/// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids and distances per pixel
+/// of the tile, row-major.
+///
+/// # Errors
+/// When the tile is empty.
+pub fn primary_tile(
+    scene: &Compiled<f32>,
+    spheres: &[SphereTerms],
+    (x0, y0): (usize, usize),
+    (w, h): (usize, usize),
+) -> Result<(Multi<i32>, Multi<f32>), SpaceError> {
+    let space = Space::new_2d(w, h)?.with_threads(1)?;
+    let v = |v: crate::math::V3<f32>| Vec3::new(v.x, v.y, v.z);
+    let (ids, t, _) = nearest_sphere(
+        &space,
+        spheres,
+        v(scene.forward),
+        v(scene.right),
+        v(scene.up),
+        scene.width as f64,
+        scene.height as f64,
+        x0 as f64,
+        y0 as f64,
+        f32::INFINITY,
+        w.max(h),
+    );
+    Ok((ids, t))
 }

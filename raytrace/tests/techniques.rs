@@ -68,10 +68,11 @@ fn threads_and_tiles_do_not_change_the_image() {
     assert_eq!(one.rgb, two.rgb);
 }
 
-/// The heterogeneous technique (SIMD phase, then MIMD shading of the live tiles) gives the
-/// homogeneous technique's image bit for bit: the same ids, distances and colours, on the
-/// paper's kind of scene, for tile sizes that do and do not divide the image and for one and
-/// two threads; and it skips the degenerate tiles.
+/// The heterogeneous technique (SIMD phase, then MIMD shading of the live tiles) and tiled-simd
+/// (the SIMD kernel inside each worker's tile) give the homogeneous technique's image bit for
+/// bit: the same ids, distances and colours, on the paper's kind of scene, for tile sizes that
+/// do and do not divide the image and for one and two threads; and they count the same
+/// degenerate tiles.
 #[test]
 fn heterogeneous_matches_homogeneous_bit_for_bit() {
     for (count, occupancy, size, seed) in [(10, 0.2, 96, 1), (50, 0.8, 128, 2), (30, 0.5, 77, 3)] {
@@ -79,26 +80,31 @@ fn heterogeneous_matches_homogeneous_bit_for_bit() {
         for (tile, threads) in [(32, Some(2)), (20, Some(1))] {
             let opts = |technique| Options { technique, tile, threads, ..Options::default() };
             let (hom, hs) = render(&scene, &opts(Technique::Homogeneous)).unwrap();
-            let (het, es) = render(&scene, &opts(Technique::Heterogeneous)).unwrap();
-            let what = format!("{count} spheres, {occupancy} occupancy, {size} px, tile {tile}");
-            assert_eq!(het.ids, hom.ids, "{what}");
-            let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&het), bits(&hom), "{what}");
-            let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
-            assert_eq!(rgb(&het), rgb(&hom), "{what}");
-            assert_eq!(
-                (es.tiles_total, es.tiles_degenerate),
-                (hs.tiles_total, hs.tiles_degenerate),
-                "{what}"
-            );
-            assert_eq!(es.rays, hs.rays, "{what}");
+            for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+                let (het, es) = render(&scene, &opts(technique)).unwrap();
+                let what =
+                    format!("{}: {count} spheres, {occupancy}, {size} px, tile {tile}", technique.name());
+                assert_eq!(het.ids, hom.ids, "{what}");
+                let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&het), bits(&hom), "{what}");
+                let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+                assert_eq!(rgb(&het), rgb(&hom), "{what}");
+                assert_eq!(
+                    (es.tiles_total, es.tiles_degenerate),
+                    (hs.tiles_total, hs.tiles_degenerate),
+                    "{what}"
+                );
+                assert_eq!(es.rays, hs.rays, "{what}");
+            }
+            assert!(hs.tiles_degenerate > 0 || occupancy > 0.5, "the sparse scenes have degenerate tiles");
         }
     }
 }
 
 #[test]
-fn heterogeneous_refuses_scenes_it_has_no_kernel_for() {
-    let err =
-        render(&small(), &Options { technique: Technique::Heterogeneous, ..Options::default() }).unwrap_err();
-    assert!(err.contains("spheres-only"), "{err}");
+fn simd_techniques_refuse_scenes_they_have_no_kernel_for() {
+    for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+        let err = render(&small(), &Options { technique, ..Options::default() }).unwrap_err();
+        assert!(err.contains("spheres-only"), "{err}");
+    }
 }
