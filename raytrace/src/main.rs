@@ -278,7 +278,7 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
-        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate -> {}",
+        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
         stats.technique,
         frame.width,
         frame.height,
@@ -292,6 +292,15 @@ fn render_one(
         stats.occupancy * 100.0,
         stats.tiles_degenerate,
         stats.tiles_total,
+        if stats.handoff_bytes_per_pixel > 0 {
+            format!(
+                "; hand-off {} B/pixel (the paper's layout: {})",
+                stats.handoff_bytes_per_pixel,
+                raytrace::render::PAPER_HANDOFF_BYTES
+            )
+        } else {
+            String::new()
+        },
         out.display()
     );
     Ok((stats.time_total_ms, stats.time_primary_ms, stats.time_secondary_ms))

@@ -101,7 +101,15 @@ pub struct Stats {
     pub time_secondary_ms: f64,
     /// Rays traced.
     pub rays: RayCount,
+    /// Bytes per pixel the primary phase hands to the secondary phase through memory: 4 for
+    /// the heterogeneous technique (an object id; the direction follows from the pixel and the
+    /// hit is recomputed for that one object), where the paper stored direction, id and t
+    /// ([`PAPER_HANDOFF_BYTES`]); 0 for the others, which keep each tile's hits in the worker.
+    pub handoff_bytes_per_pixel: usize,
 }
+
+/// The paper's hand-off per primary ray: the direction (three floats), the object id and t.
+pub const PAPER_HANDOFF_BYTES: usize = 3 * 4 + 4 + 4;
 
 /// Renders a scene. The scene must have passed [`Scene::validate`].
 ///
@@ -159,6 +167,11 @@ pub fn render_with_progress(
         tiles_degenerate,
         time_total_ms: start.elapsed().as_secs_f64() * 1e3,
         rays,
+        handoff_bytes_per_pixel: if opts.technique == Technique::Heterogeneous {
+            size_of::<i32>()
+        } else {
+            0
+        },
     };
     Ok((frame, stats))
 }

@@ -48,6 +48,7 @@ fn render_writes_png_ids_depth_and_stats() {
         "time_total_ms",
         "rays_primary",
         "rays_secondary",
+        "handoff_bytes_per_pixel",
     ] {
         assert!(stats.contains(&format!("\"{key}\"")), "{key} missing from {stats}");
     }
