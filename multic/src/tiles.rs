@@ -25,6 +25,18 @@ pub trait TileOp: Sync {
     fn lift(&self, e: <Self::Lanes as Lane>::Elem) -> Self::Out;
     /// Two contributions combined.
     fn combine(&self, a: Self::Out, b: Self::Out) -> Self::Out;
+    /// The contributions of the lanes selected by `bits` (at least one), combined.
+    #[inline(always)]
+    fn fold(&self, v: Self::Lanes, bits: u32) -> Self::Out {
+        let mut acc: Option<Self::Out> = None;
+        for (l, &e) in v.to_array().iter().enumerate() {
+            if bits & (1 << l) != 0 {
+                let e = self.lift(e);
+                acc = Some(acc.map_or(e, |a| self.combine(a, e)));
+            }
+        }
+        acc.unwrap_or_else(|| self.identity())
+    }
 }
 
 macro_rules! tile_op {
@@ -47,10 +59,36 @@ macro_rules! tile_op {
         }
     };
 }
-tile_op!(Or<bool>, Vmask, bool, false, |e| e, |a, b| a | b);
-tile_op!(And<bool>, Vmask, bool, true, |e| e, |a, b| a & b);
-tile_op!(Xor<bool>, Vmask, bool, false, |e| e, |a, b| a ^ b);
-tile_op!(Sum<bool>, Vmask, u64, 0, |e| u64::from(e), |a, b| a + b);
+/// Masks fold by their bits: no lane loop.
+macro_rules! mask_op {
+    ($op:ident, $out:ty, $id:expr, |$e:ident| $lift:expr, |$a:ident, $b:ident| $comb:expr, |$v:ident, $m:ident| $fold:expr) => {
+        impl TileOp for $op<bool> {
+            type Lanes = Vmask;
+            type Out = $out;
+            #[inline(always)]
+            fn identity(&self) -> $out {
+                $id
+            }
+            #[inline(always)]
+            fn lift(&self, $e: bool) -> $out {
+                $lift
+            }
+            #[inline(always)]
+            fn combine(&self, $a: $out, $b: $out) -> $out {
+                $comb
+            }
+            #[inline(always)]
+            fn fold(&self, v: Vmask, bits: u32) -> $out {
+                let ($v, $m) = (v.bitmask(), bits);
+                $fold
+            }
+        }
+    };
+}
+mask_op!(Or, bool, false, |e| e, |a, b| a | b, |v, m| v & m != 0);
+mask_op!(And, bool, true, |e| e, |a, b| a & b, |v, m| v & m == m);
+mask_op!(Xor, bool, false, |e| e, |a, b| a ^ b, |v, m| (v & m).count_ones() % 2 == 1);
+mask_op!(Sum, u64, 0, |e| u64::from(e), |a, b| a + b, |v, m| u64::from((v & m).count_ones()));
 tile_op!(Sum<i32>, Vi32, i32, 0, |e| e, |a, b| a.wrapping_add(b));
 tile_op!(Max<i32>, Vi32, i32, i32::MIN, |e| e, |a, b| a.max(b));
 tile_op!(Min<i32>, Vi32, i32, i32::MAX, |e| e, |a, b| a.min(b));
@@ -109,13 +147,31 @@ impl<O: TileOp> Reduction for PerTile<O> {
             return;
         }
         let (x, y, z) = (c.pcoord(0).to_array(), c.pcoord(1).to_array(), c.pcoord(2).to_array());
-        let v = v.to_array();
+        let lanes = v;
+        let tile_of = |l: usize| {
+            ((z[l] as usize * self.tiles_y) + y[l] as usize / self.th) * self.tiles_x
+                + x[l] as usize / self.tw
+        };
+        // The common case: the chunk lies in one row of one tile, so one tile index (two
+        // divisions) serves every lane.
+        let last = LANES - 1;
+        if y[0] == y[last] && z[0] == z[last] && x[last] == x[0] + last as i32 {
+            let (first, end) = (tile_of(0), tile_of(last));
+            if first == end {
+                let e = self.op.fold(lanes, m);
+                match acc.last_mut() {
+                    Some((t, a)) if *t == first => *a = self.op.combine(*a, e),
+                    _ => acc.push((first, e)),
+                }
+                return;
+            }
+        }
+        let v = lanes.to_array();
         for l in 0..LANES {
             if m & (1 << l) == 0 {
                 continue;
             }
-            let tile = ((z[l] as usize * self.tiles_y) + y[l] as usize / self.th) * self.tiles_x
-                + x[l] as usize / self.tw;
+            let tile = tile_of(l);
             let e = self.op.lift(v[l]);
             match acc.last_mut() {
                 Some((t, a)) if *t == tile => *a = self.op.combine(*a, e),

@@ -208,8 +208,10 @@ impl<R: Real> Compiled<R> {
     /// the top).
     #[inline]
     pub fn primary_dir(&self, px: usize, py: usize) -> V3<R> {
-        let u = R::of((2.0 * (px as f64 + 0.5) / self.width as f64) - 1.0);
-        let v = R::of(1.0 - (2.0 * (py as f64 + 0.5) / self.height as f64));
+        // Multiplications by the reciprocal extents (not divisions), which the SIMD phase's
+        // lanes repeat exactly and cheaply.
+        let u = R::of((2.0 * (px as f64 + 0.5)) * (1.0 / self.width as f64) - 1.0);
+        let v = R::of(1.0 - (2.0 * (py as f64 + 0.5)) * (1.0 / self.height as f64));
         (self.forward + self.right * u + self.up * v).normalize()
     }
 }

@@ -48,8 +48,8 @@ multic::kernel! {
     ) -> (multi i32, multi f32, uni Vec<bool>) {
         // The primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir` computes
         // it (the sums are exact in f64).
-        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) / width - 1.0) as f32;
-        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) / height) as f32;
+        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
+        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
         let d0 = forward + right * u + up * v;
         let d = d0 * (1.0 / length(d0));
         let best = far;
