@@ -166,13 +166,12 @@ impl<O: TileOp> Reduction for PerTile<O> {
                 return;
             }
         }
-        let v = lanes.to_array();
-        for l in 0..LANES {
+        for (l, &e) in lanes.to_array().iter().enumerate() {
             if m & (1 << l) == 0 {
                 continue;
             }
             let tile = tile_of(l);
-            let e = self.op.lift(v[l]);
+            let e = self.op.lift(e);
             match acc.last_mut() {
                 Some((t, a)) if *t == tile => *a = self.op.combine(*a, e),
                 _ => acc.push((tile, e)),
