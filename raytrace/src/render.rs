@@ -294,8 +294,7 @@ fn tiled_simd(
     )?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
-    let tiles: Vec<(usize, usize)> =
-        (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect();
+    let tiles = tile_origins(w, h, t);
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let done: Vec<_> = tiles
         .par_iter()
@@ -329,13 +328,17 @@ fn tiled_simd(
     Ok((frame, rays, tiles.len(), degenerate, phase))
 }
 
+/// The top-left pixels of the `t` x `t` tiles of a `w` x `h` image, row by row.
+fn tile_origins(w: usize, h: usize, t: usize) -> Vec<(usize, usize)> {
+    (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect()
+}
+
 /// Traces the image tile by tile on the current pool; each tile completely.
 fn tiled<R: Real>(scene: &Scene, opts: &Options, progress: &(dyn Fn(usize, usize) + Sync)) -> Rendered {
     let tracer = Tracer::<R>::new(scene, opts.limits);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
-    let tiles: Vec<(usize, usize)> =
-        (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect();
+    let tiles = tile_origins(w, h, t);
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let done: Vec<_> = tiles
         .par_iter()
