@@ -99,7 +99,10 @@ impl<'k> Gen<'k> {
         match &e.k {
             IK::Float(l) => match &e.ty.el {
                 El::Known(x @ (Elem::F32 | Elem::F64)) => {
-                    let lit = syn::LitFloat::new(&format!("{}{}", l.base10_digits(), x.name()), l.span());
+                    // `1.` is a float literal, but `1.f32` is not: write `1.0f32`.
+                    let digits = l.base10_digits();
+                    let zero = if digits.ends_with('.') { "0" } else { "" };
+                    let lit = syn::LitFloat::new(&format!("{digits}{zero}{}", x.name()), l.span());
                     quote!(#lit)
                 }
                 _ => quote!(#l),

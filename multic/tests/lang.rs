@@ -10,7 +10,7 @@ use multic::{Multi, Space};
 multic::kernel! {
     /// Arithmetic, casts and the float built-ins.
     fn arith(x: multi f32, y: multi f32, k: uni f32) -> multi f32 {
-        let a = x * k + y / 2.0 - -x;
+        let a = x * k + y / 2. - -x;
         let b = sqrt(abs(a)) + floor(y) * ceil(x) - trunc(a) + round(y);
         let i = (a as i32) + 3;
         let m = min(a, b) + max(x, y) + mul_add(x, y, 1.0);
