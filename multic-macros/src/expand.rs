@@ -64,7 +64,6 @@ struct Cx {
 
 pub struct Gen<'k> {
     k: &'k Kernel,
-    all: &'k [Kernel],
     names: &'k [Ident],
     homes: HashSet<usize>,
     fresh: usize,
@@ -265,7 +264,6 @@ impl<'k> Gen<'k> {
                 let f = format_ident!("__multic_lanes_{}", self.names[*kernel]);
                 let m = &cx.mask;
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
-                let _ = self.all;
                 quote!(#f(__c, #m, #(#args),*))
             }
         }
@@ -685,18 +683,12 @@ fn ret_ty(t: &Ty) -> TokenStream {
 }
 
 /// The Rust items for one checked kernel.
-pub fn kernel(
-    src: &KernelFn,
-    k: &Kernel,
-    all: &[Kernel],
-    names: &[Ident],
-    errors: &mut Vec<syn::Error>,
-) -> TokenStream {
+pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn::Error>) -> TokenStream {
     let mut planner = Planner { k, errors: Vec::new() };
     let items = planner.plan(&k.body);
     errors.append(&mut planner.errors);
     let homes = plan::homes(k, &items);
-    let mut g = Gen { k, all, names, homes, fresh: 0 };
+    let mut g = Gen { k, names, homes, fresh: 0 };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;
     let mut params = Vec::new();

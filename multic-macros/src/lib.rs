@@ -54,12 +54,11 @@ fn expand_all(kernels: &ast::Kernels) -> proc_macro2::TokenStream {
         checked.push((kern, ok));
     }
     let names: Vec<syn::Ident> = kernels.fns.iter().map(|k| k.name.clone()).collect();
-    let all: Vec<ir::Kernel> = Vec::new();
     let mut out = proc_macro2::TokenStream::new();
     for ((kern, ok), src) in checked.iter().zip(&kernels.fns) {
         if *ok {
             let before = errors.len();
-            let code = expand::kernel(src, kern, &all, &names, &mut errors);
+            let code = expand::kernel(src, kern, &names, &mut errors);
             if errors.len() == before {
                 out.extend(code);
                 continue;

@@ -13,57 +13,14 @@ use multic::{Edge, LANES, Multi, Space, Vf32};
 mod common;
 use common::F;
 use common::raysphere as rs;
+use common::stencil::{self, H, W};
 
-const W: usize = 1024;
-const H: usize = 1024;
 const ROUNDS: usize = 300;
 const ALPHA: f32 = 0.2;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
-}
-
-/// The hand-written `wide` stencil: plain unaligned loads inside, the scalar rule at the first
-/// and last chunk of every row.
-fn stencil_wide(v: &[f32], dst: &mut [f32]) {
-    let at = |x: isize, y: isize| -> f32 {
-        if x < 0 || y < 0 || x >= W as isize || y >= H as isize {
-            0.0
-        } else {
-            v[y as usize * W + x as usize]
-        }
-    };
-    let zero = [0f32; W];
-    for y in 0..H {
-        let row = &v[y * W..][..W];
-        let up = if y > 0 { &v[(y - 1) * W..][..W] } else { &zero[..] };
-        let down = if y + 1 < H { &v[(y + 1) * W..][..W] } else { &zero[..] };
-        let out = &mut dst[y * W..][..W];
-        let load = |s: &[f32], i: usize| F::new(s[i..i + LANES].try_into().unwrap());
-        let mut x = LANES;
-        while x + 2 * LANES <= W {
-            let t = load(row, x);
-            let lap = load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
-            out[x..x + LANES].copy_from_slice(&F::splat(ALPHA).mul_add(lap, t).to_array());
-            x += LANES;
-        }
-        for x in (0..LANES).chain(x..W) {
-            let (xi, yi) = (x as isize, y as isize);
-            let t = at(xi, yi);
-            let lap = at(xi - 1, yi) + at(xi + 1, yi) + at(xi, yi - 1) + at(xi, yi + 1) - 4.0 * t;
-            out[x] = ALPHA.mul_add(lap, t);
-        }
-    }
-}
-
-multic::kernel! {
-    /// The stencil in the kernel language.
-    fn stencil_dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {
-        let lap = [.-1][.](t else 0.0) + [.+1][.](t else 0.0)
-            + [.][.-1](t else 0.0) + [.][.+1](t else 0.0) - 4.0 * t;
-        out = mul_add(alpha, lap, t);
-    }
 }
 
 /// The multic stencil's body for one chunk.
@@ -103,22 +60,22 @@ fn main() {
             let start = Instant::now();
             match i {
                 0 => dst.copy_from_slice(&src),
-                1 => stencil_wide(&src, &mut dst),
+                1 => stencil::wide(&src, &mut dst, ALPHA),
                 2 => space.update(&mut out, |c, o| *o = stencil_chunk(c, &m)),
                 3 => space.map_into(&mut out, |c| stencil_chunk(c, &m)),
                 4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
                 5 => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
-                _ => stencil_dsl(&space, &m, &mut out, ALPHA),
+                _ => stencil::dsl(&space, &m, &mut out, ALPHA),
             }
             black_box((&dst, &out));
             t.push(start.elapsed().as_secs_f64() * 1e6);
         }
     }
     // The multic and wide stencils must agree (same arithmetic, same order).
-    stencil_wide(&src, &mut dst);
+    stencil::wide(&src, &mut dst, ALPHA);
     space.map_into(&mut out, |c| stencil_chunk(c, &m));
     assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
-    stencil_dsl(&space, &m, &mut out, ALPHA);
+    stencil::dsl(&space, &m, &mut out, ALPHA);
     assert_eq!(out.as_slice(), dst.as_slice(), "kernel! and wide stencils differ");
 
     let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();

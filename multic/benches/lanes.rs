@@ -53,11 +53,6 @@ multic::kernel! {
         out = n;
     }
 
-    fn stencil_dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {
-        let lap = [.-1][.](t else 0.0) + [.+1][.](t else 0.0)
-            + [.][.-1](t else 0.0) + [.][.+1](t else 0.0) - 4.0 * t;
-        out = mul_add(alpha, lap, t);
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -461,29 +456,7 @@ fn stencil(c: &mut Criterion) {
     });
     g.bench_function("wide", |b| {
         b.iter(|| {
-            let zero = [0f32; GW];
-            for y in 0..GH {
-                let row = &v[y * GW..][..GW];
-                let up = if y > 0 { &v[(y - 1) * GW..][..GW] } else { &zero[..] };
-                let down = if y + 1 < GH { &v[(y + 1) * GW..][..GW] } else { &zero[..] };
-                let out = &mut dst[y * GW..][..GW];
-                let load = |s: &[f32], i: usize| F::new(s[i..i + LANES].try_into().unwrap());
-                // Interior chunks with plain unaligned loads; the first and last by the scalar rule.
-                let mut x = LANES;
-                while x + 2 * LANES <= GW {
-                    let t = load(row, x);
-                    let lap =
-                        load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
-                    out[x..x + LANES].copy_from_slice(&F::splat(alpha).mul_add(lap, t).to_array());
-                    x += LANES;
-                }
-                for x in (0..LANES).chain(x..GW) {
-                    let (xi, yi) = (x as isize, y as isize);
-                    let t = at(xi, yi);
-                    let lap = at(xi - 1, yi) + at(xi + 1, yi) + at(xi, yi - 1) + at(xi, yi + 1) - 4.0 * t;
-                    out[x] = alpha.mul_add(lap, t);
-                }
-            }
+            common::stencil::wide(&v, &mut dst, alpha);
             black_box(&dst);
         });
     });
@@ -525,12 +498,12 @@ fn stencil(c: &mut Criterion) {
     let mut dout = Multi::splat(&s, 0f32);
     g.bench_function("dsl", |b| {
         b.iter(|| {
-            stencil_dsl(&s, &m, &mut dout, alpha);
+            common::stencil::dsl(&s, &m, &mut dout, alpha);
             black_box(&dout);
         });
     });
     g.finish();
-    stencil_dsl(&s, &m, &mut dout, alpha);
+    common::stencil::dsl(&s, &m, &mut dout, alpha);
     fused(&mut out);
     assert_eq!(dout.as_slice(), out.as_slice(), "dsl and multic stencils differ");
 }

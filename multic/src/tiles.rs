@@ -11,7 +11,7 @@
 use crate::kernel::Ctx;
 use crate::lanes::{LANES, Lane, Vi32, Vmask, Vu32};
 use crate::reduce::{And, Max, Min, Or, Reduction, Sum, Xor};
-use crate::space::Space;
+use crate::space::{BLOCK_VPS, Space};
 
 /// An order-independent operation a tile reduction can use: `Sum<bool>` counts.
 pub trait TileOp: Sync {
@@ -108,6 +108,9 @@ pub struct PerTile<O> {
     tiles_x: usize,
     tiles_y: usize,
     tiles: usize,
+    /// Most runs a block can make: every chunk loop appends to a buffer of this capacity, made
+    /// before the block's chunk loop, so the loop never allocates.
+    runs: usize,
 }
 
 impl<O: TileOp> PerTile<O> {
@@ -117,7 +120,10 @@ impl<O: TileOp> PerTile<O> {
         let (tw, th) = (tw.max(1), th.max(1));
         let tiles_x = space.extent(0).div_ceil(tw);
         let tiles_y = space.extent(1).div_ceil(th);
-        PerTile { op, tw, th, tiles_x, tiles_y, tiles: tiles_x * tiles_y * space.extent(2) }
+        // A block's VPs lie in at most BLOCK_VPS / width + 2 rows, and a row segment of length L
+        // crosses at most L / tw + 1 tiles.
+        let runs = (BLOCK_VPS / tw + BLOCK_VPS / space.extent(0) + 3).min(BLOCK_VPS);
+        PerTile { op, tw, th, tiles_x, tiles_y, tiles: tiles_x * tiles_y * space.extent(2), runs }
     }
 
     /// Tiles across and down (per z-slice).
@@ -137,7 +143,7 @@ impl<O: TileOp> Reduction for PerTile<O> {
     type Output = Vec<O::Out>;
 
     fn init(&self) -> Self::Acc {
-        Vec::new()
+        Vec::with_capacity(self.runs)
     }
 
     #[inline]
@@ -161,7 +167,7 @@ impl<O: TileOp> Reduction for PerTile<O> {
                 let e = self.op.fold(lanes, m);
                 match acc.last_mut() {
                     Some((t, a)) if *t == first => *a = self.op.combine(*a, e),
-                    _ => acc.push((first, e)),
+                    _ => push_run(acc, (first, e)),
                 }
                 return;
             }
@@ -174,7 +180,7 @@ impl<O: TileOp> Reduction for PerTile<O> {
             let e = self.op.lift(e);
             match acc.last_mut() {
                 Some((t, a)) if *t == tile => *a = self.op.combine(*a, e),
-                _ => acc.push((tile, e)),
+                _ => push_run(acc, (tile, e)),
             }
         }
     }
@@ -192,6 +198,13 @@ impl<O: TileOp> Reduction for PerTile<O> {
         }
         out
     }
+}
+
+/// Appends a run; the buffer was sized for every run a block can make.
+#[inline(always)]
+fn push_run<T>(acc: &mut TileRuns<T>, run: (usize, T)) {
+    debug_assert!(acc.len() < acc.capacity(), "a block made more tile runs than its bound");
+    acc.push(run);
 }
 
 /// `PerTile::new` with the operation named by its type: what generated code calls.

@@ -206,25 +206,14 @@ fn heterogeneous(
         .filter(|&(x, y)| simd.live[y * tx + x])
         .map(|(x, y)| (x * t, y * t))
         .collect();
-    let finished = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<_> = live
-        .par_iter()
-        .map(|&(x0, y0)| {
-            let mut count = RayCount::default();
-            let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
-            let px = shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[y * w + x], &mut count);
-            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(n, live.len());
-            (px, count)
-        })
-        .collect();
-    let mut frame = background_frame(scene);
-    let mut rays = RayCount { primary: (w * h) as u64, ..RayCount::default() };
-    for (px, count) in done {
-        rays += count;
-        put(&mut frame, px);
-    }
-    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    let done = over_tiles(&live, progress, |x0, y0| {
+        let mut count = RayCount::default();
+        let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
+        let px = shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[y * w + x], &mut count);
+        Ok((px, count, (0.0, 0.0)))
+    })?;
+    let (frame, mut rays, _, _) = assemble(scene, done);
+    rays.primary = (w * h) as u64;
     let degenerate = tx * ty - live.len();
     Ok((frame, rays, tx * ty, degenerate, (ms(t0, t1), ms(t1, Instant::now()))))
 }
@@ -295,27 +284,58 @@ fn tiled_simd(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
     let tiles = tile_origins(w, h, t);
+    let done = over_tiles(&tiles, progress, |x0, y0| {
+        let mut count = RayCount::default();
+        let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
+        let t0 = Instant::now();
+        let (ids, _) = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
+            .map_err(|e| format!("SIMD phase: {e}"))?;
+        let ids = ids.as_slice();
+        let t1 = Instant::now();
+        let tw = x1 - x0;
+        let px = shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[(y - y0) * tw + x - x0], &mut count);
+        count.primary = (tw * (y1 - y0)) as u64;
+        Ok((px, count, (ms(t0, t1), ms(t1, Instant::now()))))
+    })?;
+    let (frame, rays, degenerate, phase) = assemble(scene, done);
+    Ok((frame, rays, tiles.len(), degenerate, phase))
+}
+
+/// The top-left pixels of the `t` x `t` tiles of a `w` x `h` image, row by row.
+fn tile_origins(w: usize, h: usize, t: usize) -> Vec<(usize, usize)> {
+    (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect()
+}
+
+/// What a worker returns for one tile: its pixels, its rays, and the time of its primary and
+/// secondary phases (ms).
+type TileDone = (Vec<Shaded>, RayCount, (f64, f64));
+
+/// Milliseconds from `a` to `b`.
+fn ms(a: Instant, b: Instant) -> f64 {
+    (b - a).as_secs_f64() * 1e3
+}
+
+/// Runs `work` for every tile origin on the current pool, reporting progress as tiles finish.
+fn over_tiles(
+    tiles: &[(usize, usize)],
+    progress: &(dyn Fn(usize, usize) + Sync),
+    work: impl Fn(usize, usize) -> Result<TileDone, String> + Sync,
+) -> Result<Vec<TileDone>, String> {
     let finished = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<_> = tiles
+    tiles
         .par_iter()
         .map(|&(x0, y0)| {
-            let mut count = RayCount::default();
-            let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
-            let t0 = Instant::now();
-            let (ids, _) = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
-                .map_err(|e| format!("SIMD phase: {e}"))?;
-            let ids = ids.as_slice();
-            let t1 = Instant::now();
-            let tw = x1 - x0;
-            let px =
-                shade_from_ids(&tracer, (x0, y0), (x1, y1), |x, y| ids[(y - y0) * tw + x - x0], &mut count);
-            count.primary = (tw * (y1 - y0)) as u64;
-            let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+            let done = work(x0, y0)?;
             let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(n, tiles.len());
-            Ok((px, count, (ms(t0, t1), ms(t1, Instant::now()))))
+            Ok(done)
         })
-        .collect::<Result<_, String>>()?;
+        .collect()
+}
+
+/// The frame from the tiles' pixels (background elsewhere), with the rays, the tiles where no
+/// primary ray hits, and the phase times summed over the tiles.
+fn assemble(scene: &Scene, done: Vec<TileDone>) -> (Frame, RayCount, usize, (f64, f64)) {
     let mut frame = background_frame(scene);
     let (mut rays, mut degenerate, mut phase) = (RayCount::default(), 0, (0.0, 0.0));
     for (px, count, (p, s)) in done {
@@ -325,12 +345,7 @@ fn tiled_simd(
         degenerate += usize::from(px.iter().all(|p| p.3.is_none()));
         put(&mut frame, px);
     }
-    Ok((frame, rays, tiles.len(), degenerate, phase))
-}
-
-/// The top-left pixels of the `t` x `t` tiles of a `w` x `h` image, row by row.
-fn tile_origins(w: usize, h: usize, t: usize) -> Vec<(usize, usize)> {
-    (0..h.div_ceil(t)).flat_map(|ty| (0..w.div_ceil(t)).map(move |tx| (tx * t, ty * t))).collect()
+    (frame, rays, degenerate, phase)
 }
 
 /// Traces the image tile by tile on the current pool; each tile completely.
@@ -339,57 +354,29 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options, progress: &(dyn Fn(usize, usize
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
     let tiles = tile_origins(w, h, t);
-    let finished = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<_> = tiles
-        .par_iter()
-        .map(|&(x0, y0)| {
-            // The tile's primary rays first, then their shading, timed apart.
-            let mut count = RayCount::default();
-            let t0 = Instant::now();
-            let mut prim = Vec::with_capacity(t * t);
-            for y in y0..(y0 + t).min(h) {
-                for x in x0..(x0 + t).min(w) {
-                    let (ray, hit) = tracer.primary(x, y, &mut count);
-                    prim.push((x, y, ray, hit));
-                }
-            }
-            let t1 = Instant::now();
-            let px: Vec<_> = prim
-                .iter()
-                .map(|(x, y, ray, hit)| {
-                    let c = tracer.shade_primary(ray, hit.as_ref(), &mut count);
-                    (*x, *y, c, hit.map(|h| (h.object, h.t)))
-                })
-                .collect();
-            let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(n, tiles.len());
-            (px, count, (ms(t0, t1), ms(t1, Instant::now())))
-        })
-        .collect();
-    let mut frame = Frame {
-        width: w,
-        height: h,
-        rgb: vec![[0.0; 3]; w * h],
-        ids: vec![-1; w * h],
-        depth: vec![f32::INFINITY; w * h],
-    };
-    let mut rays = RayCount::default();
-    let mut degenerate = 0;
-    let mut phase = (0.0, 0.0);
-    for (px, count, (p, s)) in done {
-        rays += count;
-        phase.0 += p;
-        phase.1 += s;
-        degenerate += usize::from(px.iter().all(|p| p.3.is_none()));
-        for (x, y, c, hit) in px {
-            let i = y * w + x;
-            frame.rgb[i] = [c.x.f64() as f32, c.y.f64() as f32, c.z.f64() as f32];
-            if let Some((obj, t)) = hit {
-                frame.ids[i] = obj as i32;
-                frame.depth[i] = t.f64() as f32;
+    let done = over_tiles(&tiles, progress, |x0, y0| {
+        // The tile's primary rays first, then their shading, timed apart.
+        let mut count = RayCount::default();
+        let t0 = Instant::now();
+        let mut prim = Vec::with_capacity(t * t);
+        for y in y0..(y0 + t).min(h) {
+            for x in x0..(x0 + t).min(w) {
+                let (ray, hit) = tracer.primary(x, y, &mut count);
+                prim.push((x, y, ray, hit));
             }
         }
-    }
+        let t1 = Instant::now();
+        let px = prim
+            .iter()
+            .map(|(x, y, ray, hit)| {
+                let c = tracer.shade_primary(ray, hit.as_ref(), &mut count);
+                let c = crate::math::V3::new(c.x.f64() as f32, c.y.f64() as f32, c.z.f64() as f32);
+                (*x, *y, c, hit.map(|h| (h.object, h.t.f64() as f32)))
+            })
+            .collect();
+        Ok((px, count, (ms(t0, t1), ms(t1, Instant::now()))))
+    });
+    // The workers above cannot fail.
+    let (frame, rays, degenerate, phase) = assemble(scene, done.unwrap_or_default());
     (frame, rays, tiles.len(), degenerate, phase)
 }

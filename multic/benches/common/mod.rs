@@ -23,3 +23,4 @@ mod w {
 pub use w::{D, F, I};
 
 pub mod raysphere;
+pub mod stencil;
