@@ -9,7 +9,9 @@
 //! experiments.
 #![deny(missing_docs)]
 
+pub mod chart;
 pub mod csg;
+pub mod experiment;
 pub mod geom;
 pub mod lang;
 pub mod math;

@@ -20,6 +20,8 @@ struct Cli {
 enum Cmd {
     /// Render a scene (the built-in one when no file is given) to a PNG.
     Render(RenderArgs),
+    /// Run the paper's experiments (and a tile sweep): CSV, a Markdown report and PNG charts.
+    Experiment(ExperimentArgs),
     /// Generate a scene file.
     Gen {
         #[command(subcommand)]
@@ -50,6 +52,42 @@ struct SpheresArgs {
     /// Output scene file (.csg).
     #[arg(short, long)]
     output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct ExperimentArgs {
+    /// Which experiment.
+    #[arg(value_enum)]
+    which: WhichArg,
+    /// Directory for runs.csv, summary.csv, REPORT.md and the charts (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// A small plan of the same shape (seconds, not minutes): for CI and a first look.
+    #[arg(long)]
+    quick: bool,
+    /// Timed repetitions of every render (default: 5, or 2 with --quick).
+    #[arg(long)]
+    reps: Option<usize>,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Seed of the random scenes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum WhichArg {
+    /// Time against the number of objects (the paper's figure 1).
+    Objects,
+    /// Time against the occupied area (figure 2).
+    Occupancy,
+    /// Time against the image size (figure 3).
+    Size,
+    /// Time against the tile size (not in the paper).
+    Tiles,
+    /// All four.
+    All,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -113,6 +151,7 @@ fn main() -> ExitCode {
     let result = match cli.cmd {
         Cmd::Render(a) => run_render(&a),
         Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
+        Cmd::Experiment(a) => run_experiment(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -187,6 +226,83 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
+    use raytrace::experiment::{self, Which};
+    let which: Vec<Which> = match a.which {
+        WhichArg::Objects => vec![Which::Objects],
+        WhichArg::Occupancy => vec![Which::Occupancy],
+        WhichArg::Size => vec![Which::Size],
+        WhichArg::Tiles => vec![Which::Tiles],
+        WhichArg::All => Which::ALL.to_vec(),
+    };
+    let mut plan = if a.quick { experiment::Plan::quick() } else { experiment::Plan::paper() };
+    if let Some(r) = a.reps {
+        plan.reps = r;
+    }
+    if a.threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
+    plan.threads = a.threads;
+    plan.seed = a.seed;
+    plan.check()?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(format!("{}: exists and is not a directory", a.out.display()));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let info = multic::isa();
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    println!("lanes: {info}; {threads} threads; {} settings", plan.configs(&which).len());
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("[{bar:40}] {pos}/{len} renders {elapsed} (eta {eta}) {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let outcome = experiment::run(&plan, &which, &mut |done, total, msg| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        bar.set_message(msg.to_string());
+    })?;
+    bar.finish_and_clear();
+    let file = |name: &str| a.out.join(name);
+    write_atomic(&file("runs.csv"), experiment::runs_csv(&outcome).as_bytes())?;
+    write_atomic(&file("summary.csv"), experiment::summary_csv(&outcome).as_bytes())?;
+    let mut charts = Vec::new();
+    let mut notes = Vec::new();
+    for &w in &which {
+        let chart = experiment::chart(&outcome, w);
+        match chart.png() {
+            Ok(png) => {
+                let name = format!("{}.png", w.name());
+                write_atomic(&file(&name), &png)?;
+                charts.push((w, name));
+            }
+            Err(e) => {
+                // Without a font the chart is still drawn, as SVG (its text left to the viewer).
+                let name = format!("{}.svg", w.name());
+                write_atomic(&file(&name), chart.svg()?.as_bytes())?;
+                notes.push(format!("{name} instead of a PNG: {e}"));
+                charts.push((w, name));
+            }
+        }
+    }
+    let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);
+    let report = experiment::markdown(&outcome, &machine, &charts);
+    write_atomic(&file("REPORT.md"), report.as_bytes())?;
+    println!("{report}");
+    for n in notes {
+        println!("note: {n}");
+    }
+    println!("wrote {}", a.out.display());
+    if outcome.mismatches.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} renders differed from the homogeneous technique's image (listed in REPORT.md)",
+            outcome.mismatches.len()
+        ))
+    }
 }
 
 fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {

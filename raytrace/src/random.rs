@@ -27,6 +27,11 @@ impl Rng {
 /// The fraction of pixels whose primary ray hits an object, traced in f32 as the fast
 /// techniques do.
 pub fn occupancy(scene: &Scene) -> f64 {
+    // The SIMD phase gives the scalar tracer's ids bit for bit, an order of magnitude sooner.
+    let compiled = crate::scene::Compiled::<f32>::new(scene);
+    if let Ok(Some(p)) = crate::simd::primary(&compiled, None, 32) {
+        return p.ids.as_slice().iter().filter(|&&i| i >= 0).count() as f64 / p.ids.as_slice().len() as f64;
+    }
     let tracer = Tracer::<f32>::new(scene, Limits { max_depth: 0, threshold: 0.0 });
     let (w, h) = (scene.camera.width, scene.camera.height);
     let mut count = RayCount::default();

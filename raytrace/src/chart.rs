@@ -1,0 +1,225 @@
+//! Line charts for the experiments, in the manner of the paper's figures: the time of each
+//! technique against one parameter, beside the heterogeneous technique's advantage with the
+//! paper's figures marked.
+//!
+//! Drawn with `plotters` into an RGB buffer and encoded with `image`. Text needs a TrueType font;
+//! [`find_font`] looks for one in the usual system places (or `RAYTRACE_FONT`). Without one,
+//! [`Chart::svg`] still draws the chart, with its text left to the viewer.
+
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One line of a panel: a name and its points.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// `(x, y)` points in x order.
+    pub points: Vec<(f64, f64)>,
+    /// Drawn dashed with hollow markers (the paper's figures) rather than solid.
+    pub dashed: bool,
+    /// Index into the palette, so a technique has one colour in both panels.
+    pub colour: usize,
+}
+
+/// A chart of two panels sharing an x axis.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Title over both panels.
+    pub title: String,
+    /// Label of the x axis.
+    pub x_label: String,
+    /// Left panel: time of each technique.
+    pub left: (String, Vec<Series>),
+    /// Right panel: advantage over the homogeneous technique.
+    pub right: (String, Vec<Series>),
+}
+
+const SIZE: (u32, u32) = (1100, 440);
+const COLOURS: [RGBColor; 5] =
+    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(0, 0, 0), RGBColor(148, 103, 189)];
+
+/// Places a TrueType font usually lives, tried in order after `RAYTRACE_FONT`.
+const FONT_PATHS: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/liberation-sans/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "C:\\Windows\\Fonts\\arial.ttf",
+];
+
+/// Registers a system font for chart text, once; the path used, or why none could be used.
+///
+/// # Errors
+/// When no font is found or none parses.
+pub fn find_font() -> Result<&'static str, String> {
+    static FONT: OnceLock<Result<String, String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let env = std::env::var("RAYTRACE_FONT").ok();
+        let candidates = env.iter().map(String::as_str).chain(FONT_PATHS.iter().copied());
+        let mut tried = Vec::new();
+        for path in candidates {
+            let Ok(bytes) = std::fs::read(path) else {
+                tried.push(path.to_string());
+                continue;
+            };
+            // plotters keeps the font for the life of the process.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            match plotters::style::register_font("sans-serif", FontStyle::Normal, bytes) {
+                Ok(()) => return Ok(path.to_string()),
+                Err(_) => tried.push(format!("{path} (not a usable TrueType font)")),
+            }
+        }
+        Err(format!("no TrueType font for chart text; set RAYTRACE_FONT to one (tried {})", tried.join(", ")))
+    })
+    .as_ref()
+    .map(String::as_str)
+    .map_err(Clone::clone)
+}
+
+impl Chart {
+    /// The chart as PNG bytes.
+    ///
+    /// # Errors
+    /// When no font is available ([`find_font`]) or drawing fails.
+    pub fn png(&self) -> Result<Vec<u8>, String> {
+        find_font()?;
+        let (w, h) = SIZE;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
+            self.draw(&root)?;
+        }
+        let img = image::RgbImage::from_raw(w, h, buf).ok_or("chart buffer has the wrong size")?;
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| format!("PNG encoding: {e}"))?;
+        Ok(out.into_inner())
+    }
+
+    /// The chart as an SVG document (text drawn by the viewer; no font needed here).
+    ///
+    /// # Errors
+    /// When drawing fails.
+    pub fn svg(&self) -> Result<String, String> {
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
+            self.draw(&root)?;
+        }
+        Ok(s)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("drawing a chart: {e}");
+        root.fill(&WHITE).map_err(err)?;
+        let root = root.titled(&self.title, ("sans-serif", 22)).map_err(err)?;
+        let (l, r) = root.split_horizontally(SIZE.0 / 2);
+        panel(&l, &self.x_label, &self.left.0, &self.left.1).map_err(err)?;
+        panel(&r, &self.x_label, &self.right.0, &self.right.1).map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
+/// The range `lo..hi` padded by 5% each side (or by 1 when flat).
+fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
+    (lo - pad)..(hi + pad)
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let all = || series.iter().flat_map(|s| s.points.iter().copied());
+    let (x0, x1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = all().fold((0.0_f64, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (x0, x1, y1) = if x0.is_finite() { (x0, x1, y1) } else { (0.0, 1.0, 1.0) };
+    // Headroom above the data for the legend.
+    let top = y1 + 0.3 * (y1 - y0.min(0.0)).max(1e-9);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(padded(x0, x1), 0.0_f64.min(y0)..top)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| if top >= 10.0 { format!("{y:.0}") } else { format!("{y:.2}") })
+        .draw()?;
+    for s in series {
+        let c = COLOURS[s.colour % COLOURS.len()];
+        let style = ShapeStyle { color: c.to_rgba(), filled: false, stroke_width: 2 };
+        let pts = s.points.clone();
+        if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 6, style))?;
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, style)))?;
+        } else {
+            chart.draw_series(LineSeries::new(pts.clone(), style))?;
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
+        }
+        let dashed = s.dashed;
+        chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?.label(&s.name).legend(move |(x, y)| {
+            let e = if dashed { 4 } else { 10 };
+            PathElement::new(vec![(x, y), (x + e, y), (x + 2 * e, y)], style)
+        });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Chart {
+        let s = |name: &str, k: f64, dashed| Series {
+            colour: usize::from(dashed),
+            name: name.into(),
+            points: (1..=5).map(|i| (10.0 * i as f64, k * i as f64)).collect(),
+            dashed,
+        };
+        Chart {
+            title: "sample".into(),
+            x_label: "objects".into(),
+            left: ("time (ms)".into(), vec![s("a", 2.0, false), s("b", 1.0, false)]),
+            right: ("advantage (%)".into(), vec![s("ours", 10.0, false), s("paper", 5.0, true)]),
+        }
+    }
+
+    #[test]
+    fn svg_has_the_labels() {
+        let svg = sample().svg().unwrap();
+        for text in ["sample", "objects", "time (ms)", "advantage (%)", "paper"] {
+            assert!(svg.contains(text), "{text} missing from the SVG");
+        }
+    }
+
+    #[test]
+    fn png_decodes_to_the_chart_size_when_a_font_exists() {
+        match sample().png() {
+            Ok(bytes) => {
+                let img = image::load_from_memory(&bytes).unwrap();
+                assert_eq!((img.width(), img.height()), SIZE);
+            }
+            // No font on this machine: the error says how to give one.
+            Err(e) => assert!(e.contains("RAYTRACE_FONT"), "{e}"),
+        }
+    }
+}

@@ -1,0 +1,728 @@
+//! The paper's experiments (its section 5), reproduced: random-sphere scenes over the number of
+//! objects, the occupied area and the image size, with 32 x 32 tiles, plus a sweep of the tile
+//! size; every technique side by side on the same scenes, several repetitions, medians.
+//!
+//! One plan covers them all: the objects and occupancy experiments share the `size` x `size`
+//! scenes (every object count at every occupancy), the size experiment adds the other sizes, and
+//! the tile sweep re-renders some of the same scenes with other tiles. Each scene is rendered
+//! once by every technique before timing (a warm-up that also checks that all techniques give
+//! the same image, bit for bit), then `reps` times per technique in a rotating order, so no
+//! technique always runs first.
+//!
+//! The advantage of a technique is `1 - T / T_homogeneous`, the fraction of the homogeneous
+//! technique's time it saves (the paper's percentages); where an experiment averages over
+//! scenes, it averages the median times first and takes the advantage of the averages.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use crate::chart::{Chart, Series};
+use crate::render::{Frame, Options, Technique, render};
+use crate::scene::Scene;
+use crate::trace::Limits;
+
+/// One of the experiments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Which {
+    /// Figure 1: time against the number of objects, `size` x `size`, averaged over occupancies.
+    Objects,
+    /// Figure 2: time against the occupied area, `size` x `size`, averaged over object counts.
+    Occupancy,
+    /// Figure 3: time against the image side, averaged over object counts and occupancies.
+    Size,
+    /// Not in the paper (it fixed 32 x 32): time against the tile side.
+    Tiles,
+}
+
+impl Which {
+    /// Every experiment.
+    pub const ALL: [Which; 4] = [Which::Objects, Which::Occupancy, Which::Size, Which::Tiles];
+
+    /// The name the CLI and the outputs use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Which::Objects => "objects",
+            Which::Occupancy => "occupancy",
+            Which::Size => "size",
+            Which::Tiles => "tiles",
+        }
+    }
+
+    /// The paper's advantage of the heterogeneous technique (percent) at the ends of its range,
+    /// keyed by the experiment's x value; the paper gives no others in its text.
+    pub fn paper(self) -> &'static [(f64, f64)] {
+        match self {
+            Which::Objects => &[(10.0, 10.0), (50.0, 23.0)],
+            Which::Occupancy => &[(20.0, 17.0), (80.0, 12.0)],
+            Which::Size => &[(192.0, 11.0), (384.0, 17.0)],
+            Which::Tiles => &[],
+        }
+    }
+
+    fn x_label(self) -> &'static str {
+        match self {
+            Which::Objects => "objects",
+            Which::Occupancy => "occupancy (%)",
+            Which::Size => "image side (pixels)",
+            Which::Tiles => "tile side (pixels)",
+        }
+    }
+}
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Image sides of the size experiment.
+    pub sizes: Vec<usize>,
+    /// Object counts.
+    pub counts: Vec<usize>,
+    /// Target occupancies (fractions).
+    pub occupancies: Vec<f64>,
+    /// Image side of the objects, occupancy and tiles experiments.
+    pub size: usize,
+    /// Tile side of the paper's experiments.
+    pub tile: usize,
+    /// Tile sides of the tile sweep.
+    pub tile_sweep: Vec<usize>,
+    /// Object counts of the tile sweep (at every occupancy).
+    pub tile_counts: Vec<usize>,
+    /// Timed repetitions of each render.
+    pub reps: usize,
+    /// Seed of the scene generator (each scene's own seed is derived from it).
+    pub seed: u64,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+    /// Techniques to compare; the first is the baseline of the advantages and of the image
+    /// check, and must be the homogeneous one.
+    pub techniques: Vec<Technique>,
+    /// Ray-tree limits.
+    pub limits: Limits,
+}
+
+impl Plan {
+    /// The paper's parameters: 384 x 384 with 10..50 spheres at 20/50/80%, sides 192..384,
+    /// 32 x 32 tiles; a sweep of 8..128 tiles; five repetitions.
+    pub fn paper() -> Plan {
+        Plan {
+            sizes: vec![192, 256, 320, 384],
+            counts: vec![10, 20, 30, 40, 50],
+            occupancies: vec![0.2, 0.5, 0.8],
+            size: 384,
+            tile: 32,
+            tile_sweep: vec![8, 16, 32, 64, 128],
+            tile_counts: vec![10, 30, 50],
+            reps: 5,
+            seed: 1,
+            threads: None,
+            techniques: vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd],
+            limits: Limits::default(),
+        }
+    }
+
+    /// A small plan of the same shape that runs in seconds (for CI and a first look).
+    pub fn quick() -> Plan {
+        Plan {
+            sizes: vec![64, 96],
+            counts: vec![4, 12],
+            occupancies: vec![0.2, 0.8],
+            size: 96,
+            tile: 32,
+            tile_sweep: vec![16, 32],
+            tile_counts: vec![12],
+            reps: 2,
+            ..Plan::paper()
+        }
+    }
+
+    /// The renders the experiments need, each once, in a stable order.
+    pub fn configs(&self, which: &[Which]) -> Vec<Config> {
+        let mut out = std::collections::BTreeSet::new();
+        let occs = 0..self.occupancies.len();
+        for &w in which {
+            match w {
+                Which::Objects | Which::Occupancy => {
+                    for &count in &self.counts {
+                        out.extend(occs.clone().map(|occ| Config { size: self.size, count, occ, tile: self.tile }));
+                    }
+                }
+                Which::Size => {
+                    for &size in &self.sizes {
+                        for &count in &self.counts {
+                            out.extend(occs.clone().map(|occ| Config { size, count, occ, tile: self.tile }));
+                        }
+                    }
+                }
+                Which::Tiles => {
+                    for &tile in &self.tile_sweep {
+                        for &count in &self.tile_counts {
+                            out.extend(occs.clone().map(|occ| Config { size: self.size, count, occ, tile }));
+                        }
+                    }
+                }
+            }
+        }
+        out.into_iter().collect()
+    }
+
+    /// Refuses plans that cannot run.
+    ///
+    /// # Errors
+    /// Empty lists, zero sizes or repetitions, occupancies outside (0, 1), or a first technique
+    /// that is not the homogeneous one.
+    pub fn check(&self) -> Result<(), String> {
+        if self.sizes.is_empty() || self.counts.is_empty() || self.occupancies.is_empty() {
+            return Err("the plan needs at least one size, object count and occupancy".into());
+        }
+        if self.tile_sweep.is_empty() || self.tile_counts.is_empty() {
+            return Err("the tile sweep needs at least one tile side and object count".into());
+        }
+        if self.reps == 0 {
+            return Err("--reps must be at least 1".into());
+        }
+        if let Some(t) = self.tile_sweep.iter().chain([&self.tile]).find(|&&t| t == 0) {
+            return Err(format!("tile side {t} must be at least 1"));
+        }
+        if let Some(o) = self.occupancies.iter().find(|o| !(**o > 0.0 && **o < 1.0)) {
+            return Err(format!("occupancy {o} must be strictly between 0 and 1"));
+        }
+        if self.techniques.first() != Some(&Technique::Homogeneous) {
+            return Err("the first technique must be the homogeneous one (the baseline)".into());
+        }
+        Ok(())
+    }
+
+    fn scene_seed(&self, count: usize, occ: usize) -> u64 {
+        self.seed.wrapping_mul(1_000_003).wrapping_add(1000 * count as u64 + occ as u64)
+    }
+}
+
+/// One render setting: image side, object count, occupancy (an index into the plan's list) and
+/// tile side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Config {
+    /// Image side.
+    pub size: usize,
+    /// Spheres.
+    pub count: usize,
+    /// Index into [`Plan::occupancies`].
+    pub occ: usize,
+    /// Tile side.
+    pub tile: usize,
+}
+
+/// One timed render.
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    /// Its setting.
+    pub config: Config,
+    /// The occupancy the scene reached.
+    pub occupancy: f64,
+    /// The technique.
+    pub technique: Technique,
+    /// Repetition number.
+    pub rep: usize,
+    /// Wall time, ms.
+    pub total_ms: f64,
+    /// Primary phase, ms (as [`crate::render::Stats`]).
+    pub primary_ms: f64,
+    /// Secondary phase, ms.
+    pub secondary_ms: f64,
+    /// Tiles in the image.
+    pub tiles: usize,
+    /// Tiles no primary ray hits.
+    pub degenerate: usize,
+}
+
+/// A technique whose image differed from the baseline's.
+#[derive(Clone, Debug)]
+pub struct Mismatch {
+    /// Where.
+    pub config: Config,
+    /// Which technique.
+    pub technique: Technique,
+    /// Pixels whose colour, id or depth differ in any bit.
+    pub pixels: usize,
+}
+
+/// Everything a run measured.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The plan it ran.
+    pub plan: Plan,
+    /// The experiments it ran.
+    pub which: Vec<Which>,
+    /// Every timed render.
+    pub runs: Vec<Measurement>,
+    /// Every image that differed from the homogeneous technique's (none expected).
+    pub mismatches: Vec<Mismatch>,
+    /// Settings compared for the image check.
+    pub checked: usize,
+}
+
+/// Progress as a run goes: renders done, renders in all, and what is happening.
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
+
+/// Runs the experiments of `which` under `plan`.
+///
+/// # Errors
+/// A plan that [`Plan::check`] refuses, a scene that cannot reach its occupancy, or a failing
+/// render.
+pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outcome, String> {
+    plan.check()?;
+    let configs = plan.configs(which);
+    let per_config = plan.techniques.len() * (plan.reps + 1);
+    let total = configs.len() * per_config;
+    let mut scenes: BTreeMap<(usize, usize, usize), (Scene, f64)> = BTreeMap::new();
+    let mut out = Outcome {
+        plan: plan.clone(),
+        which: which.to_vec(),
+        runs: Vec::new(),
+        mismatches: Vec::new(),
+        checked: 0,
+    };
+    for (i, c) in configs.iter().enumerate() {
+        let done = i * per_config;
+        let key = (c.size, c.count, c.occ);
+        if !scenes.contains_key(&key) {
+            let target = plan.occupancies[c.occ];
+            progress(done, total, &format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target));
+            let made = crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?;
+            scenes.insert(key, made);
+        }
+        let (scene, occupancy) = &scenes[&key];
+        let opts = |technique| Options { technique, tile: c.tile, threads: plan.threads, limits: plan.limits };
+        let label = format!("{}x{}, {} spheres, {:.0}%, tile {}", c.size, c.size, c.count, 100.0 * occupancy, c.tile);
+        progress(done, total, &label);
+        // Warm-up and image check.
+        let mut baseline: Option<Frame> = None;
+        for (k, &t) in plan.techniques.iter().enumerate() {
+            let (frame, _) = render(scene, &opts(t))?;
+            match &baseline {
+                None => baseline = Some(frame),
+                Some(b) => {
+                    let pixels = differing_pixels(b, &frame);
+                    if pixels > 0 {
+                        out.mismatches.push(Mismatch { config: *c, technique: t, pixels });
+                    }
+                }
+            }
+            progress(done + k + 1, total, &label);
+        }
+        out.checked += 1;
+        let n = plan.techniques.len();
+        for rep in 0..plan.reps {
+            for k in 0..n {
+                let technique = plan.techniques[(k + rep) % n];
+                let (_, s) = render(scene, &opts(technique))?;
+                out.runs.push(Measurement {
+                    config: *c,
+                    occupancy: *occupancy,
+                    technique,
+                    rep,
+                    total_ms: s.time_total_ms,
+                    primary_ms: s.time_primary_ms,
+                    secondary_ms: s.time_secondary_ms,
+                    tiles: s.tiles_total,
+                    degenerate: s.tiles_degenerate,
+                });
+                progress(done + n * (rep + 1) + k + 1, total, &label);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Pixels whose colour, object id or depth differ in any bit.
+pub fn differing_pixels(a: &Frame, b: &Frame) -> usize {
+    if (a.width, a.height) != (b.width, b.height) {
+        return a.width * a.height;
+    }
+    let bits = |c: &[f32; 3]| c.map(f32::to_bits);
+    (0..a.rgb.len())
+        .filter(|&i| {
+            bits(&a.rgb[i]) != bits(&b.rgb[i])
+                || a.ids[i] != b.ids[i]
+                || a.depth[i].to_bits() != b.depth[i].to_bits()
+        })
+        .count()
+}
+
+/// The median of some values (the mean of the middle two for an even count).
+pub fn median(xs: &[f64]) -> f64 {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => v[n / 2],
+        _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// The medians of one setting and technique.
+#[derive(Clone, Copy, Debug)]
+pub struct Cell {
+    /// Median wall time, ms.
+    pub total_ms: f64,
+    /// Median primary phase, ms.
+    pub primary_ms: f64,
+    /// Median secondary phase, ms.
+    pub secondary_ms: f64,
+    /// Fastest and slowest repetitions, ms.
+    pub range_ms: (f64, f64),
+}
+
+impl Outcome {
+    /// Medians per setting and technique.
+    pub fn cells(&self) -> BTreeMap<(Config, usize), Cell> {
+        let mut groups: BTreeMap<(Config, usize), Vec<&Measurement>> = BTreeMap::new();
+        for m in &self.runs {
+            let t = self.plan.techniques.iter().position(|&t| t == m.technique).unwrap_or(0);
+            groups.entry((m.config, t)).or_default().push(m);
+        }
+        groups
+            .into_iter()
+            .map(|(k, ms)| {
+                let col = |f: fn(&Measurement) -> f64| median(&ms.iter().map(|m| f(m)).collect::<Vec<_>>());
+                let totals = ms.iter().map(|m| m.total_ms);
+                let range = (totals.clone().fold(f64::INFINITY, f64::min), totals.fold(0.0, f64::max));
+                let cell = Cell {
+                    total_ms: col(|m| m.total_ms),
+                    primary_ms: col(|m| m.primary_ms),
+                    secondary_ms: col(|m| m.secondary_ms),
+                    range_ms: range,
+                };
+                (k, cell)
+            })
+            .collect()
+    }
+
+    /// The settings of an experiment, each with its x value.
+    fn points(&self, w: Which) -> Vec<(Config, f64)> {
+        let p = &self.plan;
+        self.plan
+            .configs(&[w])
+            .into_iter()
+            .map(|c| {
+                let x = match w {
+                    Which::Objects => c.count as f64,
+                    Which::Occupancy => (100.0 * p.occupancies[c.occ]).round(),
+                    Which::Size => c.size as f64,
+                    Which::Tiles => c.tile as f64,
+                };
+                (c, x)
+            })
+            .collect()
+    }
+
+    /// One experiment's rows: each x value with every technique's mean (over the settings at
+    /// that x) of median times, ms.
+    pub fn rows(&self, w: Which) -> Vec<Row> {
+        let cells = self.cells();
+        let mut by_x: BTreeMap<u64, (f64, Vec<Config>)> = BTreeMap::new();
+        for (c, x) in self.points(w) {
+            by_x.entry(x.to_bits()).or_insert((x, Vec::new())).1.push(c);
+        }
+        let mut rows: Vec<Row> = by_x
+            .into_values()
+            .map(|(x, configs)| {
+                let mean = |t: usize, f: fn(&Cell) -> f64| {
+                    let v: Vec<f64> = configs.iter().filter_map(|c| cells.get(&(*c, t)).map(f)).collect();
+                    v.iter().sum::<f64>() / v.len() as f64
+                };
+                let n = self.plan.techniques.len();
+                let wins = (1..n)
+                    .map(|t| {
+                        configs
+                            .iter()
+                            .filter(|c| match (cells.get(&(**c, t)), cells.get(&(**c, 0))) {
+                                (Some(a), Some(b)) => a.total_ms < b.total_ms,
+                                _ => false,
+                            })
+                            .count()
+                    })
+                    .collect();
+                Row {
+                    x,
+                    total_ms: (0..n).map(|t| mean(t, |c| c.total_ms)).collect(),
+                    primary_ms: (0..n).map(|t| mean(t, |c| c.primary_ms)).collect(),
+                    secondary_ms: (0..n).map(|t| mean(t, |c| c.secondary_ms)).collect(),
+                    wins,
+                    settings: configs.len(),
+                    degenerate: {
+                        let ds: Vec<f64> = configs
+                            .iter()
+                            .filter_map(|c| {
+                                self.runs.iter().find(|m| m.config == *c).map(|m| m.degenerate as f64 / m.tiles as f64)
+                            })
+                            .collect();
+                        ds.iter().sum::<f64>() / ds.len() as f64
+                    },
+                }
+            })
+            .collect();
+        rows.sort_by(|a, b| a.x.total_cmp(&b.x));
+        rows
+    }
+}
+
+/// One x value of an experiment.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// The experiment's parameter.
+    pub x: f64,
+    /// Per technique (plan order), the mean of median wall times, ms.
+    pub total_ms: Vec<f64>,
+    /// Per technique, the mean of median primary-phase times, ms.
+    pub primary_ms: Vec<f64>,
+    /// Per technique, the mean of median secondary-phase times, ms.
+    pub secondary_ms: Vec<f64>,
+    /// Per technique after the first, the settings where its median beats the baseline's.
+    pub wins: Vec<usize>,
+    /// Settings averaged.
+    pub settings: usize,
+    /// Mean fraction of degenerate tiles.
+    pub degenerate: f64,
+}
+
+impl Row {
+    /// Technique `t`'s advantage over the baseline, percent.
+    pub fn advantage(&self, t: usize) -> f64 {
+        100.0 * (1.0 - self.total_ms[t] / self.total_ms[0])
+    }
+}
+
+/// Every timed render, one per line.
+pub fn runs_csv(o: &Outcome) -> String {
+    let mut s = String::from(
+        "size,objects,occupancy_target,occupancy,tile,technique,rep,total_ms,primary_ms,secondary_ms,tiles,degenerate_tiles\n",
+    );
+    for m in &o.runs {
+        let c = m.config;
+        let _ = writeln!(
+            s,
+            "{},{},{},{:.4},{},{},{},{:.3},{:.3},{:.3},{},{}",
+            c.size,
+            c.count,
+            o.plan.occupancies[c.occ],
+            m.occupancy,
+            c.tile,
+            m.technique.name(),
+            m.rep,
+            m.total_ms,
+            m.primary_ms,
+            m.secondary_ms,
+            m.tiles,
+            m.degenerate
+        );
+    }
+    s
+}
+
+/// Each experiment's rows: x, every technique's time, and the advantages.
+pub fn summary_csv(o: &Outcome) -> String {
+    let names: Vec<&str> = o.plan.techniques.iter().map(|t| t.name()).collect();
+    let mut s = String::from("experiment,x,settings,degenerate_fraction");
+    for n in &names {
+        let _ = write!(s, ",{n}_ms,{n}_primary_ms,{n}_secondary_ms");
+    }
+    for n in &names[1..] {
+        let _ = write!(s, ",{n}_advantage_pct,{n}_wins");
+    }
+    s.push('\n');
+    for &w in &o.which {
+        for r in o.rows(w) {
+            let _ = write!(s, "{},{},{},{:.4}", w.name(), r.x, r.settings, r.degenerate);
+            for t in 0..names.len() {
+                let _ = write!(s, ",{:.3},{:.3},{:.3}", r.total_ms[t], r.primary_ms[t], r.secondary_ms[t]);
+            }
+            for t in 1..names.len() {
+                let _ = write!(s, ",{:.2},{}", r.advantage(t), r.wins[t - 1]);
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// The report: a table per experiment with the paper's advantages beside ours.
+pub fn markdown(o: &Outcome, machine: &str, charts: &[(Which, String)]) -> String {
+    let p = &o.plan;
+    let names: Vec<&str> = p.techniques.iter().map(|t| t.name()).collect();
+    let hetero = p.techniques.iter().position(|&t| t == Technique::Heterogeneous);
+    let mut s = String::new();
+    let _ = writeln!(s, "# The paper's experiments, reproduced\n");
+    let _ = writeln!(
+        s,
+        "{machine}; {} timed repetitions of every render after a warm-up, medians; times in ms, wall \
+         clock of the whole render (primary and secondary phases); advantage = 1 - T / T(homogeneous), \
+         from the times averaged over the settings of each row.\n",
+        p.reps
+    );
+    if o.mismatches.is_empty() {
+        let _ = writeln!(
+            s,
+            "Every technique gave the homogeneous technique's image, bit for bit, on all {} settings.\n",
+            o.checked
+        );
+    } else {
+        let _ = writeln!(s, "**Images differing from the homogeneous technique's:**\n");
+        for m in &o.mismatches {
+            let c = m.config;
+            let _ = writeln!(
+                s,
+                "- {} at {}x{}, {} spheres, occupancy {}, tile {}: {} pixels",
+                m.technique.name(),
+                c.size,
+                c.size,
+                c.count,
+                p.occupancies[c.occ],
+                c.tile,
+                m.pixels
+            );
+        }
+        s.push('\n');
+    }
+    for &w in &o.which {
+        let rows = o.rows(w);
+        let occs: Vec<String> = p.occupancies.iter().map(|o| format!("{:.0}%", 100.0 * o)).collect();
+        let counts: Vec<String> = p.counts.iter().map(ToString::to_string).collect();
+        let tcounts: Vec<String> = p.tile_counts.iter().map(ToString::to_string).collect();
+        let what = match w {
+            Which::Objects => format!(
+                "## Objects (the paper's figure 1)\n\n{0}x{0} images, {1}x{1} tiles, each row averaged over occupancies {2}.",
+                p.size,
+                p.tile,
+                occs.join(", ")
+            ),
+            Which::Occupancy => format!(
+                "## Occupied area (figure 2)\n\n{0}x{0} images, {1}x{1} tiles, each row averaged over {2} spheres.",
+                p.size,
+                p.tile,
+                counts.join(", ")
+            ),
+            Which::Size => format!(
+                "## Image size (figure 3)\n\n{0}x{0} tiles, each row averaged over {1} spheres at occupancies {2}.",
+                p.tile,
+                counts.join(", "),
+                occs.join(", ")
+            ),
+            Which::Tiles => format!(
+                "## Tile size (not in the paper, which fixed 32x32)\n\n{0}x{0} images, each row averaged over {1} spheres at occupancies {2}.",
+                p.size,
+                tcounts.join(", "),
+                occs.join(", ")
+            ),
+        };
+        let _ = writeln!(s, "{what}\n");
+        let _ = write!(s, "| {} | degenerate tiles |", w.x_label());
+        for n in &names {
+            let _ = write!(s, " {n} |");
+        }
+        if hetero.is_some() {
+            let _ = write!(s, " SIMD phase |");
+        }
+        for n in &names[1..] {
+            let _ = write!(s, " advantage, {n} |");
+        }
+        let _ = writeln!(s, " paper (heterogeneous) |");
+        let _ = writeln!(s, "|---:|---:|{}", "---:|".repeat(2 * names.len() + usize::from(hetero.is_some())));
+        let paper = w.paper();
+        for r in &rows {
+            let _ = write!(s, "| {} | {:.0}% |", r.x, 100.0 * r.degenerate);
+            for t in 0..names.len() {
+                let _ = write!(s, " {:.2} |", r.total_ms[t]);
+            }
+            if let Some(h) = hetero {
+                let _ = write!(s, " {:.2} |", r.primary_ms[h]);
+            }
+            for t in 1..names.len() {
+                let _ = write!(s, " {:.0}% ({}/{} won) |", r.advantage(t), r.wins[t - 1], r.settings);
+            }
+            match paper.iter().find(|(x, _)| *x == r.x) {
+                Some((_, a)) => {
+                    let _ = writeln!(s, " {a:.0}% |");
+                }
+                None => {
+                    let _ = writeln!(s, " |");
+                }
+            }
+        }
+        if let Some((_, file)) = charts.iter().find(|(c, _)| *c == w) {
+            let _ = writeln!(s, "\n![{}]({file})", w.name());
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// One experiment's chart: each technique's time on the left; on the right, the advantage of
+/// every other technique with the paper's figures dashed.
+pub fn chart(o: &Outcome, w: Which) -> Chart {
+    let rows = o.rows(w);
+    let names: Vec<&str> = o.plan.techniques.iter().map(|t| t.name()).collect();
+    let line = |name: String, colour, f: &dyn Fn(&Row) -> f64| Series {
+        name,
+        colour,
+        points: rows.iter().map(|r| (r.x, f(r))).collect(),
+        dashed: false,
+    };
+    let times = (0..names.len()).map(|t| line(names[t].to_string(), t, &|r| r.total_ms[t])).collect();
+    let mut adv: Vec<Series> =
+        (1..names.len()).map(|t| line(format!("{}, ours", names[t]), t, &|r| r.advantage(t))).collect();
+    if !w.paper().is_empty() {
+        adv.push(Series {
+            name: "heterogeneous, paper".into(),
+            points: w.paper().to_vec(),
+            dashed: true,
+            colour: 3,
+        });
+    }
+    Chart {
+        title: format!("{}: time and advantage over the homogeneous technique", w.name()),
+        x_label: w.x_label().into(),
+        left: ("time (ms)".into(), times),
+        right: ("advantage (%)".into(), adv),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn medians() {
+        for (xs, m) in [(&[3.0, 1.0, 2.0][..], 2.0), (&[4.0, 1.0, 3.0, 2.0], 2.5), (&[5.0], 5.0)] {
+            assert_eq!(median(xs), m);
+        }
+        assert!(median(&[]).is_nan());
+    }
+
+    #[test]
+    fn the_paper_plan_has_the_papers_settings() {
+        let p = Plan::paper();
+        // 5 counts x 3 occupancies at 384; the size experiment adds 3 more sides; the sweep adds
+        // 4 more tiles x 3 counts x 3 occupancies.
+        assert_eq!(p.configs(&[Which::Objects]).len(), 15);
+        assert_eq!(p.configs(&[Which::Objects, Which::Occupancy]).len(), 15);
+        assert_eq!(p.configs(&[Which::Size]).len(), 60);
+        assert_eq!(p.configs(&Which::ALL).len(), 60 + 4 * 9);
+    }
+
+    #[test]
+    fn bad_plans_are_refused() {
+        let cases: [(&str, fn(&mut Plan)); 5] = [
+            ("reps", |p| p.reps = 0),
+            ("occupancy", |p| p.occupancies = vec![1.0]),
+            ("tile", |p| p.tile_sweep = vec![0]),
+            ("first technique", |p| p.techniques = vec![Technique::Heterogeneous]),
+            ("at least one", |p| p.counts.clear()),
+        ];
+        for (what, f) in cases {
+            let mut p = Plan::quick();
+            f(&mut p);
+            let e = p.check().unwrap_err();
+            assert!(e.contains(what), "{what}: {e}");
+        }
+    }
+}
