@@ -122,3 +122,46 @@ fn bad_scenes_fail_with_diagnostics_and_write_nothing() {
         );
     }
 }
+
+#[test]
+fn quick_experiment_writes_every_output_and_checks_the_images() {
+    let d = tmpdir("experiment");
+    let out = bin().args(["experiment", "all", "--quick", "--reps", "1", "--out"]).arg(&d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(d.join("REPORT.md")).unwrap();
+    assert!(report.contains("bit for bit"), "{report}");
+    for section in ["## Objects", "## Occupied area", "## Image size", "## Tile size"] {
+        assert!(report.contains(section), "{section} missing:\n{report}");
+    }
+    // One row per render: 10 settings x 3 techniques x 1 repetition.
+    let runs = std::fs::read_to_string(d.join("runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 10 * 3, "{runs}");
+    let summary = std::fs::read_to_string(d.join("summary.csv")).unwrap();
+    assert!(summary.starts_with("experiment,x,"), "{summary}");
+    // Two object counts, two occupancies, two sizes, two tiles.
+    assert_eq!(summary.lines().count(), 1 + 4 * 2, "{summary}");
+    for chart in ["objects", "occupancy", "size", "tiles"] {
+        let png = d.join(format!("{chart}.png"));
+        let svg = d.join(format!("{chart}.svg"));
+        assert!(png.exists() || svg.exists(), "no chart for {chart}");
+    }
+}
+
+#[test]
+fn experiment_refuses_bad_arguments_before_work() {
+    let d = tmpdir("experiment-bad");
+    let file = d.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let cases: [(&[&str], &str); 3] = [
+        (&["experiment", "all", "--quick", "--reps", "0", "--out"], "--reps"),
+        (&["experiment", "all", "--quick", "--threads", "0", "--out"], "--threads"),
+        (&["experiment", "objects", "--quick", "--out"], "not a directory"),
+    ];
+    for (args, expect) in cases {
+        let target = if expect == "not a directory" { file.clone() } else { d.join("out") };
+        let out = bin().args(args).arg(&target).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(expect), "{args:?}: {err}");
+        assert!(!d.join("out").exists(), "{args:?} created the output directory");
+    }
+}
