@@ -522,7 +522,7 @@ impl<'k> Gen<'k> {
             let (#o, #rd) = __space.run(
                 (#(#upd_args,)*),
                 &(#(#red_objs,)*),
-                |__c: &#r::Ctx<'_>, (#(#slots,)*)| {
+                #[inline(always)] |__c: &#r::Ctx<'_>, (#(#slots,)*)| {
                     let __m0: #r::Vmask = __c.active();
                     #loads
                     #body

@@ -148,15 +148,20 @@ where
 {
     let mut acc = red.init();
     let mut slot = 0;
-    for_chunks_of_block(space, b, |c| {
-        // SAFETY: each chunk is visited exactly once, by the block that owns it (the caller runs
-        // each block once).
-        let (v, input) = f(c, unsafe { U::slots(shared, c.chunk()) });
-        // SAFETY: as above.
-        unsafe { O::write(store, c.chunk(), v) };
-        red.accumulate(&mut acc, slot, c, input);
-        slot += 1;
-    });
+    for_chunks_of_block(
+        space,
+        b,
+        #[inline(always)]
+        |c| {
+            // SAFETY: each chunk is visited exactly once, by the block that owns it (the caller runs
+            // each block once).
+            let (v, input) = f(c, unsafe { U::slots(shared, c.chunk()) });
+            // SAFETY: as above.
+            unsafe { O::write(store, c.chunk(), v) };
+            red.accumulate(&mut acc, slot, c, input);
+            slot += 1;
+        },
+    );
     red.finish_block(acc)
 }
 

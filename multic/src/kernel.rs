@@ -58,8 +58,7 @@ pub(crate) fn for_chunks_of_block(space: &Space, block: usize, mut f: impl FnMut
             // How far every lane may look down / up each axis and stay inside the space
             // (meaningless on axis 0 for a chunk that spans rows, which is never `in_row`).
             let (lo_x, hi_x) = if in_row { (x, width - LANES - x) } else { (0, 0) };
-            let active = if c < full { Vmask::all_set() } else { Vmask::first(space.len() - c * LANES) };
-            f(&Ctx {
+            let ctx = |active| Ctx {
                 space,
                 chunk: c,
                 coord: [x, coord[1], coord[2]],
@@ -67,7 +66,15 @@ pub(crate) fn for_chunks_of_block(space: &Space, block: usize, mut f: impl FnMut
                 lo: [lo_x, lo_y, lo_z],
                 hi: [hi_x, hi_y, hi_z],
                 active,
-            });
+            };
+            // A full chunk's mask is a constant, so the kernel inlined here folds every
+            // `active & cond` to `cond`; the one partial chunk at the end of the space goes
+            // through an out-of-line copy.
+            if c < full {
+                f(&ctx(Vmask::all_set()));
+            } else {
+                tail_chunk(&mut f, &ctx(Vmask::first(space.len() - c * LANES)));
+            }
         }
         chunk += run;
         // Advance the coordinate of lane 0 without dividing.
@@ -81,6 +88,24 @@ pub(crate) fn for_chunks_of_block(space: &Space, block: usize, mut f: impl FnMut
             }
         }
     }
+}
+
+/// The kernel on the space's partial last chunk, kept out of line so that the full chunks'
+/// call site is the only one the kernel is inlined into.
+#[inline(never)]
+fn tail_chunk(f: &mut impl FnMut(&Ctx<'_>), c: &Ctx<'_>) {
+    f(c);
+}
+
+/// The coordinates along `axis` of the VPs from `base` on, for a chunk that spans rows. Kept
+/// out of line, and given values rather than the `Ctx`, so the `Ctx` does not escape and its
+/// fields (the active mask above all) stay known constants in the kernel inlined around it.
+#[inline(never)]
+fn pcoord_slow(space: &Space, base: usize, axis: usize) -> Vi32 {
+    if axis > 2 {
+        return Vi32::splat(0);
+    }
+    Vi32::from_fn(|l| space.coord(base + l)[axis] as i32)
 }
 
 /// What a kernel sees of one chunk: its position in the space and its active lanes.
@@ -126,6 +151,13 @@ impl<'s> Ctx<'s> {
         self.active
     }
 
+    /// Lane 0's coordinates when every lane of the chunk lies in one row of the space (lane `l`
+    /// at x + `l`), else `None`.
+    #[inline(always)]
+    pub(crate) fn row_start(&self) -> Option<[usize; 3]> {
+        self.in_row.then_some(self.coord)
+    }
+
     /// Linear VP index of each lane.
     #[inline(always)]
     #[must_use]
@@ -144,17 +176,8 @@ impl<'s> Ctx<'s> {
                 _ => Vi32::splat(0),
             }
         } else {
-            self.pcoord_slow(axis)
+            pcoord_slow(self.space, self.vp_base(), axis)
         }
-    }
-
-    #[inline(never)]
-    fn pcoord_slow(&self, axis: usize) -> Vi32 {
-        if axis > 2 {
-            return Vi32::splat(0);
-        }
-        let base = self.vp_base();
-        Vi32::from_fn(|l| self.space.coord(base + l)[axis] as i32)
     }
 
     /// [`Ctx::pcoord`] as f32 lanes.

@@ -136,42 +136,24 @@ impl<O: TileOp> PerTile<O> {
 /// Contributions of one block, as runs of (tile, value) in VP order.
 pub type TileRuns<T> = Vec<(usize, T)>;
 
-impl<O: TileOp> Reduction for PerTile<O> {
-    type Input = (O::Lanes, Vmask);
-    type Acc = TileRuns<O::Out>;
-    type Partial = TileRuns<O::Out>;
-    type Output = Vec<O::Out>;
-
-    fn init(&self) -> Self::Acc {
-        Vec::with_capacity(self.runs)
-    }
-
-    #[inline]
-    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): Self::Input) {
-        let m = (m & c.active()).bitmask();
-        if m == 0 {
-            return;
-        }
-        let (x, y, z) = (c.pcoord(0).to_array(), c.pcoord(1).to_array(), c.pcoord(2).to_array());
-        let lanes = v;
+impl<O: TileOp> PerTile<O> {
+    /// A chunk that spans rows or tiles, lane by lane (out of line: rare, and it keeps the
+    /// common path small enough to inline into the kernel's chunk loop).
+    #[inline(never)]
+    fn accumulate_lanes(
+        &self,
+        acc: &mut TileRuns<O::Out>,
+        x: Vi32,
+        y: Vi32,
+        z: Vi32,
+        lanes: O::Lanes,
+        m: u32,
+    ) {
+        let (x, y, z) = (x.to_array(), y.to_array(), z.to_array());
         let tile_of = |l: usize| {
             ((z[l] as usize * self.tiles_y) + y[l] as usize / self.th) * self.tiles_x
                 + x[l] as usize / self.tw
         };
-        // The common case: the chunk lies in one row of one tile, so one tile index (two
-        // divisions) serves every lane.
-        let last = LANES - 1;
-        if y[0] == y[last] && z[0] == z[last] && x[last] == x[0] + last as i32 {
-            let (first, end) = (tile_of(0), tile_of(last));
-            if first == end {
-                let e = self.op.fold(lanes, m);
-                match acc.last_mut() {
-                    Some((t, a)) if *t == first => *a = self.op.combine(*a, e),
-                    _ => push_run(acc, (first, e)),
-                }
-                return;
-            }
-        }
         for (l, &e) in lanes.to_array().iter().enumerate() {
             if m & (1 << l) == 0 {
                 continue;
@@ -184,9 +166,66 @@ impl<O: TileOp> Reduction for PerTile<O> {
             }
         }
     }
+}
 
+/// A block's runs so far, and the tile of its last in-row chunk: the row (y, z), the x range
+/// `[x_lo, x_hi)` that tile covers in it, and its index, so that the chunks after it in the
+/// same tile need no division.
+#[derive(Debug)]
+pub struct TileAcc<T> {
+    runs: TileRuns<T>,
+    row: (usize, usize),
+    span: (usize, usize),
+    tile: usize,
+}
+
+impl<O: TileOp> Reduction for PerTile<O> {
+    type Input = (O::Lanes, Vmask);
+    type Acc = TileAcc<O::Out>;
+    type Partial = TileRuns<O::Out>;
+    type Output = Vec<O::Out>;
+
+    fn init(&self) -> Self::Acc {
+        TileAcc { runs: Vec::with_capacity(self.runs), row: (0, 0), span: (0, 0), tile: 0 }
+    }
+
+    #[inline(always)]
+    fn accumulate(&self, acc: &mut Self::Acc, _slot: usize, c: &Ctx<'_>, (v, m): Self::Input) {
+        let m = (m & c.active()).bitmask();
+        if m == 0 {
+            return;
+        }
+        let lanes = v;
+        // The common case: the chunk lies in one row of one tile, so one tile index serves every
+        // lane; it is the last chunk's tile when the chunk is in that tile's span of the same row
+        // (no division), and costs two divisions otherwise.
+        if let Some([x, y, z]) = c.row_start() {
+            let xe = x + LANES - 1;
+            let same = acc.row == (y, z) && x >= acc.span.0 && xe < acc.span.1;
+            let tile = if same {
+                Some(acc.tile)
+            } else if x / self.tw == xe / self.tw {
+                let tx = x / self.tw;
+                acc.row = (y, z);
+                acc.span = (tx * self.tw, (tx + 1) * self.tw);
+                acc.tile = (z * self.tiles_y + y / self.th) * self.tiles_x + tx;
+                Some(acc.tile)
+            } else {
+                None
+            };
+            if let Some(tile) = tile {
+                let e = self.op.fold(lanes, m);
+                match acc.runs.last_mut() {
+                    Some((t, a)) if *t == tile => *a = self.op.combine(*a, e),
+                    _ => push_run(&mut acc.runs, (tile, e)),
+                }
+                return;
+            }
+        }
+        self.accumulate_lanes(&mut acc.runs, c.pcoord(0), c.pcoord(1), c.pcoord(2), lanes, m);
+    }
     fn finish_block(&self, acc: Self::Acc) -> Self::Partial {
-        acc
+        acc.runs
     }
 
     fn combine(&self, partials: &[Self::Partial]) -> Vec<O::Out> {

@@ -1,7 +1,11 @@
 //! The heterogeneous technique's SIMD phase on the paper's largest configuration (384 x 384
 //! pixels, 50 spheres, 50% occupancy): the kernel in multic's language on one and two threads,
 //! the same kernel written by hand with `wide` (16-lane f32 on AVX-512, 8 on AVX2), and the
-//! scalar tracer's primary phase. All give the same object ids (checked).
+//! scalar tracer's primary phase. All give the same object ids and live tiles (checked).
+//!
+//! `kernel_*` and `wide_*` write into a buffer kept across iterations, as a renderer keeps its
+//! frame buffers; `kernel_fresh_*` allocates its output every time (`simd::primary`, as one
+//! render does), which adds the page faults of a new buffer.
 //!
 //! `cargo bench -p raytrace --bench simd_phase`
 
@@ -9,6 +13,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use multic::{Multi, Space};
 use raytrace::simd::{self, SphereTerms};
 use raytrace::trace::{Limits, RayCount, Tracer};
 
@@ -27,10 +32,19 @@ type I = wide::i32x4;
 const LANES: usize = size_of::<F>() / 4;
 
 /// The kernel by hand: the same arithmetic, with the per-pixel offsets of the image plane taken
-/// from per-column and per-row tables (computed in f64 and rounded, as the tracer does).
-fn wide_phase(tracer: &Tracer<f32>, spheres: &[SphereTerms], ids: &mut [i32]) {
+/// from per-column and per-row tables (computed in f64 and rounded, as the tracer does), and the
+/// live tiles of `tile` x `tile` pixels.
+fn wide_phase(
+    tracer: &Tracer<f32>,
+    spheres: &[SphereTerms],
+    ids: &mut [i32],
+    tile: usize,
+    live: &mut [bool],
+) {
     let s = &tracer.scene;
     let (w, h) = (s.width, s.height);
+    let tx = w.div_ceil(tile);
+    live.fill(false);
     let us: Vec<f32> = (0..w).map(|x| ((2.0 * (x as f64 + 0.5)) / w as f64 - 1.0) as f32).collect();
     let vs: Vec<f32> = (0..h).map(|y| (1.0 - (2.0 * (y as f64 + 0.5)) / h as f64) as f32).collect();
     let sp = |v: f32| F::splat(v);
@@ -68,6 +82,9 @@ fn wide_phase(tracer: &Tracer<f32>, spheres: &[SphereTerms], ids: &mut [i32]) {
             let a = id.to_array();
             let n = LANES.min(w - x0);
             ids[y * w + x0..y * w + x0 + n].copy_from_slice(&a[..n]);
+            for (l, &i) in a[..n].iter().enumerate() {
+                live[(y / tile) * tx + (x0 + l) / tile] |= i >= 0;
+            }
         }
     }
 }
@@ -84,17 +101,23 @@ fn phase(c: &mut Criterion) {
     g.throughput(Throughput::Elements((384 * 384 * 50) as u64));
     g.sample_size(20);
     for threads in [1, 2] {
+        let space = Space::new_2d(384, 384).unwrap().with_threads(threads).unwrap();
+        let mut ids = Multi::splat(&space, -1);
+        g.bench_function(format!("kernel_{threads}thread"), |b| {
+            b.iter(|| black_box(simd::primary_into(&tracer.scene, &spheres, &space, 32, &mut ids)));
+        });
         // The render's pool: the SIMD phase runs on it like the MIMD phase after it.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        g.bench_function(format!("kernel_{threads}thread"), |b| {
+        g.bench_function(format!("kernel_fresh_{threads}thread"), |b| {
             b.iter(|| pool.install(|| black_box(simd::primary(&tracer.scene, None, 32).unwrap())));
         });
     }
     let mut ids = vec![0i32; 384 * 384];
+    let mut live = vec![false; 12 * 12];
     g.bench_function("wide_1thread", |b| {
         b.iter(|| {
-            wide_phase(&tracer, &spheres, &mut ids);
-            black_box(&ids);
+            wide_phase(&tracer, &spheres, &mut ids, 32, &mut live);
+            black_box((&ids, &live));
         });
     });
     g.bench_function("scalar_1thread", |b| {
@@ -109,8 +132,9 @@ fn phase(c: &mut Criterion) {
     });
     g.finish();
     let p = simd::primary(&tracer.scene, Some(1), 32).unwrap().unwrap();
-    wide_phase(&tracer, &spheres, &mut ids);
+    wide_phase(&tracer, &spheres, &mut ids, 32, &mut live);
     assert_eq!(p.ids.as_slice(), ids.as_slice(), "kernel and wide ids differ");
+    assert_eq!(p.live, live, "kernel and wide live tiles differ");
 }
 
 fn config() -> Criterion {

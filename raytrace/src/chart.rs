@@ -2,9 +2,9 @@
 //! technique against one parameter, beside the heterogeneous technique's advantage with the
 //! paper's figures marked.
 //!
-//! Drawn with `plotters` into an RGB buffer and encoded with `image`. Text needs a TrueType font;
-//! [`find_font`] looks for one in the usual system places (or `RAYTRACE_FONT`). Without one,
-//! [`Chart::svg`] still draws the chart, with its text left to the viewer.
+//! Drawn with `plotters` into an RGB buffer and encoded with `image`. Text needs a TrueType font
+//! (plotters lays text out with it, for SVG too); [`find_font`] looks for one in the usual system
+//! places (or `RAYTRACE_FONT`); without one, charts are refused with an error that says so.
 
 use std::sync::OnceLock;
 
@@ -38,8 +38,13 @@ pub struct Chart {
 }
 
 const SIZE: (u32, u32) = (1100, 440);
-const COLOURS: [RGBColor; 5] =
-    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(0, 0, 0), RGBColor(148, 103, 189)];
+const COLOURS: [RGBColor; 5] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(0, 0, 0),
+    RGBColor(148, 103, 189),
+];
 
 /// Places a TrueType font usually lives, tried in order after `RAYTRACE_FONT`.
 const FONT_PATHS: &[&str] = &[
@@ -101,11 +106,12 @@ impl Chart {
         Ok(out.into_inner())
     }
 
-    /// The chart as an SVG document (text drawn by the viewer; no font needed here).
+    /// The chart as an SVG document.
     ///
     /// # Errors
-    /// When drawing fails.
+    /// When no font is available ([`find_font`]) or drawing fails.
     pub fn svg(&self) -> Result<String, String> {
+        find_font()?;
         let mut s = String::new();
         {
             let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
@@ -169,10 +175,12 @@ fn panel<DB: DrawingBackend>(
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
         }
         let dashed = s.dashed;
-        chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?.label(&s.name).legend(move |(x, y)| {
-            let e = if dashed { 4 } else { 10 };
-            PathElement::new(vec![(x, y), (x + e, y), (x + 2 * e, y)], style)
-        });
+        chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?.label(&s.name).legend(
+            move |(x, y)| {
+                let e = if dashed { 4 } else { 10 };
+                PathElement::new(vec![(x, y), (x + e, y), (x + 2 * e, y)], style)
+            },
+        );
     }
     chart
         .configure_series_labels()
@@ -212,14 +220,10 @@ mod tests {
     }
 
     #[test]
-    fn png_decodes_to_the_chart_size_when_a_font_exists() {
-        match sample().png() {
-            Ok(bytes) => {
-                let img = image::load_from_memory(&bytes).unwrap();
-                assert_eq!((img.width(), img.height()), SIZE);
-            }
-            // No font on this machine: the error says how to give one.
-            Err(e) => assert!(e.contains("RAYTRACE_FONT"), "{e}"),
-        }
+    fn png_decodes_to_the_chart_size() {
+        // Needs a system font (.ci/run installs DejaVu where it is missing).
+        let bytes = sample().png().unwrap();
+        let img = image::load_from_memory(&bytes).unwrap();
+        assert_eq!((img.width(), img.height()), SIZE);
     }
 }

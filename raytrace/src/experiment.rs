@@ -142,7 +142,12 @@ impl Plan {
             match w {
                 Which::Objects | Which::Occupancy => {
                     for &count in &self.counts {
-                        out.extend(occs.clone().map(|occ| Config { size: self.size, count, occ, tile: self.tile }));
+                        out.extend(occs.clone().map(|occ| Config {
+                            size: self.size,
+                            count,
+                            occ,
+                            tile: self.tile,
+                        }));
                     }
                 }
                 Which::Size => {
@@ -283,15 +288,20 @@ pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outco
     for (i, c) in configs.iter().enumerate() {
         let done = i * per_config;
         let key = (c.size, c.count, c.occ);
-        if !scenes.contains_key(&key) {
-            let target = plan.occupancies[c.occ];
-            progress(done, total, &format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target));
-            let made = crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?;
-            scenes.insert(key, made);
-        }
-        let (scene, occupancy) = &scenes[&key];
-        let opts = |technique| Options { technique, tile: c.tile, threads: plan.threads, limits: plan.limits };
-        let label = format!("{}x{}, {} spheres, {:.0}%, tile {}", c.size, c.size, c.count, 100.0 * occupancy, c.tile);
+        let (scene, occupancy) = match scenes.entry(key) {
+            std::collections::btree_map::Entry::Occupied(o) => &*o.into_mut(),
+            std::collections::btree_map::Entry::Vacant(v) => {
+                let target = plan.occupancies[c.occ];
+                let what =
+                    format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target);
+                progress(done, total, &what);
+                &*v.insert(crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?)
+            }
+        };
+        let opts =
+            |technique| Options { technique, tile: c.tile, threads: plan.threads, limits: plan.limits };
+        let label =
+            format!("{}x{}, {} spheres, {:.0}%, tile {}", c.size, c.size, c.count, 100.0 * occupancy, c.tile);
         progress(done, total, &label);
         // Warm-up and image check.
         let mut baseline: Option<Frame> = None;
@@ -453,7 +463,10 @@ impl Outcome {
                         let ds: Vec<f64> = configs
                             .iter()
                             .filter_map(|c| {
-                                self.runs.iter().find(|m| m.config == *c).map(|m| m.degenerate as f64 / m.tiles as f64)
+                                self.runs
+                                    .iter()
+                                    .find(|m| m.config == *c)
+                                    .map(|m| m.degenerate as f64 / m.tiles as f64)
                             })
                             .collect();
                         ds.iter().sum::<f64>() / ds.len() as f64
@@ -711,7 +724,8 @@ mod tests {
 
     #[test]
     fn bad_plans_are_refused() {
-        let cases: [(&str, fn(&mut Plan)); 5] = [
+        type Case = (&'static str, fn(&mut Plan));
+        let cases: [Case; 5] = [
             ("reps", |p| p.reps = 0),
             ("occupancy", |p| p.occupancies = vec![1.0]),
             ("tile", |p| p.tile_sweep = vec![0]),

@@ -59,7 +59,8 @@ struct ExperimentArgs {
     /// Which experiment.
     #[arg(value_enum)]
     which: WhichArg,
-    /// Directory for runs.csv, summary.csv, REPORT.md and the charts (created if missing).
+    /// Directory for runs.csv, summary.csv, REPORT.md and the charts (PNG and SVG; created if
+    /// missing).
     #[arg(long)]
     out: PathBuf,
     /// A small plan of the same shape (seconds, not minutes): for CI and a first look.
@@ -271,20 +272,16 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
     let mut charts = Vec::new();
     let mut notes = Vec::new();
     for &w in &which {
+        // Without a font there are no charts; the tables and CSV still are.
         let chart = experiment::chart(&outcome, w);
         match chart.png() {
             Ok(png) => {
                 let name = format!("{}.png", w.name());
                 write_atomic(&file(&name), &png)?;
+                write_atomic(&file(&format!("{}.svg", w.name())), chart.svg()?.as_bytes())?;
                 charts.push((w, name));
             }
-            Err(e) => {
-                // Without a font the chart is still drawn, as SVG (its text left to the viewer).
-                let name = format!("{}.svg", w.name());
-                write_atomic(&file(&name), chart.svg()?.as_bytes())?;
-                notes.push(format!("{name} instead of a PNG: {e}"));
-                charts.push((w, name));
-            }
+            Err(e) => notes.push(format!("no {} chart: {e}", w.name())),
         }
     }
     let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);

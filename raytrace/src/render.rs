@@ -288,7 +288,7 @@ fn tiled_simd(
         let mut count = RayCount::default();
         let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
         let t0 = Instant::now();
-        let (ids, _) = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
+        let ids = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
             .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();

@@ -6,6 +6,11 @@
 //! direction, the same geometric discriminant and stable root pair, the same fused dot products,
 //! the same "nearest, first on ties" rule), so its object ids and distances are bit-identical to
 //! [`crate::trace::Tracer::primary`]'s; the tests check it pixel by pixel.
+//!
+//! It hands over only the object ids (the MIMD phase recomputes the hit on that one object), and
+//! writes them into a buffer the caller may keep from frame to frame ([`primary_into`]): a fresh
+//! output costs its page faults (about 0.3 ms for 384 x 384 x 4 bytes here, a sixth of the
+//! phase).
 
 use glam::Vec3;
 use multic::{Multi, Space, SpaceError};
@@ -18,8 +23,6 @@ use crate::scene::Compiled;
 pub struct Primary {
     /// Per pixel (row-major from the top left), the nearest object, -1 for none.
     pub ids: Multi<i32>,
-    /// Per pixel, the distance to it along the unit primary direction, +inf for none.
-    pub t: Multi<f32>,
     /// Per tile (row-major), whether any primary ray in it hits an object: the tiles that are
     /// not degenerate.
     pub live: Vec<bool>,
@@ -40,12 +43,13 @@ pub struct SphereTerms {
 }
 
 multic::kernel! {
-    /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none) and the
-    /// distance to it (+inf for none); per `tile` x `tile` tile, whether any ray hits.
+    /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none), into
+    /// `ids`; per `tile` x `tile` tile, whether any ray hits.
     pub fn nearest_sphere(
         spheres: uni &[SphereTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
-    ) -> (multi i32, multi f32, uni Vec<bool>) {
+        ids: mut multi i32,
+    ) -> uni Vec<bool> {
         // The primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir` computes
         // it (the sums are exact in f64).
         let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
@@ -76,7 +80,8 @@ multic::kernel! {
                 }
             }
         }
-        (id, best, (|= id >= 0 per tile, tile))
+        ids = id;
+        (|= id >= 0 per tile, tile)
     }
 }
 
@@ -112,27 +117,50 @@ pub fn primary(
     if let Some(t) = threads {
         space = space.with_threads(t)?;
     }
-    let v = |v: crate::math::V3<f32>| Vec3::new(v.x, v.y, v.z);
+    let mut ids = Multi::splat(&space, -1);
+    let (live, tiles) = primary_into(scene, &spheres, &space, tile, &mut ids);
+    Ok(Some(Primary { ids, live, tiles }))
+}
+
+/// [`primary`] into `ids`, a buffer of a space of the image's pixels that the caller may keep
+/// from frame to frame, on that space's threads: the live-tile map and the tiles across and
+/// down.
+///
+/// # Panics
+/// When `ids` does not belong to `space` or `space` is not the image's.
+pub fn primary_into(
+    scene: &Compiled<f32>,
+    spheres: &[SphereTerms],
+    space: &Space,
+    tile: usize,
+    ids: &mut Multi<i32>,
+) -> (Vec<bool>, (usize, usize)) {
+    assert_eq!(space.extents(), [scene.width, scene.height], "the space is not the image's");
     let tile = tile.max(1);
-    let (ids, t, live) = nearest_sphere(
-        &space,
-        &spheres,
-        v(scene.forward),
-        v(scene.right),
-        v(scene.up),
+    let live = nearest_sphere(
+        space,
+        spheres,
+        v3(scene.forward),
+        v3(scene.right),
+        v3(scene.up),
         scene.width as f64,
         scene.height as f64,
         0.0,
         0.0,
         f32::INFINITY,
         tile,
+        ids,
     );
-    Ok(Some(Primary { ids, t, live, tiles: (scene.width.div_ceil(tile), scene.height.div_ceil(tile)) }))
+    (live, (scene.width.div_ceil(tile), scene.height.div_ceil(tile)))
+}
+
+fn v3(v: crate::math::V3<f32>) -> Vec3 {
+    Vec3::new(v.x, v.y, v.z)
 }
 
 /// The SIMD phase of one `w` x `h` tile whose top-left pixel is `(x0, y0)`, on the calling
-/// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids and distances per pixel
-/// of the tile, row-major.
+/// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids per pixel of the tile,
+/// row-major.
 ///
 /// # Errors
 /// When the tile is empty.
@@ -141,21 +169,22 @@ pub fn primary_tile(
     spheres: &[SphereTerms],
     (x0, y0): (usize, usize),
     (w, h): (usize, usize),
-) -> Result<(Multi<i32>, Multi<f32>), SpaceError> {
+) -> Result<Multi<i32>, SpaceError> {
     let space = Space::new_2d(w, h)?.with_threads(1)?;
-    let v = |v: crate::math::V3<f32>| Vec3::new(v.x, v.y, v.z);
-    let (ids, t, _) = nearest_sphere(
+    let mut ids = Multi::splat(&space, -1);
+    nearest_sphere(
         &space,
         spheres,
-        v(scene.forward),
-        v(scene.right),
-        v(scene.up),
+        v3(scene.forward),
+        v3(scene.right),
+        v3(scene.up),
         scene.width as f64,
         scene.height as f64,
         x0 as f64,
         y0 as f64,
         f32::INFINITY,
         w.max(h),
+        &mut ids,
     );
-    Ok((ids, t))
+    Ok(ids)
 }

@@ -141,9 +141,9 @@ fn quick_experiment_writes_every_output_and_checks_the_images() {
     // Two object counts, two occupancies, two sizes, two tiles.
     assert_eq!(summary.lines().count(), 1 + 4 * 2, "{summary}");
     for chart in ["objects", "occupancy", "size", "tiles"] {
-        let png = d.join(format!("{chart}.png"));
-        let svg = d.join(format!("{chart}.svg"));
-        assert!(png.exists() || svg.exists(), "no chart for {chart}");
+        let png = std::fs::read(d.join(format!("{chart}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG", "{chart}");
+        assert!(report.contains(&format!("]({chart}.png)")), "{chart} not in the report");
     }
 }
 

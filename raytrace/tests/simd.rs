@@ -1,17 +1,18 @@
 //! The SIMD phase (a kernel in multic's language) against the scalar tracer's primary phase:
-//! the same nearest object and the same distance, bit for bit, on every pixel.
+//! the same nearest object on every pixel (it decides by the same distances, computed bit for bit
+//! as the scalar tracer does; the MIMD phase recomputes the hit on that object).
 
 use raytrace::random;
 use raytrace::scene::{Compiled, Scene};
 use raytrace::simd;
 use raytrace::trace::{Limits, RayCount, Tracer};
 
-/// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object or the distance,
-/// and pixels that hit something.
+/// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object, and pixels that
+/// hit something.
 fn mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let tracer = Tracer::<f32>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap().expect("a spheres-only scene");
-    let (ids, ts) = (p.ids.to_vec(), p.t.to_vec());
+    let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // The live-tile map: a 16 x 16 tile is live when any of its pixels hits.
     let (tx, ty) = p.tiles;
@@ -27,9 +28,8 @@ fn mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     for y in 0..h {
         for x in 0..w {
             let (_, hit) = tracer.primary(x, y, &mut count);
-            let want = hit.map_or((-1, f32::INFINITY), |h| (h.object as i32, h.t));
-            let i = y * w + x;
-            if (ids[i], ts[i].to_bits()) != (want.0, want.1.to_bits()) {
+            let want = hit.map_or(-1, |h| h.object as i32);
+            if ids[y * w + x] != want {
                 bad += 1;
             }
         }
