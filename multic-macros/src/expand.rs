@@ -517,9 +517,14 @@ impl<'k> Gen<'k> {
         let red_objs: Vec<TokenStream> =
             reductions.iter().map(|(_, k, e, tiles)| reduction_obj(*k, *e, tiles.as_ref())).collect();
         let (o, rd) = (self.id("out"), self.id("red"));
+        // A pass with masked control flow runs its full chunks with a constant active mask (the
+        // masks' "any lane?" tests fold to the conditions' own); others keep one call site,
+        // which measured faster for shift-heavy passes (the stencil).
+        let run = if stmts.iter().any(|s| masked(s)) { quote!(run_split) } else { quote!(run_unsplit) };
         out.extend(quote! {
             #[allow(unused_variables, unused_mut, clippy::let_unit_value)]
-            let (#o, #rd) = __space.run(
+            let (#o, #rd) = #r::#run(
+                __space,
                 (#(#upd_args,)*),
                 &(#(#red_objs,)*),
                 #[inline(always)] |__c: &#r::Ctx<'_>, (#(#slots,)*)| {
@@ -795,5 +800,15 @@ fn lanes_fn(g: &mut Gen<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
             #body
             #value
         }
+    }
+}
+
+/// Whether a statement has a multi `if` or `while` in it (control flow under a mask).
+fn masked(s: &IStmt) -> bool {
+    match s {
+        IStmt::If { cond, then, els } => cond.ty.var == Var::Multi || then.iter().chain(els).any(masked),
+        IStmt::While { cond, body } => cond.ty.var == Var::Multi || body.iter().any(masked),
+        IStmt::For { body, .. } => body.iter().any(masked),
+        _ => false,
     }
 }

@@ -117,15 +117,54 @@ impl Space {
         red: &R,
         f: impl Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input) + Sync,
     ) -> (O::Multi, R::Output) {
-        let shared = updates.share(self);
-        let store = O::alloc(self.chunks());
-        let partials = collect_blocks(self, |b| {
-            // SAFETY: `collect_blocks` runs each block once.
-            unsafe { run_block::<U, O, R, _>(self, b, &shared, &store, red, &f) }
-        });
-        // SAFETY: every block ran, so every chunk was written.
-        (unsafe { O::finish(store, self) }, red.combine(&partials))
+        run_pass::<false, U, O, R, _>(self, updates, red, &f)
     }
+}
+
+/// [`Space::run`] for a kernel marked `#[inline(always)]`, as the kernel language's are: the
+/// full chunks get a call site of their own, where the active mask is a constant.
+///
+/// # Panics
+/// As [`Space::run`].
+pub fn run_split<U: Updates, O: Outputs, R: Reduction>(
+    space: &Space,
+    updates: U,
+    red: &R,
+    f: impl Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input) + Sync,
+) -> (O::Multi, R::Output) {
+    run_pass::<true, U, O, R, _>(space, updates, red, &f)
+}
+
+/// [`Space::run`] as a free function: the kernel language's passes without masked control flow.
+///
+/// # Panics
+/// As [`Space::run`].
+pub fn run_unsplit<U: Updates, O: Outputs, R: Reduction>(
+    space: &Space,
+    updates: U,
+    red: &R,
+    f: impl Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input) + Sync,
+) -> (O::Multi, R::Output) {
+    run_pass::<false, U, O, R, _>(space, updates, red, &f)
+}
+
+fn run_pass<const SPLIT: bool, U: Updates, O: Outputs, R: Reduction, F>(
+    space: &Space,
+    updates: U,
+    red: &R,
+    f: &F,
+) -> (O::Multi, R::Output)
+where
+    F: Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input) + Sync,
+{
+    let shared = updates.share(space);
+    let store = O::alloc(space.chunks());
+    let partials = collect_blocks(space, |b| {
+        // SAFETY: `collect_blocks` runs each block once.
+        unsafe { run_block::<SPLIT, U, O, R, _>(space, b, &shared, &store, red, f) }
+    });
+    // SAFETY: every block ran, so every chunk was written.
+    (unsafe { O::finish(store, space) }, red.combine(&partials))
 }
 
 /// One block of [`Space::run`], out of line: the kernel arrives as a `&F`, which the compiler
@@ -135,7 +174,7 @@ impl Space {
 /// # Safety
 /// Each block may run once per pass.
 #[inline(never)]
-unsafe fn run_block<U: Updates, O: Outputs, R: Reduction, F>(
+unsafe fn run_block<const SPLIT: bool, U: Updates, O: Outputs, R: Reduction, F>(
     space: &Space,
     b: usize,
     shared: &U::Shared,
@@ -148,7 +187,7 @@ where
 {
     let mut acc = red.init();
     let mut slot = 0;
-    for_chunks_of_block(
+    for_chunks_of_block::<SPLIT>(
         space,
         b,
         #[inline(always)]

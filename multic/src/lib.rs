@@ -77,7 +77,9 @@ pub use vec3::Vec3v;
 #[doc(hidden)]
 pub mod __private {
     pub use crate::comm::Edge;
-    pub use crate::dsl::{CastTo, Float, IntAbs, MinMax, Updates, Vector, check_space, splat};
+    pub use crate::dsl::{
+        CastTo, Float, IntAbs, MinMax, Updates, Vector, check_space, run_split, run_unsplit, splat,
+    };
     pub use crate::kernel::{Ctx, Neighbor, Outputs};
     pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
