@@ -4,10 +4,11 @@
 //!
 //! One plan covers them all: the objects and occupancy experiments share the `size` x `size`
 //! scenes (every object count at every occupancy), the size experiment adds the other sizes, and
-//! the tile sweep re-renders some of the same scenes with other tiles. Each scene is rendered
+//! the tile sweep re-renders some of the same scenes with other tiles. Each setting is rendered
 //! once by every technique before timing (a warm-up that also checks that all techniques give
-//! the same image, bit for bit), then `reps` times per technique in a rotating order, so no
-//! technique always runs first.
+//! the same image, bit for bit); then come `reps` timed rounds, each over every setting, every
+//! technique once per setting in a rotating order, so that neither a busy spell of the machine
+//! nor going first favours one technique or setting.
 //!
 //! The advantage of a technique is `1 - T / T_homogeneous`, the fraction of the homogeneous
 //! technique's time it saves (the paper's percentages); where an experiment averages over
@@ -101,7 +102,7 @@ pub struct Plan {
 
 impl Plan {
     /// The paper's parameters: 384 x 384 with 10..50 spheres at 20/50/80%, sides 192..384,
-    /// 32 x 32 tiles; a sweep of 8..128 tiles; five repetitions.
+    /// 32 x 32 tiles; a sweep of 8..128 tiles; eleven repetitions.
     pub fn paper() -> Plan {
         Plan {
             sizes: vec![192, 256, 320, 384],
@@ -111,7 +112,7 @@ impl Plan {
             tile: 32,
             tile_sweep: vec![8, 16, 32, 64, 128],
             tile_counts: vec![10, 30, 50],
-            reps: 5,
+            reps: 11,
             seed: 1,
             threads: None,
             techniques: vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd],
@@ -275,9 +276,8 @@ pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
 pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outcome, String> {
     plan.check()?;
     let configs = plan.configs(which);
-    let per_config = plan.techniques.len() * (plan.reps + 1);
-    let total = configs.len() * per_config;
-    let mut scenes: BTreeMap<(usize, usize, usize), (Scene, f64)> = BTreeMap::new();
+    let n = plan.techniques.len();
+    let total = configs.len() * n * (plan.reps + 1);
     let mut out = Outcome {
         plan: plan.clone(),
         which: which.to_vec(),
@@ -285,28 +285,44 @@ pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outco
         mismatches: Vec::new(),
         checked: 0,
     };
-    for (i, c) in configs.iter().enumerate() {
-        let done = i * per_config;
-        let key = (c.size, c.count, c.occ);
-        let (scene, occupancy) = match scenes.entry(key) {
-            std::collections::btree_map::Entry::Occupied(o) => &*o.into_mut(),
-            std::collections::btree_map::Entry::Vacant(v) => {
-                let target = plan.occupancies[c.occ];
-                let what =
-                    format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target);
-                progress(done, total, &what);
-                &*v.insert(crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?)
-            }
-        };
-        let opts =
-            |technique| Options { technique, tile: c.tile, threads: plan.threads, limits: plan.limits };
-        let label =
-            format!("{}x{}, {} spheres, {:.0}%, tile {}", c.size, c.size, c.count, 100.0 * occupancy, c.tile);
-        progress(done, total, &label);
-        // Warm-up and image check.
+    // Every scene first (several settings share one).
+    let mut scenes: BTreeMap<(usize, usize, usize), (Scene, f64)> = BTreeMap::new();
+    for c in &configs {
+        if let std::collections::btree_map::Entry::Vacant(v) = scenes.entry((c.size, c.count, c.occ)) {
+            let target = plan.occupancies[c.occ];
+            progress(
+                0,
+                total,
+                &format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target),
+            );
+            v.insert(crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?);
+        }
+    }
+    let opts = |c: &Config, technique| Options {
+        technique,
+        tile: c.tile,
+        threads: plan.threads,
+        limits: plan.limits,
+    };
+    let label = |c: &Config, occupancy: f64, round: &str| {
+        format!(
+            "{round}: {}x{}, {} spheres, {:.0}%, tile {}",
+            c.size,
+            c.size,
+            c.count,
+            100.0 * occupancy,
+            c.tile
+        )
+    };
+    let mut done = 0;
+    // Round 0: every render once, as a warm-up and to check that every technique gives the
+    // baseline's image.
+    for c in &configs {
+        let (scene, occupancy) = &scenes[&(c.size, c.count, c.occ)];
+        progress(done, total, &label(c, *occupancy, "check"));
         let mut baseline: Option<Frame> = None;
-        for (k, &t) in plan.techniques.iter().enumerate() {
-            let (frame, _) = render(scene, &opts(t))?;
+        for &t in &plan.techniques {
+            let (frame, _) = render(scene, &opts(c, t))?;
             match &baseline {
                 None => baseline = Some(frame),
                 Some(b) => {
@@ -316,14 +332,20 @@ pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outco
                     }
                 }
             }
-            progress(done + k + 1, total, &label);
+            done += 1;
         }
         out.checked += 1;
-        let n = plan.techniques.len();
-        for rep in 0..plan.reps {
+    }
+    // Then `reps` timed rounds over every setting, so that a busy spell of the machine falls on
+    // one repetition of many settings rather than on every repetition of one; within a setting
+    // the techniques take turns going first.
+    for rep in 0..plan.reps {
+        for (i, c) in configs.iter().enumerate() {
+            let (scene, occupancy) = &scenes[&(c.size, c.count, c.occ)];
+            progress(done, total, &label(c, *occupancy, &format!("round {}/{}", rep + 1, plan.reps)));
             for k in 0..n {
-                let technique = plan.techniques[(k + rep) % n];
-                let (_, s) = render(scene, &opts(technique))?;
+                let technique = plan.techniques[(k + rep + i) % n];
+                let (_, s) = render(scene, &opts(c, technique))?;
                 out.runs.push(Measurement {
                     config: *c,
                     occupancy: *occupancy,
@@ -335,10 +357,11 @@ pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outco
                     tiles: s.tiles_total,
                     degenerate: s.tiles_degenerate,
                 });
-                progress(done + n * (rep + 1) + k + 1, total, &label);
+                done += 1;
             }
         }
     }
+    progress(total, total, "done");
     Ok(out)
 }
 

@@ -66,7 +66,7 @@ struct ExperimentArgs {
     /// A small plan of the same shape (seconds, not minutes): for CI and a first look.
     #[arg(long)]
     quick: bool,
-    /// Timed repetitions of every render (default: 5, or 2 with --quick).
+    /// Timed repetitions of every render (default: 11, or 2 with --quick).
     #[arg(long)]
     reps: Option<usize>,
     /// Worker threads (default: every core).
