@@ -23,7 +23,8 @@ use common::wide_phase;
 fn phase(c: &mut Criterion) {
     let (scene, _) = raytrace::random::spheres(50, 0.5, 384, 7).unwrap();
     let tracer = Tracer::<f32>::new(&scene, Limits::default());
-    let spheres = simd::sphere_terms(&tracer.scene).unwrap();
+    let terms = simd::terms(&tracer.scene);
+    let spheres = &terms.spheres;
     let mut g = c.benchmark_group("simd_phase_384x384x50");
     g.throughput(Throughput::Elements((384 * 384 * 50) as u64));
     g.sample_size(20);
@@ -31,7 +32,7 @@ fn phase(c: &mut Criterion) {
         let space = Space::new_2d(384, 384).unwrap().with_threads(threads).unwrap();
         let mut ids = Multi::splat(&space, -1);
         g.bench_function(format!("kernel_{threads}thread"), |b| {
-            b.iter(|| black_box(simd::primary_into(&tracer.scene, &spheres, &space, 32, &mut ids)));
+            b.iter(|| black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids)));
         });
         // The render's pool: the SIMD phase runs on it like the MIMD phase after it.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -43,7 +44,7 @@ fn phase(c: &mut Criterion) {
     let mut live = vec![false; 12 * 12];
     g.bench_function("wide_1thread", |b| {
         b.iter(|| {
-            wide_phase(&tracer, &spheres, &mut ids, 32, &mut live);
+            wide_phase(&tracer, spheres, &mut ids, 32, &mut live);
             black_box((&ids, &live));
         });
     });
@@ -58,8 +59,8 @@ fn phase(c: &mut Criterion) {
         });
     });
     g.finish();
-    let p = simd::primary(&tracer.scene, Some(1), 32).unwrap().unwrap();
-    wide_phase(&tracer, &spheres, &mut ids, 32, &mut live);
+    let p = simd::primary(&tracer.scene, Some(1), 32).unwrap();
+    wide_phase(&tracer, spheres, &mut ids, 32, &mut live);
     assert_eq!(p.ids.as_slice(), ids.as_slice(), "kernel and wide ids differ");
     assert_eq!(p.live, live, "kernel and wide live tiles differ");
 }

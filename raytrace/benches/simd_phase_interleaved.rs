@@ -23,7 +23,8 @@ fn main() {
     let rounds = if std::env::args().any(|a| a == "--bench") { ROUNDS } else { 3 };
     let (scene, _) = raytrace::random::spheres(50, 0.5, 384, 7).unwrap();
     let tracer = Tracer::<f32>::new(&scene, Limits::default());
-    let spheres = simd::sphere_terms(&tracer.scene).unwrap();
+    let terms = simd::terms(&tracer.scene);
+    let spheres = &terms.spheres;
     let space = Space::new_2d(384, 384).unwrap().with_threads(1).unwrap();
     let mut ids = Multi::splat(&space, -1);
     let mut wide_ids = vec![0i32; 384 * 384];
@@ -35,11 +36,11 @@ fn main() {
             let start = Instant::now();
             match i {
                 0 => {
-                    wide_phase(&tracer, &spheres, &mut wide_ids, 32, &mut live);
+                    wide_phase(&tracer, spheres, &mut wide_ids, 32, &mut live);
                     black_box((&wide_ids, &live));
                 }
                 1 => {
-                    black_box(simd::primary_into(&tracer.scene, &spheres, &space, 32, &mut ids));
+                    black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids));
                 }
                 _ => {
                     black_box(simd::primary(&tracer.scene, Some(1), 32).unwrap());
@@ -48,8 +49,8 @@ fn main() {
             t.push(start.elapsed().as_secs_f64() * 1e6);
         }
     }
-    let (kept_live, _) = simd::primary_into(&tracer.scene, &spheres, &space, 32, &mut ids);
-    wide_phase(&tracer, &spheres, &mut wide_ids, 32, &mut live);
+    let (kept_live, _) = simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids);
+    wide_phase(&tracer, spheres, &mut wide_ids, 32, &mut live);
     assert_eq!(ids.as_slice(), wide_ids.as_slice(), "kernel and wide ids differ");
     assert_eq!(kept_live, live, "kernel and wide live tiles differ");
     let med: Vec<f64> = times

@@ -94,11 +94,9 @@ enum WhichArg {
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Tech {
     Homogeneous,
-    /// SIMD phase (a multic kernel over the whole image) then MIMD shading of the live tiles;
-    /// spheres-only scenes so far.
+    /// SIMD phase (a multic kernel over the whole image) then MIMD shading of the live tiles.
     Heterogeneous,
-    /// Each worker runs the SIMD kernel on its own tile (SIMD inside MIMD); spheres-only scenes
-    /// so far.
+    /// Each worker runs the SIMD kernel on its own tile (SIMD inside MIMD).
     TiledSimd,
     Reference,
     /// Every technique in turn, each to OUT-<technique>.png, with a table of times.
@@ -181,21 +179,13 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     if !errs.is_empty() {
         return Err(errs.join("\n"));
     }
-    let spheres_only = raytrace::simd::sphere_terms(&raytrace::scene::Compiled::<f32>::new(&scene)).is_some();
     let techniques: Vec<Technique> = match a.technique {
         Tech::Homogeneous => vec![Technique::Homogeneous],
         Tech::Heterogeneous => vec![Technique::Heterogeneous],
         Tech::TiledSimd => vec![Technique::TiledSimd],
         Tech::Reference => vec![Technique::Reference],
-        Tech::All if spheres_only => {
-            vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
-        }
         Tech::All => {
-            println!(
-                "note: the SIMD kernels (heterogeneous, tiled-simd) handle spheres-only scenes so far; \
-                 this scene has other objects, so they are left out"
-            );
-            vec![Technique::Homogeneous, Technique::Reference]
+            vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
         }
     };
     let info = multic::isa();
@@ -391,7 +381,7 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
-        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
+        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
         stats.technique,
         frame.width,
         frame.height,
@@ -400,6 +390,11 @@ fn render_one(
         stats.time_primary_ms,
         stats.time_secondary_ms,
         stats.rays.primary,
+        if stats.rays.deferred > 0 {
+            format!(" ({} deferred to the MIMD phase)", stats.rays.deferred)
+        } else {
+            String::new()
+        },
         stats.rays.secondary,
         stats.rays.shadow,
         stats.occupancy * 100.0,

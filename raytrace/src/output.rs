@@ -55,7 +55,7 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             "{{\"technique\":\"{}\",\"width\":{},\"height\":{},\"objects\":{},\"occupancy\":{:.6},",
             "\"tiles_total\":{},\"tiles_degenerate\":{},\"threads\":{},\"isa\":\"{}\",\"lanes\":{},",
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
-            "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},",
+            "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
             "\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{}}}\n"
         ),
         s.technique,
@@ -74,6 +74,7 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         s.rays.primary,
         s.rays.secondary,
         s.rays.shadow,
+        s.rays.deferred,
         s.handoff_bytes_per_pixel,
         crate::render::PAPER_HANDOFF_BYTES,
     )

@@ -29,7 +29,9 @@ impl Rng {
 pub fn occupancy(scene: &Scene) -> f64 {
     // The SIMD phase gives the scalar tracer's ids bit for bit, an order of magnitude sooner.
     let compiled = crate::scene::Compiled::<f32>::new(scene);
-    if let Ok(Some(p)) = crate::simd::primary(&compiled, None, 32) {
+    if let Ok(p) = crate::simd::primary(&compiled, None, 32)
+        && !p.ids.as_slice().contains(&crate::simd::DEFER)
+    {
         return p.ids.as_slice().iter().filter(|&&i| i >= 0).count() as f64 / p.ids.as_slice().len() as f64;
     }
     let tracer = Tracer::<f32>::new(scene, Limits { max_depth: 0, threshold: 0.0 });

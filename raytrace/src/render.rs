@@ -19,11 +19,11 @@ pub enum Technique {
     Homogeneous,
     /// The paper's heterogeneous technique, in f32: the SIMD phase (a multic kernel over the
     /// whole image) finds each pixel's nearest object and the tiles no primary ray hits; pool
-    /// workers then shade the other tiles and trace their secondary rays. Spheres-only scenes
-    /// for now.
+    /// workers then shade the other tiles and trace their secondary rays (and the primary rays
+    /// the SIMD phase deferred: those that may meet an object without a kernel in lanes).
     Heterogeneous,
     /// SIMD inside MIMD, as modern SPMD renderers do: each pool worker runs the SIMD phase's
-    /// kernel on its own tile, then shades it. Spheres-only scenes for now.
+    /// kernel on its own tile, then shades it.
     TiledSimd,
     /// The same tracer in f64 throughout: the accuracy reference.
     Reference,
@@ -195,9 +195,7 @@ fn heterogeneous(
     let t = opts.tile;
     let t0 = Instant::now();
     // On the current pool (the render's), like the MIMD phase after it.
-    let simd = crate::simd::primary(&tracer.scene, None, t)
-        .map_err(|e| format!("SIMD phase: {e}"))?
-        .ok_or("the heterogeneous technique's SIMD phase handles spheres-only scenes so far; this scene has other objects")?;
+    let simd = crate::simd::primary(&tracer.scene, None, t).map_err(|e| format!("SIMD phase: {e}"))?;
     let ids = simd.ids.as_slice();
     let t1 = Instant::now();
     let (tx, ty) = simd.tiles;
@@ -222,8 +220,8 @@ fn heterogeneous(
 type Shaded = (usize, usize, crate::math::V3<f32>, Option<(usize, f32)>);
 
 /// The MIMD phase's work on the pixels `(x0..x1, y0..y1)` given each one's nearest object from
-/// a SIMD phase: the hit on that one object, exactly as the scalar tracer computes it, and the
-/// shading every technique shares.
+/// a SIMD phase: the hit on that one object, exactly as the scalar tracer computes it (the whole
+/// primary ray, for a pixel the SIMD phase deferred), and the shading every technique shares.
 fn shade_from_ids(
     tracer: &Tracer<f32>,
     (x0, y0): (usize, usize),
@@ -234,11 +232,18 @@ fn shade_from_ids(
     let mut px = Vec::with_capacity((x1 - x0) * (y1 - y0));
     for y in y0..y1 {
         for x in x0..x1 {
-            let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-            let hit = usize::try_from(id_at(x, y)).ok().and_then(|object| {
-                let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
-                Some(Hit { t, object, normal })
-            });
+            let id = id_at(x, y);
+            let (ray, hit) = if id == crate::simd::DEFER {
+                count.deferred += 1;
+                tracer.primary(x, y, count)
+            } else {
+                let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
+                let hit = usize::try_from(id).ok().and_then(|object| {
+                    let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
+                    Some(Hit { t, object, normal })
+                });
+                (ray, hit)
+            };
             let c = tracer.shade_primary(&ray, hit.as_ref(), count);
             px.push((x, y, c, hit.map(|h| (h.object, h.t))));
         }
@@ -278,9 +283,7 @@ fn tiled_simd(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
     let tracer = Tracer::<f32>::new(scene, opts.limits);
-    let spheres = crate::simd::sphere_terms(&tracer.scene).ok_or(
-        "the tiled-simd technique's kernel handles spheres-only scenes so far; this scene has other objects",
-    )?;
+    let terms = crate::simd::terms(&tracer.scene);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
     let tiles = tile_origins(w, h, t);
@@ -288,7 +291,7 @@ fn tiled_simd(
         let mut count = RayCount::default();
         let (x1, y1) = ((x0 + t).min(w), (y0 + t).min(h));
         let t0 = Instant::now();
-        let ids = crate::simd::primary_tile(&tracer.scene, &spheres, (x0, y0), (x1 - x0, y1 - y0))
+        let ids = crate::simd::primary_tile(&tracer.scene, &terms, (x0, y0), (x1 - x0, y1 - y0))
             .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();

@@ -1,36 +1,48 @@
 //! The SIMD phase of the heterogeneous technique, in multic's kernel language: the primary ray
 //! of every pixel of the image and its nearest object, all at once (the paper's first phase).
 //!
-//! The kernel is specialised to what the scene contains; this module has the spheres-only one so
-//! far. It repeats the scalar tracer's f32 arithmetic operation for operation (the same primary
-//! direction, the same geometric discriminant and stable root pair, the same fused dot products,
-//! the same "nearest, first on ties" rule), so its object ids and distances are bit-identical to
-//! [`crate::trace::Tracer::primary`]'s; the tests check it pixel by pixel.
+//! The kernel is specialised to what the scene contains. A spheres-only scene (the paper's
+//! experiments) runs [`nearest_sphere`]; any other runs [`nearest_object`], which intersects
+//! spheres, planes and boxes in lanes and, for every other object (CSG trees, cylinders and cones,
+//! polygons), tests a conservative bounding box: a pixel whose ray may meet such an object
+//! before the nearest lane hit gets the id [`DEFER`], and the MIMD phase traces its primary ray
+//! in full, so nothing is approximated. Both kernels repeat the scalar tracer's f32 arithmetic
+//! operation for operation (the same primary direction, the same geometric discriminant and
+//! stable root pair, the same slabs, the same fused dot products, the same "nearest, first in
+//! scene order on ties" rule), so every id they give is [`crate::trace::Tracer::primary`]'s; the
+//! tests check it pixel by pixel.
 //!
-//! It hands over only the object ids (the MIMD phase recomputes the hit on that one object), and
-//! writes them into a buffer the caller may keep from frame to frame ([`primary_into`]): a fresh
-//! output costs its page faults (about 0.3 ms for 384 x 384 x 4 bytes here, a sixth of the
-//! phase).
+//! The phase hands over only the object ids (the MIMD phase recomputes the hit on that one
+//! object), and writes them into a buffer the caller may keep from frame to frame
+//! ([`primary_into`]): a fresh output costs its page faults (about 0.3 ms for 384 x 384 x 4 bytes
+//! here, a sixth of the phase).
 
 use glam::Vec3;
 use multic::{Multi, Space, SpaceError};
 
+use crate::csg::Csg;
 use crate::geom::Prim;
+use crate::math::V3;
 use crate::scene::Compiled;
+
+/// The id of a pixel whose nearest object the SIMD phase leaves to the MIMD phase (its ray may
+/// meet an object that has no kernel in lanes).
+pub const DEFER: i32 = -2;
 
 /// What the SIMD phase hands over to the MIMD phase.
 #[derive(Clone, Debug)]
 pub struct Primary {
-    /// Per pixel (row-major from the top left), the nearest object, -1 for none.
+    /// Per pixel (row-major from the top left), the nearest object, -1 for none, [`DEFER`] for
+    /// the MIMD phase to find.
     pub ids: Multi<i32>,
-    /// Per tile (row-major), whether any primary ray in it hits an object: the tiles that are
-    /// not degenerate.
+    /// Per tile (row-major), whether any primary ray in it hits an object (or is deferred): the
+    /// tiles that are not degenerate.
     pub live: Vec<bool>,
     /// Tiles across and down.
     pub tiles: (usize, usize),
 }
 
-/// A sphere as the kernel reads it: the terms of the intersection that do not depend on the
+/// A sphere as the kernels read it: the terms of the intersection that do not depend on the
 /// pixel, computed once in f32 exactly as the scalar tracer computes them per ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SphereTerms {
@@ -40,6 +52,67 @@ pub struct SphereTerms {
     pub r2: f32,
     /// `|f|^2 - r^2`, as `(|f| - r)(|f| + r)`: the product of the two roots.
     pub cc: f32,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A half-space `n . p <= k`: its normal and `k - n . eye`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneTerms {
+    /// Outward unit normal.
+    pub n: Vec3,
+    /// `k - n . eye`: positive when the eye is inside.
+    pub dist: f32,
+    /// Object index.
+    pub id: i32,
+}
+
+/// An axis-aligned box relative to the eye (`lo - eye`, `hi - eye`), and, per axis, whether the
+/// eye lies outside its slab (a ray parallel to that slab misses).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxTerms {
+    /// `lo - eye`.
+    pub lo: Vec3,
+    /// `hi - eye`.
+    pub hi: Vec3,
+    /// The eye outside the x slab.
+    pub out_x: bool,
+    /// The eye outside the y slab.
+    pub out_y: bool,
+    /// The eye outside the z slab.
+    pub out_z: bool,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A conservative bounding box of an object without a kernel in lanes, relative to the eye and
+/// grown by a margin far above the rounding of either side's distances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundTerms {
+    /// Lowest corner minus the eye.
+    pub lo: Vec3,
+    /// Highest corner minus the eye.
+    pub hi: Vec3,
+}
+
+/// A scene's objects as the kernels read them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Terms {
+    /// Plain spheres.
+    pub spheres: Vec<SphereTerms>,
+    /// Plain half-spaces.
+    pub planes: Vec<PlaneTerms>,
+    /// Plain boxes.
+    pub boxes: Vec<BoxTerms>,
+    /// Bounds of the other objects (an unbounded one defers every pixel).
+    pub bounds: Vec<BoundTerms>,
+}
+
+impl Terms {
+    /// Whether the scene has only plain spheres (the spheres-only kernel's case).
+    pub fn spheres_only(&self) -> bool {
+        self.planes.is_empty() && self.boxes.is_empty() && self.bounds.is_empty()
+    }
 }
 
 multic::kernel! {
@@ -83,108 +156,274 @@ multic::kernel! {
         ids = id;
         (|= id >= 0 per tile, tile)
     }
+
+    /// Per pixel, the nearest object among the spheres, planes and boxes (-1 for none), or
+    /// [`DEFER`] where the ray meets one of `bounds` no farther than that, into `ids`; per
+    /// `tile` x `tile` tile, whether any ray hits or is deferred. Objects are compared by
+    /// distance, then by index, so the order of the lists does not matter.
+    pub fn nearest_object(
+        spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
+        bounds: uni &[BoundTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
+        width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
+        ids: mut multi i32,
+    ) -> uni Vec<bool> {
+        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
+        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
+        let d0 = forward + right * u + up * v;
+        let d = d0 * (1.0 / length(d0));
+        let best = far;
+        let id = -1;
+        for k in 0..spheres.len() {
+            let s = spheres[k];
+            let b = -dot(d, s.f);
+            let g = s.f + d * b;
+            let disc = s.r2 - dot(g, g);
+            if disc >= 0.0 {
+                let sq = sqrt(disc);
+                let q = select(b < 0.0, b - sq, b + sq);
+                let a = s.cc / q;
+                let t0 = select(a <= q, a, q);
+                let t1 = select(a <= q, q, a);
+                let near_ok = t0 > 0.0 && t0 < far;
+                let t = select(near_ok, t0, t1);
+                if q != 0.0 && (near_ok || (t1 > 0.0 && t1 < far)) && (t < best || (t == best && s.id < id)) {
+                    best = t;
+                    id = s.id;
+                }
+            }
+        }
+        for k in 0..planes.len() {
+            // `geom::plane_span`, then its first boundary beyond 0: one finite crossing.
+            let p = planes[k];
+            let dn = dot(d, p.n);
+            let t = p.dist / dn;
+            if dn != 0.0 && t > 0.0 && t < far && (t < best || (t == best && p.id < id)) {
+                best = t;
+                id = p.id;
+            }
+        }
+        for k in 0..boxes.len() {
+            // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
+            // parallel to it (and missed when the eye is outside it).
+            let bx = boxes[k];
+            let lo = -far;
+            let hi = far;
+            let px = d.x == 0.0;
+            let ix = 1.0 / d.x;
+            let nx = bx.lo.x * ix;
+            let fx = bx.hi.x * ix;
+            let sx = nx > fx;
+            let ax = select(sx, fx, nx);
+            let bx1 = select(sx, nx, fx);
+            lo = select(!px && ax > lo, ax, lo);
+            hi = select(!px && bx1 < hi, bx1, hi);
+            let py = d.y == 0.0;
+            let iy = 1.0 / d.y;
+            let ny = bx.lo.y * iy;
+            let fy = bx.hi.y * iy;
+            let sy = ny > fy;
+            let ay = select(sy, fy, ny);
+            let by = select(sy, ny, fy);
+            lo = select(!py && ay > lo, ay, lo);
+            hi = select(!py && by < hi, by, hi);
+            let pz = d.z == 0.0;
+            let iz = 1.0 / d.z;
+            let nz = bx.lo.z * iz;
+            let fz = bx.hi.z * iz;
+            let sz = nz > fz;
+            let az = select(sz, fz, nz);
+            let bz = select(sz, nz, fz);
+            lo = select(!pz && az > lo, az, lo);
+            hi = select(!pz && bz < hi, bz, hi);
+            let missed = (px && bx.out_x) || (py && bx.out_y) || (pz && bx.out_z) || lo > hi;
+            let near_ok = lo > 0.0 && lo < far;
+            let t = select(near_ok, lo, hi);
+            if !missed && (near_ok || (hi > 0.0 && hi < far)) && (t < best || (t == best && bx.id < id)) {
+                best = t;
+                id = bx.id;
+            }
+        }
+        let defer = false;
+        for k in 0..bounds.len() {
+            // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
+            // it, outside it an empty interval, so no case needs a branch.
+            let bb = bounds[k];
+            let ix = 1.0 / d.x;
+            let iy = 1.0 / d.y;
+            let iz = 1.0 / d.z;
+            let enter = max(max(min(bb.lo.x * ix, bb.hi.x * ix), min(bb.lo.y * iy, bb.hi.y * iy)), min(bb.lo.z * iz, bb.hi.z * iz));
+            let leave = min(min(max(bb.lo.x * ix, bb.hi.x * ix), max(bb.lo.y * iy, bb.hi.y * iy)), max(bb.lo.z * iz, bb.hi.z * iz));
+            if !(enter > leave) && !(leave < 0.0) && !(enter > best) {
+                defer = true;
+            }
+        }
+        ids = select(defer, DEFER, id);
+        (|= (defer || id >= 0) per tile, tile)
+    }
+}
+
+/// A scene's objects as the kernels read them.
+pub fn terms(scene: &Compiled<f32>) -> Terms {
+    let eye = scene.eye;
+    let mut t = Terms::default();
+    for (i, solid) in scene.solids.iter().enumerate() {
+        let id = i as i32;
+        match solid.as_prim() {
+            Some(&Prim::Sphere { c, r }) => {
+                let f = eye - c;
+                let fl = f.length();
+                t.spheres.push(SphereTerms { f: v3(f), r2: r * r, cc: (fl - r) * (fl + r), id });
+            }
+            Some(&Prim::Plane { n, k }) => t.planes.push(PlaneTerms { n: v3(n), dist: k - n.dot(eye), id }),
+            Some(&Prim::Cuboid { lo, hi }) => t.boxes.push(BoxTerms {
+                lo: v3(lo - eye),
+                hi: v3(hi - eye),
+                out_x: eye.x < lo.x || eye.x > hi.x,
+                out_y: eye.y < lo.y || eye.y > hi.y,
+                out_z: eye.z < lo.z || eye.z > hi.z,
+                id,
+            }),
+            _ => t.bounds.push(match bounding_box(solid) {
+                Some((lo, hi)) => {
+                    // Grown by 1e-4 of the box's size and distance from the eye: the rounding
+                    // of the scalar hit distance and of the kernel's slab distances is a few
+                    // ulps (1e-7) of those.
+                    let scale = (hi - lo).max_abs() + (lo - eye).max_abs().max((hi - eye).max_abs());
+                    let pad = V3::splat(1e-4 * scale + 1e-6);
+                    BoundTerms { lo: v3(lo - pad - eye), hi: v3(hi + pad - eye) }
+                }
+                None => BoundTerms { lo: Vec3::splat(f32::NEG_INFINITY), hi: Vec3::splat(f32::INFINITY) },
+            }),
+        }
+    }
+    t
 }
 
 /// The per-sphere terms of a scene whose objects are all plain spheres, or `None`.
 pub fn sphere_terms(scene: &Compiled<f32>) -> Option<Vec<SphereTerms>> {
-    scene
-        .solids
-        .iter()
-        .map(|s| match s.as_prim()? {
-            &Prim::Sphere { c, r } => {
-                let f = scene.eye - c;
-                let fl = f.length();
-                Some(SphereTerms { f: Vec3::new(f.x, f.y, f.z), r2: r * r, cc: (fl - r) * (fl + r) })
-            }
-            _ => None,
-        })
-        .collect()
+    let t = terms(scene);
+    t.spheres_only().then_some(t.spheres)
+}
+
+/// An axis-aligned box holding the solid, or `None` when it is unbounded (a half-space not cut
+/// down by an intersection).
+pub fn bounding_box(c: &Csg<f32>) -> Option<(V3<f32>, V3<f32>)> {
+    let unit = (V3::new(-1.0, 0.0, -1.0), V3::new(1.0, 1.0, 1.0));
+    let hull = |a: (V3<f32>, V3<f32>), b: (V3<f32>, V3<f32>)| {
+        (
+            V3::new(a.0.x.min(b.0.x), a.0.y.min(b.0.y), a.0.z.min(b.0.z)),
+            V3::new(a.1.x.max(b.1.x), a.1.y.max(b.1.y), a.1.z.max(b.1.z)),
+        )
+    };
+    match c {
+        Csg::Prim(Prim::Sphere { c, r }) => Some((*c - V3::splat(*r), *c + V3::splat(*r))),
+        Csg::Prim(Prim::Plane { .. }) => None,
+        Csg::Prim(Prim::Cuboid { lo, hi }) => Some((*lo, *hi)),
+        Csg::Prim(Prim::Cylinder | Prim::Cone) => Some(unit),
+        Csg::Union(a, b) => Some(hull(bounding_box(a)?, bounding_box(b)?)),
+        Csg::Intersection(a, b) => match (bounding_box(a), bounding_box(b)) {
+            (Some(x), Some(y)) => Some((
+                V3::new(x.0.x.max(y.0.x), x.0.y.max(y.0.y), x.0.z.max(y.0.z)),
+                V3::new(x.1.x.min(y.1.x), x.1.y.min(y.1.y), x.1.z.min(y.1.z)),
+            )),
+            (x, y) => x.or(y),
+        },
+        Csg::Difference(a, _) => bounding_box(a),
+        Csg::Polygon { verts, .. } => {
+            let first = *verts.first()?;
+            Some(verts.iter().fold((first, first), |b, &v| hull(b, (v, v))))
+        }
+        Csg::Transform { solid, to_world, .. } => {
+            let (lo, hi) = bounding_box(solid)?;
+            let corner = |i: usize| {
+                V3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            };
+            let p0 = to_world.point(corner(0));
+            Some((1..8).fold((p0, p0), |b, i| {
+                let p = to_world.point(corner(i));
+                hull(b, (p, p))
+            }))
+        }
+    }
 }
 
 /// Runs the SIMD phase over the whole image on `threads` threads (`None`: rayon's pool), with
-/// `tile` x `tile` tiles for the MIMD phase. `None` when the scene has objects other than
-/// spheres (no kernel for them yet).
+/// `tile` x `tile` tiles for the MIMD phase.
 ///
 /// # Errors
 /// When the image is too large for a space or `threads` is 0.
-pub fn primary(
-    scene: &Compiled<f32>,
-    threads: Option<usize>,
-    tile: usize,
-) -> Result<Option<Primary>, SpaceError> {
-    let Some(spheres) = sphere_terms(scene) else { return Ok(None) };
+pub fn primary(scene: &Compiled<f32>, threads: Option<usize>, tile: usize) -> Result<Primary, SpaceError> {
     let mut space = Space::new_2d(scene.width, scene.height)?;
     if let Some(t) = threads {
         space = space.with_threads(t)?;
     }
     let mut ids = Multi::splat(&space, -1);
-    let (live, tiles) = primary_into(scene, &spheres, &space, tile, &mut ids);
-    Ok(Some(Primary { ids, live, tiles }))
+    let (live, tiles) = primary_into(scene, &terms(scene), &space, tile, &mut ids);
+    Ok(Primary { ids, live, tiles })
 }
 
 /// [`primary`] into `ids`, a buffer of a space of the image's pixels that the caller may keep
-/// from frame to frame, on that space's threads: the live-tile map and the tiles across and
-/// down.
+/// from frame to frame, on that space's threads, with the scene's [`terms`]: the live-tile map
+/// and the tiles across and down.
 ///
 /// # Panics
 /// When `ids` does not belong to `space` or `space` is not the image's.
 pub fn primary_into(
     scene: &Compiled<f32>,
-    spheres: &[SphereTerms],
+    terms: &Terms,
     space: &Space,
     tile: usize,
     ids: &mut Multi<i32>,
 ) -> (Vec<bool>, (usize, usize)) {
     assert_eq!(space.extents(), [scene.width, scene.height], "the space is not the image's");
     let tile = tile.max(1);
-    let live = nearest_sphere(
-        space,
-        spheres,
-        v3(scene.forward),
-        v3(scene.right),
-        v3(scene.up),
-        scene.width as f64,
-        scene.height as f64,
-        0.0,
-        0.0,
-        f32::INFINITY,
-        tile,
-        ids,
-    );
+    let live = run(scene, terms, space, (0, 0), tile, ids);
     (live, (scene.width.div_ceil(tile), scene.height.div_ceil(tile)))
 }
 
-fn v3(v: crate::math::V3<f32>) -> Vec3 {
+/// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`.
+fn run(
+    scene: &Compiled<f32>,
+    t: &Terms,
+    space: &Space,
+    (x0, y0): (usize, usize),
+    tile: usize,
+    ids: &mut Multi<i32>,
+) -> Vec<bool> {
+    let (f, r, u) = (v3(scene.forward), v3(scene.right), v3(scene.up));
+    let (w, h) = (scene.width as f64, scene.height as f64);
+    let (x0, y0, far) = (x0 as f64, y0 as f64, f32::INFINITY);
+    if t.spheres_only() {
+        nearest_sphere(space, &t.spheres, f, r, u, w, h, x0, y0, far, tile, ids)
+    } else {
+        nearest_object(
+            space, &t.spheres, &t.planes, &t.boxes, &t.bounds, f, r, u, w, h, x0, y0, far, tile, ids,
+        )
+    }
+}
+
+fn v3(v: V3<f32>) -> Vec3 {
     Vec3::new(v.x, v.y, v.z)
 }
 
 /// The SIMD phase of one `w` x `h` tile whose top-left pixel is `(x0, y0)`, on the calling
 /// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids per pixel of the tile,
-/// row-major.
+/// row-major, as [`Primary::ids`].
 ///
 /// # Errors
 /// When the tile is empty.
 pub fn primary_tile(
     scene: &Compiled<f32>,
-    spheres: &[SphereTerms],
-    (x0, y0): (usize, usize),
+    terms: &Terms,
+    origin: (usize, usize),
     (w, h): (usize, usize),
 ) -> Result<Multi<i32>, SpaceError> {
     let space = Space::new_2d(w, h)?.with_threads(1)?;
     let mut ids = Multi::splat(&space, -1);
-    nearest_sphere(
-        &space,
-        spheres,
-        v3(scene.forward),
-        v3(scene.right),
-        v3(scene.up),
-        scene.width as f64,
-        scene.height as f64,
-        x0 as f64,
-        y0 as f64,
-        f32::INFINITY,
-        w.max(h),
-        &mut ids,
-    );
+    run(scene, terms, &space, origin, w.max(h), &mut ids);
     Ok(ids)
 }

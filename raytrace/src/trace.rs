@@ -32,6 +32,9 @@ pub struct RayCount {
     pub secondary: u64,
     /// Shadow rays.
     pub shadow: u64,
+    /// Primary rays a SIMD phase deferred to the MIMD phase (traced there in full; counted in
+    /// `primary` too).
+    pub deferred: u64,
 }
 
 impl core::ops::AddAssign for RayCount {
@@ -39,6 +42,7 @@ impl core::ops::AddAssign for RayCount {
         self.primary += o.primary;
         self.secondary += o.secondary;
         self.shadow += o.shadow;
+        self.deferred += o.deferred;
     }
 }
 

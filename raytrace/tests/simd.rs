@@ -11,7 +11,7 @@ use raytrace::trace::{Limits, RayCount, Tracer};
 /// hit something.
 fn mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let tracer = Tracer::<f32>::new(scene, Limits::default());
-    let p = simd::primary(&tracer.scene, threads, 16).unwrap().expect("a spheres-only scene");
+    let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // The live-tile map: a 16 x 16 tile is live when any of its pixels hits.
@@ -101,10 +101,132 @@ fn hard_sphere_cases_match_the_scalar_primary_phase() {
     }
 }
 
+/// A scene of every kind of object the tracer has, at random: spheres, planes and boxes (which
+/// the SIMD phase intersects in lanes), cylinders, cones, polygons and CSG trees (which it bounds
+/// and defers).
+fn mixed_scene(seed: u64, size: usize) -> Scene {
+    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut rnd = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut src = format!(
+        "camera {{ eye 0 2 9 look_at 0 0.5 0 up 0 1 0 fov 50 resolution {size} {size} }}\n\
+         light {{ position 5 8 5 colour 1 1 1 }}\nmaterial m {{ colour 0.8 0.7 0.6 diffuse 0.8 reflection 0.2 }}\n\
+         object m {{ plane {{ normal 0 1 0 offset -1 }} }}\n"
+    );
+    for i in 0..14 {
+        let (x, y, z) = (rnd() * 8.0 - 4.0, rnd() * 3.0 - 0.5, rnd() * 6.0 - 4.0);
+        let r = 0.3 + 0.6 * rnd();
+        let solid = match i % 7 {
+            0 => format!("sphere {{ centre {x} {y} {z} radius {r} }}"),
+            1 => format!("box {{ min {x} {y} {z} max {} {} {} }}", x + r, y + 1.5 * r, z + r),
+            2 => format!(
+                "cylinder {{ base {x} {y} {z} top {} {} {z} radius {} rotate 0 1 0 {} }}",
+                x + r,
+                y + r,
+                0.5 * r,
+                90.0 * rnd()
+            ),
+            3 => format!("cone {{ base {x} {y} {z} apex {x} {} {z} radius {r} }}", y + 2.0 * r),
+            4 => format!(
+                "difference {{ box {{ min {x} {y} {z} max {} {} {} }} sphere {{ centre {} {} {} radius {} }} }}",
+                x + 2.0 * r,
+                y + 2.0 * r,
+                z + 2.0 * r,
+                x + 2.0 * r,
+                y + 2.0 * r,
+                z + 2.0 * r,
+                r
+            ),
+            5 => format!(
+                "polygon {{ vertex {x} {y} {z} vertex {} {y} {z} vertex {x} {} {} }}",
+                x + 2.0 * r,
+                y + r,
+                z + 0.5
+            ),
+            _ => format!(
+                "intersection {{ sphere {{ centre {x} {y} {z} radius {r} }} plane {{ normal 0 1 0 offset {y} }} }}"
+            ),
+        };
+        src += &format!("object m {{ {solid} }}\n");
+    }
+    raytrace::lang::parse(&src).unwrap()
+}
+
+/// Pixels deferred to the MIMD phase, and pixels whose id disagrees with the scalar tracer's
+/// (where not deferred) or whose nearest object has no kernel in lanes but was not deferred.
+fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
+    let tracer = Tracer::<f32>::new(scene, Limits::default());
+    let p = simd::primary(&tracer.scene, threads, 16).unwrap();
+    let ids = p.ids.to_vec();
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let in_lanes: Vec<bool> = tracer
+        .scene
+        .solids
+        .iter()
+        .map(|s| {
+            s.as_prim().is_some_and(|p| {
+                matches!(
+                    p,
+                    raytrace::geom::Prim::Sphere { .. }
+                        | raytrace::geom::Prim::Plane { .. }
+                        | raytrace::geom::Prim::Cuboid { .. }
+                )
+            })
+        })
+        .collect();
+    let (mut deferred, mut bad) = (0, 0);
+    let mut count = RayCount::default();
+    for y in 0..h {
+        for x in 0..w {
+            let want = tracer.primary(x, y, &mut count).1.map_or(-1, |h| h.object as i32);
+            let got = ids[y * w + x];
+            if got == simd::DEFER {
+                deferred += 1;
+            } else if got != want || (want >= 0 && !in_lanes[want as usize]) {
+                bad += 1;
+            }
+        }
+    }
+    // A tile is live when any pixel in it hits or is deferred.
+    let (tx, _) = p.tiles;
+    let mut want_live = vec![false; p.live.len()];
+    for (i, &id) in ids.iter().enumerate() {
+        want_live[(i / w / 16) * tx + (i % w) / 16] |= id != -1;
+    }
+    assert_eq!(p.live, want_live);
+    (deferred, bad)
+}
+
 #[test]
-fn scenes_with_other_objects_have_no_sphere_kernel() {
-    let scene = Scene::default_scene();
-    let tracer = Tracer::<f32>::new(&scene, Limits::default());
-    assert!(simd::primary(&tracer.scene, Some(1), 32).unwrap().is_none());
-    assert!(simd::sphere_terms(&Compiled::<f32>::new(&scene)).is_none());
+fn scenes_of_every_object_kind_match_the_scalar_primary_phase_or_defer() {
+    let mut scenes: Vec<Scene> = (1..=6).map(|seed| mixed_scene(seed, 72)).collect();
+    let mut default = Scene::default_scene();
+    default.camera.width = 160;
+    default.camera.height = 120;
+    scenes.push(default);
+    for (i, scene) in scenes.iter().enumerate() {
+        for threads in [Some(1), Some(2)] {
+            let (deferred, bad) = mixed_mismatches(scene, threads);
+            let n = scene.camera.width * scene.camera.height;
+            assert_eq!(bad, 0, "scene {i}: {deferred} of {n} deferred");
+            // The bounds are boxes, so some pixels are deferred, but most are decided in lanes.
+            assert!(deferred > 0 && deferred < n / 2, "scene {i}: {deferred} of {n} deferred");
+        }
+    }
+}
+
+#[test]
+fn spheres_only_scenes_get_the_spheres_kernel_and_others_the_general_one() {
+    let (spheres, _) = random::spheres(5, 0.3, 32, 1).unwrap();
+    assert!(simd::terms(&Compiled::<f32>::new(&spheres)).spheres_only());
+    assert!(simd::sphere_terms(&Compiled::<f32>::new(&spheres)).is_some());
+    let t = simd::terms(&Compiled::<f32>::new(&Scene::default_scene()));
+    assert!(!t.spheres_only());
+    // The built-in scene: a plane and two spheres in lanes; a CSG cube, a CSG pair of spheres, a
+    // cylinder and a cone bounded.
+    assert_eq!((t.spheres.len(), t.planes.len(), t.boxes.len(), t.bounds.len()), (2, 1, 0, 4));
 }

@@ -101,10 +101,35 @@ fn heterogeneous_matches_homogeneous_bit_for_bit() {
     }
 }
 
+/// On scenes with other objects than spheres (the built-in one: a plane, CSG, a cylinder and a
+/// cone; and the same scenes of every object kind as the SIMD tests), the SIMD techniques still
+/// give the homogeneous image bit for bit: deferred pixels are traced in full by the MIMD phase.
 #[test]
-fn simd_techniques_refuse_scenes_they_have_no_kernel_for() {
-    for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
-        let err = render(&small(), &Options { technique, ..Options::default() }).unwrap_err();
-        assert!(err.contains("spheres-only"), "{err}");
+fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
+    let mut scenes = vec![small()];
+    let mut far = small().transformed(1.0, [1e4, 1e4, 1e4]);
+    far.camera.width = 96;
+    far.camera.height = 72;
+    scenes.push(far);
+    for (i, scene) in scenes.iter().enumerate() {
+        for (tile, threads) in [(32, Some(2)), (13, Some(1))] {
+            let opts = |technique| Options { technique, tile, threads, ..Options::default() };
+            let (hom, hs) = render(scene, &opts(Technique::Homogeneous)).unwrap();
+            for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+                let (f, st) = render(scene, &opts(technique)).unwrap();
+                let what = format!("scene {i}, {}, tile {tile}", technique.name());
+                assert_eq!(f.ids, hom.ids, "{what}");
+                let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&f), bits(&hom), "{what}");
+                let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+                assert_eq!(rgb(&f), rgb(&hom), "{what}");
+                let (mut a, b) = (st.rays, hs.rays);
+                assert!(a.deferred > 0, "{what}: nothing deferred");
+                a.deferred = 0;
+                assert_eq!(a, b, "{what}");
+                // Deferred pixels that miss make their tiles live: never more degenerate tiles.
+                assert!(st.tiles_degenerate <= hs.tiles_degenerate, "{what}");
+            }
+        }
     }
 }
