@@ -209,11 +209,14 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         times.push((technique.name(), ms));
     }
     if times.len() > 1 {
-        println!("\n| technique | total (ms) | primary (ms) | secondary (ms) | speed vs reference |");
-        println!("|---|---:|---:|---:|---:|");
-        let reference = times.iter().find(|t| t.0 == "reference").map_or(1.0, |t| t.1.0);
+        println!(
+            "\n| technique | total (ms) | primary (ms) | secondary (ms) | speed vs homogeneous | speed vs reference |"
+        );
+        println!("|---|---:|---:|---:|---:|---:|");
+        let of = |name: &str| times.iter().find(|t| t.0 == name).map_or(f64::NAN, |t| t.1.0);
+        let (homogeneous, reference) = (of("homogeneous"), of("reference"));
         for (name, (ms, p, s)) in &times {
-            println!("| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x |", reference / ms);
+            println!("| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x | {:.2}x |", homogeneous / ms, reference / ms);
         }
     }
     Ok(())
