@@ -275,9 +275,25 @@ pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
 /// render.
 pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outcome, String> {
     plan.check()?;
+    run_rounds(plan, which, plan.reps, progress)
+}
+
+/// The image check alone: every setting of the experiments rendered once by every technique
+/// and compared with the baseline's image, bit for bit. The settings checked and the
+/// mismatches.
+///
+/// # Errors
+/// As [`run`] (the plan's repetitions are not used).
+pub fn check_images(plan: &Plan, which: &[Which]) -> Result<(usize, Vec<Mismatch>), String> {
+    Plan { reps: 1, ..plan.clone() }.check()?;
+    let out = run_rounds(plan, which, 0, &mut |_, _, _| {})?;
+    Ok((out.checked, out.mismatches))
+}
+
+fn run_rounds(plan: &Plan, which: &[Which], reps: usize, progress: Progress<'_>) -> Result<Outcome, String> {
     let configs = plan.configs(which);
     let n = plan.techniques.len();
-    let total = configs.len() * n * (plan.reps + 1);
+    let total = configs.len() * n * (reps + 1);
     let mut out = Outcome {
         plan: plan.clone(),
         which: which.to_vec(),
@@ -339,10 +355,10 @@ pub fn run(plan: &Plan, which: &[Which], progress: Progress<'_>) -> Result<Outco
     // Then `reps` timed rounds over every setting, so that a busy spell of the machine falls on
     // one repetition of many settings rather than on every repetition of one; within a setting
     // the techniques take turns going first.
-    for rep in 0..plan.reps {
+    for rep in 0..reps {
         for (i, c) in configs.iter().enumerate() {
             let (scene, occupancy) = &scenes[&(c.size, c.count, c.occ)];
-            progress(done, total, &label(c, *occupancy, &format!("round {}/{}", rep + 1, plan.reps)));
+            progress(done, total, &label(c, *occupancy, &format!("round {}/{reps}", rep + 1)));
             for k in 0..n {
                 let technique = plan.techniques[(k + rep + i) % n];
                 let (_, s) = render(scene, &opts(c, technique))?;

@@ -216,7 +216,11 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         let of = |name: &str| times.iter().find(|t| t.0 == name).map_or(f64::NAN, |t| t.1.0);
         let (homogeneous, reference) = (of("homogeneous"), of("reference"));
         for (name, (ms, p, s)) in &times {
-            println!("| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x | {:.2}x |", homogeneous / ms, reference / ms);
+            println!(
+                "| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x | {:.2}x |",
+                homogeneous / ms,
+                reference / ms
+            );
         }
     }
     Ok(())

@@ -133,3 +133,19 @@ fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
         }
     }
 }
+
+/// Every scene of the paper's experiments (every size, object count and occupancy, 32 x 32
+/// tiles) and of the tile sweep's tile sides on one of them: the three f32 techniques give the
+/// same image, bit for bit.
+#[test]
+fn every_experiment_scene_gives_the_same_image_with_every_technique() {
+    use raytrace::experiment::{Plan, Which, check_images};
+    let plan = Plan::paper();
+    let (checked, mismatches) = check_images(&plan, &[Which::Size]).unwrap();
+    assert_eq!(checked, 60);
+    assert!(mismatches.is_empty(), "{mismatches:?}");
+    let sweep = Plan { tile_counts: vec![30], occupancies: vec![0.5], ..Plan::paper() };
+    let (checked, mismatches) = check_images(&sweep, &[Which::Tiles]).unwrap();
+    assert_eq!(checked, 5);
+    assert!(mismatches.is_empty(), "{mismatches:?}");
+}
