@@ -116,6 +116,18 @@ impl Terms {
 }
 
 multic::kernel! {
+    /// The unit primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir`
+    /// computes it (the sums are exact in f64).
+    fn primary_dir(
+        forward: uni Vec3, right: uni Vec3, up: uni Vec3, width: uni f64, height: uni f64,
+        x0: uni f64, y0: uni f64,
+    ) -> multi Vec3 {
+        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
+        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
+        let d0 = forward + right * u + up * v;
+        d0 * (1.0 / length(d0))
+    }
+
     /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none), into
     /// `ids`; per `tile` x `tile` tile, whether any ray hits.
     pub fn nearest_sphere(
@@ -123,12 +135,7 @@ multic::kernel! {
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
     ) -> uni Vec<bool> {
-        // The primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir` computes
-        // it (the sums are exact in f64).
-        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
-        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
-        let d0 = forward + right * u + up * v;
-        let d = d0 * (1.0 / length(d0));
+        let d = primary_dir(forward, right, up, width, height, x0, y0);
         let best = far;
         let id = -1;
         for k in 0..spheres.len() {
@@ -167,13 +174,11 @@ multic::kernel! {
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
     ) -> uni Vec<bool> {
-        let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as f32;
-        let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
-        let d0 = forward + right * u + up * v;
-        let d = d0 * (1.0 / length(d0));
+        let d = primary_dir(forward, right, up, width, height, x0, y0);
         let best = far;
         let id = -1;
         for k in 0..spheres.len() {
+            // As in `nearest_sphere`, with ties broken by object index.
             let s = spheres[k];
             let b = -dot(d, s.f);
             let g = s.f + d * b;
