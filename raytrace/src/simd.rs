@@ -85,6 +85,32 @@ pub struct BoxTerms {
     pub id: i32,
 }
 
+/// A placed capped cylinder (the canonical one under a transform): the world-to-local linear
+/// part's rows, the eye in the local frame, and the eye's terms of `geom::cylinder_span`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CylinderTerms {
+    /// Row 0 of the world-to-local linear part.
+    pub r0: Vec3,
+    /// Row 1.
+    pub r1: Vec3,
+    /// Row 2.
+    pub r2: Vec3,
+    /// The eye in the local frame.
+    pub o: Vec3,
+    /// `-o.y`.
+    pub neg_oy: f32,
+    /// `1 - o.y`.
+    pub one_oy: f32,
+    /// `(|o_xz| - 1)(|o_xz| + 1)`: the product of the side's two roots.
+    pub c: f32,
+    /// The eye outside the cap slab `0 <= y <= 1`.
+    pub out_slab: bool,
+    /// The eye outside the side's infinite tube.
+    pub out_side: bool,
+    /// Object index.
+    pub id: i32,
+}
+
 /// A conservative bounding box of an object without a kernel in lanes, relative to the eye and
 /// grown by a margin far above the rounding of either side's distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +130,8 @@ pub struct Terms {
     pub planes: Vec<PlaneTerms>,
     /// Plain boxes.
     pub boxes: Vec<BoxTerms>,
+    /// Placed cylinders.
+    pub cylinders: Vec<CylinderTerms>,
     /// Bounds of the other objects (an unbounded one defers every pixel).
     pub bounds: Vec<BoundTerms>,
 }
@@ -111,7 +139,7 @@ pub struct Terms {
 impl Terms {
     /// Whether the scene has only plain spheres (the spheres-only kernel's case).
     pub fn spheres_only(&self) -> bool {
-        self.planes.is_empty() && self.boxes.is_empty() && self.bounds.is_empty()
+        self.planes.is_empty() && self.boxes.is_empty() && self.cylinders.is_empty() && self.bounds.is_empty()
     }
 }
 
@@ -170,7 +198,8 @@ multic::kernel! {
     /// distance, then by index, so the order of the lists does not matter.
     pub fn nearest_object(
         spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
-        bounds: uni &[BoundTerms], forward: uni Vec3, right: uni Vec3, up: uni Vec3,
+        cylinders: uni &[CylinderTerms], bounds: uni &[BoundTerms], forward: uni Vec3,
+        right: uni Vec3, up: uni Vec3,
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
     ) -> uni Vec<bool> {
@@ -248,6 +277,53 @@ multic::kernel! {
                 id = bx.id;
             }
         }
+        for k in 0..cylinders.len() {
+            // `csg::Csg::spans` of a transform: the direction into the local frame (unfused row
+            // sums), its length, the unit local ray; `geom::cylinder_span` there (the cap slab,
+            // then the side circle in the xz-plane by the geometric discriminant and the stable
+            // root pair); local distances divided by the length; the first boundary beyond 0.
+            let cy = cylinders[k];
+            let lx = cy.r0.x * d.x + cy.r0.y * d.y + cy.r0.z * d.z;
+            let ly = cy.r1.x * d.x + cy.r1.y * d.y + cy.r1.z * d.z;
+            let lz = cy.r2.x * d.x + cy.r2.y * d.y + cy.r2.z * d.z;
+            let len = length(vec3(lx, ly, lz));
+            let inv = 1.0 / len;
+            let dx = lx * inv;
+            let dy = ly * inv;
+            let dz = lz * inv;
+            let flat = dy == 0.0;
+            let sa = cy.neg_oy / dy;
+            let sb = cy.one_oy / dy;
+            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+            let s1 = select(flat, far, select(sa <= sb, sb, sa));
+            let len2 = sqrt(dx * dx + dz * dz);
+            let axial = len2 == 0.0;
+            let ux = dx / len2;
+            let uz = dz / len2;
+            let b = -(cy.o.x * ux + cy.o.z * uz);
+            let gx = cy.o.x + ux * b;
+            let gz = cy.o.z + uz * b;
+            let disc = 1.0 - (gx * gx + gz * gz);
+            let sq = sqrt(disc);
+            let q = select(b < 0.0, b - sq, b + sq);
+            let qa = select(q == 0.0, 0.0, cy.c / q);
+            let qz = select(q == 0.0, 0.0, q);
+            let sw = qa > qz;
+            let a1 = select(sw, qz, qa) / len2;
+            let z1 = select(sw, qa, qz) / len2;
+            let t0 = select(!axial && a1 > s0, a1, s0);
+            let t1 = select(!axial && z1 < s1, z1, s1);
+            let missed = !(len != 0.0 && len < far) || (flat && cy.out_slab) || (axial && cy.out_side)
+                || (!axial && disc < 0.0) || !(t0 <= t1);
+            let w0 = t0 / len;
+            let w1 = t1 / len;
+            let near_ok = w0 > 0.0 && w0 < far;
+            let t = select(near_ok, w0, w1);
+            if !missed && (near_ok || (w1 > 0.0 && w1 < far)) && (t < best || (t == best && cy.id < id)) {
+                best = t;
+                id = cy.id;
+            }
+        }
         let defer = false;
         for k in 0..bounds.len() {
             // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
@@ -288,6 +364,23 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                 out_z: eye.z < lo.z || eye.z > hi.z,
                 id,
             }),
+            _ if let Some(to_local) = placed_cylinder(solid) => {
+                let o = to_local.point(eye);
+                let row = |i: usize| Vec3::new(to_local.m[i][0], to_local.m[i][1], to_local.m[i][2]);
+                let fl = (o.x * o.x + o.z * o.z).sqrt();
+                t.cylinders.push(CylinderTerms {
+                    r0: row(0),
+                    r1: row(1),
+                    r2: row(2),
+                    o: v3(o),
+                    neg_oy: -o.y,
+                    one_oy: 1.0 - o.y,
+                    c: (fl - 1.0) * (fl + 1.0),
+                    out_slab: !(o.y >= 0.0 && o.y <= 1.0),
+                    out_side: o.x * o.x + o.z * o.z > 1.0,
+                    id,
+                });
+            }
             _ => t.bounds.push(match bounding_box(solid) {
                 Some((lo, hi)) => {
                     // Grown by 1e-4 of the box's size and distance from the eye: the rounding
@@ -302,6 +395,16 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
         }
     }
     t
+}
+
+/// The world-to-local map of a canonical cylinder under one transform, or `None`.
+fn placed_cylinder(c: &Csg<f32>) -> Option<crate::math::Affine<f32>> {
+    match c {
+        Csg::Transform { solid, to_local, .. } if matches!(**solid, Csg::Prim(Prim::Cylinder)) => {
+            Some(*to_local)
+        }
+        _ => None,
+    }
 }
 
 /// The per-sphere terms of a scene whose objects are all plain spheres, or `None`.
@@ -406,7 +509,22 @@ fn run(
         nearest_sphere(space, &t.spheres, f, r, u, w, h, x0, y0, far, tile, ids)
     } else {
         nearest_object(
-            space, &t.spheres, &t.planes, &t.boxes, &t.bounds, f, r, u, w, h, x0, y0, far, tile, ids,
+            space,
+            &t.spheres,
+            &t.planes,
+            &t.boxes,
+            &t.cylinders,
+            &t.bounds,
+            f,
+            r,
+            u,
+            w,
+            h,
+            x0,
+            y0,
+            far,
+            tile,
+            ids,
         )
     }
 }

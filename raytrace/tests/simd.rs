@@ -163,19 +163,17 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
+    // Objects the kernel intersects in lanes: plain spheres, planes and boxes, placed cylinders.
+    use raytrace::csg::Csg;
+    use raytrace::geom::Prim;
     let in_lanes: Vec<bool> = tracer
         .scene
         .solids
         .iter()
-        .map(|s| {
-            s.as_prim().is_some_and(|p| {
-                matches!(
-                    p,
-                    raytrace::geom::Prim::Sphere { .. }
-                        | raytrace::geom::Prim::Plane { .. }
-                        | raytrace::geom::Prim::Cuboid { .. }
-                )
-            })
+        .map(|s| match s {
+            Csg::Prim(Prim::Sphere { .. } | Prim::Plane { .. } | Prim::Cuboid { .. }) => true,
+            Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(Prim::Cylinder)),
+            _ => false,
         })
         .collect();
     let (mut deferred, mut bad) = (0, 0);
@@ -226,7 +224,10 @@ fn spheres_only_scenes_get_the_spheres_kernel_and_others_the_general_one() {
     assert!(simd::sphere_terms(&Compiled::<f32>::new(&spheres)).is_some());
     let t = simd::terms(&Compiled::<f32>::new(&Scene::default_scene()));
     assert!(!t.spheres_only());
-    // The built-in scene: a plane and two spheres in lanes; a CSG cube, a CSG pair of spheres, a
-    // cylinder and a cone bounded.
-    assert_eq!((t.spheres.len(), t.planes.len(), t.boxes.len(), t.bounds.len()), (2, 1, 0, 4));
+    // The built-in scene: a plane, two spheres and a cylinder in lanes; a CSG cube, a CSG pair of
+    // spheres and a cone bounded.
+    assert_eq!(
+        (t.spheres.len(), t.planes.len(), t.boxes.len(), t.cylinders.len(), t.bounds.len()),
+        (2, 1, 0, 1, 3)
+    );
 }
