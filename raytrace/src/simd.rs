@@ -111,6 +111,31 @@ pub struct CylinderTerms {
     pub id: i32,
 }
 
+/// A placed capped cone (the canonical one under a transform), as [`CylinderTerms`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConeTerms {
+    /// Row 0 of the world-to-local linear part.
+    pub r0: Vec3,
+    /// Row 1.
+    pub r1: Vec3,
+    /// Row 2.
+    pub r2: Vec3,
+    /// The eye in the local frame.
+    pub o: Vec3,
+    /// `-o.y`.
+    pub neg_oy: f32,
+    /// `1 - o.y`.
+    pub one_oy: f32,
+    /// `o.x^2 + o.z^2 - (1 - o.y)^2`: the quadratic's constant term.
+    pub c: f32,
+    /// The eye outside the cap slab `0 <= y <= 1`.
+    pub out_slab: bool,
+    /// `!(c <= 0)`: the eye outside the double cone.
+    pub c_pos: bool,
+    /// Object index.
+    pub id: i32,
+}
+
 /// A conservative bounding box of an object without a kernel in lanes, relative to the eye and
 /// grown by a margin far above the rounding of either side's distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +157,8 @@ pub struct Terms {
     pub boxes: Vec<BoxTerms>,
     /// Placed cylinders.
     pub cylinders: Vec<CylinderTerms>,
+    /// Placed cones.
+    pub cones: Vec<ConeTerms>,
     /// Bounds of the other objects (an unbounded one defers every pixel).
     pub bounds: Vec<BoundTerms>,
 }
@@ -139,7 +166,11 @@ pub struct Terms {
 impl Terms {
     /// Whether the scene has only plain spheres (the spheres-only kernel's case).
     pub fn spheres_only(&self) -> bool {
-        self.planes.is_empty() && self.boxes.is_empty() && self.cylinders.is_empty() && self.bounds.is_empty()
+        self.planes.is_empty()
+            && self.boxes.is_empty()
+            && self.cylinders.is_empty()
+            && self.cones.is_empty()
+            && self.bounds.is_empty()
     }
 }
 
@@ -154,6 +185,23 @@ multic::kernel! {
         let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as f32;
         let d0 = forward + right * u + up * v;
         d0 * (1.0 / length(d0))
+    }
+
+    /// `m d` for the rows of a linear map, as `math::Affine::vector` computes it (unfused).
+    fn row_map(r0: uni Vec3, r1: uni Vec3, r2: uni Vec3, d: multi Vec3) -> multi Vec3 {
+        vec3(r0.x * d.x + r0.y * d.y + r0.z * d.z, r1.x * d.x + r1.y * d.y + r1.z * d.z,
+            r2.x * d.x + r2.y * d.y + r2.z * d.z)
+    }
+
+    /// One Newton step of `geom::cone_span` on the cone's implicit function at distance `t`
+    /// along the local ray `o + d t`.
+    fn cone_polish(o: uni Vec3, d: multi Vec3, t: multi f32, far: uni f32) -> multi f32 {
+        let px = o.x + d.x * t;
+        let py = o.y + d.y * t;
+        let pz = o.z + d.z * t;
+        let f = px * px + pz * pz - (1.0 - py) * (1.0 - py);
+        let df = 2.0 * (px * d.x + pz * d.z + (1.0 - py) * d.y);
+        select(df != 0.0 && abs(f) < far, t - f / df, t)
     }
 
     /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none), into
@@ -198,7 +246,8 @@ multic::kernel! {
     /// distance, then by index, so the order of the lists does not matter.
     pub fn nearest_object(
         spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
-        cylinders: uni &[CylinderTerms], bounds: uni &[BoundTerms], forward: uni Vec3,
+        cylinders: uni &[CylinderTerms], cones: uni &[ConeTerms], bounds: uni &[BoundTerms],
+        forward: uni Vec3,
         right: uni Vec3, up: uni Vec3,
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
@@ -283,14 +332,12 @@ multic::kernel! {
             // then the side circle in the xz-plane by the geometric discriminant and the stable
             // root pair); local distances divided by the length; the first boundary beyond 0.
             let cy = cylinders[k];
-            let lx = cy.r0.x * d.x + cy.r0.y * d.y + cy.r0.z * d.z;
-            let ly = cy.r1.x * d.x + cy.r1.y * d.y + cy.r1.z * d.z;
-            let lz = cy.r2.x * d.x + cy.r2.y * d.y + cy.r2.z * d.z;
-            let len = length(vec3(lx, ly, lz));
+            let l = row_map(cy.r0, cy.r1, cy.r2, d);
+            let len = length(l);
             let inv = 1.0 / len;
-            let dx = lx * inv;
-            let dy = ly * inv;
-            let dz = lz * inv;
+            let dx = l.x * inv;
+            let dy = l.y * inv;
+            let dz = l.z * inv;
             let flat = dy == 0.0;
             let sa = cy.neg_oy / dy;
             let sb = cy.one_oy / dy;
@@ -322,6 +369,57 @@ multic::kernel! {
             if !missed && (near_ok || (w1 > 0.0 && w1 < far)) && (t < best || (t == best && cy.id < id)) {
                 best = t;
                 id = cy.id;
+            }
+        }
+        for k in 0..cones.len() {
+            // `geom::cone_span` in the local frame, as for the cylinders: the quadratic
+            // x^2 + z^2 - (1 - y)^2 along the ray, its linear and no-crossing cases, the stable
+            // roots polished by a Newton step, the lower nappe, then the cap slab.
+            let co = cones[k];
+            let l = row_map(co.r0, co.r1, co.r2, d);
+            let len = length(l);
+            let inv = 1.0 / len;
+            let ld = l * inv;
+            let flat = ld.y == 0.0;
+            let sa = co.neg_oy / ld.y;
+            let sb = co.one_oy / ld.y;
+            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+            let s1 = select(flat, far, select(sa <= sb, sb, sa));
+            let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
+            let b = 2.0 * (co.o.x * ld.x + co.o.z * ld.z + co.one_oy * ld.y);
+            let lin = a == 0.0;
+            let tl = -co.c / b;
+            let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
+            let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
+            let lin_none = b == 0.0 && co.c_pos;
+            let disc = b * b - 4.0 * a * co.c;
+            let neg = disc < 0.0;
+            let sq = sqrt(disc);
+            let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
+            let ra = cone_polish(co.o, ld, q / a, far);
+            let rb = cone_polish(co.o, ld, select(q == 0.0, 0.0, co.c / q), far);
+            let r0 = select(ra > rb, rb, ra);
+            let r1 = select(ra > rb, ra, rb);
+            let mid_low = co.o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
+            let low0 = co.o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
+            let low1 = co.o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
+            let one = a > 0.0;
+            let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
+            let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
+            let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
+            let i0 = select(lin, lin0, q0);
+            let i1 = select(lin, lin1, q1);
+            let t0 = select(i0 > s0, i0, s0);
+            let t1 = select(i1 < s1, i1, s1);
+            let missed = !(len != 0.0 && len < far) || (flat && co.out_slab) || (lin && lin_none)
+                || (!lin && quad_none) || !(t0 <= t1);
+            let w0 = t0 / len;
+            let w1 = t1 / len;
+            let near_ok = w0 > 0.0 && w0 < far;
+            let t = select(near_ok, w0, w1);
+            if !missed && (near_ok || (w1 > 0.0 && w1 < far)) && (t < best || (t == best && co.id < id)) {
+                best = t;
+                id = co.id;
             }
         }
         let defer = false;
@@ -364,7 +462,7 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                 out_z: eye.z < lo.z || eye.z > hi.z,
                 id,
             }),
-            _ if let Some(to_local) = placed_cylinder(solid) => {
+            _ if let Some(to_local) = placed(solid, Prim::Cylinder) => {
                 let o = to_local.point(eye);
                 let row = |i: usize| Vec3::new(to_local.m[i][0], to_local.m[i][1], to_local.m[i][2]);
                 let fl = (o.x * o.x + o.z * o.z).sqrt();
@@ -378,6 +476,24 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                     c: (fl - 1.0) * (fl + 1.0),
                     out_slab: !(o.y >= 0.0 && o.y <= 1.0),
                     out_side: o.x * o.x + o.z * o.z > 1.0,
+                    id,
+                });
+            }
+            _ if let Some(to_local) = placed(solid, Prim::Cone) => {
+                let o = to_local.point(eye);
+                let row = |i: usize| Vec3::new(to_local.m[i][0], to_local.m[i][1], to_local.m[i][2]);
+                let w = 1.0 - o.y;
+                let c = o.x * o.x + o.z * o.z - w * w;
+                t.cones.push(ConeTerms {
+                    r0: row(0),
+                    r1: row(1),
+                    r2: row(2),
+                    o: v3(o),
+                    neg_oy: -o.y,
+                    one_oy: w,
+                    c,
+                    out_slab: !(o.y >= 0.0 && o.y <= 1.0),
+                    c_pos: !(c <= 0.0),
                     id,
                 });
             }
@@ -397,12 +513,11 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
     t
 }
 
-/// The world-to-local map of a canonical cylinder under one transform, or `None`.
-fn placed_cylinder(c: &Csg<f32>) -> Option<crate::math::Affine<f32>> {
+/// The world-to-local map of the canonical primitive `p` (a cylinder or a cone) under one
+/// transform, or `None`.
+fn placed(c: &Csg<f32>, p: Prim<f32>) -> Option<crate::math::Affine<f32>> {
     match c {
-        Csg::Transform { solid, to_local, .. } if matches!(**solid, Csg::Prim(Prim::Cylinder)) => {
-            Some(*to_local)
-        }
+        Csg::Transform { solid, to_local, .. } if **solid == Csg::Prim(p) => Some(*to_local),
         _ => None,
     }
 }
@@ -514,6 +629,7 @@ fn run(
             &t.planes,
             &t.boxes,
             &t.cylinders,
+            &t.cones,
             &t.bounds,
             f,
             r,

@@ -163,7 +163,8 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
-    // Objects the kernel intersects in lanes: plain spheres, planes and boxes, placed cylinders.
+    // Objects the kernel intersects in lanes: plain spheres, planes and boxes, placed cylinders
+    // and cones.
     use raytrace::csg::Csg;
     use raytrace::geom::Prim;
     let in_lanes: Vec<bool> = tracer
@@ -172,7 +173,7 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
         .iter()
         .map(|s| match s {
             Csg::Prim(Prim::Sphere { .. } | Prim::Plane { .. } | Prim::Cuboid { .. }) => true,
-            Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(Prim::Cylinder)),
+            Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(Prim::Cylinder | Prim::Cone)),
             _ => false,
         })
         .collect();
@@ -206,13 +207,36 @@ fn scenes_of_every_object_kind_match_the_scalar_primary_phase_or_defer() {
     default.camera.width = 160;
     default.camera.height = 120;
     scenes.push(default);
+    // Cones and cylinders seen along their axes and across them, from outside and from inside:
+    // rays steeper than a cone's side (through both nappes), shallower, parallel to a cap.
+    for (eye, look) in [
+        ([0.3, 6.0, 0.2], [0.0, 0.0, 0.0]),
+        ([0.0, 0.5, 0.0], [3.0, 0.2, 1.0]),
+        ([5.0, 0.6, 4.0], [0.0, 0.6, 0.0]),
+        ([0.2, -3.0, 0.1], [0.0, 2.0, 0.0]),
+    ] {
+        let src = format!(
+            "camera {{ eye {} {} {} look_at {} {} {} up 0 0 1 fov 70 resolution 80 80 }}\n\
+             light {{ position 5 8 5 colour 1 1 1 }}\nmaterial m {{ colour 1 1 1 diffuse 1 }}\n\
+             object m {{ cone {{ base 0 0 0 apex 0 2 0 radius 1.5 }} }}\n\
+             object m {{ cone {{ base 2 0.5 -1 apex 2 0.5 1.5 radius 0.6 }} }}\n\
+             object m {{ cone {{ base -2 0 1 apex -2 3 1 radius 0.4 rotate 1 0 0 35 }} }}\n\
+             object m {{ cylinder {{ base -1 0.6 -2 top 1 0.6 -2 radius 0.5 }} }}\n\
+             object m {{ cylinder {{ base 2.5 0 2 top 2.5 1.2 2 radius 0.7 }} }}\n\
+             object m {{ sphere {{ centre 0 -0.5 2.5 radius 0.8 }} }}\n",
+            eye[0], eye[1], eye[2], look[0], look[1], look[2]
+        );
+        scenes.push(raytrace::lang::parse(&src).unwrap());
+    }
     for (i, scene) in scenes.iter().enumerate() {
         for threads in [Some(1), Some(2)] {
             let (deferred, bad) = mixed_mismatches(scene, threads);
             let n = scene.camera.width * scene.camera.height;
             assert_eq!(bad, 0, "scene {i}: {deferred} of {n} deferred");
-            // The bounds are boxes, so some pixels are deferred, but most are decided in lanes.
-            assert!(deferred > 0 && deferred < n / 2, "scene {i}: {deferred} of {n} deferred");
+            // Some pixels are deferred where there are objects without a kernel in lanes (the
+            // cone scenes have none), but most are decided in lanes.
+            assert!(deferred < n / 2, "scene {i}: {deferred} of {n} deferred");
+            assert_eq!(deferred == 0, i >= 7, "scene {i}: {deferred} deferred");
         }
     }
 }
@@ -224,10 +248,10 @@ fn spheres_only_scenes_get_the_spheres_kernel_and_others_the_general_one() {
     assert!(simd::sphere_terms(&Compiled::<f32>::new(&spheres)).is_some());
     let t = simd::terms(&Compiled::<f32>::new(&Scene::default_scene()));
     assert!(!t.spheres_only());
-    // The built-in scene: a plane, two spheres and a cylinder in lanes; a CSG cube, a CSG pair of
-    // spheres and a cone bounded.
+    // The built-in scene: a plane, two spheres, a cylinder and a cone in lanes; a CSG cube and a
+    // CSG pair of spheres bounded.
     assert_eq!(
-        (t.spheres.len(), t.planes.len(), t.boxes.len(), t.cylinders.len(), t.bounds.len()),
-        (2, 1, 0, 1, 3)
+        (t.spheres.len(), t.planes.len(), t.boxes.len(), t.cylinders.len(), t.cones.len(), t.bounds.len()),
+        (2, 1, 0, 1, 1, 2)
     );
 }
