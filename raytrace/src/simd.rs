@@ -493,7 +493,7 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                     one_oy: w,
                     c,
                     out_slab: !(o.y >= 0.0 && o.y <= 1.0),
-                    c_pos: !(c <= 0.0),
+                    c_pos: c > 0.0 || c.is_nan(),
                     id,
                 });
             }
@@ -531,19 +531,15 @@ pub fn sphere_terms(scene: &Compiled<f32>) -> Option<Vec<SphereTerms>> {
 /// An axis-aligned box holding the solid, or `None` when it is unbounded (a half-space not cut
 /// down by an intersection).
 pub fn bounding_box(c: &Csg<f32>) -> Option<(V3<f32>, V3<f32>)> {
-    let unit = (V3::new(-1.0, 0.0, -1.0), V3::new(1.0, 1.0, 1.0));
-    let hull = |a: (V3<f32>, V3<f32>), b: (V3<f32>, V3<f32>)| {
-        (
-            V3::new(a.0.x.min(b.0.x), a.0.y.min(b.0.y), a.0.z.min(b.0.z)),
-            V3::new(a.1.x.max(b.1.x), a.1.y.max(b.1.y), a.1.z.max(b.1.z)),
-        )
-    };
     match c {
         Csg::Prim(Prim::Sphere { c, r }) => Some((*c - V3::splat(*r), *c + V3::splat(*r))),
         Csg::Prim(Prim::Plane { .. }) => None,
         Csg::Prim(Prim::Cuboid { lo, hi }) => Some((*lo, *hi)),
-        Csg::Prim(Prim::Cylinder | Prim::Cone) => Some(unit),
-        Csg::Union(a, b) => Some(hull(bounding_box(a)?, bounding_box(b)?)),
+        Csg::Prim(Prim::Cylinder | Prim::Cone) => Some((V3::new(-1.0, 0.0, -1.0), V3::new(1.0, 1.0, 1.0))),
+        Csg::Union(a, b) => {
+            let (a, b) = (bounding_box(a)?, bounding_box(b)?);
+            Some(hull([a.0, a.1, b.0, b.1]))
+        }
         Csg::Intersection(a, b) => match (bounding_box(a), bounding_box(b)) {
             (Some(x), Some(y)) => Some((
                 V3::new(x.0.x.max(y.0.x), x.0.y.max(y.0.y), x.0.z.max(y.0.z)),
@@ -552,10 +548,7 @@ pub fn bounding_box(c: &Csg<f32>) -> Option<(V3<f32>, V3<f32>)> {
             (x, y) => x.or(y),
         },
         Csg::Difference(a, _) => bounding_box(a),
-        Csg::Polygon { verts, .. } => {
-            let first = *verts.first()?;
-            Some(verts.iter().fold((first, first), |b, &v| hull(b, (v, v))))
-        }
+        Csg::Polygon { verts, .. } => (!verts.is_empty()).then(|| hull(verts.iter().copied())),
         Csg::Transform { solid, to_world, .. } => {
             let (lo, hi) = bounding_box(solid)?;
             let corner = |i: usize| {
@@ -565,13 +558,27 @@ pub fn bounding_box(c: &Csg<f32>) -> Option<(V3<f32>, V3<f32>)> {
                     if i & 4 == 0 { lo.z } else { hi.z },
                 )
             };
-            let p0 = to_world.point(corner(0));
-            Some((1..8).fold((p0, p0), |b, i| {
-                let p = to_world.point(corner(i));
-                hull(b, (p, p))
-            }))
+            Some(hull((0..8).map(|i| to_world.point(corner(i)))))
         }
     }
+}
+
+/// The smallest box holding the points (at least one). Written with plain comparisons: the same
+/// hull as a fold of `f32::min` / `f32::max` over the corners was miscompiled by rustc 1.95 at
+/// opt-level 2 (the last corner dropped; see the test `transformed_bounds_hold_every_corner`).
+fn hull(points: impl IntoIterator<Item = V3<f32>>) -> (V3<f32>, V3<f32>) {
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for p in points {
+        for (k, v) in [p.x, p.y, p.z].into_iter().enumerate() {
+            if v < lo[k] {
+                lo[k] = v;
+            }
+            if v > hi[k] {
+                hi[k] = v;
+            }
+        }
+    }
+    (V3::new(lo[0], lo[1], lo[2]), V3::new(hi[0], hi[1], hi[2]))
 }
 
 /// Runs the SIMD phase over the whole image on `threads` threads (`None`: rayon's pool), with
@@ -665,4 +672,71 @@ pub fn primary_tile(
     let mut ids = Multi::splat(&space, -1);
     run(scene, terms, &space, origin, w.max(h), &mut ids);
     Ok(ids)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Affine;
+
+    /// A rotated, scaled cylinder's box holds the images of all eight corners of the canonical
+    /// cylinder's box (this exact map once lost its last corner to a miscompiled fold).
+    #[test]
+    fn transformed_bounds_hold_every_corner() {
+        let to_world = Affine {
+            m: [
+                [0.12341625, 0.34907386, 0.10340075],
+                [-0.14344835, 0.4057332, 0.0],
+                [-0.07311537, -0.2068015, 0.17453693],
+            ],
+            t: V3::new(0.634889, 0.55059546, 0.19949648),
+        };
+        let to_local = to_world.inverse().unwrap();
+        let c = Csg::Transform { solid: Box::new(Csg::Prim(Prim::Cylinder)), to_local, to_world };
+        let (lo, hi) = bounding_box(&c).unwrap();
+        for i in 0..8 {
+            let p = to_world.point(V3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { 0.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            ));
+            for k in 0..3 {
+                assert!(
+                    lo.get(k) <= p.get(k) && p.get(k) <= hi.get(k),
+                    "corner {i} axis {k}: {p:?} outside {lo:?}..{hi:?}"
+                );
+            }
+        }
+        assert_eq!(hi.x, 1.2107799);
+    }
+
+    #[test]
+    fn bounds_of_csg_trees() {
+        let s = |c: [f32; 3], r| Csg::Prim(Prim::Sphere { c: V3::new(c[0], c[1], c[2]), r });
+        let plane = Csg::Prim(Prim::Plane { n: V3::new(0.0, 1.0, 0.0), k: 0.0 });
+        let b = |c: &Csg<f32>| bounding_box(c).map(|(l, h)| ([l.x, l.y, l.z], [h.x, h.y, h.z]));
+        type Bounds = Option<([f32; 3], [f32; 3])>;
+        let cases: [(Csg<f32>, Bounds); 5] = [
+            (
+                Csg::Union(Box::new(s([0.0; 3], 1.0)), Box::new(s([3.0, 0.0, 0.0], 1.0))),
+                Some(([-1.0; 3], [4.0, 1.0, 1.0])),
+            ),
+            (
+                Csg::Intersection(Box::new(s([0.0; 3], 1.0)), Box::new(s([1.0, 0.0, 0.0], 1.0))),
+                Some(([0.0, -1.0, -1.0], [1.0, 1.0, 1.0])),
+            ),
+            (
+                Csg::Difference(Box::new(s([0.0; 3], 1.0)), Box::new(s([1.0, 0.0, 0.0], 1.0))),
+                Some(([-1.0; 3], [1.0; 3])),
+            ),
+            (
+                Csg::Intersection(Box::new(plane.clone()), Box::new(s([0.0; 3], 2.0))),
+                Some(([-2.0; 3], [2.0; 3])),
+            ),
+            (Csg::Union(Box::new(plane), Box::new(s([0.0; 3], 2.0))), None),
+        ];
+        for (i, (c, want)) in cases.iter().enumerate() {
+            assert_eq!(b(c), *want, "case {i}");
+        }
+    }
 }
