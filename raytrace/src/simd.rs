@@ -3,8 +3,8 @@
 //!
 //! The kernel is specialised to what the scene contains. A spheres-only scene (the paper's
 //! experiments) runs [`nearest_sphere`]; any other runs [`nearest_object`], which intersects
-//! spheres, planes and boxes in lanes and, for every other object (CSG trees, cylinders and cones,
-//! polygons), tests a conservative bounding box: a pixel whose ray may meet such an object
+//! spheres, planes, boxes and placed cylinders and cones in lanes and, for every other object (CSG
+//! trees, polygons), tests a conservative bounding box: a pixel whose ray may meet such an object
 //! before the nearest lane hit gets the id [`DEFER`], and the MIMD phase traces its primary ray
 //! in full, so nothing is approximated. Both kernels repeat the scalar tracer's f32 arithmetic
 //! operation for operation (the same primary direction, the same geometric discriminant and
@@ -240,7 +240,8 @@ multic::kernel! {
         (|= id >= 0 per tile, tile)
     }
 
-    /// Per pixel, the nearest object among the spheres, planes and boxes (-1 for none), or
+    /// Per pixel, the nearest object among the spheres, planes, boxes, cylinders and cones (-1
+    /// for none), or
     /// [`DEFER`] where the ray meets one of `bounds` no farther than that, into `ids`; per
     /// `tile` x `tile` tile, whether any ray hits or is deferred. Objects are compared by
     /// distance, then by index, so the order of the lists does not matter.
