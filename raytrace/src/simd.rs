@@ -3,8 +3,8 @@
 //!
 //! The kernel is specialised to what the scene contains. A spheres-only scene (the paper's
 //! experiments) runs [`nearest_sphere`]; any other runs [`nearest_object`], which intersects
-//! spheres, planes, boxes and placed cylinders and cones in lanes and, for every other object (CSG
-//! trees, polygons), tests a conservative bounding box: a pixel whose ray may meet such an object
+//! spheres, planes, boxes, placed cylinders and cones, and polygons in lanes and, for every other
+//! object (CSG trees), tests a conservative bounding box: a pixel whose ray may meet such an object
 //! before the nearest lane hit gets the id [`DEFER`], and the MIMD phase traces its primary ray
 //! in full, so nothing is approximated. Both kernels repeat the scalar tracer's f32 arithmetic
 //! operation for operation (the same primary direction, the same geometric discriminant and
@@ -136,6 +136,40 @@ pub struct ConeTerms {
     pub id: i32,
 }
 
+/// A flat polygon (`csg::polygon_hit`): its normal, `n . (v0 - eye)`, the two axes it is
+/// projected on (the normal's largest one dropped) as unit vectors, and its edges' range in
+/// [`Terms::edges`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolygonTerms {
+    /// Unit normal.
+    pub n: Vec3,
+    /// `n . (v0 - eye)`: the distance along the normal from the eye to the plane.
+    pub num: f32,
+    /// The first projection axis, as a unit vector.
+    pub ex: Vec3,
+    /// The second projection axis.
+    pub ey: Vec3,
+    /// First edge.
+    pub first: usize,
+    /// One past the last edge.
+    pub end: usize,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A polygon edge from vertex `j` to vertex `i`, projected: `(xi, yi)` and `(xj, yj)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeTerms {
+    /// Vertex i, first axis.
+    pub xi: f32,
+    /// Vertex i, second axis.
+    pub yi: f32,
+    /// Vertex j, first axis.
+    pub xj: f32,
+    /// Vertex j, second axis.
+    pub yj: f32,
+}
+
 /// A conservative bounding box of an object without a kernel in lanes, relative to the eye and
 /// grown by a margin far above the rounding of either side's distances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -159,6 +193,10 @@ pub struct Terms {
     pub cylinders: Vec<CylinderTerms>,
     /// Placed cones.
     pub cones: Vec<ConeTerms>,
+    /// Polygons (of three or more vertices).
+    pub polygons: Vec<PolygonTerms>,
+    /// The polygons' edges.
+    pub edges: Vec<EdgeTerms>,
     /// Bounds of the other objects (an unbounded one defers every pixel).
     pub bounds: Vec<BoundTerms>,
 }
@@ -170,6 +208,7 @@ impl Terms {
             && self.boxes.is_empty()
             && self.cylinders.is_empty()
             && self.cones.is_empty()
+            && self.polygons.is_empty()
             && self.bounds.is_empty()
     }
 }
@@ -240,15 +279,15 @@ multic::kernel! {
         (|= id >= 0 per tile, tile)
     }
 
-    /// Per pixel, the nearest object among the spheres, planes, boxes, cylinders and cones (-1
-    /// for none), or
+    /// Per pixel, the nearest object among the spheres, planes, boxes, cylinders, cones and
+    /// polygons (-1 for none), or
     /// [`DEFER`] where the ray meets one of `bounds` no farther than that, into `ids`; per
     /// `tile` x `tile` tile, whether any ray hits or is deferred. Objects are compared by
     /// distance, then by index, so the order of the lists does not matter.
     pub fn nearest_object(
         spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
-        cylinders: uni &[CylinderTerms], cones: uni &[ConeTerms], bounds: uni &[BoundTerms],
-        forward: uni Vec3,
+        cylinders: uni &[CylinderTerms], cones: uni &[ConeTerms], polygons: uni &[PolygonTerms],
+        edges: uni &[EdgeTerms], bounds: uni &[BoundTerms], eye: uni Vec3, forward: uni Vec3,
         right: uni Vec3, up: uni Vec3,
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
@@ -423,6 +462,29 @@ multic::kernel! {
                 id = co.id;
             }
         }
+        for k in 0..polygons.len() {
+            // `csg::polygon_hit`: the plane's distance, the hit point projected on two axes, and
+            // the even-odd crossing test over the edges.
+            let pg = polygons[k];
+            let dn = dot(pg.n, d);
+            let t = pg.num / dn;
+            let p = eye + d * t;
+            let px = dot(p, pg.ex);
+            let py = dot(p, pg.ey);
+            let inside = false;
+            for e in pg.first..pg.end {
+                let ed = edges[e];
+                let above_i = ed.yi > py;
+                let above_j = ed.yj > py;
+                if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
+                    inside = !inside;
+                }
+            }
+            if inside && dn != 0.0 && abs(t) < far && t > 0.0 && (t < best || (t == best && pg.id < id)) {
+                best = t;
+                id = pg.id;
+            }
+        }
         let defer = false;
         for k in 0..bounds.len() {
             // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
@@ -497,6 +559,40 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                     c_pos: c > 0.0 || c.is_nan(),
                     id,
                 });
+            }
+            _ if let Csg::Polygon { verts, n } = solid => {
+                // One with fewer than three vertices is never hit: no terms at all.
+                if verts.len() >= 3 {
+                    // The axes `polygon_hit` keeps: the normal's largest one dropped.
+                    let (ax, ay) = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
+                        (1, 2)
+                    } else if n.y.abs() >= n.z.abs() {
+                        (0, 2)
+                    } else {
+                        (0, 1)
+                    };
+                    let unit = |a: usize| Vec3::new(f32::from(a == 0), f32::from(a == 1), f32::from(a == 2));
+                    let first = t.edges.len();
+                    for i in 0..verts.len() {
+                        let j = if i == 0 { verts.len() - 1 } else { i - 1 };
+                        let (vi, vj) = (verts[i], verts[j]);
+                        t.edges.push(EdgeTerms {
+                            xi: vi.get(ax),
+                            yi: vi.get(ay),
+                            xj: vj.get(ax),
+                            yj: vj.get(ay),
+                        });
+                    }
+                    t.polygons.push(PolygonTerms {
+                        n: v3(*n),
+                        num: n.dot(verts[0] - eye),
+                        ex: unit(ax),
+                        ey: unit(ay),
+                        first,
+                        end: t.edges.len(),
+                        id,
+                    });
+                }
             }
             _ => t.bounds.push(match bounding_box(solid) {
                 Some((lo, hi)) => {
@@ -638,7 +734,10 @@ fn run(
             &t.boxes,
             &t.cylinders,
             &t.cones,
+            &t.polygons,
+            &t.edges,
             &t.bounds,
+            v3(scene.eye),
             f,
             r,
             u,

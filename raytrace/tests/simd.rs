@@ -164,7 +164,7 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // Objects the kernel intersects in lanes: plain spheres, planes and boxes, placed cylinders
-    // and cones.
+    // and cones, polygons.
     use raytrace::csg::Csg;
     use raytrace::geom::Prim;
     let in_lanes: Vec<bool> = tracer
@@ -174,6 +174,7 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
         .map(|s| match s {
             Csg::Prim(Prim::Sphere { .. } | Prim::Plane { .. } | Prim::Cuboid { .. }) => true,
             Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(Prim::Cylinder | Prim::Cone)),
+            Csg::Polygon { .. } => true,
             _ => false,
         })
         .collect();

@@ -106,7 +106,11 @@ fn heterogeneous_matches_homogeneous_bit_for_bit() {
 /// give the homogeneous image bit for bit: deferred pixels are traced in full by the MIMD phase.
 #[test]
 fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
-    let mut scenes = vec![small()];
+    // The NFF sample: a polygon, a sphere, a cone and a truncated cone (CSG).
+    let mut nff = raytrace::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    nff.camera.width = 96;
+    nff.camera.height = 72;
+    let mut scenes = vec![small(), nff];
     let mut far = small().transformed(1.0, [1e4, 1e4, 1e4]);
     far.camera.width = 96;
     far.camera.height = 72;
