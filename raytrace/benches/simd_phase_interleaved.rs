@@ -68,4 +68,46 @@ fn main() {
     for (n, m) in names.iter().zip(&med) {
         println!("| {n} | {m:.1} µs | {:.2}x |", med[0] / m);
     }
+    builtin_scene(rounds / 4 + 1);
+}
+
+/// The general kernel (spheres, planes, cylinders, cones in lanes; CSG deferred) on the built-in
+/// scene, against the scalar primary phase it replaces, one thread, interleaved.
+fn builtin_scene(rounds: usize) {
+    let scene = raytrace::scene::Scene::default_scene();
+    let tracer = Tracer::<f32>::new(&scene, Limits::default());
+    let terms = simd::terms(&tracer.scene);
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let space = Space::new_2d(w, h).unwrap().with_threads(1).unwrap();
+    let mut ids = Multi::splat(&space, -1);
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..rounds {
+        let start = Instant::now();
+        black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids));
+        times[0].push(start.elapsed().as_secs_f64() * 1e6);
+        let start = Instant::now();
+        let mut count = raytrace::trace::RayCount::default();
+        for y in 0..h {
+            for x in 0..w {
+                black_box(tracer.primary(x, y, &mut count));
+            }
+        }
+        times[1].push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    let deferred = ids.as_slice().iter().filter(|&&i| i == simd::DEFER).count();
+    let med: Vec<f64> = times
+        .iter_mut()
+        .map(|v| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        })
+        .collect();
+    println!(
+        "\n{rounds} interleaved rounds on one thread, the built-in scene ({w} x {h}, {} objects; {:.1}% of pixels deferred)",
+        scene.objects.len(),
+        100.0 * deferred as f64 / (w * h) as f64
+    );
+    println!("| variant | median | vs scalar |\n|---|---:|---:|");
+    println!("| kernel (nearest_object) | {:.1} µs | {:.1}x |", med[0], med[1] / med[0]);
+    println!("| scalar primary phase | {:.1} µs | 1 |", med[1]);
 }
