@@ -10,6 +10,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use multic::{Multi, Space};
+use raytrace::experiment::median;
 use raytrace::simd;
 use raytrace::trace::{Limits, Tracer};
 
@@ -53,13 +54,7 @@ fn main() {
     wide_phase(&tracer, spheres, &mut wide_ids, 32, &mut live);
     assert_eq!(ids.as_slice(), wide_ids.as_slice(), "kernel and wide ids differ");
     assert_eq!(kept_live, live, "kernel and wide live tiles differ");
-    let med: Vec<f64> = times
-        .iter_mut()
-        .map(|v| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        })
-        .collect();
+    let med: Vec<f64> = times.iter().map(|v| median(v)).collect();
     println!(
         "lanes: {}; {rounds} interleaved rounds on one thread, 384 x 384 rays x 50 spheres",
         multic::isa()
@@ -95,13 +90,7 @@ fn builtin_scene(rounds: usize) {
         times[1].push(start.elapsed().as_secs_f64() * 1e6);
     }
     let deferred = ids.as_slice().iter().filter(|&&i| i == simd::DEFER).count();
-    let med: Vec<f64> = times
-        .iter_mut()
-        .map(|v| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        })
-        .collect();
+    let med: Vec<f64> = times.iter().map(|v| median(v)).collect();
     println!(
         "\n{rounds} interleaved rounds on one thread, the built-in scene ({w} x {h}, {} objects; {:.1}% of pixels deferred)",
         scene.objects.len(),

@@ -194,14 +194,7 @@ pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>) -> Option<R
         return None;
     }
     let p = ray.o + ray.d * t;
-    // Drop the axis the normal is largest along.
-    let (ax, ay) = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
-        (1, 2)
-    } else if n.y.abs() >= n.z.abs() {
-        (0, 2)
-    } else {
-        (0, 1)
-    };
+    let (ax, ay) = projection_axes(n);
     let (px, py) = (p.get(ax), p.get(ay));
     let mut inside = false;
     let mut j = verts.len() - 1;
@@ -213,6 +206,18 @@ pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>) -> Option<R
         j = i;
     }
     inside.then_some(t)
+}
+
+/// The two axes a polygon with normal `n` is projected on for its inside test: the normal's
+/// largest one dropped.
+pub fn projection_axes<R: Real>(n: V3<R>) -> (usize, usize) {
+    if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
+        (1, 2)
+    } else if n.y.abs() >= n.z.abs() {
+        (0, 2)
+    } else {
+        (0, 1)
+    }
 }
 
 /// The first boundary of a span beyond `tmin`.

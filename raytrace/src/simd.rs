@@ -325,6 +325,11 @@ multic::kernel! {
                 id = p.id;
             }
         }
+        // The reciprocal direction, once per pixel: the slabs of every box and bound use it (as
+        // `geom::box_span` computes `1 / d` per axis).
+        let ix = 1.0 / d.x;
+        let iy = 1.0 / d.y;
+        let iz = 1.0 / d.z;
         for k in 0..boxes.len() {
             // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
             // parallel to it (and missed when the eye is outside it).
@@ -332,7 +337,6 @@ multic::kernel! {
             let lo = -far;
             let hi = far;
             let px = d.x == 0.0;
-            let ix = 1.0 / d.x;
             let nx = bx.lo.x * ix;
             let fx = bx.hi.x * ix;
             let sx = nx > fx;
@@ -341,7 +345,6 @@ multic::kernel! {
             lo = select(!px && ax > lo, ax, lo);
             hi = select(!px && bx1 < hi, bx1, hi);
             let py = d.y == 0.0;
-            let iy = 1.0 / d.y;
             let ny = bx.lo.y * iy;
             let fy = bx.hi.y * iy;
             let sy = ny > fy;
@@ -350,7 +353,6 @@ multic::kernel! {
             lo = select(!py && ay > lo, ay, lo);
             hi = select(!py && by < hi, by, hi);
             let pz = d.z == 0.0;
-            let iz = 1.0 / d.z;
             let nz = bx.lo.z * iz;
             let fz = bx.hi.z * iz;
             let sz = nz > fz;
@@ -490,9 +492,6 @@ multic::kernel! {
             // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
             // it, outside it an empty interval, so no case needs a branch.
             let bb = bounds[k];
-            let ix = 1.0 / d.x;
-            let iy = 1.0 / d.y;
-            let iz = 1.0 / d.z;
             let enter = max(max(min(bb.lo.x * ix, bb.hi.x * ix), min(bb.lo.y * iy, bb.hi.y * iy)), min(bb.lo.z * iz, bb.hi.z * iz));
             let leave = min(min(max(bb.lo.x * ix, bb.hi.x * ix), max(bb.lo.y * iy, bb.hi.y * iy)), max(bb.lo.z * iz, bb.hi.z * iz));
             if !(enter > leave) && !(leave < 0.0) && !(enter > best) {
@@ -563,14 +562,7 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
             _ if let Csg::Polygon { verts, n } = solid => {
                 // One with fewer than three vertices is never hit: no terms at all.
                 if verts.len() >= 3 {
-                    // The axes `polygon_hit` keeps: the normal's largest one dropped.
-                    let (ax, ay) = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
-                        (1, 2)
-                    } else if n.y.abs() >= n.z.abs() {
-                        (0, 2)
-                    } else {
-                        (0, 1)
-                    };
+                    let (ax, ay) = crate::csg::projection_axes(*n);
                     let unit = |a: usize| Vec3::new(f32::from(a == 0), f32::from(a == 1), f32::from(a == 2));
                     let first = t.edges.len();
                     for i in 0..verts.len() {
