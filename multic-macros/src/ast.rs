@@ -132,11 +132,37 @@ pub struct Block {
 }
 
 pub enum Stmt {
-    Let { name: Ident, ty: Option<TyAst>, init: Expr, sp: Sp },
-    Assign { target: Ident, op: AssignOp, value: Expr, sp: Sp },
+    Let {
+        name: Ident,
+        ty: Option<TyAst>,
+        init: Expr,
+        sp: Sp,
+    },
+    Assign {
+        target: Ident,
+        op: AssignOp,
+        value: Expr,
+        sp: Sp,
+    },
+    /// `a[i] = e`, `a[i] op= e`: one element of a multi array.
+    AssignElem {
+        target: Ident,
+        index: Expr,
+        op: AssignOp,
+        value: Expr,
+        sp: Sp,
+    },
     If(IfAst),
-    While { cond: Expr, body: Block },
-    For { var: Ident, lo: Expr, hi: Expr, body: Block },
+    While {
+        cond: Expr,
+        body: Block,
+    },
+    For {
+        var: Ident,
+        lo: Expr,
+        hi: Expr,
+        body: Block,
+    },
     Break(Sp),
     Continue(Sp),
     Expr(Expr),
@@ -311,6 +337,9 @@ pub enum ExprKind {
     If(Box<IfAst>),
     Paren(Box<Expr>),
     Tuple(Vec<Expr>),
+    /// `[e; N]`: a multi array of `N` copies of `e` (only a `let`'s initialiser). The length
+    /// is an integer literal or an UPPER_CASE constant, as written.
+    Repeat(Box<Expr>, TokenStream),
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -509,6 +538,19 @@ fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
                 kw.span,
                 "`return` is not part of the kernel language: a kernel's result is its final expression",
             ));
+        } else if let Some(op) = peek_elem_assign(&content) {
+            let target: Ident = content.parse()?;
+            let br;
+            syn::bracketed!(br in content);
+            let index = parse_expr(&br)?;
+            expect_empty(&br)?;
+            for _ in 0..op_len(op) {
+                content.parse::<proc_macro2::Punct>()?;
+            }
+            let value = parse_expr(&content)?;
+            let semi = content.parse::<Token![;]>()?;
+            let sp = Sp::one(target.span()).to(Sp::one(semi.span));
+            stmts.push(Stmt::AssignElem { target, index, op, value, sp });
         } else if let Some((target, op)) = peek_assign(&content) {
             let target: Ident = {
                 let t = content.parse::<Ident>()?;
@@ -564,6 +606,17 @@ fn peek_assign(input: ParseStream<'_>) -> Option<(Ident, AssignOp)> {
         return Some((id, AssignOp::Set));
     }
     RedOp::from_token(&run).map(|r| (id, AssignOp::Op(r)))
+}
+
+/// `name[...] =`, `name[...] op=` at the cursor.
+fn peek_elem_assign(input: ParseStream<'_>) -> Option<AssignOp> {
+    let (_, rest) = input.cursor().ident()?;
+    let (_, _, rest) = rest.group(Delimiter::Bracket)?;
+    let run = punct_run(rest);
+    if run == "=" {
+        return Some(AssignOp::Set);
+    }
+    RedOp::from_token(&run).map(AssignOp::Op)
 }
 
 fn parse_if(input: ParseStream<'_>) -> syn::Result<IfAst> {
@@ -750,6 +803,13 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
         return Ok(Expr { kind: ExprKind::If(Box::new(i)), sp });
     }
     if input.peek(syn::token::Bracket) {
+        let shift = input
+            .cursor()
+            .group(Delimiter::Bracket)
+            .is_some_and(|(inner, _, _)| inner.punct().is_some_and(|(p, _)| p.as_char() == '.'));
+        if !shift {
+            return parse_repeat(input);
+        }
         return parse_shift(input);
     }
     if input.peek(syn::token::Paren) {
@@ -812,6 +872,34 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
         return Ok(Expr { sp: Sp::one(name.span()), kind: ExprKind::Name(name) });
     }
     Err(syn::Error::new(start, "expected an expression"))
+}
+
+/// `[e; N]`: a multi array's initialiser.
+fn parse_repeat(input: ParseStream<'_>) -> syn::Result<Expr> {
+    let content;
+    let br = syn::bracketed!(content in input);
+    let sp = Sp { lo: br.span.open(), hi: br.span.close() };
+    let e = parse_expr(&content)?;
+    if !content.peek(Token![;]) {
+        return Err(sp.error(
+            "expected `[value; N]` (a multi array) or a shift `[.±k]name`: a multi array is written `[0.0; 8]`",
+        ));
+    }
+    content.parse::<Token![;]>()?;
+    let len: TokenStream = if content.peek(syn::LitInt) {
+        let l: syn::LitInt = content.parse()?;
+        quote::ToTokens::to_token_stream(&l)
+    } else if content.peek(Ident) {
+        let i: Ident = content.parse()?;
+        quote::ToTokens::to_token_stream(&i)
+    } else {
+        return Err(syn::Error::new(
+            content.span(),
+            "a multi array's length is an integer literal or a constant: `[0.0; 8]`",
+        ));
+    };
+    expect_empty(&content)?;
+    Ok(Expr { kind: ExprKind::Repeat(Box::new(e), len), sp })
 }
 
 /// `[.±k]...[.±k] operand`, the operand a name or `(name else fill)`.

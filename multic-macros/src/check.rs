@@ -128,7 +128,7 @@ impl<'a> Checker<'a> {
         if !synthetic {
             self.scopes.last_mut().unwrap().insert(name.to_string(), id);
         }
-        self.vars.push(VarInfo { name, ty, param, inferred_let: None });
+        self.vars.push(VarInfo { name, ty, param, inferred_let: None, array: None });
         self.decl_depth.push(self.multi_depth);
         id
     }
@@ -257,6 +257,10 @@ impl<'a> Checker<'a> {
 
     fn stmt(&mut self, s: &Stmt) -> Option<IStmt> {
         match s {
+            Stmt::Let { name, ty, init: Expr { kind: ExprKind::Repeat(elem, len), sp: isp }, .. } => {
+                self.lets += 1;
+                self.array_let(name, ty.as_ref(), elem, len, *isp)
+            }
             Stmt::Let { name, ty, init, sp } => {
                 let v = self.expr(init);
                 let want = ty.as_ref().map(ty_of);
@@ -294,6 +298,9 @@ impl<'a> Checker<'a> {
                 Some(IStmt::Let(id, v))
             }
             Stmt::Assign { target, op, value, sp } => self.assign(target, *op, value, *sp),
+            Stmt::AssignElem { target, index, op, value, sp } => {
+                self.assign_elem(target, index, *op, value, *sp)
+            }
             Stmt::If(i) => self.stmt_if(i),
             Stmt::While { cond, body } => {
                 let saved = std::mem::replace(&mut self.no_hoist, true);
@@ -386,6 +393,11 @@ impl<'a> Checker<'a> {
             return None;
         };
         let tty = self.vars[id].ty.clone();
+        if self.vars[id].array.is_some() {
+            self.err(tsp, format!("`{target}` is a multi array: assign its elements, `{target}[i] = x`"));
+            let _ = self.expr(value);
+            return None;
+        }
         if self.vars[id].param == Some(ParamKind::In) {
             self.err(tsp, format!("cannot assign to the multi parameter `{target}`: declare it `{target}: mut multi T` to update it in place"));
         }
@@ -440,6 +452,107 @@ impl<'a> Checker<'a> {
         };
         let new = self.coerce(new, &tty, "assigned");
         Some(IStmt::Assign(id, new))
+    }
+
+    /// `let a = [e; N];`: a multi array of `N` copies of `e`, which stays in registers.
+    fn array_let(
+        &mut self,
+        name: &Ident,
+        ty: Option<&TyAst>,
+        elem: &Expr,
+        len: &TokenStream,
+        sp: Sp,
+    ) -> Option<IStmt> {
+        if let Some(t) = ty {
+            self.err(
+                ast::ty_sp(t),
+                "a multi array's type follows its initialiser: write `let a = [0.0f32; 8];`",
+            );
+        }
+        let v = self.expr(elem);
+        let t = v.ty.defaulted();
+        let el = match t.el {
+            El::Known(e) if e.multi_ok() => e,
+            El::Err => return None,
+            _ => {
+                self.err(
+                    v.sp,
+                    format!(
+                        "a multi array holds one of f32, f64, i32, u32, bool, Vec3, found {}",
+                        t.describe()
+                    ),
+                );
+                return None;
+            }
+        };
+        let v = self.coerce(v, &Ty::multi(el), "stored");
+        let _ = sp;
+        let id = self.declare(name.clone(), Ty::multi(el), None, false);
+        self.vars[id].array = Some(len.clone());
+        Some(IStmt::Let(id, v))
+    }
+
+    /// A multi array's index: a uni integer.
+    fn array_index(&mut self, index: &Expr, name: &Ident) -> IExpr {
+        let i = self.expr(index);
+        let int = matches!(
+            i.ty.el,
+            El::IntLit
+                | El::Known(Elem::Usize | Elem::I32 | Elem::U32 | Elem::U64 | Elem::I64)
+                | El::Opaque(_)
+                | El::Err
+        );
+        if i.ty.is_multi() {
+            self.err(i.sp, format!("multi array `{name}` is indexed by uni values only: every VP reads the same element (a per-VP index would gather; select between elements instead)"));
+        } else if !int {
+            self.err(i.sp, format!("an array index is a uni integer, found {}", i.ty.describe()));
+        }
+        i
+    }
+
+    /// `a[i] = e` / `a[i] op= e`: a (masked) write of one element.
+    fn assign_elem(
+        &mut self,
+        target: &Ident,
+        index: &Expr,
+        op: AssignOp,
+        value: &Expr,
+        sp: Sp,
+    ) -> Option<IStmt> {
+        let tsp = Sp::one(target.span());
+        let id = match self.lookup(&target.to_string()) {
+            Some(id) if self.vars[id].array.is_some() => id,
+            found => {
+                let what =
+                    if found.is_some() { "is not a multi array" } else { "is not defined in this kernel" };
+                self.err(
+                    tsp,
+                    format!(
+                        "`{target}` {what}: only a multi array (`let a = [0.0; 8];`) has elements to assign"
+                    ),
+                );
+                let _ = (self.expr(index), self.expr(value));
+                return None;
+            }
+        };
+        let i = self.array_index(index, target);
+        let v = self.expr(value);
+        let ty = self.vars[id].ty.clone();
+        let new = match op {
+            AssignOp::Set => v,
+            AssignOp::Op(r) => {
+                let cur = IExpr { k: IK::Elem(id, None), ty: ty.clone(), sp: tsp };
+                match r.binop() {
+                    Some(b) => self.binary(b, cur, v, sp),
+                    None => {
+                        let m = if r == RedOp::Max { "max" } else { "min" };
+                        self.builtin_call(m, vec![cur, v], sp)
+                    }
+                }
+            }
+        };
+        let new = self.coerce(new, &ty, "assigned");
+        Some(IStmt::SetElem(id, i, new))
     }
 
     /// Turns the hoisted `/=` reduction into a product (see `assign`).
@@ -694,6 +807,10 @@ impl<'a> Checker<'a> {
             }
             ExprKind::Bool(b) => IExpr { k: IK::Bool(*b), ty: Ty::uni(Elem::Bool), sp },
             ExprKind::Name(n) => match self.lookup(&n.to_string()) {
+                Some(id) if self.vars[id].array.is_some() => {
+                    self.err(sp, format!("`{n}` is a multi array: read one element at a time, `{n}[i]`"));
+                    IExpr { k: IK::Zero, ty: Ty::err(), sp }
+                }
                 Some(id) => IExpr { k: IK::Var(id), ty: self.vars[id].ty.clone(), sp },
                 None if is_const_name(&n.to_string()) => {
                     IExpr { k: IK::Const(n.clone()), ty: Ty { var: Var::Uni, el: El::Opaque(None) }, sp }
@@ -840,6 +957,14 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
+            ExprKind::Index(base, idx)
+                if let ExprKind::Name(n) = &base.kind
+                    && let Some(id) = self.lookup(&n.to_string())
+                    && self.vars[id].array.is_some() =>
+            {
+                let i = self.array_index(idx, n);
+                IExpr { k: IK::Elem(id, Some(Box::new(i))), ty: self.vars[id].ty.clone(), sp }
+            }
             ExprKind::Index(base, idx) => {
                 let b = self.expr(base);
                 let i = self.expr(idx);
@@ -879,6 +1004,10 @@ impl<'a> Checker<'a> {
             ExprKind::If(i) => self.if_value(i, sp),
             ExprKind::Tuple(_) => {
                 self.err(sp, "tuples are only a kernel's multiple results");
+                IExpr { k: IK::Zero, ty: Ty::err(), sp }
+            }
+            ExprKind::Repeat(..) => {
+                self.err(sp, "a multi array `[x; N]` is only a `let`'s initialiser: `let a = [0.0; 8];`");
                 IExpr { k: IK::Zero, ty: Ty::err(), sp }
             }
         }

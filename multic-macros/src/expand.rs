@@ -67,6 +67,8 @@ pub struct Gen<'k> {
     names: &'k [Ident],
     homes: HashSet<usize>,
     fresh: usize,
+    /// Inside a multi array element's assignment: the index variable of the element written.
+    elem_ix: Option<Ident>,
 }
 
 impl<'k> Gen<'k> {
@@ -126,6 +128,15 @@ impl<'k> Gen<'k> {
                 quote!(#i)
             }
             IK::Const(c) => quote!(#c),
+            IK::Elem(v, Some(i)) => {
+                let (a, i) = (self.val(*v), self.expr(i, cx));
+                quote!(#a[(#i) as usize])
+            }
+            IK::Elem(v, None) => {
+                let a = self.val(*v);
+                let i = self.elem_ix.clone().expect("an element read without its assignment");
+                quote!(#a[#i])
+            }
             IK::Splat(inner) => {
                 let v = self.expr(inner, cx);
                 let lt = rust_ty(&e.ty);
@@ -324,7 +335,26 @@ impl<'k> Gen<'k> {
                 }
                 let val = self.expr(e, cx);
                 let t = rust_ty(&self.k.vars[*v].ty);
-                out.extend(quote!(let mut #name: #t = #val;));
+                if let Some(len) = &self.k.vars[*v].array {
+                    out.extend(quote!(let mut #name: [#t; #len] = [#val; #len];));
+                } else {
+                    out.extend(quote!(let mut #name: #t = #val;));
+                }
+            }
+            IStmt::SetElem(v, i, e) => {
+                let (name, ix) = (self.val(*v), self.id("ix"));
+                let i = self.expr(i, cx);
+                let saved = self.elem_ix.replace(ix.clone());
+                let val = self.expr(e, cx);
+                self.elem_ix = saved;
+                let t = rust_ty(&self.k.vars[*v].ty);
+                let store = if cx.full {
+                    quote!(#name[#ix] = #val;)
+                } else {
+                    let m = &cx.mask;
+                    quote!(#name[#ix] = <#t as #r::Lane>::select(#m, #val, #name[#ix]);)
+                };
+                out.extend(quote!({ let #ix: usize = (#i) as usize; #store }));
             }
             IStmt::Assign(v, e) => {
                 let name = self.val(*v);
@@ -693,7 +723,17 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
     let items = planner.plan(&k.body);
     errors.append(&mut planner.errors);
     let homes = plan::homes(k, &items);
-    let mut g = Gen { k, names, homes, fresh: 0 };
+    for &v in &homes {
+        let info = &k.vars[v];
+        if info.array.is_some() {
+            let n = &info.name;
+            errors.push(syn::Error::new(
+                n.span(),
+                format!("multi array `{n}` is used across a split into passes (a shift of a value assigned before it, a reduction read, or a kernel with passes of its own): a multi array lives in registers, within one pass; use it between the splits"),
+            ));
+        }
+    }
+    let mut g = Gen { k, names, homes, fresh: 0, elem_ix: None };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;
     let mut params = Vec::new();

@@ -99,6 +99,8 @@ pub struct VarInfo {
     /// For a `let` without a type whose value was uni: its ordinal among the kernel's `let`s,
     /// so that the checker can make it multi when the kernel writes multi values into it.
     pub inferred_let: Option<usize>,
+    /// For a multi array (`let a = [e; N];`), its length as written; `ty` is its element's.
+    pub array: Option<TokenStream>,
 }
 
 /// The reductions, as the runtime names them.
@@ -141,6 +143,9 @@ pub enum IK {
     Field(Box<IExpr>, Ident),
     Method(Box<IExpr>, Ident, Vec<IExpr>),
     Index(Box<IExpr>, Box<IExpr>),
+    /// An element of a multi array variable at a uni index; `None` inside a
+    /// [`IStmt::SetElem`]'s value is the element it writes (`a[i] += x`).
+    Elem(usize, Option<Box<IExpr>>),
     /// A neighbour's value: `var` read at `offset` along each axis (None: 0).
     Shift {
         var: usize,
@@ -173,9 +178,23 @@ pub enum IK {
 pub enum IStmt {
     Let(usize, IExpr),
     Assign(usize, IExpr),
-    If { cond: IExpr, then: Vec<IStmt>, els: Vec<IStmt> },
-    While { cond: IExpr, body: Vec<IStmt> },
-    For { var: usize, lo: IExpr, hi: IExpr, body: Vec<IStmt> },
+    /// `a[index] = value` for a multi array variable `a`.
+    SetElem(usize, IExpr, IExpr),
+    If {
+        cond: IExpr,
+        then: Vec<IStmt>,
+        els: Vec<IStmt>,
+    },
+    While {
+        cond: IExpr,
+        body: Vec<IStmt>,
+    },
+    For {
+        var: usize,
+        lo: IExpr,
+        hi: IExpr,
+        body: Vec<IStmt>,
+    },
     Break,
     Continue,
     Eval(IExpr),
@@ -205,7 +224,9 @@ impl IExpr {
             | IK::Cast(e, _)
             | IK::PCoord(e)
             | IK::Extent(e)
-            | IK::Field(e, _) => e.walk(f),
+            | IK::Field(e, _)
+            | IK::Elem(_, Some(e)) => e.walk(f),
+            IK::Elem(_, None) => {}
             IK::Reduce { operand, tiles, .. } => {
                 operand.walk(f);
                 if let Some(t) = tiles {
@@ -251,6 +272,10 @@ impl IStmt {
         fs(self);
         match self {
             IStmt::Let(_, e) | IStmt::Assign(_, e) | IStmt::Eval(e) => e.walk(fe),
+            IStmt::SetElem(_, i, e) => {
+                i.walk(fe);
+                e.walk(fe);
+            }
             IStmt::If { cond, then, els } => {
                 cond.walk(fe);
                 then.iter().chain(els).for_each(|s| s.walk(fs, fe));

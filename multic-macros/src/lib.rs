@@ -212,6 +212,11 @@ mod tests {
         "(x: multi f32)",
         "(x: mut multi f32, a: uni f32)",
         "EPS",
+        "[0.0; 4]",
+        "[x; N]",
+        "a[0] = x;",
+        "a[1] += 1.0;",
+        "let a = [0.0; 2];",
     ];
 
     fn soup() -> impl Strategy<Value = String> {

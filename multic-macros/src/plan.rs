@@ -49,6 +49,9 @@ fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
                 t.needs_pass = true;
             }
             match &e.k {
+                IK::Elem(v, _) => {
+                    t.multi_reads.insert(*v);
+                }
                 IK::Var(v) => {
                     if k.vars[*v].ty.var == Var::Multi {
                         t.multi_reads.insert(*v);
@@ -92,6 +95,12 @@ fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
             if k.vars[*v].ty.var == Var::Multi {
                 t.needs_pass = true;
             }
+        }
+        IStmt::SetElem(v, i, e) => {
+            expr(t, i);
+            expr(t, e);
+            t.assigned.insert(*v);
+            t.needs_pass = true;
         }
         IStmt::Eval(e) => expr(t, e),
         IStmt::If { cond, then, els } => {
@@ -230,6 +239,11 @@ impl<'k> Planner<'k> {
         };
         match s {
             IStmt::Let(v, e) | IStmt::Assign(v, e) => {
+                check(e, assigned, bad);
+                assigned.insert(*v);
+            }
+            IStmt::SetElem(v, i, e) => {
+                check(i, assigned, bad);
                 check(e, assigned, bad);
                 assigned.insert(*v);
             }

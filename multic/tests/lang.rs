@@ -167,11 +167,62 @@ multic::kernel! {
         ((|= b per tw, 3), (+= b per tw, 3), (>?= i per 5, 2), (^= i per 1, 1))
     }
 
+    /// Multi arrays: four values per VP, put in order by compare-and-swap under masks (uni
+    /// indices from the loops), then one of them read at a uni index.
+    fn kth(x: multi f32, y: multi f32, k: uni usize) -> multi f32 {
+        let a = [0.0; 4];
+        a[0] = x;
+        a[1] = y;
+        a[2] = x * y;
+        a[3] = x - y;
+        for i in 1..4 {
+            for j in 0..i {
+                let lo = a[j];
+                let hi = a[i];
+                if hi < lo {
+                    a[j] = hi;
+                    a[i] = lo;
+                }
+            }
+        }
+        a[k]
+    }
+
+    /// A stack machine per VP over a uni program whose slots are fixed in advance: pushes,
+    /// `+=` and `>?=` of the top two, and a masked negation; an integer array alongside.
+    fn stack_eval(x: multi f32, m: multi bool, prog: uni &[Op]) -> (multi f32, multi i32) {
+        let st = [0.0; 8];
+        let hits = [0; 8];
+        for p in 0..prog.len() {
+            let op = prog[p];
+            if op.kind == 0 {
+                st[op.slot] = x * op.c;
+            } else if op.kind == 1 {
+                st[op.slot] += st[op.slot + 1];
+            } else if op.kind == 2 {
+                st[op.slot] >?= st[op.slot + 1];
+            } else if m && x > op.c {
+                st[op.slot] = -st[op.slot];
+                hits[op.slot] += 1;
+            }
+        }
+        (st[0], hits[0] + hits[1] * 10)
+    }
+
     /// VP coordinates and argument reductions.
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
         (v, argmax(v), argmin(v))
     }
+}
+
+/// An instruction of `stack_eval`: 0 pushes `x * c` into `slot`, 1 and 2 fold `slot + 1` into
+/// `slot` (sum, max), 3 negates `slot` where `m && x > c`.
+#[derive(Clone, Copy)]
+struct Op {
+    kind: i32,
+    slot: usize,
+    c: f32,
 }
 
 fn spaces() -> Vec<Space> {
@@ -530,6 +581,62 @@ fn reductions_per_tile_match_scalar_folds() {
             }
             assert_eq!(max, want_max);
             assert_eq!(xor, iv, "1 x 1 tiles are the VPs themselves (rank <= 2) or their slices");
+        }
+    }
+}
+
+#[test]
+fn multi_arrays_match_scalar() {
+    let mut rng = Rng::new(11);
+    let op = |kind, slot, c| Op { kind, slot, c };
+    // (x*1.5 + x*-2) max x*0.25, negated where m && x > 0.1, then x*3 added; slot 1 negated too.
+    let prog = [
+        op(0, 0, 1.5),
+        op(0, 1, -2.0),
+        op(1, 0, 0.0),
+        op(0, 1, 0.25),
+        op(2, 0, 0.0),
+        op(3, 0, 0.1),
+        op(0, 1, 3.0),
+        op(3, 1, -0.5),
+        op(1, 0, 0.0),
+    ];
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let y = random_f32(&s, &mut rng, -2.0, 2.0);
+        let m = Multi::from_fn(&s, |_| rng.unit() < 0.5);
+        let (xs, ys, ms) = (x.to_vec(), y.to_vec(), m.to_vec());
+        for k in 0..4 {
+            let got = kth(&s, &x, &y, k).to_vec();
+            let want: Vec<f32> = xs
+                .iter()
+                .zip(&ys)
+                .map(|(&x, &y)| {
+                    let mut a = [x, y, x * y, x - y];
+                    a.sort_by(f32::total_cmp);
+                    a[k]
+                })
+                .collect();
+            assert_same(&got, &want, "kth");
+        }
+        let (got, got_hits) = stack_eval(&s, &x, &m, &prog);
+        let (got, got_hits) = (got.to_vec(), got_hits.to_vec());
+        for (i, (&x, &m)) in xs.iter().zip(&ms).enumerate() {
+            let (mut st, mut hits) = ([0.0_f32; 8], [0_i32; 8]);
+            for o in &prog {
+                match o.kind {
+                    0 => st[o.slot] = x * o.c,
+                    1 => st[o.slot] += st[o.slot + 1],
+                    2 => st[o.slot] = st[o.slot].max(st[o.slot + 1]),
+                    _ if m && x > o.c => {
+                        st[o.slot] = -st[o.slot];
+                        hits[o.slot] += 1;
+                    }
+                    _ => {}
+                }
+            }
+            assert!(same_f32(got[i], st[0]), "stack_eval VP {i}: {} vs {}", got[i], st[0]);
+            assert_eq!(got_hits[i], hits[0] + hits[1] * 10, "hits VP {i}");
         }
     }
 }
