@@ -67,8 +67,8 @@ pub struct PlaneTerms {
     pub id: i32,
 }
 
-/// An axis-aligned box relative to the eye (`lo - eye`, `hi - eye`), and, per axis, whether the
-/// eye lies outside its slab (a ray parallel to that slab misses).
+/// An axis-aligned box relative to the eye in its frame (`lo - eye`, `hi - eye`), and, per axis,
+/// whether the eye lies outside its slab (a ray parallel to that slab misses).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxTerms {
     /// `lo - eye`.
@@ -81,20 +81,12 @@ pub struct BoxTerms {
     pub out_y: bool,
     /// The eye outside the z slab.
     pub out_z: bool,
-    /// Object index.
-    pub id: i32,
 }
 
-/// A placed capped cylinder (the canonical one under a transform): the world-to-local linear
-/// part's rows, the eye in the local frame, and the eye's terms of `geom::cylinder_span`.
+/// The canonical capped cylinder: the eye in its frame, and the eye's terms of
+/// `geom::cylinder_span`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CylinderTerms {
-    /// Row 0 of the world-to-local linear part.
-    pub r0: Vec3,
-    /// Row 1.
-    pub r1: Vec3,
-    /// Row 2.
-    pub r2: Vec3,
     /// The eye in the local frame.
     pub o: Vec3,
     /// `-o.y`.
@@ -107,19 +99,11 @@ pub struct CylinderTerms {
     pub out_slab: bool,
     /// The eye outside the side's infinite tube.
     pub out_side: bool,
-    /// Object index.
-    pub id: i32,
 }
 
-/// A placed capped cone (the canonical one under a transform), as [`CylinderTerms`].
+/// The canonical capped cone, as [`CylinderTerms`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConeTerms {
-    /// Row 0 of the world-to-local linear part.
-    pub r0: Vec3,
-    /// Row 1.
-    pub r1: Vec3,
-    /// Row 2.
-    pub r2: Vec3,
     /// The eye in the local frame.
     pub o: Vec3,
     /// `-o.y`.
@@ -132,6 +116,74 @@ pub struct ConeTerms {
     pub out_slab: bool,
     /// `!(c <= 0)`: the eye outside the double cone.
     pub c_pos: bool,
+}
+
+const LEAF_SPHERE: i32 = 0;
+const LEAF_PLANE: i32 = 1;
+const LEAF_BOX: i32 = 2;
+const LEAF_CYLINDER: i32 = 3;
+const LEAF_CONE: i32 = 4;
+/// A polygon inside a tree: CSG ignores it (its zero-length span changes nothing).
+const LEAF_EMPTY: i32 = 5;
+
+const OP_LEAF: i32 = 0;
+const OP_UNION: i32 = 1;
+const OP_INTERSECTION: i32 = 2;
+const OP_DIFFERENCE: i32 = 3;
+
+/// The most primitives a solid may have for its kernel in lanes (each holds two distances per
+/// pixel in registers); a larger tree is bounded and its pixels deferred.
+pub const MAX_LEAVES: usize = 16;
+
+/// One primitive of a solid: its kind, its terms' index in that kind's list, and the rows of
+/// its world-to-local linear part when it is placed by a transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeafTerms {
+    /// Sphere, plane, box, cylinder, cone, or nothing (a polygon inside a tree).
+    pub kind: i32,
+    /// Index into [`Terms::leaf_spheres`] and its siblings.
+    pub index: usize,
+    /// Under a transform: the ray is taken into the primitive's frame.
+    pub placed: bool,
+    /// Row 0 of the world-to-local linear part.
+    pub r0: Vec3,
+    /// Row 1.
+    pub r1: Vec3,
+    /// Row 2.
+    pub r2: Vec3,
+}
+
+/// An instruction of a solid's postfix program: push a primitive's inside-ness into `slot`, or
+/// combine `slot` and `slot + 1` into `slot` (union, intersection, difference). Slots are the
+/// stack depths, fixed when the program is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CsgOp {
+    /// Leaf, union, intersection or difference.
+    pub kind: i32,
+    /// The primitive a leaf pushes, counted from the solid's first.
+    pub leaf: usize,
+    /// The stack slot written.
+    pub slot: usize,
+}
+
+/// A solid the kernel intersects in lanes: a box, a placed primitive, or a CSG tree of up to
+/// [`MAX_LEAVES`] primitives. Its primitives are `leaves[first_leaf..end_leaf]`, its program
+/// `ops[first_op..end_op]`. Every primitive is convex, so each gives one span per ray, and the
+/// tree's boundaries are among those spans' ends: the kernel finds the nearest where the
+/// program's value changes, which is the boundary `csg::combine` would report, with no span
+/// list to overflow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolidTerms {
+    /// First primitive.
+    pub first_leaf: usize,
+    /// One past the last.
+    pub end_leaf: usize,
+    /// First instruction.
+    pub first_op: usize,
+    /// One past the last.
+    pub end_op: usize,
+    /// One primitive, not a tree: its span's first boundary is the hit.
+    pub single: bool,
     /// Object index.
     pub id: i32,
 }
@@ -187,29 +239,35 @@ pub struct Terms {
     pub spheres: Vec<SphereTerms>,
     /// Plain half-spaces.
     pub planes: Vec<PlaneTerms>,
-    /// Plain boxes.
-    pub boxes: Vec<BoxTerms>,
-    /// Placed cylinders.
-    pub cylinders: Vec<CylinderTerms>,
-    /// Placed cones.
-    pub cones: Vec<ConeTerms>,
     /// Polygons (of three or more vertices).
     pub polygons: Vec<PolygonTerms>,
     /// The polygons' edges.
     pub edges: Vec<EdgeTerms>,
-    /// Bounds of the other objects (an unbounded one defers every pixel).
+    /// Boxes, placed primitives and CSG trees.
+    pub solids: Vec<SolidTerms>,
+    /// The solids' primitives.
+    pub leaves: Vec<LeafTerms>,
+    /// Spheres among the solids' primitives (the eye in their frames).
+    pub leaf_spheres: Vec<SphereTerms>,
+    /// Half-spaces among them.
+    pub leaf_planes: Vec<PlaneTerms>,
+    /// Boxes among them.
+    pub leaf_boxes: Vec<BoxTerms>,
+    /// Cylinders among them.
+    pub leaf_cylinders: Vec<CylinderTerms>,
+    /// Cones among them.
+    pub leaf_cones: Vec<ConeTerms>,
+    /// The solids' programs.
+    pub ops: Vec<CsgOp>,
+    /// Bounds of the other objects (an unbounded one defers every pixel): trees of more than
+    /// [`MAX_LEAVES`] primitives, or with a transform above a combination.
     pub bounds: Vec<BoundTerms>,
 }
 
 impl Terms {
     /// Whether the scene has only plain spheres (the spheres-only kernel's case).
     pub fn spheres_only(&self) -> bool {
-        self.planes.is_empty()
-            && self.boxes.is_empty()
-            && self.cylinders.is_empty()
-            && self.cones.is_empty()
-            && self.polygons.is_empty()
-            && self.bounds.is_empty()
+        self.planes.is_empty() && self.polygons.is_empty() && self.solids.is_empty() && self.bounds.is_empty()
     }
 }
 
@@ -279,15 +337,168 @@ multic::kernel! {
         (|= id >= 0 per tile, tile)
     }
 
-    /// Per pixel, the nearest object among the spheres, planes, boxes, cylinders, cones and
-    /// polygons (-1 for none), or
+    /// The span of the primary ray (direction `d` from the eye) inside one primitive of a
+    /// solid: `(t0, t1, 0)` in world distances, `(far, far, 0)` where the ray's line misses it,
+    /// repeating `geom::Prim::span` (and `csg::Csg::spans` of a transform) operation for
+    /// operation. `lf` says which primitive, in which of the lists, and its frame.
+    fn leaf_span(
+        lf: uni LeafTerms, spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
+        cylinders: uni &[CylinderTerms], cones: uni &[ConeTerms], d: multi Vec3, far: uni f32,
+    ) -> multi Vec3 {
+        // Into the primitive's frame: the direction by the linear part's rows (unfused sums),
+        // its length, the unit local direction; distances are divided by the length at the end.
+        let ld = d;
+        let len = 1.0;
+        if lf.placed {
+            let l = row_map(lf.r0, lf.r1, lf.r2, d);
+            len = length(l);
+            ld = l * (1.0 / len);
+        }
+        let t0 = far;
+        let t1 = far;
+        let hit = false;
+        if lf.kind == LEAF_SPHERE {
+            // `geom::sphere_roots`: the geometric discriminant, the stable root pair, both
+            // roots 0 for a ray tangent at its origin.
+            let s = spheres[lf.index];
+            let b = -dot(ld, s.f);
+            let g = s.f + ld * b;
+            let disc = s.r2 - dot(g, g);
+            let sq = sqrt(disc);
+            let q = select(b < 0.0, b - sq, b + sq);
+            let a = s.cc / q;
+            t0 = select(q == 0.0, 0.0, select(a <= q, a, q));
+            t1 = select(q == 0.0, 0.0, select(a <= q, q, a));
+            hit = disc >= 0.0;
+        } else if lf.kind == LEAF_PLANE {
+            // `geom::plane_span`: a half-space, entered or left at one crossing.
+            let p = planes[lf.index];
+            let dn = dot(ld, p.n);
+            let t = p.dist / dn;
+            t0 = select(dn < 0.0, t, -far);
+            t1 = select(dn > 0.0, t, far);
+            hit = dn != 0.0 || p.dist >= 0.0;
+        } else if lf.kind == LEAF_BOX {
+            // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
+            // parallel to it (and missed when the eye is outside it).
+            let bx = boxes[lf.index];
+            let lo = -far;
+            let hi = far;
+            let px = ld.x == 0.0;
+            let ix = 1.0 / ld.x;
+            let nx = bx.lo.x * ix;
+            let fx = bx.hi.x * ix;
+            let sx = nx > fx;
+            let ax = select(sx, fx, nx);
+            let bx1 = select(sx, nx, fx);
+            lo = select(!px && ax > lo, ax, lo);
+            hi = select(!px && bx1 < hi, bx1, hi);
+            let py = ld.y == 0.0;
+            let iy = 1.0 / ld.y;
+            let ny = bx.lo.y * iy;
+            let fy = bx.hi.y * iy;
+            let sy = ny > fy;
+            let ay = select(sy, fy, ny);
+            let by = select(sy, ny, fy);
+            lo = select(!py && ay > lo, ay, lo);
+            hi = select(!py && by < hi, by, hi);
+            let pz = ld.z == 0.0;
+            let iz = 1.0 / ld.z;
+            let nz = bx.lo.z * iz;
+            let fz = bx.hi.z * iz;
+            let sz = nz > fz;
+            let az = select(sz, fz, nz);
+            let bz = select(sz, nz, fz);
+            lo = select(!pz && az > lo, az, lo);
+            hi = select(!pz && bz < hi, bz, hi);
+            t0 = lo;
+            t1 = hi;
+            hit = !((px && bx.out_x) || (py && bx.out_y) || (pz && bx.out_z) || lo > hi);
+        } else if lf.kind == LEAF_CYLINDER {
+            // `geom::cylinder_span`: the cap slab, then the side circle in the xz-plane by the
+            // geometric discriminant and the stable root pair.
+            let cy = cylinders[lf.index];
+            let flat = ld.y == 0.0;
+            let sa = cy.neg_oy / ld.y;
+            let sb = cy.one_oy / ld.y;
+            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+            let s1 = select(flat, far, select(sa <= sb, sb, sa));
+            let len2 = sqrt(ld.x * ld.x + ld.z * ld.z);
+            let axial = len2 == 0.0;
+            let ux = ld.x / len2;
+            let uz = ld.z / len2;
+            let b = -(cy.o.x * ux + cy.o.z * uz);
+            let gx = cy.o.x + ux * b;
+            let gz = cy.o.z + uz * b;
+            let disc = 1.0 - (gx * gx + gz * gz);
+            let sq = sqrt(disc);
+            let q = select(b < 0.0, b - sq, b + sq);
+            let qa = select(q == 0.0, 0.0, cy.c / q);
+            let qz = select(q == 0.0, 0.0, q);
+            let sw = qa > qz;
+            let a1 = select(sw, qz, qa) / len2;
+            let z1 = select(sw, qa, qz) / len2;
+            t0 = select(!axial && a1 > s0, a1, s0);
+            t1 = select(!axial && z1 < s1, z1, s1);
+            hit = !((flat && cy.out_slab) || (axial && cy.out_side) || (!axial && disc < 0.0) || !(t0 <= t1));
+        } else if lf.kind == LEAF_CONE {
+            // `geom::cone_span`: the quadratic x^2 + z^2 - (1 - y)^2 along the ray, its linear
+            // and no-crossing cases, the stable roots polished by a Newton step, the lower
+            // nappe, then the cap slab.
+            let co = cones[lf.index];
+            let flat = ld.y == 0.0;
+            let sa = co.neg_oy / ld.y;
+            let sb = co.one_oy / ld.y;
+            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+            let s1 = select(flat, far, select(sa <= sb, sb, sa));
+            let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
+            let b = 2.0 * (co.o.x * ld.x + co.o.z * ld.z + co.one_oy * ld.y);
+            let lin = a == 0.0;
+            let tl = -co.c / b;
+            let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
+            let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
+            let lin_none = b == 0.0 && co.c_pos;
+            let disc = b * b - 4.0 * a * co.c;
+            let neg = disc < 0.0;
+            let sq = sqrt(disc);
+            let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
+            let ra = cone_polish(co.o, ld, q / a, far);
+            let rb = cone_polish(co.o, ld, select(q == 0.0, 0.0, co.c / q), far);
+            let r0 = select(ra > rb, rb, ra);
+            let r1 = select(ra > rb, ra, rb);
+            let mid_low = co.o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
+            let low0 = co.o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
+            let low1 = co.o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
+            let one = a > 0.0;
+            let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
+            let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
+            let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
+            let i0 = select(lin, lin0, q0);
+            let i1 = select(lin, lin1, q1);
+            t0 = select(i0 > s0, i0, s0);
+            t1 = select(i1 < s1, i1, s1);
+            hit = !((flat && co.out_slab) || (lin && lin_none) || (!lin && quad_none) || !(t0 <= t1));
+        }
+        if lf.placed {
+            // `csg::Csg::spans` of a transform: no spans for a degenerate direction.
+            t0 = t0 / len;
+            t1 = t1 / len;
+            hit = hit && len != 0.0 && len < far;
+        }
+        vec3(select(hit, t0, far), select(hit, t1, far), 0.0)
+    }
+
+    /// Per pixel, the nearest object among the spheres, planes, polygons and solids (boxes,
+    /// placed primitives, CSG trees) (-1 for none), or
     /// [`DEFER`] where the ray meets one of `bounds` no farther than that, into `ids`; per
     /// `tile` x `tile` tile, whether any ray hits or is deferred. Objects are compared by
     /// distance, then by index, so the order of the lists does not matter.
     pub fn nearest_object(
-        spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], boxes: uni &[BoxTerms],
-        cylinders: uni &[CylinderTerms], cones: uni &[ConeTerms], polygons: uni &[PolygonTerms],
-        edges: uni &[EdgeTerms], bounds: uni &[BoundTerms], eye: uni Vec3, forward: uni Vec3,
+        spheres: uni &[SphereTerms], planes: uni &[PlaneTerms], polygons: uni &[PolygonTerms],
+        edges: uni &[EdgeTerms], solids: uni &[SolidTerms], leaves: uni &[LeafTerms],
+        leaf_spheres: uni &[SphereTerms], leaf_planes: uni &[PlaneTerms], leaf_boxes: uni &[BoxTerms],
+        leaf_cylinders: uni &[CylinderTerms], leaf_cones: uni &[ConeTerms], ops: uni &[CsgOp],
+        bounds: uni &[BoundTerms], eye: uni Vec3, forward: uni Vec3,
         right: uni Vec3, up: uni Vec3,
         width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni f32, tile: uni usize,
         ids: mut multi i32,
@@ -325,144 +536,74 @@ multic::kernel! {
                 id = p.id;
             }
         }
-        // The reciprocal direction, once per pixel: the slabs of every box and bound use it (as
-        // `geom::box_span` computes `1 / d` per axis).
+        // The reciprocal direction, once per pixel, for the bounds' slabs.
         let ix = 1.0 / d.x;
         let iy = 1.0 / d.y;
         let iz = 1.0 / d.z;
-        for k in 0..boxes.len() {
-            // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
-            // parallel to it (and missed when the eye is outside it).
-            let bx = boxes[k];
-            let lo = -far;
-            let hi = far;
-            let px = d.x == 0.0;
-            let nx = bx.lo.x * ix;
-            let fx = bx.hi.x * ix;
-            let sx = nx > fx;
-            let ax = select(sx, fx, nx);
-            let bx1 = select(sx, nx, fx);
-            lo = select(!px && ax > lo, ax, lo);
-            hi = select(!px && bx1 < hi, bx1, hi);
-            let py = d.y == 0.0;
-            let ny = bx.lo.y * iy;
-            let fy = bx.hi.y * iy;
-            let sy = ny > fy;
-            let ay = select(sy, fy, ny);
-            let by = select(sy, ny, fy);
-            lo = select(!py && ay > lo, ay, lo);
-            hi = select(!py && by < hi, by, hi);
-            let pz = d.z == 0.0;
-            let nz = bx.lo.z * iz;
-            let fz = bx.hi.z * iz;
-            let sz = nz > fz;
-            let az = select(sz, fz, nz);
-            let bz = select(sz, nz, fz);
-            lo = select(!pz && az > lo, az, lo);
-            hi = select(!pz && bz < hi, bz, hi);
-            let missed = (px && bx.out_x) || (py && bx.out_y) || (pz && bx.out_z) || lo > hi;
-            let near_ok = lo > 0.0 && lo < far;
-            let t = select(near_ok, lo, hi);
-            if !missed && (near_ok || (hi > 0.0 && hi < far)) && (t < best || (t == best && bx.id < id)) {
-                best = t;
-                id = bx.id;
+        let defer = false;
+        for k in 0..solids.len() {
+            // Boxes, placed primitives and CSG trees: every primitive's span, then the nearest
+            // boundary beyond 0 (see `SolidTerms`).
+            let so = solids[k];
+            let los = [0.0; MAX_LEAVES];
+            let his = [0.0; MAX_LEAVES];
+            let bad = false;
+            let live = false;
+            for l in so.first_leaf..so.end_leaf {
+                let sp = leaf_span(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, leaf_cylinders, leaf_cones, d, far);
+                los[l - so.first_leaf] = sp.x;
+                his[l - so.first_leaf] = sp.y;
+                bad = bad || sp.x != sp.x || sp.y != sp.y;
+                live = live || sp.x < far;
             }
-        }
-        for k in 0..cylinders.len() {
-            // `csg::Csg::spans` of a transform: the direction into the local frame (unfused row
-            // sums), its length, the unit local ray; `geom::cylinder_span` there (the cap slab,
-            // then the side circle in the xz-plane by the geometric discriminant and the stable
-            // root pair); local distances divided by the length; the first boundary beyond 0.
-            let cy = cylinders[k];
-            let l = row_map(cy.r0, cy.r1, cy.r2, d);
-            let len = length(l);
-            let inv = 1.0 / len;
-            let dx = l.x * inv;
-            let dy = l.y * inv;
-            let dz = l.z * inv;
-            let flat = dy == 0.0;
-            let sa = cy.neg_oy / dy;
-            let sb = cy.one_oy / dy;
-            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
-            let s1 = select(flat, far, select(sa <= sb, sb, sa));
-            let len2 = sqrt(dx * dx + dz * dz);
-            let axial = len2 == 0.0;
-            let ux = dx / len2;
-            let uz = dz / len2;
-            let b = -(cy.o.x * ux + cy.o.z * uz);
-            let gx = cy.o.x + ux * b;
-            let gz = cy.o.z + uz * b;
-            let disc = 1.0 - (gx * gx + gz * gz);
-            let sq = sqrt(disc);
-            let q = select(b < 0.0, b - sq, b + sq);
-            let qa = select(q == 0.0, 0.0, cy.c / q);
-            let qz = select(q == 0.0, 0.0, q);
-            let sw = qa > qz;
-            let a1 = select(sw, qz, qa) / len2;
-            let z1 = select(sw, qa, qz) / len2;
-            let t0 = select(!axial && a1 > s0, a1, s0);
-            let t1 = select(!axial && z1 < s1, z1, s1);
-            let missed = !(len != 0.0 && len < far) || (flat && cy.out_slab) || (axial && cy.out_side)
-                || (!axial && disc < 0.0) || !(t0 <= t1);
-            let w0 = t0 / len;
-            let w1 = t1 / len;
-            let near_ok = w0 > 0.0 && w0 < far;
-            let t = select(near_ok, w0, w1);
-            if !missed && (near_ok || (w1 > 0.0 && w1 < far)) && (t < best || (t == best && cy.id < id)) {
-                best = t;
-                id = cy.id;
+            let t = far;
+            if so.single {
+                // `csg::first_boundary` beyond 0.
+                let t0 = los[0];
+                let t1 = his[0];
+                t = select(t0 > 0.0 && t0 < far, t0, select(t1 > 0.0 && t1 < far, t1, far));
+            } else if live {
+                // `csg::combine`'s sweep, pointwise: the tree's boundaries are some of its
+                // primitives', and one at distance v is where the tree's inside-ness just before
+                // v differs from just after it (every boundary at v applied together). Each
+                // primitive's are `t0 < v <= t1` and `t0 <= v < t1`; the postfix program
+                // combines them on a stack whose slots are fixed in advance.
+                for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                    let v = los[c / 2];
+                    if c % 2 == 1 {
+                        v = his[c / 2];
+                    }
+                    let after = [false; MAX_LEAVES];
+                    let before = [false; MAX_LEAVES];
+                    for p in so.first_op..so.end_op {
+                        let op = ops[p];
+                        let st = op.slot;
+                        if op.kind == OP_LEAF {
+                            let a = los[op.leaf];
+                            let b = his[op.leaf];
+                            after[st] = a <= v && v < b;
+                            before[st] = a < v && v <= b;
+                        } else if op.kind == OP_UNION {
+                            after[st] = after[st] || after[st + 1];
+                            before[st] = before[st] || before[st + 1];
+                        } else if op.kind == OP_INTERSECTION {
+                            after[st] = after[st] && after[st + 1];
+                            before[st] = before[st] && before[st + 1];
+                        } else {
+                            after[st] = after[st] && !after[st + 1];
+                            before[st] = before[st] && !before[st + 1];
+                        }
+                    }
+                    let edge = after[0] != before[0];
+                    t = select(edge && v > 0.0 && v < t, v, t);
+                }
             }
-        }
-        for k in 0..cones.len() {
-            // `geom::cone_span` in the local frame, as for the cylinders: the quadratic
-            // x^2 + z^2 - (1 - y)^2 along the ray, its linear and no-crossing cases, the stable
-            // roots polished by a Newton step, the lower nappe, then the cap slab.
-            let co = cones[k];
-            let l = row_map(co.r0, co.r1, co.r2, d);
-            let len = length(l);
-            let inv = 1.0 / len;
-            let ld = l * inv;
-            let flat = ld.y == 0.0;
-            let sa = co.neg_oy / ld.y;
-            let sb = co.one_oy / ld.y;
-            let s0 = select(flat, -far, select(sa <= sb, sa, sb));
-            let s1 = select(flat, far, select(sa <= sb, sb, sa));
-            let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
-            let b = 2.0 * (co.o.x * ld.x + co.o.z * ld.z + co.one_oy * ld.y);
-            let lin = a == 0.0;
-            let tl = -co.c / b;
-            let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
-            let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
-            let lin_none = b == 0.0 && co.c_pos;
-            let disc = b * b - 4.0 * a * co.c;
-            let neg = disc < 0.0;
-            let sq = sqrt(disc);
-            let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
-            let ra = cone_polish(co.o, ld, q / a, far);
-            let rb = cone_polish(co.o, ld, select(q == 0.0, 0.0, co.c / q), far);
-            let r0 = select(ra > rb, rb, ra);
-            let r1 = select(ra > rb, ra, rb);
-            let mid_low = co.o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
-            let low0 = co.o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
-            let low1 = co.o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
-            let one = a > 0.0;
-            let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
-            let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
-            let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
-            let i0 = select(lin, lin0, q0);
-            let i1 = select(lin, lin1, q1);
-            let t0 = select(i0 > s0, i0, s0);
-            let t1 = select(i1 < s1, i1, s1);
-            let missed = !(len != 0.0 && len < far) || (flat && co.out_slab) || (lin && lin_none)
-                || (!lin && quad_none) || !(t0 <= t1);
-            let w0 = t0 / len;
-            let w1 = t1 / len;
-            let near_ok = w0 > 0.0 && w0 < far;
-            let t = select(near_ok, w0, w1);
-            if !missed && (near_ok || (w1 > 0.0 && w1 < far)) && (t < best || (t == best && co.id < id)) {
+            if !bad && t < far && (t < best || (t == best && so.id < id)) {
                 best = t;
-                id = co.id;
+                id = so.id;
             }
+            // A primitive's span the sweep could not order (NaN): the MIMD phase decides.
+            defer = defer || bad;
         }
         for k in 0..polygons.len() {
             // `csg::polygon_hit`: the plane's distance, the hit point projected on two axes, and
@@ -487,7 +628,6 @@ multic::kernel! {
                 id = pg.id;
             }
         }
-        let defer = false;
         for k in 0..bounds.len() {
             // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
             // it, outside it an empty interval, so no case needs a branch.
@@ -510,55 +650,8 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
     for (i, solid) in scene.solids.iter().enumerate() {
         let id = i as i32;
         match solid.as_prim() {
-            Some(&Prim::Sphere { c, r }) => {
-                let f = eye - c;
-                let fl = f.length();
-                t.spheres.push(SphereTerms { f: v3(f), r2: r * r, cc: (fl - r) * (fl + r), id });
-            }
+            Some(&Prim::Sphere { c, r }) => t.spheres.push(SphereTerms { id, ..sphere_terms_at(eye, c, r) }),
             Some(&Prim::Plane { n, k }) => t.planes.push(PlaneTerms { n: v3(n), dist: k - n.dot(eye), id }),
-            Some(&Prim::Cuboid { lo, hi }) => t.boxes.push(BoxTerms {
-                lo: v3(lo - eye),
-                hi: v3(hi - eye),
-                out_x: eye.x < lo.x || eye.x > hi.x,
-                out_y: eye.y < lo.y || eye.y > hi.y,
-                out_z: eye.z < lo.z || eye.z > hi.z,
-                id,
-            }),
-            _ if let Some(to_local) = placed(solid, Prim::Cylinder) => {
-                let o = to_local.point(eye);
-                let row = |i: usize| Vec3::new(to_local.m[i][0], to_local.m[i][1], to_local.m[i][2]);
-                let fl = (o.x * o.x + o.z * o.z).sqrt();
-                t.cylinders.push(CylinderTerms {
-                    r0: row(0),
-                    r1: row(1),
-                    r2: row(2),
-                    o: v3(o),
-                    neg_oy: -o.y,
-                    one_oy: 1.0 - o.y,
-                    c: (fl - 1.0) * (fl + 1.0),
-                    out_slab: !(o.y >= 0.0 && o.y <= 1.0),
-                    out_side: o.x * o.x + o.z * o.z > 1.0,
-                    id,
-                });
-            }
-            _ if let Some(to_local) = placed(solid, Prim::Cone) => {
-                let o = to_local.point(eye);
-                let row = |i: usize| Vec3::new(to_local.m[i][0], to_local.m[i][1], to_local.m[i][2]);
-                let w = 1.0 - o.y;
-                let c = o.x * o.x + o.z * o.z - w * w;
-                t.cones.push(ConeTerms {
-                    r0: row(0),
-                    r1: row(1),
-                    r2: row(2),
-                    o: v3(o),
-                    neg_oy: -o.y,
-                    one_oy: w,
-                    c,
-                    out_slab: !(o.y >= 0.0 && o.y <= 1.0),
-                    c_pos: c > 0.0 || c.is_nan(),
-                    id,
-                });
-            }
             _ if let Csg::Polygon { verts, n } = solid => {
                 // One with fewer than three vertices is never hit: no terms at all.
                 if verts.len() >= 3 {
@@ -586,6 +679,18 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
                     });
                 }
             }
+            _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {
+                let (first_leaf, first_op) = (t.leaves.len(), t.ops.len());
+                program(solid, eye, &mut t, first_leaf, 0);
+                t.solids.push(SolidTerms {
+                    first_leaf,
+                    end_leaf: t.leaves.len(),
+                    first_op,
+                    end_op: t.ops.len(),
+                    single: t.leaves.len() - first_leaf == 1,
+                    id,
+                });
+            }
             _ => t.bounds.push(match bounding_box(solid) {
                 Some((lo, hi)) => {
                     // Grown by 1e-4 of the box's size and distance from the eye: the rounding
@@ -602,13 +707,95 @@ pub fn terms(scene: &Compiled<f32>) -> Terms {
     t
 }
 
-/// The world-to-local map of the canonical primitive `p` (a cylinder or a cone) under one
-/// transform, or `None`.
-fn placed(c: &Csg<f32>, p: Prim<f32>) -> Option<crate::math::Affine<f32>> {
+/// A sphere's terms for rays from `o` (`geom::sphere_roots`' per-ray values that depend on the
+/// origin only).
+fn sphere_terms_at(o: V3<f32>, c: V3<f32>, r: f32) -> SphereTerms {
+    let f = o - c;
+    let fl = f.length();
+    SphereTerms { f: v3(f), r2: r * r, cc: (fl - r) * (fl + r), id: -1 }
+}
+
+/// The primitives of a solid the kernel can run (primitives, each under at most one transform,
+/// combined by CSG; polygons inside count and change nothing), or `None`.
+fn leaf_count(c: &Csg<f32>) -> Option<usize> {
     match c {
-        Csg::Transform { solid, to_local, .. } if **solid == Csg::Prim(p) => Some(*to_local),
-        _ => None,
+        Csg::Prim(_) | Csg::Polygon { .. } => Some(1),
+        Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(_)).then_some(1),
+        Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
+            Some(leaf_count(a)? + leaf_count(b)?)
+        }
     }
+}
+
+/// Appends the solid's primitives to the leaf lists and its postfix program, leaving its value in
+/// `slot` (the stack depth); `first_leaf` is the solid's first primitive. Only for solids
+/// [`leaf_count`] accepts.
+fn program(c: &Csg<f32>, eye: V3<f32>, t: &mut Terms, first_leaf: usize, slot: usize) {
+    let combine = |t: &mut Terms, a: &Csg<f32>, b: &Csg<f32>, kind: i32| {
+        program(a, eye, t, first_leaf, slot);
+        program(b, eye, t, first_leaf, slot + 1);
+        t.ops.push(CsgOp { kind, leaf: 0, slot });
+    };
+    let (prim, to_local) = match c {
+        Csg::Union(a, b) => return combine(t, a, b, OP_UNION),
+        Csg::Intersection(a, b) => return combine(t, a, b, OP_INTERSECTION),
+        Csg::Difference(a, b) => return combine(t, a, b, OP_DIFFERENCE),
+        Csg::Prim(p) => (Some(*p), None),
+        Csg::Transform { solid, to_local, .. } => (solid.as_prim().copied(), Some(*to_local)),
+        Csg::Polygon { .. } => (None, None),
+    };
+    // The eye in the primitive's frame, as `Csg::spans` maps each ray's origin.
+    let o = to_local.map_or(eye, |m| m.point(eye));
+    let (kind, index) = match prim {
+        Some(Prim::Sphere { c, r }) => {
+            t.leaf_spheres.push(sphere_terms_at(o, c, r));
+            (LEAF_SPHERE, t.leaf_spheres.len() - 1)
+        }
+        Some(Prim::Plane { n, k }) => {
+            t.leaf_planes.push(PlaneTerms { n: v3(n), dist: k - n.dot(o), id: -1 });
+            (LEAF_PLANE, t.leaf_planes.len() - 1)
+        }
+        Some(Prim::Cuboid { lo, hi }) => {
+            t.leaf_boxes.push(BoxTerms {
+                lo: v3(lo - o),
+                hi: v3(hi - o),
+                out_x: o.x < lo.x || o.x > hi.x,
+                out_y: o.y < lo.y || o.y > hi.y,
+                out_z: o.z < lo.z || o.z > hi.z,
+            });
+            (LEAF_BOX, t.leaf_boxes.len() - 1)
+        }
+        Some(Prim::Cylinder) => {
+            let fl = (o.x * o.x + o.z * o.z).sqrt();
+            t.leaf_cylinders.push(CylinderTerms {
+                o: v3(o),
+                neg_oy: -o.y,
+                one_oy: 1.0 - o.y,
+                c: (fl - 1.0) * (fl + 1.0),
+                out_slab: !(o.y >= 0.0 && o.y <= 1.0),
+                out_side: o.x * o.x + o.z * o.z > 1.0,
+            });
+            (LEAF_CYLINDER, t.leaf_cylinders.len() - 1)
+        }
+        Some(Prim::Cone) => {
+            let w = 1.0 - o.y;
+            let c = o.x * o.x + o.z * o.z - w * w;
+            t.leaf_cones.push(ConeTerms {
+                o: v3(o),
+                neg_oy: -o.y,
+                one_oy: w,
+                c,
+                out_slab: !(o.y >= 0.0 && o.y <= 1.0),
+                c_pos: c > 0.0 || c.is_nan(),
+            });
+            (LEAF_CONE, t.leaf_cones.len() - 1)
+        }
+        None => (LEAF_EMPTY, 0),
+    };
+    let row = |i: usize| to_local.map_or(Vec3::ZERO, |m| Vec3::new(m.m[i][0], m.m[i][1], m.m[i][2]));
+    let leaf = t.leaves.len() - first_leaf;
+    t.leaves.push(LeafTerms { kind, index, placed: to_local.is_some(), r0: row(0), r1: row(1), r2: row(2) });
+    t.ops.push(CsgOp { kind: OP_LEAF, leaf, slot });
 }
 
 /// The per-sphere terms of a scene whose objects are all plain spheres, or `None`.
@@ -723,11 +910,16 @@ fn run(
             space,
             &t.spheres,
             &t.planes,
-            &t.boxes,
-            &t.cylinders,
-            &t.cones,
             &t.polygons,
             &t.edges,
+            &t.solids,
+            &t.leaves,
+            &t.leaf_spheres,
+            &t.leaf_planes,
+            &t.leaf_boxes,
+            &t.leaf_cylinders,
+            &t.leaf_cones,
+            &t.ops,
             &t.bounds,
             v3(scene.eye),
             f,

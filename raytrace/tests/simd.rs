@@ -157,27 +157,13 @@ fn mixed_scene(seed: u64, size: usize) -> Scene {
 }
 
 /// Pixels deferred to the MIMD phase, and pixels whose id disagrees with the scalar tracer's
-/// (where not deferred) or whose nearest object has no kernel in lanes but was not deferred.
-fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
+/// (where not deferred) or whose nearest object is one of `bounded` (no kernel in lanes) but was
+/// not deferred.
+fn mixed_mismatches(scene: &Scene, threads: Option<usize>, bounded: &[usize]) -> (usize, usize) {
     let tracer = Tracer::<f32>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
-    // Objects the kernel intersects in lanes: plain spheres, planes and boxes, placed cylinders
-    // and cones, polygons.
-    use raytrace::csg::Csg;
-    use raytrace::geom::Prim;
-    let in_lanes: Vec<bool> = tracer
-        .scene
-        .solids
-        .iter()
-        .map(|s| match s {
-            Csg::Prim(Prim::Sphere { .. } | Prim::Plane { .. } | Prim::Cuboid { .. }) => true,
-            Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(Prim::Cylinder | Prim::Cone)),
-            Csg::Polygon { .. } => true,
-            _ => false,
-        })
-        .collect();
     let (mut deferred, mut bad) = (0, 0);
     let mut count = RayCount::default();
     for y in 0..h {
@@ -186,7 +172,7 @@ fn mixed_mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
             let got = ids[y * w + x];
             if got == simd::DEFER {
                 deferred += 1;
-            } else if got != want || (want >= 0 && !in_lanes[want as usize]) {
+            } else if got != want || (want >= 0 && bounded.contains(&(want as usize))) {
                 bad += 1;
             }
         }
@@ -231,13 +217,11 @@ fn scenes_of_every_object_kind_match_the_scalar_primary_phase_or_defer() {
     }
     for (i, scene) in scenes.iter().enumerate() {
         for threads in [Some(1), Some(2)] {
-            let (deferred, bad) = mixed_mismatches(scene, threads);
+            let (deferred, bad) = mixed_mismatches(scene, threads, &[]);
             let n = scene.camera.width * scene.camera.height;
             assert_eq!(bad, 0, "scene {i}: {deferred} of {n} deferred");
-            // Some pixels are deferred where there are objects without a kernel in lanes (the
-            // cone scenes have none), but most are decided in lanes.
-            assert!(deferred < n / 2, "scene {i}: {deferred} of {n} deferred");
-            assert_eq!(deferred == 0, i >= 7, "scene {i}: {deferred} deferred");
+            // Every object, CSG trees included, has its kernel in lanes.
+            assert_eq!(deferred, 0, "scene {i}: {deferred} of {n} deferred");
         }
     }
 }
@@ -249,10 +233,77 @@ fn spheres_only_scenes_get_the_spheres_kernel_and_others_the_general_one() {
     assert!(simd::sphere_terms(&Compiled::<f32>::new(&spheres)).is_some());
     let t = simd::terms(&Compiled::<f32>::new(&Scene::default_scene()));
     assert!(!t.spheres_only());
-    // The built-in scene: a plane, two spheres, a cylinder and a cone in lanes; a CSG cube and a
-    // CSG pair of spheres bounded.
-    assert_eq!(
-        (t.spheres.len(), t.planes.len(), t.boxes.len(), t.cylinders.len(), t.cones.len(), t.bounds.len()),
-        (2, 1, 0, 1, 1, 2)
+    // The built-in scene: a plane and two spheres, and four solids: a CSG cube (a box and two
+    // spheres), a CSG pair of spheres, a cylinder and a cone; nothing bounded.
+    assert_eq!((t.spheres.len(), t.planes.len(), t.solids.len(), t.bounds.len()), (2, 1, 4, 0));
+    assert_eq!((t.leaves.len(), t.leaf_spheres.len(), t.leaf_boxes.len(), t.ops.len()), (7, 4, 1, 10));
+}
+
+/// CSG trees in lanes, on the cases where span lists are delicate: faces that coincide (a
+/// difference cut exactly at a box's faces, touching boxes, a solid intersected with or taken
+/// from itself), primitives placed by rotations and non-uniform maps inside trees, the eye
+/// inside a tree, deep trees (the largest the kernel takes, and one more, which is bounded and
+/// deferred). Every pixel gets the scalar tracer's id, and a good share of them hit the trees.
+#[test]
+fn csg_trees_in_lanes_match_the_scalar_primary_phase() {
+    let objects = [
+        // Coincident faces.
+        "difference { box { min -1 0 -1 max 1 1 1 } box { min 0 0 -1 max 1 1 1 } }",
+        "union { box { min 1.5 0 -1 max 2.5 1 0 } box { min 1.5 0 0 max 2.5 1 1 } }",
+        "intersection { sphere { centre -2.2 0.5 0 radius 0.7 } sphere { centre -2.2 0.5 0 radius 0.7 } }",
+        "difference { sphere { centre 0 2.2 0 radius 0.6 } sphere { centre 0 2.2 0 radius 0.6 } }",
+        "difference { box { min -1 1.2 -1 max 1 1.8 1 } sphere { centre 1 1.8 1 radius 0.5 } }",
+        // Placed primitives inside trees.
+        "difference { box { min -3 0 1.5 max -2 1 2.5 } cylinder { base -2.5 0.5 1.2 top -2.5 0.5 2.8 radius 0.3 } rotate 0 1 0 25 }",
+        "intersection { sphere { centre 0 0 0 radius 1 } plane { normal 1 1 0 offset 0.3 } affine 0.5 0 0 0 0.8 0.2 0 0 0.4 2.5 1.5 2 }",
+        "union { cone { base 0 0 2 apex 0 1.2 2 radius 0.5 } box { min -0.3 0 2.5 max 0.3 0.6 3.1 rotate 1 1 0 40 } }",
+        "plane { normal 0 1 0 offset -0.5 }",
+    ];
+    let mut chain16 = String::from("sphere { centre -3 3 -2 radius 0.3 }");
+    for i in 1..16 {
+        chain16 =
+            format!("union {{ {chain16} sphere {{ centre {} 3 -2 radius 0.3 }} }}", -3.0 + 0.4 * i as f64);
+    }
+    let chain17 = format!(
+        "union {{ {} sphere {{ centre 3.5 3.5 -2 radius 0.3 }} }}",
+        chain16.replace(" 3 -2 ", " 3.5 -2 ")
     );
+    let mut src =
+        String::from("light { position 5 8 5 colour 1 1 1 }\nmaterial m { colour 1 1 1 diffuse 1 }\n");
+    for o in objects.iter().copied().chain([chain16.as_str(), chain17.as_str()]) {
+        src += &format!("object m {{ {o} }}\n");
+    }
+    // The 17-sphere chain is the last object: bounded, its pixels deferred.
+    let bounded = [objects.len() + 1];
+    for (eye, look) in [
+        ([3.0, 2.5, 6.0], [0.0, 0.8, 0.0]),
+        ([-4.0, 1.0, 3.0], [0.0, 0.5, 0.0]),
+        ([0.2, 0.5, 0.1], [3.0, 0.5, 1.0]), // inside the first difference's remaining half
+        ([0.0, 0.5, 2.1], [0.0, 0.5, -3.0]), // inside the cone
+        ([0.0, 8.0, 0.01], [0.0, 0.0, 0.0]), // straight down on the coincident faces
+    ] {
+        let scene_src = format!(
+            "camera {{ eye {} {} {} look_at {} {} {} up 0 1 0 fov 70 resolution 96 80 }}\n{src}",
+            eye[0], eye[1], eye[2], look[0], look[1], look[2]
+        );
+        let scene = raytrace::lang::parse(&scene_src).unwrap();
+        let tracer = Tracer::<f32>::new(&scene, Limits::default());
+        let t = simd::terms(&tracer.scene);
+        assert_eq!((t.solids.len(), t.bounds.len()), (objects.len() - 1 + 1, 1), "solids and bounds");
+        // Pixels whose nearest object is a tree (not the plane).
+        let mut count = RayCount::default();
+        let mut on_trees = 0;
+        for y in 0..80 {
+            for x in 0..96 {
+                let hit = tracer.primary(x, y, &mut count).1;
+                on_trees += usize::from(hit.is_some_and(|h| h.object != 8));
+            }
+        }
+        assert!(on_trees > 96 * 80 / 20, "eye {eye:?}: only {on_trees} pixels on trees");
+        for threads in [Some(1), Some(2)] {
+            let (deferred, bad) = mixed_mismatches(&scene, threads, &bounded);
+            assert_eq!(bad, 0, "eye {eye:?}: {deferred} deferred");
+            assert!(deferred < 96 * 80 / 4, "eye {eye:?}: {deferred} deferred");
+        }
+    }
 }

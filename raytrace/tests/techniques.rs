@@ -102,8 +102,8 @@ fn heterogeneous_matches_homogeneous_bit_for_bit() {
 }
 
 /// On scenes with other objects than spheres (the built-in one: a plane, CSG, a cylinder and a
-/// cone; and the same scenes of every object kind as the SIMD tests), the SIMD techniques still
-/// give the homogeneous image bit for bit: deferred pixels are traced in full by the MIMD phase.
+/// cone; the NFF sample; the built-in one far from the origin), the SIMD techniques give the
+/// homogeneous image bit for bit.
 #[test]
 fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
     // The NFF sample: a polygon, a sphere, a cone and a truncated cone (CSG).
@@ -127,12 +127,11 @@ fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
                 assert_eq!(bits(&f), bits(&hom), "{what}");
                 let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
                 assert_eq!(rgb(&f), rgb(&hom), "{what}");
-                let (mut a, b) = (st.rays, hs.rays);
-                assert!(a.deferred > 0, "{what}: nothing deferred");
-                a.deferred = 0;
-                assert_eq!(a, b, "{what}");
-                // Deferred pixels that miss make their tiles live: never more degenerate tiles.
-                assert!(st.tiles_degenerate <= hs.tiles_degenerate, "{what}");
+                // Every object of these scenes, CSG trees included, has its kernel in lanes:
+                // nothing is deferred, the same rays are traced, the same tiles skipped.
+                assert_eq!(st.rays.deferred, 0, "{what}");
+                assert_eq!(st.rays, hs.rays, "{what}");
+                assert_eq!(st.tiles_degenerate, hs.tiles_degenerate, "{what}");
             }
         }
     }
@@ -152,4 +151,35 @@ fn every_experiment_scene_gives_the_same_image_with_every_technique() {
     let (checked, mismatches) = check_images(&sweep, &[Which::Tiles]).unwrap();
     assert_eq!(checked, 5);
     assert!(mismatches.is_empty(), "{mismatches:?}");
+}
+
+/// A tree too large for the kernel in lanes (more than `simd::MAX_LEAVES` primitives) is
+/// bounded, and the pixels whose rays may meet it are deferred: the MIMD phase traces them in
+/// full, so the image is still the homogeneous one bit for bit.
+#[test]
+fn deferred_pixels_are_traced_in_full() {
+    let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
+    for i in 1..=raytrace::simd::MAX_LEAVES {
+        chain =
+            format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
+    }
+    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::scene::DEFAULT_SCENE);
+    let mut scene = raytrace::lang::parse(&src).unwrap();
+    scene.camera.width = 120;
+    scene.camera.height = 90;
+    let opts = |technique| Options { technique, tile: 16, threads: Some(2), ..Options::default() };
+    let (hom, hs) = render(&scene, &opts(Technique::Homogeneous)).unwrap();
+    for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+        let (f, st) = render(&scene, &opts(technique)).unwrap();
+        let what = technique.name();
+        assert_eq!(f.ids, hom.ids, "{what}");
+        let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+        assert_eq!(rgb(&f), rgb(&hom), "{what}");
+        let (mut a, b) = (st.rays, hs.rays);
+        assert!(a.deferred > 0, "{what}: nothing deferred");
+        a.deferred = 0;
+        assert_eq!(a, b, "{what}");
+        // Deferred pixels that miss make their tiles live: never more degenerate tiles.
+        assert!(st.tiles_degenerate <= hs.tiles_degenerate, "{what}");
+    }
 }
