@@ -1,7 +1,7 @@
 //! Code generation: each kernel becomes a Rust function over `::multic::__private` whose passes
 //! are `Space::run` calls with the statements fused into one closure per pass.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use proc_macro2::{Span, TokenStream};
 use quote::{format_ident, quote};
@@ -69,6 +69,8 @@ pub struct Gen<'k> {
     fresh: usize,
     /// Inside a multi array element's assignment: the index variable of the element written.
     elem_ix: Option<Ident>,
+    /// The activity mask each multi variable of the current pass was declared under.
+    decl_mask: HashMap<usize, Ident>,
 }
 
 impl<'k> Gen<'k> {
@@ -82,6 +84,14 @@ impl<'k> Gen<'k> {
         let info = &self.k.vars[v];
         let p = if info.ty.var == Var::Multi { "v" } else { "u" };
         format_ident!("{}{}_{}", p, v, info.name.to_string().trim_start_matches('_'))
+    }
+
+    /// Whether an assignment to `v` needs no select: every lane is active, or `v` was declared
+    /// under the same mask. (A lane that mask has lost since, by `break` / `continue`, is
+    /// inactive for the rest of the scope `v` lives in, so its value of `v` is never read; a
+    /// nested `if` or loop has a mask of its own.)
+    fn unmasked(&self, v: usize, cx: &Cx) -> bool {
+        cx.full || self.decl_mask.get(&v) == Some(&cx.mask)
     }
 
     /// A multi variable's home in memory.
@@ -335,6 +345,7 @@ impl<'k> Gen<'k> {
                 }
                 let val = self.expr(e, cx);
                 let t = rust_ty(&self.k.vars[*v].ty);
+                self.decl_mask.insert(*v, cx.mask.clone());
                 if let Some(len) = &self.k.vars[*v].array {
                     out.extend(quote!(let mut #name: [#t; #len] = [#val; #len];));
                 } else {
@@ -348,7 +359,7 @@ impl<'k> Gen<'k> {
                 let val = self.expr(e, cx);
                 self.elem_ix = saved;
                 let t = rust_ty(&self.k.vars[*v].ty);
-                let store = if cx.full {
+                let store = if self.unmasked(*v, cx) {
                     quote!(#name[#ix] = #val;)
                 } else {
                     let m = &cx.mask;
@@ -359,7 +370,7 @@ impl<'k> Gen<'k> {
             IStmt::Assign(v, e) => {
                 let name = self.val(*v);
                 let val = self.expr(e, cx);
-                if self.k.vars[*v].ty.is_multi() && !cx.full {
+                if self.k.vars[*v].ty.is_multi() && !self.unmasked(*v, cx) {
                     let m = &cx.mask;
                     let t = rust_ty(&self.k.vars[*v].ty);
                     out.extend(quote!(#name = <#t as #r::Lane>::select(#m, #val, #name);));
@@ -733,7 +744,7 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
             ));
         }
     }
-    let mut g = Gen { k, names, homes, fresh: 0, elem_ix: None };
+    let mut g = Gen { k, names, homes, fresh: 0, elem_ix: None, decl_mask: HashMap::new() };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;
     let mut params = Vec::new();

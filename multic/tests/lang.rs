@@ -209,6 +209,30 @@ multic::kernel! {
         (st[0], hits[0] + hits[1] * 10)
     }
 
+    /// Variables declared inside masked blocks and loops, assigned at their own level (no
+    /// select needed), in nested `if`s (a select), and after a `continue` took lanes out.
+    fn block_locals(x: multi f32, m: multi bool, n: uni i32) -> multi f32 {
+        let out = 0.0;
+        if m {
+            let y = x;
+            y = y + 1.0;
+            if x > 0.5 { y = -y; }
+            let a = [y; 2];
+            a[1] = a[0] * 3.0;
+            if x < -0.5 { a[0] = 0.25; }
+            out = a[0] + a[1];
+        }
+        let i: multi i32 = 0;
+        while i < n {
+            i += 1;
+            let acc = x * (i as f32);
+            if acc > 1.0 { continue; }
+            acc = acc + 0.5;
+            out = out + acc;
+        }
+        out
+    }
+
     /// VP coordinates and argument reductions.
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
@@ -638,5 +662,43 @@ fn multi_arrays_match_scalar() {
             assert!(same_f32(got[i], st[0]), "stack_eval VP {i}: {} vs {}", got[i], st[0]);
             assert_eq!(got_hits[i], hits[0] + hits[1] * 10, "hits VP {i}");
         }
+    }
+}
+
+#[test]
+fn block_locals_match_scalar() {
+    let mut rng = Rng::new(12);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let m = Multi::from_fn(&s, |_| rng.unit() < 0.5);
+        let got = block_locals(&s, &x, &m, 4).to_vec();
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .zip(m.to_vec())
+            .map(|(&x, m)| {
+                let mut out = 0.0_f32;
+                if m {
+                    let mut y = x + 1.0;
+                    if x > 0.5 {
+                        y = -y;
+                    }
+                    let mut a = [y, y * 3.0];
+                    if x < -0.5 {
+                        a[0] = 0.25;
+                    }
+                    out = a[0] + a[1];
+                }
+                for i in 1..=4 {
+                    let acc = x * i as f32;
+                    if acc > 1.0 {
+                        continue;
+                    }
+                    out += acc + 0.5;
+                }
+                out
+            })
+            .collect();
+        assert_same(&got, &want, "block_locals");
     }
 }

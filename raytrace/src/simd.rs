@@ -568,13 +568,13 @@ multic::kernel! {
                 // v differs from just after it (every boundary at v applied together). Each
                 // primitive's are `t0 < v <= t1` and `t0 <= v < t1`; the postfix program
                 // combines them on a stack whose slots are fixed in advance.
+                let after = [false; MAX_LEAVES];
+                let before = [false; MAX_LEAVES];
                 for c in 0..2 * (so.end_leaf - so.first_leaf) {
                     let v = los[c / 2];
                     if c % 2 == 1 {
                         v = his[c / 2];
                     }
-                    let after = [false; MAX_LEAVES];
-                    let before = [false; MAX_LEAVES];
                     for p in so.first_op..so.end_op {
                         let op = ops[p];
                         let st = op.slot;
