@@ -150,6 +150,28 @@ impl<R: Real> Csg<R> {
         }
     }
 
+    /// The largest magnitude among the solid's parameters, as they enter its intersection
+    /// arithmetic (a sphere's centre coordinates plus its radius, a plane's offset, a box's
+    /// corners, a transform's translation plus its linear part times the solid's own): its hits'
+    /// rounding error is a few ulps of this (`geom::surface_error`).
+    pub fn error_scale(&self) -> R {
+        match self {
+            Csg::Prim(Prim::Sphere { c, r }) => c.max_abs() + r.abs(),
+            Csg::Prim(Prim::Plane { k, .. }) => k.abs(),
+            Csg::Prim(Prim::Cuboid { lo, hi }) => lo.max_abs().max(hi.max_abs()),
+            Csg::Prim(Prim::Cylinder | Prim::Cone) => R::ONE,
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
+                a.error_scale().max(b.error_scale())
+            }
+            // Folds by plain comparison (see `simd::hull` on a miscompiled fold of `max`).
+            Csg::Polygon { verts, .. } => verts.iter().fold(R::ZERO, |m, v| larger(m, v.max_abs())),
+            Csg::Transform { solid, to_world, .. } => {
+                let lin = to_world.m.iter().flatten().fold(R::ZERO, |m, v| larger(m, v.abs()));
+                to_world.t.max_abs() + R::of(3.0) * lin * solid.error_scale()
+            }
+        }
+    }
+
     /// Whether the tree is a single primitive (the tracer skips span lists for those).
     pub fn as_prim(&self) -> Option<&Prim<R>> {
         match self {
@@ -173,6 +195,10 @@ impl<R: Real> Csg<R> {
         self.spans(ray, &mut spans);
         spans.iter().find_map(|s| first_boundary(s, tmin))
     }
+}
+
+fn larger<R: Real>(a: R, b: R) -> R {
+    if b > a { b } else { a }
 }
 
 /// A map that sends everything to NaN: the inverse of a singular map, so that the solid is never

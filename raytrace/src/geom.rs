@@ -343,16 +343,22 @@ pub fn box_span<R: Real>(ray: &Ray<R>, lo: V3<R>, hi: V3<R>) -> Option<Span<R>> 
     Some(Span { t0, t1, n0: axis(a0), n1: axis(a1) })
 }
 
-/// Offsets a ray origin off a surface at `p` with unit normal `n` (pointing to the side the new
-/// ray leaves into): by an amount proportional to the magnitude of `p` (Wachter & Binder's idea,
-/// Ray Tracing Gems ch. 6), so that the offset outgrows the rounding error of `p` wherever the
-/// scene sits, and stays tiny near the origin.
+/// How far a secondary ray must start from a surface point `p` of an object whose parameters
+/// reach magnitude `object_scale` (`csg::Csg::error_scale`): 16 ulps of the larger of the two
+/// (and of 1, an absolute floor for points at the origin). The rounding error of a computed hit
+/// is a few ulps of the magnitudes that went into it: the point's coordinates (Wachter &
+/// Binder's offset, Ray Tracing Gems ch. 6), and the object's own, which dominate for a huge
+/// sphere seen close up: its surface is only known to an ulp of its centre's distance.
 #[inline]
-pub fn offset_origin<R: Real>(p: V3<R>, n: V3<R>) -> V3<R> {
-    // The error of a computed hit point is a few ulps of its largest coordinate; 16 ulps, plus
-    // an absolute floor for points at the origin, keeps clear of it.
-    let scale = R::of(16.0) * R::EPSILON * p.max_abs().max(R::ONE);
-    p + n * scale
+pub fn surface_error<R: Real>(p: V3<R>, object_scale: R) -> R {
+    R::of(16.0) * R::EPSILON * p.max_abs().max(object_scale).max(R::ONE)
+}
+
+/// Offsets a ray origin off a surface at `p` with unit normal `n` (pointing to the side the new
+/// ray leaves into) by `err` ([`surface_error`]).
+#[inline]
+pub fn offset_origin<R: Real>(p: V3<R>, n: V3<R>, err: R) -> V3<R> {
+    p + n * err
 }
 
 #[cfg(test)]

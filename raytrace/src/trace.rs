@@ -3,7 +3,8 @@
 //! depth and by Hall & Greenberg's adaptive test (a ray whose contribution to the pixel falls
 //! below a threshold is not traced).
 
-use crate::geom::{Ray, offset_origin};
+use crate::csg::Csg;
+use crate::geom::{Ray, offset_origin, surface_error};
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, Scene};
 
@@ -75,6 +76,9 @@ pub struct Tracer<R> {
     pub scene: Compiled<R>,
     mats: Vec<Mat<R>>,
     obj_mat: Vec<usize>,
+    /// Per object, the magnitude of its parameters (`Csg::error_scale`), for secondary rays'
+    /// offsets.
+    obj_scale: Vec<R>,
     lights: Vec<(V3<R>, V3<R>)>,
     ambient: V3<R>,
     background: V3<R>,
@@ -85,8 +89,11 @@ impl<R: Real> Tracer<R> {
     /// Prepares a scene.
     pub fn new(scene: &Scene, limits: Limits) -> Tracer<R> {
         let v = |c: [f64; 3]| V3::<R>::of(c);
+        let compiled = Compiled::new(scene);
+        let obj_scale = compiled.solids.iter().map(Csg::error_scale).collect();
         Tracer {
-            scene: Compiled::new(scene),
+            scene: compiled,
+            obj_scale,
             mats: scene
                 .materials
                 .iter()
@@ -156,11 +163,12 @@ impl<R: Real> Tracer<R> {
         // The normal facing the incoming ray, and whether the ray is entering the solid.
         let entering = hit.normal.dot(ray.d) <= R::ZERO;
         let nf = if entering { hit.normal } else { -hit.normal };
-        let above = offset_origin(p, nf);
+        let err = surface_error(p, self.obj_scale[hit.object]);
+        let above = offset_origin(p, nf, err);
         // Secondary rays also ignore hits closer than the offset: quadrics solved by the
         // quadratic formula (the cone) can report a root within rounding error of their own
         // surface for rays that leave it at a grazing angle.
-        let tmin = R::of(16.0) * R::EPSILON * p.max_abs().max(R::ONE);
+        let tmin = err;
         let mut c = self.ambient.mul_elem(m.colour) * m.diffuse.max(R::of(0.2));
         for &(lp, lc) in &self.lights {
             let to_l = lp - above;
@@ -199,7 +207,7 @@ impl<R: Real> Tracer<R> {
                 kr += m.transmission;
             } else if weight * m.transmission >= threshold {
                 let dir = (ray.d * eta + nf * (eta * cosi - k.sqrt())).normalize();
-                let below = offset_origin(p, -nf);
+                let below = offset_origin(p, -nf, err);
                 c += self.trace(&Ray { o: below, d: dir }, tmin, depth + 1, weight * m.transmission, count)
                     * m.transmission;
             }

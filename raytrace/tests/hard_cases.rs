@@ -2,7 +2,7 @@
 //! every robust formula stays visible and cannot silently regress.
 
 use raytrace::csg::Csg;
-use raytrace::geom::{Prim, Ray, offset_origin, sphere_roots};
+use raytrace::geom::{Prim, Ray, offset_origin, sphere_roots, surface_error};
 use raytrace::math::{Real, V3};
 
 /// The textbook roots: `b^2 - 4ac` with the quadratic formula, for comparison only.
@@ -110,7 +110,8 @@ fn no_self_shadowing_far_from_the_origin() {
                 sphere_roots(&Ray { o, d: l }, c, r)
                     .is_some_and(|(a, b)| (a > 0.0 && a < 1e3) || (b > 0.0 && b < 1e3))
             };
-            robust += usize::from(blocked(offset_origin(p, n)));
+            let err = surface_error(p, c.max_abs() + r);
+            robust += usize::from(blocked(offset_origin(p, n, err)));
             naive += usize::from(blocked(p + n * 1e-4));
         }
     }
@@ -118,6 +119,56 @@ fn no_self_shadowing_far_from_the_origin() {
     eprintln!("sphere at 1e4: self-shadowed points, robust {robust} / naive {naive} of {lit}");
     assert_eq!(robust, 0, "self-shadowed with the scaled offset: {robust} of {lit}");
     assert!(naive > 0, "a fixed offset should self-shadow at 1e4 (got 0 of {lit})");
+}
+
+/// Shadow rays from a huge sphere (r = 1e4, the ground of the hard-case scene) seen close up
+/// must not hit the sphere itself. Its surface is only known to an ulp of 1e4 (|o - c| is about
+/// 1e4), so an offset of 16 ulps of the hit point's coordinates alone (about 1) leaves the
+/// shadow ray's origin inside that error and it finds the sphere again; the offset of 16 ulps of
+/// the object's scale (`surface_error`) does not, in either precision. Returns the self-shadowed
+/// points (robust, naive) and the points tested.
+fn huge_sphere_self_shadowing<R: Real>() -> (usize, usize, usize) {
+    let (c, r) = (V3::<R>::of([0.0, -1e4, 0.0]), R::of(1e4));
+    let eye = V3::<R>::of([0.0, 1.0, 0.0]);
+    let light = V3::<R>::of([4.0, 8.0, 2.0]);
+    let (mut robust, mut naive, mut lit) = (0, 0, 0);
+    for i in 0..60 {
+        for j in 0..40 {
+            let d = V3::<f64>::of([i as f64 / 30.0 - 1.0, -0.05 - j as f64 / 80.0, -1.0]).normalize();
+            let ray = Ray { o: eye, d: V3::<R>::of(d.to_f64()) };
+            let Some((t0, _)) = sphere_roots(&ray, c, r) else { continue };
+            let p = ray.o + ray.d * t0;
+            let n = (p - c).normalize();
+            let to_l = light - p;
+            let dist = to_l.length();
+            let l = to_l * (R::ONE / dist);
+            if n.dot(l) <= R::of(0.1) {
+                continue;
+            }
+            lit += 1;
+            // As the tracer's shadow ray: hits beyond `tmin`, nearer than the light.
+            let blocked = |err: R| {
+                let o = offset_origin(p, n, err);
+                sphere_roots(&Ray { o, d: l }, c, r)
+                    .is_some_and(|(a, b)| (a > err && a < dist) || (b > err && b < dist))
+            };
+            robust += usize::from(blocked(surface_error(p, c.max_abs() + r)));
+            naive += usize::from(blocked(surface_error(p, R::ZERO)));
+        }
+    }
+    (robust, naive, lit)
+}
+
+#[test]
+fn no_self_shadowing_on_a_huge_sphere() {
+    let (r32, n32, lit32) = huge_sphere_self_shadowing::<f32>();
+    let (r64, n64, lit64) = huge_sphere_self_shadowing::<f64>();
+    eprintln!(
+        "huge sphere: self-shadowed points, f32 robust {r32} / naive {n32} of {lit32}; f64 robust {r64} / naive {n64} of {lit64}"
+    );
+    assert!(lit32 > 1000 && lit64 > 1000, "{lit32} {lit64}");
+    assert_eq!((r32, r64), (0, 0), "self-shadowed with the object-scale offset");
+    assert!(n32 > 0 && n64 > 0, "the point-only offset should self-shadow (got {n32}, {n64})");
 }
 
 /// A ray starting inside a sphere finds the exit.
