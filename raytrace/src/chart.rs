@@ -192,6 +192,116 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A scatter chart on log axes: groups of points (one colour each) and a Pareto front drawn
+/// through its points. Zero values are drawn at the bottom of the axis (a log axis has no zero).
+#[derive(Clone, Debug)]
+pub struct Scatter {
+    /// Title.
+    pub title: String,
+    /// Label of the x axis.
+    pub x_label: String,
+    /// Label of the y axis.
+    pub y_label: String,
+    /// Legend text and `(x, y)` points of each group.
+    pub groups: Vec<(String, Vec<(f64, f64)>)>,
+    /// The Pareto front's points, in x order.
+    pub front: Vec<(f64, f64)>,
+}
+
+const SCATTER_SIZE: (u32, u32) = (900, 560);
+
+impl Scatter {
+    /// The chart as PNG bytes.
+    ///
+    /// # Errors
+    /// When no font is available ([`find_font`]) or drawing fails.
+    pub fn png(&self) -> Result<Vec<u8>, String> {
+        find_font()?;
+        let (w, h) = SCATTER_SIZE;
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, SCATTER_SIZE).into_drawing_area();
+            self.draw(&root)?;
+        }
+        let img = image::RgbImage::from_raw(w, h, buf).ok_or("chart buffer has the wrong size")?;
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| format!("PNG encoding: {e}"))?;
+        Ok(out.into_inner())
+    }
+
+    /// The chart as an SVG document.
+    ///
+    /// # Errors
+    /// When no font is available ([`find_font`]) or drawing fails.
+    pub fn svg(&self) -> Result<String, String> {
+        find_font()?;
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, SCATTER_SIZE).into_drawing_area();
+            self.draw(&root)?;
+        }
+        Ok(s)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("drawing a chart: {e}");
+        root.fill(&WHITE).map_err(err)?;
+        let all = || self.groups.iter().flat_map(|g| g.1.iter().copied()).filter(|p| p.0.is_finite());
+        let pos = |v: f64| v > 0.0 && v.is_finite();
+        let xs = all().map(|p| p.0).filter(|&v| pos(v));
+        let (x0, x1) = xs.fold((f64::INFINITY, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
+        let ys = all().map(|p| p.1).filter(|&v| pos(v));
+        let (y0, y1) = ys.fold((f64::INFINITY, 0.0_f64), |(a, b), v| (a.min(v), b.max(v)));
+        let (x0, x1) = if x0.is_finite() { (x0 / 1.3, x1 * 1.3) } else { (1.0, 10.0) };
+        // The bottom holds the exact (zero-error) points, a decade under the smallest error.
+        let (y0, y1) = if y0.is_finite() { (y0 / 10.0, y1 * 20.0) } else { (1e-9, 1.0) };
+        let clamp = move |p: (f64, f64)| (p.0.max(x0), if pos(p.1) { p.1 } else { y0 });
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 14))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .draw()
+            .map_err(err)?;
+        let front: Vec<(f64, f64)> = self.front.iter().map(|&p| clamp(p)).collect();
+        let grey = ShapeStyle { color: RGBColor(120, 120, 120).to_rgba(), filled: false, stroke_width: 2 };
+        chart
+            .draw_series(DashedLineSeries::new(front.clone(), 8, 5, grey))
+            .map_err(err)?
+            .label("Pareto front")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+        chart.draw_series(front.iter().map(|&p| Circle::new(p, 9, grey))).map_err(err)?;
+        for (i, (name, pts)) in self.groups.iter().enumerate() {
+            let c = COLOURS[i % COLOURS.len()];
+            let pts: Vec<(f64, f64)> = pts.iter().map(|&p| clamp(p)).collect();
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))
+                .map_err(err)?
+                .label(name)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,6 +327,23 @@ mod tests {
         for text in ["sample", "objects", "time (ms)", "advantage (%)", "paper"] {
             assert!(svg.contains(text), "{text} missing from the SVG");
         }
+    }
+
+    #[test]
+    fn scatter_svg_has_its_labels_and_png_its_size() {
+        let sc = Scatter {
+            title: "speed against error".into(),
+            x_label: "time (ms)".into(),
+            y_label: "RMSE".into(),
+            groups: vec![("f32".into(), vec![(10.0, 1e-3), (20.0, 1e-4)]), ("f64".into(), vec![(40.0, 0.0)])],
+            front: vec![(10.0, 1e-3), (20.0, 1e-4), (40.0, 0.0)],
+        };
+        let svg = sc.svg().unwrap();
+        for text in ["speed against error", "time (ms)", "RMSE", "Pareto front", "f64"] {
+            assert!(svg.contains(text), "{text} missing from the SVG");
+        }
+        let img = image::load_from_memory(&sc.png().unwrap()).unwrap();
+        assert_eq!((img.width(), img.height()), SCATTER_SIZE);
     }
 
     #[test]

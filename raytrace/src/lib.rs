@@ -11,6 +11,7 @@
 //! the precision ([`math::Real`]). The SIMD phase handles spheres-only scenes so far.
 #![deny(missing_docs)]
 
+pub mod accuracy;
 pub mod chart;
 pub mod csg;
 pub mod experiment;

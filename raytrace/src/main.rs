@@ -20,7 +20,8 @@ struct Cli {
 enum Cmd {
     /// Render a scene (the built-in one when no file is given) to a PNG.
     Render(RenderArgs),
-    /// Run the paper's experiments (and a tile sweep): CSV, a Markdown report and PNG charts.
+    /// Run the paper's experiments (and a tile sweep), or the speed-against-error report: CSV, a
+    /// Markdown report and PNG charts.
     Experiment(ExperimentArgs),
     /// Generate a scene file.
     Gen {
@@ -89,6 +90,9 @@ enum WhichArg {
     Tiles,
     /// All four.
     All,
+    /// Speed against error: every technique against the f64 reference on the built-in,
+    /// random-sphere and hard-case scenes, and sweeps of the ray tree's limits (not in `all`).
+    Accuracy,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -226,9 +230,66 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
+    use raytrace::accuracy;
+    let mut plan = if a.quick { accuracy::Plan::quick() } else { accuracy::Plan::full() };
+    if let Some(r) = a.reps {
+        plan.reps = r;
+    }
+    if a.threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
+    plan.threads = a.threads;
+    plan.seed = a.seed;
+    plan.check()?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(format!("{}: exists and is not a directory", a.out.display()));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let info = multic::isa();
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    println!("lanes: {info}; {threads} threads");
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("[{bar:40}] {pos}/{len} renders {elapsed} (eta {eta}) {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let outcome = accuracy::run(&plan, &mut |done, total, msg| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        bar.set_message(msg.to_string());
+    })?;
+    bar.finish_and_clear();
+    let file = |name: &str| a.out.join(name);
+    write_atomic(&file("accuracy.csv"), accuracy::csv(&outcome).as_bytes())?;
+    let chart = accuracy::chart(&outcome);
+    let mut note = None;
+    let name = match chart.png() {
+        Ok(png) => {
+            write_atomic(&file("accuracy.png"), &png)?;
+            write_atomic(&file("accuracy.svg"), chart.svg()?.as_bytes())?;
+            Some("accuracy.png")
+        }
+        Err(e) => {
+            note = Some(format!("no chart: {e}"));
+            None
+        }
+    };
+    let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);
+    let report = accuracy::markdown(&outcome, &machine, name);
+    write_atomic(&file("ACCURACY.md"), report.as_bytes())?;
+    println!("{report}");
+    if let Some(n) = note {
+        println!("note: {n}");
+    }
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
 fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
     use raytrace::experiment::{self, Which};
     let which: Vec<Which> = match a.which {
+        WhichArg::Accuracy => return run_accuracy(a),
         WhichArg::Objects => vec![Which::Objects],
         WhichArg::Occupancy => vec![Which::Occupancy],
         WhichArg::Size => vec![Which::Size],

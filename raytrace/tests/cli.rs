@@ -148,12 +148,45 @@ fn quick_experiment_writes_every_output_and_checks_the_images() {
 }
 
 #[test]
+fn quick_accuracy_report_writes_every_output() {
+    let d = tmpdir("accuracy");
+    let out = bin().args(["experiment", "accuracy", "--quick", "--out"]).arg(&d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(d.join("ACCURACY.md")).unwrap();
+    for section in ["## Techniques, every scene", "max depth swept", "threshold swept", "## Pareto front"] {
+        assert!(report.contains(section), "{section} missing:\n{report}");
+    }
+    // Four techniques on 9 scenes (built-in, 2 random, 6 hard), then 2 x (3 depths + 3
+    // thresholds) sweep runs.
+    let csv = std::fs::read_to_string(d.join("accuracy.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 9 * 4 + 12, "{csv}");
+    // The reference against itself is exact; every f32 run of the random scenes is far above
+    // 50 dB and has no misclassified pixel.
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.rsplitn(21, ',').collect::<Vec<_>>().into_iter().rev().collect();
+        let (kind, technique, sweep) = (f[1], f[5], f[4]);
+        let (psnr, other) = (f[13], f[19]);
+        if technique == "reference" && sweep == "techniques" {
+            assert_eq!(psnr, "inf", "{line}");
+        }
+        if kind == "random" {
+            assert!(psnr == "inf" || psnr.parse::<f64>().unwrap() >= 50.0, "{line}");
+            assert_eq!(other, "0", "{line}");
+        }
+    }
+    let png = std::fs::read(d.join("accuracy.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(report.contains("](accuracy.png)"));
+}
+
+#[test]
 fn experiment_refuses_bad_arguments_before_work() {
     let d = tmpdir("experiment-bad");
     let file = d.join("file");
     std::fs::write(&file, "x").unwrap();
-    let cases: [(&[&str], &str); 3] = [
+    let cases: [(&[&str], &str); 4] = [
         (&["experiment", "all", "--quick", "--reps", "0", "--out"], "--reps"),
+        (&["experiment", "accuracy", "--quick", "--reps", "0", "--out"], "--reps"),
         (&["experiment", "all", "--quick", "--threads", "0", "--out"], "--threads"),
         (&["experiment", "objects", "--quick", "--out"], "not a directory"),
     ];

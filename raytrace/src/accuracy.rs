@@ -1,0 +1,781 @@
+//! Speed against error: every technique on the built-in scene, on random-sphere scenes of the
+//! paper's sizes and on one scene per hard case, against the f64 reference; and sweeps of the ray
+//! tree's limits (maximum depth, adaptive-depth threshold) against a converged f64 image.
+//!
+//! Each run is timed over several repetitions (the median; the runs of one round go in rotating
+//! order, as in [`crate::experiment`]) and compared with its truth in linear colour: RMSE, PSNR
+//! (peak 1), relMSE (`(a - b)^2 / (b^2 + 0.01)`, averaged), and the pixels whose object id (or
+//! hit / miss) differs. On scenes of spheres a differing id is classified: at a **silhouette**
+//! when the f64 ray passes within [`SILHOUETTE`] of the edge of either sphere (its relative
+//! discriminant `1 - |g|^2 / r^2` is smaller), a **depth tie** when both spheres are hit at
+//! distances within [`TIE`] of each other; where another kind of object is involved, at an
+//! **edge** when the reference's ids change within the pixel's 3 x 3 neighbourhood (the pixel
+//! straddles an outline); otherwise **other** (a real misclassification).
+//!
+//! Technique rows compare with the reference at the same limits (the error of f32 and of the
+//! kernels alone); sweep rows compare with the reference at the strictest limits of the sweep
+//! (the error of cutting the ray tree short), so that point of the f64 sweep is exact by
+//! construction.
+
+use std::fmt::Write as _;
+
+use crate::chart::Scatter;
+use crate::experiment::median;
+use crate::math::V3;
+use crate::render::{Frame, Options, Technique, render};
+use crate::scene::{Compiled, Scene};
+use crate::trace::Limits;
+
+/// A differing id counts as a silhouette case when the ray passes closer than this (relative
+/// discriminant) to a sphere's edge: within about `SILHOUETTE / 2` of the radius.
+pub const SILHOUETTE: f64 = 1e-3;
+
+/// A differing id counts as a depth tie when both objects are hit within this relative distance.
+pub const TIE: f64 = 1e-4;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Random-sphere scenes: image side, spheres, target occupancy.
+    pub random: Vec<(usize, usize, f64)>,
+    /// Image width of the built-in and hard-case scenes (the height keeps their aspect).
+    pub width: usize,
+    /// Maximum depths of the depth sweep (at the default threshold).
+    pub depths: Vec<u32>,
+    /// Thresholds of the adaptive-depth sweep (at the default maximum depth).
+    pub thresholds: Vec<f64>,
+    /// Timed repetitions of each run.
+    pub reps: usize,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+    /// Seed of the random scenes.
+    pub seed: u64,
+}
+
+impl Plan {
+    /// The full plan: the paper's image sides (192 and 384) with 10 to 50 spheres at 20 to 80%
+    /// occupancy, the built-in scene at 640 x 480, depths 1..8, thresholds 0..0.1.
+    pub fn full() -> Plan {
+        Plan {
+            random: vec![(384, 10, 0.5), (384, 50, 0.5), (192, 30, 0.2), (192, 30, 0.8)],
+            width: 640,
+            depths: (1..=8).collect(),
+            thresholds: vec![0.0, 1e-4, 1e-3, 1e-2, 3e-2, 1e-1],
+            reps: 5,
+            threads: None,
+            seed: 1,
+        }
+    }
+
+    /// The same shape at small sizes, in seconds (for CI and a first look).
+    pub fn quick() -> Plan {
+        Plan {
+            random: vec![(64, 10, 0.5), (48, 20, 0.8)],
+            width: 96,
+            depths: vec![1, 3, 5],
+            thresholds: vec![0.0, 1e-3, 1e-1],
+            reps: 1,
+            ..Plan::full()
+        }
+    }
+
+    /// Refuses plans that cannot run.
+    ///
+    /// # Errors
+    /// No repetitions, an empty sweep, a zero size, an occupancy outside (0, 1), a negative or
+    /// non-finite threshold, a zero depth.
+    pub fn check(&self) -> Result<(), String> {
+        if self.reps == 0 {
+            return Err("--reps must be at least 1".into());
+        }
+        if self.depths.is_empty() || self.thresholds.is_empty() {
+            return Err("the sweeps need at least one depth and one threshold".into());
+        }
+        if self.width < 8 {
+            return Err(format!("image width {} must be at least 8", self.width));
+        }
+        if let Some(d) = self.depths.iter().find(|&&d| d == 0) {
+            return Err(format!("maximum depth {d} must be at least 1"));
+        }
+        if let Some(t) = self.thresholds.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+            return Err(format!("threshold {t} must be finite and at least 0"));
+        }
+        for &(size, count, occ) in &self.random {
+            if size == 0 || count == 0 || !(occ > 0.0 && occ < 1.0) {
+                return Err(format!("random scene {size} px, {count} spheres, occupancy {occ}: impossible"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One scene of the report.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// Short name.
+    pub name: String,
+    /// `built-in`, `random` or `hard`.
+    pub kind: &'static str,
+    /// The scene.
+    pub scene: Scene,
+}
+
+/// The hard cases, each a scene in the scene language: what makes it hard is in its name.
+const HARD: &[(&str, &str)] = &[
+    (
+        "small sphere far away",
+        "camera { eye 0 0 0 look_at 0 0 -1 up 0 1 0 fov 0.01 resolution 64 64 }
+         light { position 0 1e4 0 colour 1 1 1 }
+         material m { colour 0.8 0.7 0.6 diffuse 0.9 specular 0.3 shininess 20 }
+         object m { sphere { centre 0.3 0.2 -10000 radius 0.7 } }
+         object m { sphere { centre -0.4 -0.3 -10000.5 radius 0.6 } }",
+    ),
+    (
+        "huge sphere under the eye",
+        "camera { eye 0 1 0 look_at 0 0 -6 up 0 1 0 fov 60 resolution 64 48 }
+         light { position 4 8 2 colour 1 1 1 }
+         material ground { colour 0.7 0.7 0.7 diffuse 0.9 }
+         material red { colour 0.9 0.2 0.1 diffuse 0.8 specular 0.4 shininess 30 reflection 0.2 }
+         object ground { sphere { centre 0 -10000 0 radius 10000 } }
+         object red { sphere { centre 0 0.6 -5 radius 0.6 } }",
+    ),
+    (
+        "glass with total internal reflection",
+        "camera { eye 0 1.6 4.5 look_at 0 0.6 0 up 0 1 0 fov 45 resolution 64 48 }
+         light { position -3 6 4 colour 1 1 1 }
+         background 0.3 0.4 0.6
+         material floor { colour 0.8 0.8 0.7 diffuse 0.8 reflection 0.1 }
+         material glass { colour 1 1 1 diffuse 0.05 specular 0.9 shininess 200 reflection 0.1 transmission 0.85 ior 1.5 }
+         material red { colour 0.9 0.2 0.1 diffuse 0.8 }
+         object floor { plane { normal 0 1 0 offset 0 } }
+         object glass { box { min -0.8 0 -0.8 max 0.8 1.6 0.8 rotate 0 1 0 35 } }
+         object red { sphere { centre 0.6 0.4 -2 radius 0.4 } }",
+    ),
+    (
+        "CSG with coincident faces",
+        "camera { eye 3 2.5 6 look_at 0 0.6 0 up 0 1 0 fov 45 resolution 64 48 }
+         light { position 5 8 5 colour 1 1 1 }
+         material m { colour 0.8 0.6 0.3 diffuse 0.8 specular 0.3 shininess 20 }
+         object m { difference { box { min -1 0 -1 max 1 1 1 } box { min 0 0 -1 max 1 1 1 } } }
+         object m { union { box { min 1.5 0 -1 max 2.5 1 0 } box { min 1.5 0 0 max 2.5 1 1 } } }
+         object m { difference { box { min -1 1.2 -1 max 1 1.8 1 } sphere { centre 1 1.8 1 radius 0.5 } } }
+         object m { intersection { sphere { centre -2.2 0.5 0 radius 0.7 } sphere { centre -2.2 0.5 0 radius 0.7 } } }",
+    ),
+    (
+        "grazing rays",
+        "camera { eye 0 0.02 0 look_at 0 0.02 -10 up 0 1 0 fov 40 resolution 64 48 }
+         light { position 3 5 -2 colour 1 1 1 }
+         material floor { colour 0.8 0.8 0.8 diffuse 0.9 reflection 0.3 }
+         material ball { colour 0.2 0.4 0.9 diffuse 0.8 specular 0.5 shininess 40 }
+         object floor { plane { normal 0 1 0 offset 0 } }
+         object ball { sphere { centre -1 0.5 -6 radius 0.5 } }
+         object ball { sphere { centre 1.5 0.3 -9 radius 0.3 } }",
+    ),
+];
+
+/// Sets a scene's width to `width`, keeping its aspect ratio.
+fn resized(mut s: Scene, width: usize) -> Scene {
+    let aspect = s.camera.height as f64 / s.camera.width as f64;
+    s.camera.width = width;
+    s.camera.height = ((width as f64 * aspect).round() as usize).max(1);
+    s
+}
+
+/// The scenes of the plan: the built-in one, the random ones, the hard cases (the built-in scene
+/// moved 1e4 from the origin among them).
+///
+/// # Errors
+/// A random scene that cannot reach its occupancy.
+pub fn cases(plan: &Plan) -> Result<Vec<Case>, String> {
+    let mut out = vec![Case {
+        name: "built-in".into(),
+        kind: "built-in",
+        scene: resized(Scene::default_scene(), plan.width),
+    }];
+    for (i, &(size, count, occ)) in plan.random.iter().enumerate() {
+        let (scene, _) = crate::random::spheres(count, occ, size, plan.seed.wrapping_add(i as u64))?;
+        out.push(Case {
+            name: format!("{size}x{size}, {count} spheres, {:.0}%", 100.0 * occ),
+            kind: "random",
+            scene,
+        });
+    }
+    for (name, src) in HARD {
+        let scene = crate::lang::parse(src).map_err(|e| format!("hard case {name}: {e:?}"))?;
+        out.push(Case { name: (*name).into(), kind: "hard", scene: resized(scene, plan.width / 2) });
+    }
+    out.push(Case {
+        name: "far from the origin (built-in, moved 1e4)".into(),
+        kind: "hard",
+        scene: resized(Scene::default_scene(), plan.width / 2).transformed(1.0, [1e4, 1e4, 1e4]),
+    });
+    Ok(out)
+}
+
+/// Which comparison a run belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sweep {
+    /// Every technique at the default limits, against the reference at the same limits.
+    Techniques,
+    /// The maximum depth, against the reference at the sweep's strictest limits.
+    Depth,
+    /// The adaptive-depth threshold, likewise.
+    Threshold,
+}
+
+impl Sweep {
+    /// The name the outputs use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sweep::Techniques => "techniques",
+            Sweep::Depth => "max depth",
+            Sweep::Threshold => "threshold",
+        }
+    }
+}
+
+/// Errors of an image against its truth, in linear colour.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Errors {
+    /// Root mean squared error over pixels and channels.
+    pub rmse: f64,
+    /// Peak signal-to-noise ratio, dB, peak 1 (infinite for identical images).
+    pub psnr: f64,
+    /// Mean of `(a - b)^2 / (b^2 + 0.01)` over pixels and channels.
+    pub relmse: f64,
+    /// Pixels whose object id differs (hit against miss included).
+    pub id_mismatches: usize,
+    /// Of those, at a silhouette ([`SILHOUETTE`]).
+    pub silhouette: usize,
+    /// Of those, depth ties ([`TIE`]).
+    pub ties: usize,
+    /// Of those, not on spheres but within a pixel of an outline in the reference.
+    pub edge: usize,
+    /// Of those, neither (or not classified: objects other than spheres).
+    pub other: usize,
+}
+
+/// The RMSE of `a` against `truth` in linear colour.
+fn errors_rmse(a: &Frame, truth: &Frame) -> f64 {
+    let se: f64 = a
+        .rgb
+        .iter()
+        .zip(&truth.rgb)
+        .flat_map(|(p, q)| (0..3).map(move |k| (f64::from(p[k]) - f64::from(q[k])).powi(2)))
+        .sum();
+    (se / (3 * a.rgb.len().max(1)) as f64).sqrt()
+}
+
+/// `a` against `truth` (frames of one scene's size). Differing ids are classified against the
+/// f64 scene `scene`.
+pub fn errors(a: &Frame, truth: &Frame, scene: &Compiled<f64>) -> Errors {
+    let n = a.rgb.len().max(1) as f64 * 3.0;
+    let (mut se, mut rel) = (0.0, 0.0);
+    for (p, q) in a.rgb.iter().zip(&truth.rgb) {
+        for k in 0..3 {
+            let (x, y) = (f64::from(p[k]), f64::from(q[k]));
+            se += (x - y) * (x - y);
+            rel += (x - y) * (x - y) / (y * y + 0.01);
+        }
+    }
+    let mse = se / n;
+    let mut e = Errors {
+        rmse: mse.sqrt(),
+        psnr: if mse > 0.0 { -10.0 * mse.log10() } else { f64::INFINITY },
+        relmse: rel / n,
+        ..Errors::default()
+    };
+    for (i, (&x, &y)) in a.ids.iter().zip(&truth.ids).enumerate() {
+        if x != y {
+            e.id_mismatches += 1;
+            let (px, py) = (i % a.width, i / a.width);
+            match classify(scene, px, py, [x, y]) {
+                Class::Silhouette => e.silhouette += 1,
+                Class::Tie => e.ties += 1,
+                Class::Unknown if on_outline(truth, px, py) => e.edge += 1,
+                Class::Other | Class::Unknown => e.other += 1,
+            }
+        }
+    }
+    e
+}
+
+enum Class {
+    Silhouette,
+    Tie,
+    /// Both spheres (or a sphere and nothing), neither grazed nor tied.
+    Other,
+    /// An object other than a sphere is involved.
+    Unknown,
+}
+
+/// Whether the ids of `f` change within the 3 x 3 pixels around `(px, py)`.
+fn on_outline(f: &Frame, px: usize, py: usize) -> bool {
+    let id = f.ids[py * f.width + px];
+    (py.saturating_sub(1)..(py + 2).min(f.height))
+        .any(|y| (px.saturating_sub(1)..(px + 2).min(f.width)).any(|x| f.ids[y * f.width + x] != id))
+}
+
+/// Why two ids of pixel `(px, py)` can differ: the f64 primary ray grazes one of the spheres,
+/// or meets both at (nearly) the same distance.
+fn classify(scene: &Compiled<f64>, px: usize, py: usize, ids: [i32; 2]) -> Class {
+    let (o, d) = (scene.eye, scene.primary_dir(px, py));
+    // Per id: the sphere's relative discriminant and its nearer distance, if it is a sphere.
+    let sphere = |id: i32| -> Option<(f64, f64)> {
+        let s = scene.solids.get(usize::try_from(id).ok()?)?;
+        let crate::geom::Prim::Sphere { c, r } = *s.as_prim()? else { return None };
+        let f: V3<f64> = o - c;
+        let b = -f.dot(d);
+        let g = f + d * b;
+        let rel = 1.0 - g.length_squared() / (r * r);
+        Some((rel, b - (rel.max(0.0) * r * r).sqrt()))
+    };
+    let (a, b) = (sphere(ids[0]), sphere(ids[1]));
+    // A miss against a hit: only the hit sphere can be grazed.
+    let known = |id: i32, s: Option<(f64, f64)>| id < 0 || s.is_some();
+    if !known(ids[0], a) || !known(ids[1], b) {
+        return Class::Unknown;
+    }
+    if [a, b].iter().flatten().any(|(rel, _)| rel.abs() < SILHOUETTE) {
+        return Class::Silhouette;
+    }
+    if let (Some((_, ta)), Some((_, tb))) = (a, b)
+        && (ta - tb).abs() <= TIE * ta.abs().max(tb.abs())
+    {
+        return Class::Tie;
+    }
+    Class::Other
+}
+
+/// One run of the report: its setting, median time and errors.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Index into [`Outcome::cases`].
+    pub case: usize,
+    /// Which comparison.
+    pub sweep: Sweep,
+    /// Technique.
+    pub technique: Technique,
+    /// Ray-tree limits.
+    pub limits: Limits,
+    /// Median wall time, ms.
+    pub time_ms: f64,
+    /// Fastest and slowest repetitions, ms.
+    pub range_ms: (f64, f64),
+    /// Against its truth.
+    pub errors: Errors,
+    /// On the built-in scene, the RMSE against the converged reference (the sweeps' truth), so
+    /// that every run of that scene is on one scale for the chart; `None` elsewhere.
+    pub converged_rmse: Option<f64>,
+    /// Rays traced (primary, secondary and shadow).
+    pub rays: u64,
+}
+
+impl Run {
+    /// `f32` or `f64`.
+    pub fn precision(&self) -> &'static str {
+        if self.technique == Technique::Reference { "f64" } else { "f32" }
+    }
+}
+
+/// Everything a run measured.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The plan.
+    pub plan: Plan,
+    /// The scenes: name, kind, width, height.
+    pub cases: Vec<(String, &'static str, usize, usize)>,
+    /// Every run, techniques first, case by case, then the sweeps on the built-in scene.
+    pub runs: Vec<Run>,
+}
+
+/// Progress as a run goes: renders done, renders in all, and what is happening.
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
+
+/// Runs the plan.
+///
+/// # Errors
+/// A plan [`Plan::check`] refuses, a scene that cannot be made, or a failing render.
+pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
+    plan.check()?;
+    let cases = cases(plan)?;
+    let techniques =
+        [Technique::Reference, Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd];
+    let default = Limits::default();
+    let strict = Limits {
+        max_depth: plan.depths.iter().copied().max().unwrap_or(default.max_depth).max(default.max_depth),
+        threshold: plan.thresholds.iter().copied().fold(default.threshold, f64::min),
+    };
+    // (case, sweep, technique, limits, truth: the limits of its reference)
+    let mut settings: Vec<(usize, Sweep, Technique, Limits, Limits)> = Vec::new();
+    for c in 0..cases.len() {
+        settings.extend(techniques.iter().map(|&t| (c, Sweep::Techniques, t, default, default)));
+    }
+    // The sweeps on the built-in scene (case 0): the reference and the heterogeneous technique.
+    for t in [Technique::Reference, Technique::Heterogeneous] {
+        for &d in &plan.depths {
+            settings.push((0, Sweep::Depth, t, Limits { max_depth: d, ..default }, strict));
+        }
+        for &th in &plan.thresholds {
+            settings.push((0, Sweep::Threshold, t, Limits { threshold: th, ..default }, strict));
+        }
+    }
+    let mut truths: Vec<(usize, Limits, Frame)> = Vec::new();
+    let total = settings.len() * (plan.reps + 1);
+    let mut done = 0;
+    let opts = |technique, limits| Options { technique, limits, threads: plan.threads, ..Options::default() };
+    // Round 0: every run once (a warm-up), its errors against its truth.
+    let mut rows: Vec<Run> = Vec::new();
+    for &(c, sweep, technique, limits, truth) in &settings {
+        let case = &cases[c];
+        progress(done, total, &format!("{}: {} ({})", case.name, technique.name(), sweep.name()));
+        let mut truth_of = |limits: Limits| -> Result<usize, String> {
+            if let Some(i) = truths.iter().position(|(tc, tl, _)| *tc == c && *tl == limits) {
+                return Ok(i);
+            }
+            let (f, _) = render(&case.scene, &opts(Technique::Reference, limits))?;
+            truths.push((c, limits, f));
+            Ok(truths.len() - 1)
+        };
+        let ti = truth_of(truth)?;
+        let converged = if c == 0 { Some(truth_of(strict)?) } else { None };
+        let (frame, stats) = render(&case.scene, &opts(technique, limits))?;
+        let f64_scene = Compiled::<f64>::new(&case.scene);
+        let errors = errors(&frame, &truths[ti].2, &f64_scene);
+        let converged_rmse = converged.map(|i| errors_rmse(&frame, &truths[i].2));
+        let r = stats.rays;
+        rows.push(Run {
+            case: c,
+            sweep,
+            technique,
+            limits,
+            time_ms: 0.0,
+            range_ms: (0.0, 0.0),
+            errors,
+            converged_rmse,
+            rays: r.primary + r.secondary + r.shadow,
+        });
+        done += 1;
+    }
+    // Then the timed rounds, each over every run, in rotating order.
+    let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(plan.reps); settings.len()];
+    for rep in 0..plan.reps {
+        let n = settings.len();
+        for k in 0..n {
+            let i = (k + rep * 7) % n;
+            let (c, sweep, technique, limits, _) = settings[i];
+            progress(
+                done,
+                total,
+                &format!("round {}/{}: {} ({})", rep + 1, plan.reps, cases[c].name, sweep.name()),
+            );
+            let (_, stats) = render(&cases[c].scene, &opts(technique, limits))?;
+            times[i].push(stats.time_total_ms);
+            done += 1;
+        }
+    }
+    for (row, t) in rows.iter_mut().zip(&times) {
+        row.time_ms = median(t);
+        row.range_ms =
+            (t.iter().copied().fold(f64::INFINITY, f64::min), t.iter().copied().fold(0.0, f64::max));
+    }
+    progress(total, total, "done");
+    let cases =
+        cases.iter().map(|c| (c.name.clone(), c.kind, c.scene.camera.width, c.scene.camera.height)).collect();
+    Ok(Outcome { plan: plan.clone(), cases, runs: rows })
+}
+
+/// The indices of the points no other point beats in both coordinates (smaller is better in
+/// both), in increasing x.
+pub fn pareto(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> =
+        (0..points.len()).filter(|&i| points[i].0.is_finite() && !points[i].1.is_nan()).collect();
+    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(points[a].1.total_cmp(&points[b].1)));
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    for i in idx {
+        if points[i].1 < best {
+            best = points[i].1;
+            front.push(i);
+        }
+    }
+    front
+}
+
+fn fmt_e(x: f64) -> String {
+    if x == 0.0 { "0".into() } else { format!("{x:.2e}") }
+}
+
+fn fmt_psnr(x: f64) -> String {
+    if x.is_infinite() { "exact".into() } else { format!("{x:.1}") }
+}
+
+fn limits_text(l: &Limits) -> String {
+    format!("depth {}, threshold {}", l.max_depth, l.threshold)
+}
+
+/// Every run, one line each.
+pub fn csv(o: &Outcome) -> String {
+    let mut s = String::from(
+        "case,kind,width,height,sweep,technique,precision,max_depth,threshold,time_ms,time_min_ms,time_max_ms,rmse,psnr_db,relmse,id_mismatches,silhouette,ties,edge,other,rays\n",
+    );
+    for r in &o.runs {
+        let (name, kind, w, h) = &o.cases[r.case];
+        let e = &r.errors;
+        let _ = writeln!(
+            s,
+            "\"{name}\",{kind},{w},{h},{},{},{},{},{},{:.3},{:.3},{:.3},{:e},{},{:e},{},{},{},{},{},{}",
+            r.sweep.name(),
+            r.technique.name(),
+            r.precision(),
+            r.limits.max_depth,
+            r.limits.threshold,
+            r.time_ms,
+            r.range_ms.0,
+            r.range_ms.1,
+            e.rmse,
+            if e.psnr.is_infinite() { "inf".to_string() } else { format!("{:.3}", e.psnr) },
+            e.relmse,
+            e.id_mismatches,
+            e.silhouette,
+            e.ties,
+            e.edge,
+            e.other,
+            r.rays
+        );
+    }
+    s
+}
+
+/// A run of the built-in scene on the chart: time (ms), RMSE, label, group.
+pub type Point = (f64, f64, String, &'static str);
+
+/// The built-in scene's runs as points (time, RMSE against the converged reference) with their
+/// labels and groups, and which of them are on the Pareto front.
+pub fn builtin_points(o: &Outcome) -> (Vec<Point>, Vec<usize>) {
+    let pts: Vec<Point> = o
+        .runs
+        .iter()
+        .filter(|r| r.case == 0)
+        .map(|r| {
+            let label = match r.sweep {
+                Sweep::Techniques => format!("{} ({})", r.technique.name(), r.precision()),
+                Sweep::Depth => format!("{} depth {}", r.precision(), r.limits.max_depth),
+                Sweep::Threshold => format!("{} threshold {}", r.precision(), r.limits.threshold),
+            };
+            let group = match (r.sweep, r.technique) {
+                (Sweep::Techniques, _) => "techniques (default limits)",
+                (_, Technique::Reference) => "f64 reference, limits swept",
+                _ => "heterogeneous f32, limits swept",
+            };
+            (r.time_ms, r.converged_rmse.unwrap_or(r.errors.rmse), label, group)
+        })
+        .collect();
+    let front = pareto(&pts.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
+    (pts, front)
+}
+
+/// The chart: the built-in scene's runs, time against RMSE, the Pareto front drawn through.
+pub fn chart(o: &Outcome) -> Scatter {
+    let (pts, front) = builtin_points(o);
+    let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for (t, e, _, g) in &pts {
+        match groups.iter_mut().find(|(n, _)| n == g) {
+            Some((_, v)) => v.push((*t, *e)),
+            None => groups.push(((*g).to_string(), vec![(*t, *e)])),
+        }
+    }
+    Scatter {
+        title: format!("Speed against error: the built-in scene, {} x {}", o.cases[0].2, o.cases[0].3),
+        x_label: "time (ms, median)".into(),
+        y_label: "RMSE against the converged f64 image (linear colour)".into(),
+        groups,
+        front: front.iter().map(|&i| (pts[i].0, pts[i].1)).collect(),
+    }
+}
+
+/// The report: one table of techniques per case, the sweeps, the Pareto front.
+pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
+    let mut s = String::from("# Speed against error\n\n");
+    let _ = writeln!(
+        s,
+        "{machine}; {} timed repetitions of every run after a warm-up, medians, wall clock of the whole render. \
+         Errors in linear colour against the f64 reference: technique rows against the reference at the same limits \
+         (default: depth {}, threshold {}), sweep rows against the reference at the sweep's strictest limits. \
+         PSNR with peak 1. Differing ids on spheres are classified: silhouette (the f64 ray within {SILHOUETTE:e} \
+         relative discriminant of a sphere's edge), depth tie (hits within {TIE:e} relative), other.\n",
+        o.plan.reps,
+        Limits::default().max_depth,
+        Limits::default().threshold
+    );
+    s += "## Techniques, every scene\n\n";
+    s += "| scene | technique | precision | time (ms) | RMSE | PSNR (dB) | relMSE | ids differing | silhouette | tie | edge | other | rays |\n";
+    s += "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for r in o.runs.iter().filter(|r| r.sweep == Sweep::Techniques) {
+        let (name, _, w, h) = &o.cases[r.case];
+        let e = &r.errors;
+        let _ = writeln!(
+            s,
+            "| {name} ({w}x{h}) | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.technique.name(),
+            r.precision(),
+            r.time_ms,
+            fmt_e(e.rmse),
+            fmt_psnr(e.psnr),
+            fmt_e(e.relmse),
+            e.id_mismatches,
+            e.silhouette,
+            e.ties,
+            e.edge,
+            e.other,
+            r.rays
+        );
+    }
+    let random: Vec<&Run> = o
+        .runs
+        .iter()
+        .filter(|r| {
+            r.sweep == Sweep::Techniques
+                && o.cases[r.case].1 == "random"
+                && r.technique != Technique::Reference
+        })
+        .collect();
+    if !random.is_empty() {
+        let other: usize = random.iter().map(|r| r.errors.other).sum();
+        let sil: usize = random.iter().map(|r| r.errors.silhouette + r.errors.ties + r.errors.edge).sum();
+        let worst = random.iter().map(|r| r.errors.psnr).fold(f64::INFINITY, f64::min);
+        let _ = writeln!(
+            s,
+            "\nOn the random-sphere scenes the f32 techniques' ids differ from the f64 reference's at {sil} pixels \
+             at silhouettes or depth ties and at {other} others (misclassified); the lowest PSNR there is {} dB.\n",
+            fmt_psnr(worst)
+        );
+    }
+    for sweep in [Sweep::Depth, Sweep::Threshold] {
+        let _ = writeln!(s, "\n## The built-in scene: {} swept\n", sweep.name());
+        s += "| technique | precision | limits | time (ms) | RMSE | PSNR (dB) | relMSE | ids differing | rays |\n";
+        s += "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+        for r in o.runs.iter().filter(|r| r.sweep == sweep) {
+            let e = &r.errors;
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.1} | {} | {} | {} | {} | {} |",
+                r.technique.name(),
+                r.precision(),
+                limits_text(&r.limits),
+                r.time_ms,
+                fmt_e(e.rmse),
+                fmt_psnr(e.psnr),
+                fmt_e(e.relmse),
+                e.id_mismatches,
+                r.rays
+            );
+        }
+    }
+    let (pts, front) = builtin_points(o);
+    s += "\n## Pareto front (the built-in scene: no run is both faster and more accurate)\n\n";
+    let _ = writeln!(
+        s,
+        "Every run of the built-in scene against the converged f64 image (depth {}, threshold {}), so that precision and \
+         the ray tree's limits are on one scale; \"reference (f64)\" is at the default limits.\n",
+        o.runs
+            .iter()
+            .filter(|r| r.case == 0 && r.sweep != Sweep::Techniques)
+            .map(|r| r.limits.max_depth)
+            .max()
+            .unwrap_or(0),
+        o.runs
+            .iter()
+            .filter(|r| r.case == 0 && r.sweep != Sweep::Techniques)
+            .map(|r| r.limits.threshold)
+            .fold(f64::INFINITY, f64::min)
+    );
+    s += "| run | time (ms) | RMSE |\n|---|---:|---:|\n";
+    for &i in &front {
+        let _ = writeln!(s, "| {} | {:.1} | {} |", pts[i].2, pts[i].0, fmt_e(pts[i].1));
+    }
+    if let Some(c) = chart {
+        let _ = writeln!(s, "\n![speed against error]({c})");
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pareto_front_keeps_only_undominated_points() {
+        let pts = [(1.0, 5.0), (2.0, 3.0), (2.5, 4.0), (3.0, 1.0), (4.0, 1.0), (0.5, 9.0), (f64::NAN, 0.0)];
+        assert_eq!(pareto(&pts), vec![5, 0, 1, 3]);
+        assert!(pareto(&[]).is_empty());
+    }
+
+    #[test]
+    fn errors_of_identical_and_shifted_frames() {
+        let scene = Compiled::<f64>::new(&Scene::default_scene());
+        let f = |v: f32, id: i32| Frame {
+            width: 2,
+            height: 1,
+            rgb: vec![[v; 3]; 2],
+            ids: vec![id, -1],
+            depth: vec![1.0; 2],
+        };
+        let e = errors(&f(0.5, 0), &f(0.5, 0), &scene);
+        assert_eq!((e.rmse, e.psnr, e.relmse, e.id_mismatches), (0.0, f64::INFINITY, 0.0, 0));
+        let e = errors(&f(0.6, 0), &f(0.5, 1), &scene);
+        assert!((e.rmse - 0.1).abs() < 1e-6, "{}", e.rmse);
+        assert!((e.psnr - 20.0).abs() < 1e-4, "{}", e.psnr);
+        assert!((e.relmse - 0.01 / 0.26).abs() < 1e-6, "{}", e.relmse);
+        // Object 0 of the built-in scene is a plane: not classified analytically, and pixel 0's
+        // neighbour has another id in the truth: an edge.
+        assert_eq!((e.id_mismatches, e.edge, e.other), (1, 1, 0));
+    }
+
+    #[test]
+    fn bad_plans_are_refused() {
+        let bad = [
+            Plan { reps: 0, ..Plan::quick() },
+            Plan { depths: vec![], ..Plan::quick() },
+            Plan { depths: vec![0], ..Plan::quick() },
+            Plan { thresholds: vec![f64::NAN], ..Plan::quick() },
+            Plan { thresholds: vec![-1.0], ..Plan::quick() },
+            Plan { random: vec![(64, 10, 1.0)], ..Plan::quick() },
+            Plan { width: 0, ..Plan::quick() },
+        ];
+        for p in bad {
+            assert!(p.check().is_err(), "{p:?}");
+        }
+        assert!(Plan::quick().check().is_ok() && Plan::full().check().is_ok());
+    }
+
+    #[test]
+    fn every_hard_case_parses() {
+        let c = cases(&Plan::quick()).unwrap();
+        assert_eq!(c.iter().filter(|c| c.kind == "hard").count(), HARD.len() + 1);
+    }
+
+    /// A sphere whose edge passes exactly along one pixel's ray is a silhouette case there; its
+    /// centre is not; two coincident spheres tie.
+    #[test]
+    fn differing_ids_are_classified() {
+        let scene_with = |r: f64| {
+            let src = format!(
+                "camera {{ eye 0 0 5 look_at 0 0 0 up 0 1 0 fov 40 resolution 41 41 }}
+                 light {{ position 0 5 5 colour 1 1 1 }} material m {{ colour 1 1 1 diffuse 1 }}
+                 object m {{ sphere {{ centre 0 0 0 radius {r:.17} }} }}
+                 object m {{ sphere {{ centre 0 0 0 radius {r:.17} }} }}"
+            );
+            Compiled::<f64>::new(&crate::lang::parse(&src).unwrap())
+        };
+        // The distance from the centre to pixel (30, 20)'s ray: the radius that grazes it.
+        let probe = scene_with(1.0);
+        let d = probe.primary_dir(30, 20);
+        let f: V3<f64> = probe.eye;
+        let r = (f + d * -f.dot(d)).length();
+        let scene = scene_with(r);
+        assert!(matches!(classify(&scene, 30, 20, [0, -1]), Class::Silhouette));
+        assert!(matches!(classify(&scene, 20, 20, [0, -1]), Class::Other));
+        assert!(matches!(classify(&scene, 20, 20, [0, 1]), Class::Tie));
+    }
+}
