@@ -64,6 +64,7 @@ pub enum Elem {
     U32,
     Bool,
     Vec3,
+    DVec3,
     // Uni only.
     Usize,
     U64,
@@ -79,6 +80,7 @@ impl Elem {
             "u32" => Elem::U32,
             "bool" => Elem::Bool,
             "Vec3" => Elem::Vec3,
+            "DVec3" => Elem::DVec3,
             "usize" => Elem::Usize,
             "u64" => Elem::U64,
             "i64" => Elem::I64,
@@ -93,6 +95,7 @@ impl Elem {
             Elem::U32 => "u32",
             Elem::Bool => "bool",
             Elem::Vec3 => "Vec3",
+            Elem::DVec3 => "DVec3",
             Elem::Usize => "usize",
             Elem::U64 => "u64",
             Elem::I64 => "i64",
@@ -106,6 +109,17 @@ impl Elem {
     }
     pub fn is_int(self) -> bool {
         matches!(self, Elem::I32 | Elem::U32 | Elem::Usize | Elem::U64 | Elem::I64)
+    }
+    /// For a vector, the element of its components (`Vec3`: f32, `DVec3`: f64).
+    pub fn component(self) -> Option<Elem> {
+        match self {
+            Elem::Vec3 => Some(Elem::F32),
+            Elem::DVec3 => Some(Elem::F64),
+            _ => None,
+        }
+    }
+    pub fn is_vector(self) -> bool {
+        self.component().is_some()
     }
 }
 
@@ -432,7 +446,7 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
         let sp = Sp::one(start).to(Sp::one(e.span()));
         return match Elem::from_ident(&e.to_string()) {
             Some(el) if el.multi_ok() => Ok(TyAst::Multi(el, sp)),
-            _ => Err(e_err(&e, "a multi element type: one of f32, f64, i32, u32, bool, Vec3")),
+            _ => Err(e_err(&e, "a multi element type: one of f32, f64, i32, u32, bool, Vec3, DVec3")),
         };
     }
     if peek_ident(input, "uni") {
@@ -463,9 +477,10 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
     }
     match Elem::from_ident(&e.to_string()) {
         Some(el) => Ok(TyAst::Bare(el, Sp::one(e.span()))),
-        None => {
-            Err(e_err(&e, "an element type (f32, f64, i32, u32, bool, Vec3, usize, u64, i64), or `uni T`"))
-        }
+        None => Err(e_err(
+            &e,
+            "an element type (f32, f64, i32, u32, bool, Vec3, DVec3, usize, u64, i64), or `uni T`",
+        )),
     }
 }
 

@@ -689,37 +689,34 @@ impl<'a> Checker<'a> {
         // Vectors scale by floats. An opaque uni operand (a field of a Rust struct) beside a vector
         // is taken to be a vector in a sum or difference, a scalar in a product (rustc checks).
         let (mut ae, mut be) = (a.ty.elem(), b.ty.elem());
-        let vec_op = ae == Some(Elem::Vec3) || be == Some(Elem::Vec3);
+        // The vector type of the operation (Vec3 or DVec3), if an operand is a vector.
+        let vec = [ae, be].into_iter().flatten().find(|e| e.is_vector());
         let opaque = |e: &El| matches!(e, El::Opaque(_));
-        if vec_op && matches!(op, BinOp::Add | BinOp::Sub) {
+        if let Some(v) = vec
+            && matches!(op, BinOp::Add | BinOp::Sub)
+        {
             if opaque(&a.ty.el) {
-                ae = Some(Elem::Vec3);
+                ae = Some(v);
             }
             if opaque(&b.ty.el) {
-                be = Some(Elem::Vec3);
+                be = Some(v);
             }
         }
-        if vec_op {
-            let scalar = |e: &El| matches!(e, El::Known(Elem::F32) | El::FloatLit | El::Opaque(_));
+        if let Some(v) = vec {
+            let comp = v.component().unwrap_or(Elem::F32);
+            let scalar =
+                |e: &El| matches!(e, El::FloatLit | El::Opaque(_)) || matches!(e, El::Known(x) if *x == comp);
             let ok = match op {
                 BinOp::Add | BinOp::Sub => ae == be,
-                BinOp::Mul => {
-                    (ae == Some(Elem::Vec3) && scalar(&b.ty.el))
-                        || (be == Some(Elem::Vec3) && scalar(&a.ty.el))
-                }
-                BinOp::Div => ae == Some(Elem::Vec3) && scalar(&b.ty.el),
+                BinOp::Mul => (ae == Some(v) && scalar(&b.ty.el)) || (be == Some(v) && scalar(&a.ty.el)),
+                BinOp::Div => ae == Some(v) && scalar(&b.ty.el),
                 _ => false,
             };
             if !ok {
                 return bad(self, &a, &b);
             }
-            let (a, b) =
-                (self.settle(a, var, ae.unwrap_or(Elem::F32)), self.settle(b, var, be.unwrap_or(Elem::F32)));
-            return IExpr {
-                k: IK::Bin(op, Box::new(a), Box::new(b)),
-                ty: Ty { var, el: El::Known(Elem::Vec3) },
-                sp,
-            };
+            let (a, b) = (self.settle(a, var, ae.unwrap_or(comp)), self.settle(b, var, be.unwrap_or(comp)));
+            return IExpr { k: IK::Bin(op, Box::new(a), Box::new(b)), ty: Ty { var, el: El::Known(v) }, sp };
         }
         let Some(el) = unify(&a.ty.el, &b.ty.el) else { return bad(self, &a, &b) };
         let e = match &el {
@@ -831,7 +828,12 @@ impl<'a> Checker<'a> {
                 let ok = matches!(
                     (op, &v.ty.el),
                     (_, El::Err | El::Opaque(_))
-                        | (UnOp::Neg, El::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3))
+                        | (
+                            UnOp::Neg,
+                            El::Known(
+                                Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3 | Elem::DVec3
+                            )
+                        )
                         | (UnOp::Neg, El::FloatLit | El::IntLit)
                         | (UnOp::Not, El::Known(Elem::Bool | Elem::I32 | Elem::U32) | El::IntLit)
                 );
@@ -872,8 +874,8 @@ impl<'a> Checker<'a> {
                     if !ok {
                         self.err(sp, format!("no lane conversion from {} to {}", v.ty.describe(), to.name()));
                     }
-                } else if matches!(from, Some(Elem::Vec3))
-                    || to == Elem::Vec3
+                } else if from.is_some_and(Elem::is_vector)
+                    || to.is_vector()
                     || (to == Elem::Bool && from != Some(Elem::Bool))
                 {
                     self.err(sp, format!("no conversion from {} to {}", v.ty.describe(), to.name()));
@@ -941,8 +943,8 @@ impl<'a> Checker<'a> {
             ExprKind::Field(recv, name) => {
                 let r = self.expr(recv);
                 match (&r.ty.el, name.to_string().as_str()) {
-                    (El::Known(Elem::Vec3), "x" | "y" | "z") => {
-                        let ty = Ty { var: r.ty.var, el: El::Known(Elem::F32) };
+                    (El::Known(v @ (Elem::Vec3 | Elem::DVec3)), "x" | "y" | "z") => {
+                        let ty = Ty { var: r.ty.var, el: El::Known(v.component().unwrap_or(Elem::F32)) };
                         IExpr { k: IK::Field(Box::new(r), name.clone()), ty, sp }
                     }
                     (El::Opaque(_), _) if !r.ty.is_multi() => IExpr {
@@ -1091,10 +1093,10 @@ impl<'a> Checker<'a> {
             );
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
-        if ty.elem() == Some(Elem::Vec3) {
+        if ty.elem().is_some_and(Elem::is_vector) {
             self.err(
                 sp,
-                "a multi Vec3 cannot be shifted yet: shift its components (bind `v.x` etc. with `let`)",
+                "a multi vector cannot be shifted yet: shift its components (bind `v.x` etc. with `let`)",
             );
             return IExpr { k: IK::Zero, ty: Ty::err(), sp };
         }
@@ -1358,19 +1360,25 @@ impl<'a> Checker<'a> {
                 }
                 IExpr { k: IK::VpIndex, ty: Ty::multi(Elem::I32), sp }
             }
-            "vec3" => {
+            "vec3" | "dvec3" => {
                 if !arity(self, 3) {
                     return err;
                 }
                 let var = vals.iter().fold(Var::Uni, |v, x| if x.ty.is_multi() { Var::Multi } else { v });
+                // `vec3` of f64 components is a DVec3, as `dvec3` always is.
+                let double = n == "dvec3" || vals.iter().any(|v| v.ty.elem() == Some(Elem::F64));
+                let (comp, vt) = if double { (Elem::F64, Elem::DVec3) } else { (Elem::F32, Elem::Vec3) };
                 let mut args = Vec::new();
                 for v in vals {
-                    if unify(&v.ty.el, &El::Known(Elem::F32)).is_none() {
-                        self.err(v.sp, format!("`vec3` takes f32 components, found {}", v.ty.describe()));
+                    if unify(&v.ty.el, &El::Known(comp)).is_none() {
+                        self.err(
+                            v.sp,
+                            format!("`{n}` takes {} components, found {}", comp.name(), v.ty.describe()),
+                        );
                     }
-                    args.push(self.settle(v, var, Elem::F32));
+                    args.push(self.settle(v, var, comp));
                 }
-                IExpr { k: IK::Vec3New(args), ty: Ty { var, el: El::Known(Elem::Vec3) }, sp }
+                IExpr { k: IK::Vec3New(args), ty: Ty { var, el: El::Known(vt) }, sp }
             }
             "dot" | "cross" | "length" | "normalize" => {
                 let want = if matches!(n, "dot" | "cross") { 2 } else { 1 };
@@ -1378,18 +1386,24 @@ impl<'a> Checker<'a> {
                     return err;
                 }
                 let var = vals.iter().fold(Var::Uni, |v, x| if x.ty.is_multi() { Var::Multi } else { v });
+                let vt =
+                    vals.iter().find_map(|v| v.ty.elem().filter(|e| e.is_vector())).unwrap_or(Elem::Vec3);
                 for v in &vals {
-                    if !matches!(v.ty.el, El::Known(Elem::Vec3) | El::Opaque(_) | El::Err) {
-                        self.err(v.sp, format!("`{n}` takes Vec3 values, found {}", v.ty.describe()));
+                    if !matches!(v.ty.el, El::Opaque(_) | El::Err) && v.ty.elem() != Some(vt) {
+                        self.err(
+                            v.sp,
+                            format!("`{n}` takes {} values, found {}", vt.name(), v.ty.describe()),
+                        );
                         return err;
                     }
                 }
-                let args = vals.into_iter().map(|v| self.settle(v, var, Elem::Vec3)).collect();
+                let args = vals.into_iter().map(|v| self.settle(v, var, vt)).collect();
+                let comp = vt.component().unwrap_or(Elem::F32);
                 let (m, out): (&'static str, Elem) = match n {
-                    "dot" => ("dot", Elem::F32),
-                    "cross" => ("cross", Elem::Vec3),
-                    "length" => ("length", Elem::F32),
-                    _ => ("normalize", Elem::Vec3),
+                    "dot" => ("dot", comp),
+                    "cross" => ("cross", vt),
+                    "length" => ("length", comp),
+                    _ => ("normalize", vt),
                 };
                 IExpr { k: IK::Builtin("Vector", m, args), ty: Ty { var, el: El::Known(out) }, sp }
             }

@@ -24,6 +24,7 @@ pub fn lane_ty(e: Elem) -> TokenStream {
         Elem::U32 => quote!(#r::Vu32),
         Elem::Bool => quote!(#r::Vmask),
         Elem::Vec3 => quote!(#r::Vec3v),
+        Elem::DVec3 => quote!(#r::DVec3v),
         // Uni-only elements never reach lanes (the checker refuses them).
         Elem::Usize | Elem::U64 | Elem::I64 => quote!(()),
     }
@@ -34,6 +35,10 @@ pub fn uni_ty(e: Elem) -> TokenStream {
         Elem::Vec3 => {
             let r = rt();
             quote!(#r::Vec3)
+        }
+        Elem::DVec3 => {
+            let r = rt();
+            quote!(#r::DVec3)
         }
         e => {
             let i = Ident::new(e.name(), Span::call_site());
@@ -152,6 +157,8 @@ impl<'k> Gen<'k> {
                 let lt = rust_ty(&e.ty);
                 if e.ty.elem() == Some(Elem::Vec3) {
                     quote!(#r::Vec3v::splat(#v))
+                } else if e.ty.elem() == Some(Elem::DVec3) {
+                    quote!(#r::DVec3v::splat(#v))
                 } else {
                     quote!(<#lt as #r::Lane>::splat(#v))
                 }
@@ -211,10 +218,12 @@ impl<'k> Gen<'k> {
             }
             IK::Vec3New(args) => {
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
-                if e.ty.is_multi() {
-                    quote!(#r::Vec3v::new(#(#args),*))
-                } else {
-                    quote!(#r::Vec3::new(#(#args),*))
+                let double = e.ty.elem() == Some(Elem::DVec3);
+                match (e.ty.is_multi(), double) {
+                    (true, false) => quote!(#r::Vec3v::new(#(#args),*)),
+                    (false, false) => quote!(#r::Vec3::new(#(#args),*)),
+                    (true, true) => quote!(#r::DVec3v::new(#(#args),*)),
+                    (false, true) => quote!(#r::DVec3::new(#(#args),*)),
                 }
             }
             IK::Select(c, a, b) => {

@@ -13,7 +13,7 @@ use crate::lanes::{Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
 use crate::multi::{Elem, Multi};
 use crate::reduce::Reduction;
 use crate::space::Space;
-use crate::vec3::Vec3v;
+use crate::vec3::{DVec3v, Vec3v};
 
 /// Multi values a pass updates in place: `()`, one `&mut Multi<T>`, or a tuple of up to six.
 /// The kernel sees, per chunk, a `&mut` to that chunk of each.
@@ -354,7 +354,8 @@ cast_lanes!(
     Vmask => Vu32: |v| Vu32::select(v, Vu32::splat(1), Vu32::splat(0));
 );
 
-/// Vector built-ins (`dot`, `cross`, `length`, `normalize`) for uni `glam::Vec3` and `Vec3v`.
+/// Vector built-ins (`dot`, `cross`, `length`, `normalize`) for uni `glam::Vec3` / `DVec3` and
+/// `Vec3v` / `DVec3v`.
 pub trait Vector: Copy {
     /// The scalar type (`f32` or `Vf32`).
     type Scalar;
@@ -367,44 +368,50 @@ pub trait Vector: Copy {
     /// The vector divided by its length.
     fn normalize(self) -> Self;
 }
-impl Vector for Vec3v {
-    type Scalar = Vf32;
-    #[inline(always)]
-    fn dot(self, o: Self) -> Vf32 {
-        Vec3v::dot(self, o)
-    }
-    #[inline(always)]
-    fn cross(self, o: Self) -> Self {
-        Vec3v::cross(self, o)
-    }
-    #[inline(always)]
-    fn length(self) -> Vf32 {
-        Vec3v::length(self)
-    }
-    #[inline(always)]
-    fn normalize(self) -> Self {
-        Vec3v::normalize(self)
-    }
+macro_rules! vector_impls {
+    ($V:ty, $F:ty, $G:ty, $f:ty) => {
+        impl Vector for $V {
+            type Scalar = $F;
+            #[inline(always)]
+            fn dot(self, o: Self) -> $F {
+                <$V>::dot(self, o)
+            }
+            #[inline(always)]
+            fn cross(self, o: Self) -> Self {
+                <$V>::cross(self, o)
+            }
+            #[inline(always)]
+            fn length(self) -> $F {
+                <$V>::length(self)
+            }
+            #[inline(always)]
+            fn normalize(self) -> Self {
+                <$V>::normalize(self)
+            }
+        }
+        impl Vector for $G {
+            type Scalar = $f;
+            #[inline(always)]
+            fn dot(self, o: Self) -> $f {
+                <$G>::dot(self, o)
+            }
+            #[inline(always)]
+            fn cross(self, o: Self) -> Self {
+                <$G>::cross(self, o)
+            }
+            #[inline(always)]
+            fn length(self) -> $f {
+                <$G>::length(self)
+            }
+            #[inline(always)]
+            fn normalize(self) -> Self {
+                <$G>::normalize(self)
+            }
+        }
+    };
 }
-impl Vector for glam::Vec3 {
-    type Scalar = f32;
-    #[inline(always)]
-    fn dot(self, o: Self) -> f32 {
-        glam::Vec3::dot(self, o)
-    }
-    #[inline(always)]
-    fn cross(self, o: Self) -> Self {
-        glam::Vec3::cross(self, o)
-    }
-    #[inline(always)]
-    fn length(self) -> f32 {
-        glam::Vec3::length(self)
-    }
-    #[inline(always)]
-    fn normalize(self) -> Self {
-        glam::Vec3::normalize(self)
-    }
-}
+vector_impls!(Vec3v, Vf32, glam::Vec3, f32);
+vector_impls!(DVec3v, Vf64, glam::DVec3, f64);
 
 /// All lanes equal to `e`: how a uni value meets a multi one.
 #[inline(always)]

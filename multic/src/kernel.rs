@@ -526,7 +526,8 @@ lane_output!(
     crate::lanes::Vi32,
     crate::lanes::Vu32,
     Vmask,
-    crate::vec3::Vec3v
+    crate::vec3::Vec3v,
+    crate::vec3::DVec3v
 );
 
 macro_rules! tuple_output {

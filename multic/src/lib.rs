@@ -71,7 +71,7 @@ pub use lanes::{FlatLane, IsaInfo, LANES, Lane, MAX_LANES, Vf32, Vf64, Vi32, Vma
 pub use multi::{Elem, LenMismatch, Multi};
 pub use reduce::Reduction;
 pub use space::{BLOCK_VPS, MAX_VPS, Space, SpaceError};
-pub use vec3::Vec3v;
+pub use vec3::{DVec3v, Vec3v};
 
 /// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
 #[doc(hidden)]
@@ -86,8 +86,8 @@ pub mod __private {
     pub use crate::reduce;
     pub use crate::space::Space;
     pub use crate::tiles::per_tile;
-    pub use crate::vec3::Vec3v;
-    pub use glam::Vec3;
+    pub use crate::vec3::{DVec3v, Vec3v};
+    pub use glam::{DVec3, Vec3};
 }
 
 /// Defines data-parallel kernels in the multic language (MultiC's `multi` / `uni` values,

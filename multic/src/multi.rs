@@ -10,7 +10,7 @@ use crate::kernel::{Ctx, Outputs};
 use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
 use crate::reduce::Reduction;
 use crate::space::Space;
-use crate::vec3::Vec3v;
+use crate::vec3::{DVec3v, Vec3v};
 
 /// An element type a [`Multi`] can hold, with its lane (chunk) type.
 pub trait Elem: Copy + Send + Sync + Default + fmt::Debug + PartialEq + 'static {
@@ -34,6 +34,9 @@ impl Elem for bool {
 }
 impl Elem for glam::Vec3 {
     type Lanes = Vec3v;
+}
+impl Elem for glam::DVec3 {
+    type Lanes = DVec3v;
 }
 
 /// A slice had the wrong number of elements for the space.

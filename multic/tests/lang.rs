@@ -118,6 +118,15 @@ multic::kernel! {
         s + n.y
     }
 
+    /// The same in f64: `vec3` of f64 components is a DVec3; DVec3 in and out of memory.
+    fn dvectors(x: multi f64, p: multi DVec3, c: uni DVec3) -> (multi f64, multi DVec3) {
+        let v = vec3(x, p.y, 1.0);
+        let n = normalize(v - c);
+        let w = cross(n, dvec3(0.0, 0.0, 1.0)) * 2.0 + c;
+        let s = if dot(n, c) > 0.0 { length(w) } else { -w.x };
+        (s + n.y, select(x > 0.0, w, -p) / 2.0)
+    }
+
     /// Updates in place; a `for` loop on the host whose body shifts what it updates (each
     /// iteration is a pass, double-buffered).
     fn diffuse(t: mut multi f32, steps: uni usize) {
@@ -700,5 +709,29 @@ fn block_locals_match_scalar() {
             })
             .collect();
         assert_same(&got, &want, "block_locals");
+    }
+}
+
+#[test]
+fn f64_vectors_match_scalar() {
+    use glam::DVec3;
+    let mut rng = Rng::new(13);
+    let c = DVec3::new(0.3, -0.2, 0.9);
+    for s in spaces() {
+        let x = Multi::from_fn(&s, |_| rng.unit() * 2.0 - 1.0);
+        let p = Multi::from_fn(&s, |_| DVec3::new(rng.unit(), rng.unit() * 2.0 - 1.0, rng.unit()));
+        let (got, got_w) = dvectors(&s, &x, &p, c);
+        let dot = |a: DVec3, b: DVec3| a.x.mul_add(b.x, a.y.mul_add(b.y, a.z * b.z));
+        for (i, (&x, &p)) in x.to_vec().iter().zip(&p.to_vec()).enumerate() {
+            // The lanes' dot is two fused multiply-adds, length its square root, normalise a
+            // multiplication by the correctly rounded reciprocal: the same here, bit for bit.
+            let d = DVec3::new(x, p.y, 1.0) - c;
+            let n = d * (1.0 / dot(d, d).sqrt());
+            let w = n.cross(DVec3::Z) * 2.0 + c;
+            let sv = if dot(n, c) > 0.0 { dot(w, w).sqrt() } else { -w.x };
+            assert_eq!(got.get(i).unwrap().to_bits(), (sv + n.y).to_bits(), "VP {i}");
+            let want_w = if x > 0.0 { w } else { -p } / 2.0;
+            assert_eq!(got_w.get(i).unwrap(), want_w, "VP {i}");
+        }
     }
 }
