@@ -4,13 +4,13 @@
 
 use raytrace::random;
 use raytrace::scene::{Compiled, Scene};
-use raytrace::simd;
+use raytrace::simd::{self, LaneReal};
 use raytrace::trace::{Limits, RayCount, Tracer};
 
 /// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object, and pixels that
 /// hit something.
-fn mismatches(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
-    let tracer = Tracer::<f32>::new(scene, Limits::default());
+fn mismatches<R: LaneReal>(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
+    let tracer = Tracer::<R>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
@@ -45,8 +45,11 @@ fn random_sphere_scenes_match_the_scalar_primary_phase() {
     {
         let (scene, _) = random::spheres(count, occupancy, size, seed).unwrap();
         for threads in [Some(1), Some(2)] {
-            let (bad, hits) = mismatches(&scene, threads);
+            let (bad, hits) = mismatches::<f32>(&scene, threads);
             assert_eq!(bad, 0, "{count} spheres, {occupancy} occupancy, {size} px");
+            let (bad64, hits64) = mismatches::<f64>(&scene, threads);
+            assert_eq!(bad64, 0, "f64 lanes: {count} spheres, {occupancy} occupancy, {size} px");
+            assert!(hits64.abs_diff(hits) <= size, "f64 hits {hits64} against f32 {hits}");
             let expected = occupancy * (size * size) as f64;
             assert!((hits as f64 - expected).abs() < 0.05 * (size * size) as f64, "{hits} hits");
         }
@@ -95,9 +98,12 @@ fn hard_sphere_cases_match_the_scalar_primary_phase() {
         ),
     ];
     for (i, scene) in cases.iter().enumerate() {
-        let (bad, hits) = mismatches(scene, None);
+        let (bad, hits) = mismatches::<f32>(scene, None);
         assert_eq!(bad, 0, "case {i}");
         assert!(hits > 0, "case {i} hits nothing");
+        let (bad, hits) = mismatches::<f64>(scene, None);
+        assert_eq!(bad, 0, "f64 lanes, case {i}");
+        assert!(hits > 0, "f64 lanes, case {i} hits nothing");
     }
 }
 
@@ -159,8 +165,8 @@ fn mixed_scene(seed: u64, size: usize) -> Scene {
 /// Pixels deferred to the MIMD phase, and pixels whose id disagrees with the scalar tracer's
 /// (where not deferred) or whose nearest object is one of `bounded` (no kernel in lanes) but was
 /// not deferred.
-fn mixed_mismatches(scene: &Scene, threads: Option<usize>, bounded: &[usize]) -> (usize, usize) {
-    let tracer = Tracer::<f32>::new(scene, Limits::default());
+fn mixed_mismatches<R: LaneReal>(scene: &Scene, threads: Option<usize>, bounded: &[usize]) -> (usize, usize) {
+    let tracer = Tracer::<R>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
     let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
@@ -217,11 +223,15 @@ fn scenes_of_every_object_kind_match_the_scalar_primary_phase_or_defer() {
     }
     for (i, scene) in scenes.iter().enumerate() {
         for threads in [Some(1), Some(2)] {
-            let (deferred, bad) = mixed_mismatches(scene, threads, &[]);
             let n = scene.camera.width * scene.camera.height;
-            assert_eq!(bad, 0, "scene {i}: {deferred} of {n} deferred");
-            // Every object, CSG trees included, has its kernel in lanes.
-            assert_eq!(deferred, 0, "scene {i}: {deferred} of {n} deferred");
+            for (precision, (deferred, bad)) in [
+                ("f32", mixed_mismatches::<f32>(scene, threads, &[])),
+                ("f64", mixed_mismatches::<f64>(scene, threads, &[])),
+            ] {
+                assert_eq!(bad, 0, "{precision}, scene {i}: {deferred} of {n} deferred");
+                // Every object, CSG trees included, has its kernel in lanes.
+                assert_eq!(deferred, 0, "{precision}, scene {i}: {deferred} of {n} deferred");
+            }
         }
     }
 }
@@ -301,9 +311,13 @@ fn csg_trees_in_lanes_match_the_scalar_primary_phase() {
         }
         assert!(on_trees > 96 * 80 / 20, "eye {eye:?}: only {on_trees} pixels on trees");
         for threads in [Some(1), Some(2)] {
-            let (deferred, bad) = mixed_mismatches(&scene, threads, &bounded);
-            assert_eq!(bad, 0, "eye {eye:?}: {deferred} deferred");
-            assert!(deferred < 96 * 80 / 4, "eye {eye:?}: {deferred} deferred");
+            for (precision, (deferred, bad)) in [
+                ("f32", mixed_mismatches::<f32>(&scene, threads, &bounded)),
+                ("f64", mixed_mismatches::<f64>(&scene, threads, &bounded)),
+            ] {
+                assert_eq!(bad, 0, "{precision}, eye {eye:?}: {deferred} deferred");
+                assert!(deferred < 96 * 80 / 4, "{precision}, eye {eye:?}: {deferred} deferred");
+            }
         }
     }
 }

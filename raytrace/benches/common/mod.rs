@@ -22,7 +22,7 @@ const LANES: usize = size_of::<F>() / 4;
 /// live tiles of `tile` x `tile` pixels.
 pub fn wide_phase(
     tracer: &Tracer<f32>,
-    spheres: &[SphereTerms],
+    spheres: &[SphereTerms<f32>],
     ids: &mut [i32],
     tile: usize,
     live: &mut [bool],
