@@ -879,8 +879,11 @@ fn program<R: LaneReal>(c: &Csg<R>, eye: V3<R>, t: &mut Terms<R>, first_leaf: us
                 one_oy: w,
                 c,
                 out_slab: !(o.y >= R::ZERO && o.y <= R::ONE),
-                // NaN counts as positive (`!(c <= 0)`).
-                c_pos: !(c <= R::ZERO),
+                // Not `c <= 0`: NaN counts as positive.
+                c_pos: !matches!(
+                    c.partial_cmp(&R::ZERO),
+                    Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+                ),
             });
             (LEAF_CONE, t.leaf_cones.len() - 1)
         }
