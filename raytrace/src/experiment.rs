@@ -319,6 +319,7 @@ fn run_rounds(plan: &Plan, which: &[Which], reps: usize, progress: Progress<'_>)
         tile: c.tile,
         threads: plan.threads,
         limits: plan.limits,
+        ..Options::default()
     };
     let label = |c: &Config, occupancy: f64, round: &str| {
         format!(

@@ -96,6 +96,12 @@ enum WhichArg {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Prec {
+    F32,
+    F64,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Tech {
     Homogeneous,
     /// SIMD phase (a multic kernel over the whole image) then MIMD shading of the live tiles.
@@ -117,6 +123,10 @@ struct RenderArgs {
     /// Technique.
     #[arg(long, value_enum, default_value = "all")]
     technique: Tech,
+    /// Precision of the homogeneous, heterogeneous and tiled-simd techniques, the SIMD phase's
+    /// lanes included (the reference is always f64).
+    #[arg(long, value_enum, default_value = "f32")]
+    precision: Prec,
     /// Image size WxH (overrides the scene's).
     #[arg(long, value_parser = parse_size)]
     size: Option<(usize, usize)>,
@@ -198,6 +208,10 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     for &technique in &techniques {
         let opts = Options {
             technique,
+            precision: match a.precision {
+                Prec::F32 => raytrace::render::Precision::F32,
+                Prec::F64 => raytrace::render::Precision::F64,
+            },
             tile: a.tile,
             threads: a.threads,
             limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
@@ -449,8 +463,9 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
-        "{}: {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
+        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
         stats.technique,
+        stats.precision,
         frame.width,
         frame.height,
         stats.threads,

@@ -52,13 +52,14 @@ pub fn png_bytes(frame: &Frame) -> Result<Vec<u8>, String> {
 pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
     format!(
         concat!(
-            "{{\"technique\":\"{}\",\"width\":{},\"height\":{},\"objects\":{},\"occupancy\":{:.6},",
+            "{{\"technique\":\"{}\",\"precision\":\"{}\",\"width\":{},\"height\":{},\"objects\":{},\"occupancy\":{:.6},",
             "\"tiles_total\":{},\"tiles_degenerate\":{},\"threads\":{},\"isa\":\"{}\",\"lanes\":{},",
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
             "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
             "\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{}}}\n"
         ),
         s.technique,
+        s.precision,
         frame.width,
         frame.height,
         s.objects,

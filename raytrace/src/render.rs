@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use crate::geom::Ray;
 use crate::math::Real;
 use crate::scene::Scene;
+use crate::simd::LaneReal;
 use crate::trace::{Hit, Limits, RayCount, Tracer};
 
 /// How to render.
@@ -41,11 +42,34 @@ impl Technique {
     }
 }
 
+/// The precision the homogeneous, heterogeneous and tiled-simd techniques trace in (the SIMD
+/// phase's lanes included); the reference is always f64.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// f32 throughout: 16 lanes per AVX-512 register.
+    #[default]
+    F32,
+    /// f64 throughout: 8 lanes per register, and the reference's arithmetic.
+    F64,
+}
+
+impl Precision {
+    /// `f32` or `f64`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
 /// Render settings.
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
     /// The technique.
     pub technique: Technique,
+    /// Its precision (not the reference's, which is f64).
+    pub precision: Precision,
     /// Tile side in pixels (homogeneous).
     pub tile: usize,
     /// Worker threads (`None`: every core).
@@ -56,7 +80,13 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Options {
-        Options { technique: Technique::Homogeneous, tile: 32, threads: None, limits: Limits::default() }
+        Options {
+            technique: Technique::Homogeneous,
+            precision: Precision::F32,
+            tile: 32,
+            threads: None,
+            limits: Limits::default(),
+        }
     }
 }
 
@@ -80,6 +110,8 @@ pub struct Frame {
 pub struct Stats {
     /// Technique name.
     pub technique: &'static str,
+    /// `f32` or `f64` (the reference's is f64).
+    pub precision: &'static str,
     /// Threads used.
     pub threads: usize,
     /// Objects in the scene.
@@ -141,15 +173,19 @@ pub fn render_with_progress(
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
     let threads = pool.current_num_threads();
-    let (frame, rays, tiles_total, tiles_degenerate, phase_ms) = pool.install(|| match opts.technique {
-        Technique::Homogeneous => Ok(tiled::<f32>(scene, opts, progress)),
-        Technique::Heterogeneous => heterogeneous(scene, opts, progress),
-        Technique::TiledSimd => tiled_simd(scene, opts, progress),
-        Technique::Reference => {
-            let side = scene.camera.width.max(scene.camera.height);
-            Ok(tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress))
-        }
-    })?;
+    let (frame, rays, tiles_total, tiles_degenerate, phase_ms) =
+        pool.install(|| match (opts.technique, opts.precision) {
+            (Technique::Homogeneous, Precision::F32) => Ok(tiled::<f32>(scene, opts, progress)),
+            (Technique::Homogeneous, Precision::F64) => Ok(tiled::<f64>(scene, opts, progress)),
+            (Technique::Heterogeneous, Precision::F32) => heterogeneous::<f32>(scene, opts, progress),
+            (Technique::Heterogeneous, Precision::F64) => heterogeneous::<f64>(scene, opts, progress),
+            (Technique::TiledSimd, Precision::F32) => tiled_simd::<f32>(scene, opts, progress),
+            (Technique::TiledSimd, Precision::F64) => tiled_simd::<f64>(scene, opts, progress),
+            (Technique::Reference, _) => {
+                let side = scene.camera.width.max(scene.camera.height);
+                Ok(tiled::<f64>(scene, &Options { tile: side, ..*opts }, progress))
+            }
+        })?;
     let hits = frame.ids.iter().filter(|&&i| i >= 0).count();
     // The heterogeneous technique's phases are wall times already (they run one after the
     // other, each on every worker); the others' are summed over the workers.
@@ -159,6 +195,7 @@ pub fn render_with_progress(
         time_primary_ms: phase_ms.0 / workers,
         time_secondary_ms: phase_ms.1 / workers,
         technique: opts.technique.name(),
+        precision: if opts.technique == Technique::Reference { "f64" } else { opts.precision.name() },
         // The reference is one path: a single tile, so a single thread does the work.
         threads: threads.min(tiles_total),
         objects: scene.objects.len(),
@@ -185,12 +222,12 @@ type Rendered = (Frame, RayCount, usize, usize, (f64, f64));
 /// (4 bytes; the direction follows from the pixel, and the hit itself is recomputed exactly for
 /// that one object), so shading sees the same hits as the homogeneous technique and the images
 /// are bit-identical.
-fn heterogeneous(
+fn heterogeneous<R: LaneReal>(
     scene: &Scene,
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<f32>::new(scene, opts.limits);
+    let tracer = Tracer::<R>::new(scene, opts.limits);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
     let t0 = Instant::now();
@@ -222,8 +259,8 @@ type Shaded = (usize, usize, crate::math::V3<f32>, Option<(usize, f32)>);
 /// The MIMD phase's work on the pixels `(x0..x1, y0..y1)` given each one's nearest object from
 /// a SIMD phase: the hit on that one object, exactly as the scalar tracer computes it (the whole
 /// primary ray, for a pixel the SIMD phase deferred), and the shading every technique shares.
-fn shade_from_ids(
-    tracer: &Tracer<f32>,
+fn shade_from_ids<R: Real>(
+    tracer: &Tracer<R>,
     (x0, y0): (usize, usize),
     (x1, y1): (usize, usize),
     id_at: impl Fn(usize, usize) -> i32,
@@ -239,13 +276,13 @@ fn shade_from_ids(
             } else {
                 let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
                 let hit = usize::try_from(id).ok().and_then(|object| {
-                    let (t, normal) = tracer.scene.solids[object].first_hit(&ray, 0.0)?;
+                    let (t, normal) = tracer.scene.solids[object].first_hit(&ray, R::ZERO)?;
                     Some(Hit { t, object, normal })
                 });
                 (ray, hit)
             };
             let c = tracer.shade_primary(&ray, hit.as_ref(), count);
-            px.push((x, y, c, hit.map(|h| (h.object, h.t))));
+            px.push((x, y, to_f32(c), hit.map(|h| (h.object, h.t.f64() as f32))));
         }
     }
     px
@@ -277,12 +314,12 @@ fn put(frame: &mut Frame, px: Vec<Shaded>) {
 }
 
 /// The tiled-simd technique: each worker runs the SIMD kernel on its own tile, then shades it.
-fn tiled_simd(
+fn tiled_simd<R: LaneReal>(
     scene: &Scene,
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<f32>::new(scene, opts.limits);
+    let tracer = Tracer::<R>::new(scene, opts.limits);
     let terms = crate::simd::terms(&tracer.scene);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let t = opts.tile;
@@ -312,6 +349,11 @@ fn tile_origins(w: usize, h: usize, t: usize) -> Vec<(usize, usize)> {
 /// What a worker returns for one tile: its pixels, its rays, and the time of its primary and
 /// secondary phases (ms).
 type TileDone = (Vec<Shaded>, RayCount, (f64, f64));
+
+/// A colour rounded to the frame's f32 (exact for f32).
+fn to_f32<R: Real>(c: crate::math::V3<R>) -> crate::math::V3<f32> {
+    crate::math::V3::new(c.x.f64() as f32, c.y.f64() as f32, c.z.f64() as f32)
+}
 
 /// Milliseconds from `a` to `b`.
 fn ms(a: Instant, b: Instant) -> f64 {
@@ -373,8 +415,7 @@ fn tiled<R: Real>(scene: &Scene, opts: &Options, progress: &(dyn Fn(usize, usize
             .iter()
             .map(|(x, y, ray, hit)| {
                 let c = tracer.shade_primary(ray, hit.as_ref(), &mut count);
-                let c = crate::math::V3::new(c.x.f64() as f32, c.y.f64() as f32, c.z.f64() as f32);
-                (*x, *y, c, hit.map(|h| (h.object, h.t.f64() as f32)))
+                (*x, *y, to_f32(c), hit.map(|h| (h.object, h.t.f64() as f32)))
             })
             .collect();
         Ok((px, count, (ms(t0, t1), ms(t1, Instant::now()))))

@@ -32,7 +32,7 @@ pub const DEFER: i32 = -2;
 /// scalar tracer's arithmetic of the same precision repeated operation for operation.
 pub trait LaneReal: Real + Default {
     /// glam's vector of this precision (`Vec3`, `DVec3`).
-    type V: Copy + core::fmt::Debug + PartialEq + Default;
+    type V: Copy + core::fmt::Debug + PartialEq + Default + Send + Sync;
     /// The vector as glam's.
     fn v3(v: V3<Self>) -> Self::V;
     /// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`.

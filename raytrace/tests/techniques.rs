@@ -183,3 +183,40 @@ fn deferred_pixels_are_traced_in_full() {
         assert!(st.tiles_degenerate <= hs.tiles_degenerate, "{what}");
     }
 }
+
+/// In f64 every technique gives the reference's image bit for bit: the SIMD phase's f64 lanes
+/// repeat the f64 tracer's arithmetic as the f32 lanes repeat the f32 tracer's, and the
+/// homogeneous technique in f64 is the reference cut into tiles.
+#[test]
+fn f64_techniques_give_the_reference_image() {
+    use raytrace::render::Precision;
+    let mut nff = raytrace::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    nff.camera.width = 80;
+    nff.camera.height = 60;
+    let (spheres, _) = raytrace::random::spheres(20, 0.5, 72, 3).unwrap();
+    for (i, scene) in [small(), nff, spheres].iter().enumerate() {
+        let opts = |technique| Options {
+            technique,
+            precision: Precision::F64,
+            tile: 16,
+            threads: Some(2),
+            ..Options::default()
+        };
+        let (reference, rs) = render(scene, &opts(Technique::Reference)).unwrap();
+        assert_eq!(rs.precision, "f64");
+        let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+        for technique in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
+            let (f, st) = render(scene, &opts(technique)).unwrap();
+            let what = format!("scene {i}, {} in f64", technique.name());
+            assert_eq!(st.precision, "f64", "{what}");
+            assert_eq!(f.ids, reference.ids, "{what}");
+            assert_eq!(rgb(&f), rgb(&reference), "{what}");
+            assert_eq!(st.rays, rs.rays, "{what}");
+        }
+        // And f32 is not f64: the same scene's f32 image differs somewhere (a vacuous
+        // comparison would not notice).
+        let (f32_frame, _) =
+            render(scene, &Options { precision: Precision::F32, ..opts(Technique::Heterogeneous) }).unwrap();
+        assert_ne!(rgb(&f32_frame), rgb(&reference), "scene {i}: f32 gave the f64 image");
+    }
+}
