@@ -1022,7 +1022,7 @@ mod tests {
     /// cylinder's box (this exact map once lost its last corner to a miscompiled fold).
     #[test]
     fn transformed_bounds_hold_every_corner() {
-        let to_world = Affine {
+        let to_world: Affine<f32> = Affine {
             m: [
                 [0.12341625, 0.34907386, 0.10340075],
                 [-0.14344835, 0.4057332, 0.0],
