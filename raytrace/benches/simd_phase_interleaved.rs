@@ -30,7 +30,11 @@ fn main() {
     let mut ids = Multi::splat(&space, -1);
     let mut wide_ids = vec![0i32; 384 * 384];
     let mut live = vec![false; 12 * 12];
-    let names = ["wide, by hand", "kernel", "kernel, fresh output"];
+    // The same rays in f64 lanes (the tracer's f64 arithmetic): half the VPs per register.
+    let tracer64 = Tracer::<f64>::new(&scene, Limits::default());
+    let terms64 = simd::terms(&tracer64.scene);
+    let mut ids64 = Multi::splat(&space, -1);
+    let names = ["wide, by hand", "kernel", "kernel, fresh output", "kernel, f64 lanes"];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
     for _ in 0..rounds {
         for (i, t) in times.iter_mut().enumerate() {
@@ -42,6 +46,9 @@ fn main() {
                 }
                 1 => {
                     black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids));
+                }
+                3 => {
+                    black_box(simd::primary_into(&tracer64.scene, &terms64, &space, 32, &mut ids64));
                 }
                 _ => {
                     black_box(simd::primary(&tracer.scene, Some(1), 32).unwrap());

@@ -22,7 +22,7 @@ use std::fmt::Write as _;
 use crate::chart::Scatter;
 use crate::experiment::median;
 use crate::math::V3;
-use crate::render::{Frame, Options, Technique, render};
+use crate::render::{Frame, Options, Precision, Technique, render};
 use crate::scene::{Compiled, Scene};
 use crate::trace::Limits;
 
@@ -356,6 +356,8 @@ pub struct Run {
     pub sweep: Sweep,
     /// Technique.
     pub technique: Technique,
+    /// Its precision (the reference's is f64).
+    pub precision: Precision,
     /// Ray-tree limits.
     pub limits: Limits,
     /// Median wall time, ms.
@@ -374,7 +376,7 @@ pub struct Run {
 impl Run {
     /// `f32` or `f64`.
     pub fn precision(&self) -> &'static str {
-        if self.technique == Technique::Reference { "f64" } else { "f32" }
+        if self.technique == Technique::Reference { "f64" } else { self.precision.name() }
     }
 }
 
@@ -399,20 +401,25 @@ pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
 pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     plan.check()?;
     let cases = cases(plan)?;
-    let techniques =
-        [Technique::Reference, Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd];
+    // The reference, then every other technique in f32 and in f64.
+    let mut techniques = vec![(Technique::Reference, Precision::F64)];
+    for p in [Precision::F32, Precision::F64] {
+        for t in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
+            techniques.push((t, p));
+        }
+    }
     let default = Limits::default();
     let strict = Limits {
         max_depth: plan.depths.iter().copied().max().unwrap_or(default.max_depth).max(default.max_depth),
         threshold: plan.thresholds.iter().copied().fold(default.threshold, f64::min),
     };
     // (case, sweep, technique, limits, truth: the limits of its reference)
-    let mut settings: Vec<(usize, Sweep, Technique, Limits, Limits)> = Vec::new();
+    let mut settings: Vec<(usize, Sweep, (Technique, Precision), Limits, Limits)> = Vec::new();
     for c in 0..cases.len() {
         settings.extend(techniques.iter().map(|&t| (c, Sweep::Techniques, t, default, default)));
     }
     // The sweeps on the built-in scene (case 0): the reference and the heterogeneous technique.
-    for t in [Technique::Reference, Technique::Heterogeneous] {
+    for t in [(Technique::Reference, Precision::F64), (Technique::Heterogeneous, Precision::F32)] {
         for &d in &plan.depths {
             settings.push((0, Sweep::Depth, t, Limits { max_depth: d, ..default }, strict));
         }
@@ -423,17 +430,24 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     let mut truths: Vec<(usize, Limits, Frame)> = Vec::new();
     let total = settings.len() * (plan.reps + 1);
     let mut done = 0;
-    let opts = |technique, limits| Options { technique, limits, threads: plan.threads, ..Options::default() };
+    let opts = |(technique, precision): (Technique, Precision), limits| Options {
+        technique,
+        precision,
+        limits,
+        threads: plan.threads,
+        ..Options::default()
+    };
     // Round 0: every run once (a warm-up), its errors against its truth.
     let mut rows: Vec<Run> = Vec::new();
     for &(c, sweep, technique, limits, truth) in &settings {
         let case = &cases[c];
-        progress(done, total, &format!("{}: {} ({})", case.name, technique.name(), sweep.name()));
+        let what = format!("{}: {} {} ({})", case.name, technique.0.name(), technique.1.name(), sweep.name());
+        progress(done, total, &what);
         let mut truth_of = |limits: Limits| -> Result<usize, String> {
             if let Some(i) = truths.iter().position(|(tc, tl, _)| *tc == c && *tl == limits) {
                 return Ok(i);
             }
-            let (f, _) = render(&case.scene, &opts(Technique::Reference, limits))?;
+            let (f, _) = render(&case.scene, &opts((Technique::Reference, Precision::F64), limits))?;
             truths.push((c, limits, f));
             Ok(truths.len() - 1)
         };
@@ -447,7 +461,8 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
         rows.push(Run {
             case: c,
             sweep,
-            technique,
+            technique: technique.0,
+            precision: technique.1,
             limits,
             time_ms: 0.0,
             range_ms: (0.0, 0.0),
@@ -564,7 +579,8 @@ pub fn builtin_points(o: &Outcome) -> (Vec<Point>, Vec<usize>) {
                 Sweep::Threshold => format!("{} threshold {}", r.precision(), r.limits.threshold),
             };
             let group = match (r.sweep, r.technique) {
-                (Sweep::Techniques, _) => "techniques (default limits)",
+                (Sweep::Techniques, _) if r.precision() == "f32" => "f32 techniques, default limits",
+                (Sweep::Techniques, _) => "f64 techniques, default limits",
                 (_, Technique::Reference) => "f64 reference, limits swept",
                 _ => "heterogeneous f32, limits swept",
             };
@@ -634,11 +650,7 @@ pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
     let random: Vec<&Run> = o
         .runs
         .iter()
-        .filter(|r| {
-            r.sweep == Sweep::Techniques
-                && o.cases[r.case].1 == "random"
-                && r.technique != Technique::Reference
-        })
+        .filter(|r| r.sweep == Sweep::Techniques && o.cases[r.case].1 == "random" && r.precision() == "f32")
         .collect();
     if !random.is_empty() {
         let other: usize = random.iter().map(|r| r.errors.other).sum();

@@ -156,17 +156,18 @@ fn quick_accuracy_report_writes_every_output() {
     for section in ["## Techniques, every scene", "max depth swept", "threshold swept", "## Pareto front"] {
         assert!(report.contains(section), "{section} missing:\n{report}");
     }
-    // Four techniques on 9 scenes (built-in, 2 random, 6 hard), then 2 x (3 depths + 3
-    // thresholds) sweep runs.
+    // The reference and three techniques in two precisions on 9 scenes (built-in, 2 random, 6
+    // hard), then 2 x (3 depths + 3 thresholds) sweep runs.
     let csv = std::fs::read_to_string(d.join("accuracy.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 9 * 4 + 12, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 9 * 7 + 12, "{csv}");
     // The reference against itself is exact; every f32 run of the random scenes is far above
     // 50 dB and has no misclassified pixel.
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.rsplitn(21, ',').collect::<Vec<_>>().into_iter().rev().collect();
-        let (kind, technique, sweep) = (f[1], f[5], f[4]);
+        let (kind, sweep, precision) = (f[1], f[4], f[6]);
         let (psnr, other) = (f[13], f[19]);
-        if technique == "reference" && sweep == "techniques" {
+        // Every technique in f64 gives the reference's image exactly.
+        if precision == "f64" && sweep == "techniques" {
             assert_eq!(psnr, "inf", "{line}");
         }
         if kind == "random" {
