@@ -391,6 +391,10 @@ pub struct Outcome {
     pub runs: Vec<Run>,
 }
 
+/// One run to make: case, sweep, technique and precision, limits, and the limits of the
+/// reference it is compared with.
+type Setting = (usize, Sweep, (Technique, Precision), Limits, Limits);
+
 /// Progress as a run goes: renders done, renders in all, and what is happening.
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
 
@@ -414,7 +418,7 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
         threshold: plan.thresholds.iter().copied().fold(default.threshold, f64::min),
     };
     // (case, sweep, technique, limits, truth: the limits of its reference)
-    let mut settings: Vec<(usize, Sweep, (Technique, Precision), Limits, Limits)> = Vec::new();
+    let mut settings: Vec<Setting> = Vec::new();
     for c in 0..cases.len() {
         settings.extend(techniques.iter().map(|&t| (c, Sweep::Techniques, t, default, default)));
     }
