@@ -219,6 +219,88 @@ fn csg_difference_with_coincident_faces() {
     assert!(spans.iter().all(|sp| sp.t1 > sp.t0), "{spans:?}");
 }
 
+/// The textbook CSG difference: boundaries taken one at a time in order of distance, so that
+/// coincident ones open and close a zero-length span (for comparison only). The first boundary
+/// beyond 0.
+fn naive_difference_hit(a: &Csg<f64>, b: &Csg<f64>, ray: &Ray<f64>) -> Option<f64> {
+    let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    a.spans(ray, &mut sa);
+    b.spans(ray, &mut sb);
+    let mut ev: Vec<(f64, bool, bool)> = Vec::new();
+    for (list, from_b) in [(&sa, false), (&sb, true)] {
+        for s in list {
+            ev.push((s.t0, from_b, true));
+            ev.push((s.t1, from_b, false));
+        }
+    }
+    ev.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let (mut ia, mut ib) = (false, false);
+    for (t, from_b, entering) in ev {
+        let before = ia && !ib;
+        if from_b {
+            ib = entering
+        } else {
+            ia = entering
+        }
+        if before != (ia && !ib) && t > 0.0 && t.is_finite() {
+            return Some(t);
+        }
+    }
+    None
+}
+
+/// Rays straight down on a cube with its upper half cut away by a box sharing five of its faces:
+/// every ray must find the cut face at height 0.5. Applying coincident boundaries together
+/// (`csg::combine`) does; taking them one at a time finds the removed top face instead (a
+/// zero-length sliver there).
+#[test]
+fn csg_coincident_faces_misclassify_no_ray() {
+    let cube = |lo: [f64; 3], hi: [f64; 3]| Csg::Prim(Prim::Cuboid { lo: V3::<f64>::of(lo), hi: V3::of(hi) });
+    let (a, b) = (cube([0.0; 3], [1.0; 3]), cube([0.0, 0.0, 0.5], [1.0, 1.0, 1.0]));
+    let s = Csg::Difference(Box::new(a.clone()), Box::new(b.clone()));
+    let (mut robust, mut naive, mut rays) = (0, 0, 0);
+    for i in 0..=40 {
+        for j in 0..=40 {
+            // The edges of the cut (x or y at 0 or 1) included: they graze the shared faces.
+            let r = ray::<f64>([i as f64 / 40.0, j as f64 / 40.0, 3.0], [0.0, 0.0, -1.0]);
+            rays += 1;
+            let want = Some(2.5);
+            robust += usize::from(s.first_hit(&r, 0.0).map(|h| h.0) != want);
+            naive += usize::from(naive_difference_hit(&a, &b, &r) != want);
+        }
+    }
+    eprintln!("coincident faces: misclassified rays, robust {robust} / naive {naive} of {rays}");
+    assert_eq!(robust, 0, "{robust} of {rays} rays missed the cut face");
+    assert!(naive > rays / 2, "one boundary at a time should find the removed face ({naive} of {rays})");
+}
+
+/// Grazing rays: rays passing 0.1% to 1% of the radius inside or outside the silhouette of a
+/// unit sphere 1000 away (tilted a little, so that no coordinate is exact) are classified (hit or
+/// miss) as in f64 by the f32 geometric discriminant; the textbook `b^2 - 4ac` in f32 loses the
+/// difference to cancellation.
+#[test]
+fn grazing_rays_are_classified_exactly() {
+    let c = [0.3, -0.2, -1000.0];
+    let (mut robust, mut naive, mut rays) = (0, 0, 0);
+    for k in 0..2000 {
+        // Offsets from the silhouette, spread over +-[1e-3, 1e-2] of the radius, around it.
+        let u = k as f64 / 2000.0;
+        let off = (1e-3 + 9e-3 * (u * 7.0).fract()) * if k % 2 == 0 { 1.0 } else { -1.0 };
+        let angle = u * std::f64::consts::TAU;
+        let d_perp = 1.0 + off;
+        let o = [0.3 + d_perp * angle.cos(), -0.2 + d_perp * angle.sin(), 0.0];
+        let (r64, r32) = (ray::<f64>(o, [0.0, 0.0, -1.0]), ray::<f32>(o, [0.0, 0.0, -1.0]));
+        let want = sphere_roots(&r64, V3::of(c), 1.0).is_some();
+        assert_eq!(want, off < 0.0, "the f64 classification is the geometric one");
+        rays += 1;
+        robust += usize::from(sphere_roots(&r32, V3::of(c), 1.0f32).is_some() != want);
+        naive += usize::from(naive_roots(&r32, V3::of(c), 1.0f32).is_some() != want);
+    }
+    eprintln!("grazing rays: misclassified, robust {robust} / naive {naive} of {rays}");
+    assert_eq!(robust, 0);
+    assert!(naive > rays / 20, "the textbook discriminant should misclassify grazing rays ({naive})");
+}
+
 /// Total internal reflection inside glass gives a finite colour (no NaN from the square root).
 #[test]
 fn total_internal_reflection_has_no_nan() {
@@ -250,14 +332,25 @@ fn total_internal_reflection_has_no_nan() {
         objects: vec![Object { solid: Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), material: 0 }],
     };
     let tr = Tracer::<f32>::new(&scene, Limits { max_depth: 8, threshold: 0.0 });
-    // From inside, at a grazing angle to the surface: beyond the critical angle (41.8 deg).
-    let r = ray::<f32>([0.0, 0.0, 0.0], [0.0, 0.0, -1.0]);
-    let r = Ray { o: V3::of([0.0, 0.9, 0.0]), d: r.d };
-    let (t, n) = scene_hit(&tr, &r);
-    let mut count = RayCount::default();
-    let c = tr.shade(&r, &Hit { t, object: 0, normal: n }, 0, 1.0, &mut count);
-    assert!(c.x.is_finite() && c.y.is_finite() && c.z.is_finite(), "{c:?}");
-    assert!(count.secondary > 0);
+    // From inside, straight down -z at heights 0..1: beyond y = 1 / 1.5 the ray meets the
+    // surface past the critical angle (41.8 deg), where Snell's `k = 1 - eta^2 (1 - cos^2)` is
+    // negative and the textbook `sqrt(k)` is NaN.
+    let (mut robust, mut naive, mut rays) = (0, 0, 0);
+    for i in 0..100 {
+        let r = Ray { o: V3::of([0.0, i as f64 / 100.0, 0.0]), d: V3::of([0.0, 0.0, -1.0]) };
+        let (t, n) = scene_hit(&tr, &r);
+        let mut count = RayCount::default();
+        let c = tr.shade(&r, &Hit { t, object: 0, normal: n }, 0, 1.0, &mut count);
+        rays += 1;
+        robust += usize::from(!(c.x.is_finite() && c.y.is_finite() && c.z.is_finite()));
+        assert!(count.secondary > 0);
+        let cosi = n.dot(r.d).abs();
+        let k = 1.0 - 1.5f32 * 1.5 * (1.0 - cosi * cosi);
+        naive += usize::from(k.sqrt().is_nan());
+    }
+    eprintln!("total internal reflection: NaN pixels, robust {robust} / naive {naive} of {rays}");
+    assert_eq!(robust, 0);
+    assert!(naive > 20, "{naive}");
     fn scene_hit(tr: &Tracer<f32>, r: &Ray<f32>) -> (f32, V3<f32>) {
         let h = tr.nearest(r, 0.0).expect("inside the sphere");
         (h.t, h.normal)
