@@ -93,17 +93,7 @@ impl Chart {
     /// # Errors
     /// When no font is available ([`find_font`]) or drawing fails.
     pub fn png(&self) -> Result<Vec<u8>, String> {
-        find_font()?;
-        let (w, h) = SIZE;
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
-            self.draw(&root)?;
-        }
-        let img = image::RgbImage::from_raw(w, h, buf).ok_or("chart buffer has the wrong size")?;
-        let mut out = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| format!("PNG encoding: {e}"))?;
-        Ok(out.into_inner())
+        png(SIZE, |root| self.draw(root))
     }
 
     /// The chart as an SVG document.
@@ -111,13 +101,7 @@ impl Chart {
     /// # Errors
     /// When no font is available ([`find_font`]) or drawing fails.
     pub fn svg(&self) -> Result<String, String> {
-        find_font()?;
-        let mut s = String::new();
-        {
-            let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
-            self.draw(&root)?;
-        }
-        Ok(s)
+        svg(SIZE, |root| self.draw(root))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
@@ -129,6 +113,38 @@ impl Chart {
         panel(&r, &self.x_label, &self.right.0, &self.right.1).map_err(err)?;
         root.present().map_err(err)
     }
+}
+
+/// A drawing of `size` as PNG bytes: into an RGB buffer, encoded by `image`.
+fn png(
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<Vec<u8>, String> {
+    find_font()?;
+    let (w, h) = size;
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        draw(&root)?;
+    }
+    let img = image::RgbImage::from_raw(w, h, buf).ok_or("chart buffer has the wrong size")?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| format!("PNG encoding: {e}"))?;
+    Ok(out.into_inner())
+}
+
+/// A drawing of `size` as an SVG document.
+fn svg(
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<String, String> {
+    find_font()?;
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
+        draw(&root)?;
+    }
+    Ok(s)
 }
 
 /// The range `lo..hi` padded by 5% each side (or by 1 when flat).
@@ -216,17 +232,7 @@ impl Scatter {
     /// # Errors
     /// When no font is available ([`find_font`]) or drawing fails.
     pub fn png(&self) -> Result<Vec<u8>, String> {
-        find_font()?;
-        let (w, h) = SCATTER_SIZE;
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, SCATTER_SIZE).into_drawing_area();
-            self.draw(&root)?;
-        }
-        let img = image::RgbImage::from_raw(w, h, buf).ok_or("chart buffer has the wrong size")?;
-        let mut out = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| format!("PNG encoding: {e}"))?;
-        Ok(out.into_inner())
+        png(SCATTER_SIZE, |root| self.draw(root))
     }
 
     /// The chart as an SVG document.
@@ -234,13 +240,7 @@ impl Scatter {
     /// # Errors
     /// When no font is available ([`find_font`]) or drawing fails.
     pub fn svg(&self) -> Result<String, String> {
-        find_font()?;
-        let mut s = String::new();
-        {
-            let root = SVGBackend::with_string(&mut s, SCATTER_SIZE).into_drawing_area();
-            self.draw(&root)?;
-        }
-        Ok(s)
+        svg(SCATTER_SIZE, |root| self.draw(root))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {

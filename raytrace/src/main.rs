@@ -244,35 +244,54 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// Refuses `--threads 0` before any work.
+fn check_threads(a: &ExperimentArgs) -> Result<(), String> {
+    if a.threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
+    Ok(())
+}
+
+/// Makes the output directory, refusing a path that is a file.
+fn make_out_dir(a: &ExperimentArgs) -> Result<(), String> {
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(format!("{}: exists and is not a directory", a.out.display()));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))
+}
+
+/// The experiments' progress bar, counting renders.
+fn renders_bar() -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("[{bar:40}] {pos}/{len} renders {elapsed} (eta {eta}) {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+fn show(bar: &indicatif::ProgressBar, done: usize, total: usize, msg: &str) {
+    bar.set_length(total as u64);
+    bar.set_position(done as u64);
+    bar.set_message(msg.to_string());
+}
+
 fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
     use raytrace::accuracy;
     let mut plan = if a.quick { accuracy::Plan::quick() } else { accuracy::Plan::full() };
     if let Some(r) = a.reps {
         plan.reps = r;
     }
-    if a.threads == Some(0) {
-        return Err("--threads must be at least 1".into());
-    }
+    check_threads(a)?;
     plan.threads = a.threads;
     plan.seed = a.seed;
     plan.check()?;
-    if a.out.exists() && !a.out.is_dir() {
-        return Err(format!("{}: exists and is not a directory", a.out.display()));
-    }
-    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    make_out_dir(a)?;
     let info = multic::isa();
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
     println!("lanes: {info}; {threads} threads");
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("[{bar:40}] {pos}/{len} renders {elapsed} (eta {eta}) {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let outcome = accuracy::run(&plan, &mut |done, total, msg| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        bar.set_message(msg.to_string());
-    })?;
+    let bar = renders_bar();
+    let outcome = accuracy::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
     bar.finish_and_clear();
     let file = |name: &str| a.out.join(name);
     write_atomic(&file("accuracy.csv"), accuracy::csv(&outcome).as_bytes())?;
@@ -314,29 +333,16 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
     if let Some(r) = a.reps {
         plan.reps = r;
     }
-    if a.threads == Some(0) {
-        return Err("--threads must be at least 1".into());
-    }
+    check_threads(a)?;
     plan.threads = a.threads;
     plan.seed = a.seed;
     plan.check()?;
-    if a.out.exists() && !a.out.is_dir() {
-        return Err(format!("{}: exists and is not a directory", a.out.display()));
-    }
-    std::fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    make_out_dir(a)?;
     let info = multic::isa();
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
     println!("lanes: {info}; {threads} threads; {} settings", plan.configs(&which).len());
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("[{bar:40}] {pos}/{len} renders {elapsed} (eta {eta}) {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let outcome = experiment::run(&plan, &which, &mut |done, total, msg| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        bar.set_message(msg.to_string());
-    })?;
+    let bar = renders_bar();
+    let outcome = experiment::run(&plan, &which, &mut |done, total, msg| show(&bar, done, total, msg))?;
     bar.finish_and_clear();
     let file = |name: &str| a.out.join(name);
     write_atomic(&file("runs.csv"), experiment::runs_csv(&outcome).as_bytes())?;
