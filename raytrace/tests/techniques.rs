@@ -220,3 +220,25 @@ fn f64_techniques_give_the_reference_image() {
         assert_ne!(rgb(&f32_frame), rgb(&reference), "scene {i}: f32 gave the f64 image");
     }
 }
+
+/// The bar for f32: on random-sphere scenes of the paper's sizes, the f32 SIMD
+/// techniques' ids equal the f64 reference's except at silhouettes or depth ties (none here
+/// classified otherwise), at a PSNR of at least 50 dB in linear colour.
+#[test]
+fn f32_lanes_on_the_papers_scenes_are_within_the_bar() {
+    use raytrace::accuracy::errors;
+    use raytrace::scene::Compiled;
+    for (count, occupancy, size, seed) in [(50, 0.5, 384, 1), (10, 0.8, 192, 2)] {
+        let (scene, _) = raytrace::random::spheres(count, occupancy, size, seed).unwrap();
+        let (reference, _) =
+            render(&scene, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
+        let f64_scene = Compiled::<f64>::new(&scene);
+        for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+            let (f, _) = render(&scene, &Options { technique, ..Options::default() }).unwrap();
+            let e = errors(&f, &reference, &f64_scene);
+            let what = format!("{count} spheres, {size} px, {}", technique.name());
+            assert_eq!(e.other, 0, "{what}: {e:?}");
+            assert!(e.psnr >= 50.0, "{what}: {e:?}");
+        }
+    }
+}
