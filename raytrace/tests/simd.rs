@@ -321,3 +321,69 @@ fn csg_trees_in_lanes_match_the_scalar_primary_phase() {
         }
     }
 }
+
+/// A random CSG tree in the scene language: up to `depth` levels of union, intersection and
+/// difference over spheres, boxes, cylinders, cones and half-spaces, some rotated, near the
+/// origin (so that coincident and touching faces are common: coordinates on a 0.25 grid).
+fn random_tree(rng: &mut impl FnMut() -> f64, depth: u32) -> String {
+    let grid =
+        |rng: &mut dyn FnMut() -> f64, lo: f64, hi: f64| lo + ((rng() * (hi - lo) * 4.0).floor() / 4.0);
+    if depth == 0 || rng() < 0.3 {
+        let (x, y, z) = (grid(rng, -1.5, 1.5), grid(rng, 0.0, 1.5), grid(rng, -1.5, 1.5));
+        let r = 0.25 + grid(rng, 0.0, 1.0);
+        let rot = if rng() < 0.4 {
+            format!(" rotate {} 1 {} {}", grid(rng, -1.0, 1.0), grid(rng, -1.0, 1.0), 90.0 * rng())
+        } else {
+            String::new()
+        };
+        return match (rng() * 5.0) as u32 {
+            0 => format!("sphere {{ centre {x} {y} {z} radius {r}{rot} }}"),
+            1 => format!("box {{ min {x} {y} {z} max {} {} {}{rot} }}", x + r, y + r, z + 2.0 * r),
+            2 => {
+                format!("cylinder {{ base {x} {y} {z} top {x} {} {z} radius {}{rot} }}", y + 2.0 * r, 0.5 * r)
+            }
+            3 => format!("cone {{ base {x} {y} {z} apex {} {} {z} radius {r}{rot} }}", x + 0.5, y + 1.5 * r),
+            _ => format!("plane {{ normal {} 1 {} offset {y} }}", grid(rng, -1.0, 1.0), grid(rng, -1.0, 1.0)),
+        };
+    }
+    let op = ["union", "intersection", "difference"][(rng() * 3.0) as usize % 3];
+    format!("{op} {{ {} {} }}", random_tree(rng, depth - 1), random_tree(rng, depth - 1))
+}
+
+/// Random CSG trees, seen from random eyes: every pixel the SIMD phase decides gets the scalar
+/// tracer's object, in f32 and f64 lanes; only trees the lanes cannot take may defer.
+#[test]
+fn random_csg_trees_match_the_scalar_primary_phase() {
+    let (mut decided, mut hits) = (0, 0);
+    for seed in 1..=24u64 {
+        let mut state = seed.wrapping_mul(0x2545_f491_4f6c_dd1d) | 1;
+        let mut rng = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let eye = [rng() * 10.0 - 5.0, 0.5 + rng() * 5.0, 4.0 + rng() * 4.0];
+        let mut src = format!(
+            "camera {{ eye {} {} {} look_at 0 0.5 0 up 0 1 0 fov 60 resolution 48 40 }}\n\
+             light {{ position 5 8 5 colour 1 1 1 }}\nmaterial m {{ colour 1 1 1 diffuse 1 }}\n",
+            eye[0], eye[1], eye[2]
+        );
+        for _ in 0..3 {
+            src += &format!("object m {{ {} }}\n", random_tree(&mut rng, 3));
+        }
+        let scene = raytrace::lang::parse(&src).unwrap_or_else(|e| panic!("seed {seed}: {e:?}\n{src}"));
+        let tracer = Tracer::<f32>::new(&scene, Limits::default());
+        let mut count = RayCount::default();
+        hits += (0..48 * 40).filter(|&i| tracer.primary(i % 48, i / 48, &mut count).1.is_some()).count();
+        for (precision, (deferred, bad)) in [
+            ("f32", mixed_mismatches::<f32>(&scene, Some(1), &[])),
+            ("f64", mixed_mismatches::<f64>(&scene, Some(1), &[])),
+        ] {
+            assert_eq!(bad, 0, "{precision}, seed {seed}: {deferred} deferred\n{src}");
+            decided += 48 * 40 - deferred;
+        }
+    }
+    assert!(decided > 24 * 2 * 48 * 40 * 9 / 10, "most pixels decided in lanes: {decided}");
+    assert!(hits > 24 * 48 * 40 / 5, "the trees cover a fifth of the pixels or more: {hits}");
+}
