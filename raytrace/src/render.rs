@@ -16,12 +16,12 @@ use crate::trace::{Hit, Limits, RayCount, Tracer};
 /// How to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Technique {
-    /// Tiles on the thread pool, each traced completely (primary and secondary rays), in f32.
+    /// Tiles on the thread pool, each traced completely (primary and secondary rays).
     Homogeneous,
-    /// The paper's heterogeneous technique, in f32: the SIMD phase (a multic kernel over the
-    /// whole image) finds each pixel's nearest object and the tiles no primary ray hits; pool
-    /// workers then shade the other tiles and trace their secondary rays (and the primary rays
-    /// the SIMD phase deferred: those that may meet an object without a kernel in lanes).
+    /// The paper's heterogeneous technique: the SIMD phase (a multic kernel over the whole
+    /// image) finds each pixel's nearest object and the tiles no primary ray hits; pool workers
+    /// then shade the other tiles and trace their secondary rays (and the primary rays the SIMD
+    /// phase deferred: those that may meet an object without a kernel in lanes).
     Heterogeneous,
     /// SIMD inside MIMD, as modern SPMD renderers do: each pool worker runs the SIMD phase's
     /// kernel on its own tile, then shades it.

@@ -2,15 +2,18 @@
 //! of every pixel of the image and its nearest object, all at once (the paper's first phase).
 //!
 //! The kernel is specialised to what the scene contains. A spheres-only scene (the paper's
-//! experiments) runs [`nearest_sphere`]; any other runs [`nearest_object`], which intersects
-//! spheres, planes, boxes, placed cylinders and cones, and polygons in lanes and, for every other
-//! object (CSG trees), tests a conservative bounding box: a pixel whose ray may meet such an object
-//! before the nearest lane hit gets the id [`DEFER`], and the MIMD phase traces its primary ray
-//! in full, so nothing is approximated. Both kernels repeat the scalar tracer's f32 arithmetic
-//! operation for operation (the same primary direction, the same geometric discriminant and
-//! stable root pair, the same slabs, the same fused dot products, the same "nearest, first in
-//! scene order on ties" rule), so every id they give is [`crate::trace::Tracer::primary`]'s; the
-//! tests check it pixel by pixel.
+//! experiments) runs `nearest_sphere`; any other runs `nearest_object`, which intersects spheres,
+//! planes and polygons in lanes, and every other solid (boxes, placed primitives, CSG trees of up
+//! to [`MAX_LEAVES`] primitives) by its primitives' spans and a boolean program over them (see
+//! [`SolidTerms`]). For an object it cannot take (a larger tree) it tests a conservative bounding
+//! box: a pixel whose ray may meet such an object before the nearest lane hit gets the id
+//! [`DEFER`], and the MIMD phase traces its primary ray in full, so nothing is approximated. The
+//! kernels are written once and instantiated in f32 lanes ([`lanes32`]) and f64 lanes
+//! ([`lanes64`]); each repeats the scalar tracer's arithmetic of its precision operation for
+//! operation (the same primary direction, the same geometric discriminant and stable root pair,
+//! the same slabs, the same fused dot products, the same "nearest, first in scene order on ties"
+//! rule), so every id they give is [`crate::trace::Tracer::primary`]'s; the tests check it pixel
+//! by pixel.
 //!
 //! The phase hands over only the object ids (the MIMD phase recomputes the hit on that one
 //! object), and writes them into a buffer the caller may keep from frame to frame
