@@ -739,7 +739,7 @@ fn ret_ty(t: &Ty) -> TokenStream {
 
 /// The Rust items for one checked kernel.
 pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn::Error>) -> TokenStream {
-    let mut planner = Planner { k, errors: Vec::new() };
+    let mut planner = Planner { k, errors: Vec::new(), locals: HashSet::new() };
     let items = planner.plan(&k.body);
     errors.append(&mut planner.errors);
     let homes = plan::homes(k, &items);

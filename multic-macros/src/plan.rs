@@ -128,39 +128,117 @@ fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
 pub struct Planner<'k> {
     pub k: &'k Kernel,
     pub errors: Vec<syn::Error>,
+    /// Uni variables that live inside a pass (see [`Planner::pass_locals`]).
+    pub locals: HashSet<usize>,
+}
+
+/// Whether a statement is uni control flow (a `for`, or an `if` / `while` on a uni condition).
+fn uni_control(s: &IStmt) -> bool {
+    match s {
+        IStmt::If { cond, .. } | IStmt::While { cond, .. } => cond.ty.var == Var::Uni,
+        IStmt::For { .. } => true,
+        _ => false,
+    }
 }
 
 impl<'k> Planner<'k> {
+    /// The uni `let`s of `stmts` whose variable a later uni loop or `if` writes inside a pass
+    /// (a stack pointer, a counter): run on the host, that loop would split into a pass per
+    /// statement. Such a variable lives in the pass instead, computed alike by every chunk (it
+    /// depends on uni values only), and must not be used outside that pass.
+    fn pass_locals(&self, stmts: &[IStmt]) -> HashSet<usize> {
+        let mut out = HashSet::new();
+        for (i, s) in stmts.iter().enumerate() {
+            let IStmt::Let(v, _) = s else { continue };
+            let t = touch(self.k, s);
+            if self.k.vars[*v].ty.var != Var::Uni || t.needs_pass || t.reduces || t.host_call {
+                continue;
+            }
+            let written_in_pass = stmts[i + 1..].iter().any(|s2| {
+                let t2 = touch(self.k, s2);
+                uni_control(s2) && t2.needs_pass && !t2.reduces && !t2.host_call && t2.assigned.contains(v)
+            });
+            if written_in_pass {
+                out.insert(*v);
+            }
+        }
+        out
+    }
+
     pub fn plan(&mut self, stmts: &'k [IStmt]) -> Vec<Item<'k>> {
         let mut items = Vec::new();
         let mut cur: Vec<&'k IStmt> = Vec::new();
         let mut dirty = HashSet::new();
         let mut pending = HashSet::new();
         let mut uni_reads = HashSet::new();
+        let locals = self.pass_locals(stmts);
+        self.locals.extend(locals.iter().copied());
+        // The pass-local variables declared in the open pass.
+        let mut live_locals: HashSet<usize> = HashSet::new();
         let flush = |items: &mut Vec<Item<'k>>,
                      cur: &mut Vec<&'k IStmt>,
                      dirty: &mut HashSet<usize>,
                      pending: &mut HashSet<usize>,
-                     uni_reads: &mut HashSet<usize>| {
+                     uni_reads: &mut HashSet<usize>,
+                     live: &mut HashSet<usize>| {
             if !cur.is_empty() {
                 items.push(Item::Pass(std::mem::take(cur)));
             }
             dirty.clear();
             pending.clear();
             uni_reads.clear();
+            live.clear();
         };
         for s in stmts {
             let t = touch(self.k, s);
+            // A pass-local variable used where its pass is not open.
+            let mut stray: Vec<usize> = t
+                .uni_reads
+                .iter()
+                .chain(&t.assigned)
+                .copied()
+                .filter(|v| self.locals.contains(v) && !live_locals.contains(v) && !t.declared.contains(v))
+                .collect();
+            stray.sort_unstable();
+            stray.dedup();
+            for v in stray {
+                let name = &self.k.vars[v].name;
+                self.errors.push(syn::Error::new(
+                    name.span(),
+                    format!("uni variable `{name}` is written by a uni loop or `if` inside a pass, so it lives in that pass, but it is also used after the pass ends (a shift of a value assigned before it, a reduction read, or host code): compute what is needed after the pass from values outside it"),
+                ));
+                live_locals.insert(v);
+            }
+            if let IStmt::Let(v, _) = s
+                && locals.contains(v)
+            {
+                if !t.uni_reads.is_disjoint(&pending) {
+                    flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
+                }
+                cur.push(s);
+                live_locals.insert(*v);
+                uni_reads.extend(t.uni_reads.iter().copied());
+                continue;
+            }
             let uni_writes: HashSet<usize> = t
                 .assigned
                 .iter()
                 .copied()
-                .filter(|v| self.k.vars[*v].ty.var == Var::Uni && !t.declared.contains(v))
+                .filter(|v| {
+                    self.k.vars[*v].ty.var == Var::Uni && !t.declared.contains(v) && !live_locals.contains(v)
+                })
                 .collect();
+            let on_locals = t.uni_reads.iter().chain(&t.assigned).any(|v| live_locals.contains(v));
             if t.host_call && matches!(s, IStmt::Let(..) | IStmt::Eval(..)) {
                 // Its multi arguments must be in memory: finish the pass first.
-                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
                 items.push(Item::Host(s));
+                continue;
+            }
+            if !t.needs_pass && on_locals && uni_writes.is_empty() && !t.escapes {
+                // Uni code on pass-local variables runs in the pass with them.
+                cur.push(s);
+                uni_reads.extend(t.uni_reads.iter().copied());
                 continue;
             }
             if !t.needs_pass {
@@ -170,7 +248,7 @@ impl<'k> Planner<'k> {
                     || matches!(s, IStmt::Break | IStmt::Continue)
                     || t.escapes;
                 if conflict {
-                    flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                    flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
                 }
                 items.push(Item::Host(s));
                 continue;
@@ -183,7 +261,7 @@ impl<'k> Planner<'k> {
             let self_split = !self.shift_after_assign(s).is_empty();
             if uni_control && (t.reduces || t.host_call || !uni_writes.is_empty() || t.escapes || self_split)
             {
-                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
                 items.push(match s {
                     IStmt::If { then, els, .. } => {
                         Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) }
@@ -202,7 +280,7 @@ impl<'k> Planner<'k> {
                 )));
             }
             if !t.shifted.is_disjoint(&dirty) || !t.uni_reads.is_disjoint(&pending) {
-                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+                flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
             }
             cur.push(s);
             dirty.extend(t.assigned.iter().copied().filter(|v| self.k.vars[*v].ty.var == Var::Multi));
@@ -213,7 +291,7 @@ impl<'k> Planner<'k> {
             }
             uni_reads.extend(t.uni_reads.iter().copied());
         }
-        flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads);
+        flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
         items
     }
 

@@ -242,6 +242,28 @@ multic::kernel! {
         out
     }
 
+    /// The stack machine written naturally: a uni stack pointer that the uni loop moves (it
+    /// lives in the pass, every chunk computing it alike), and uni code reading it after.
+    fn stack_sp(x: multi f32, prog: uni &[Op]) -> (multi f32, multi f32) {
+        let st = [0.0; 8];
+        let sp = 0;
+        for p in 0..prog.len() {
+            let op = prog[p];
+            if op.kind == 0 {
+                st[sp] = x * op.c;
+                sp += 1;
+            } else if op.kind == 1 {
+                sp -= 1;
+                st[sp - 1] += st[sp];
+            } else {
+                sp -= 1;
+                st[sp - 1] >?= st[sp];
+            }
+        }
+        let depth = sp * 10;
+        (st[0], (depth as f32) + x)
+    }
+
     /// VP coordinates and argument reductions.
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
@@ -733,5 +755,21 @@ fn f64_vectors_match_scalar() {
             let want_w = if x > 0.0 { w } else { -p } / 2.0;
             assert_eq!(got_w.get(i).unwrap(), want_w, "VP {i}");
         }
+    }
+}
+
+#[test]
+fn pass_local_uni_variables_match_scalar() {
+    let mut rng = Rng::new(14);
+    let op = |kind, c| Op { kind, slot: 0, c };
+    // (1.5x + -2x) max 0.25x, then 3x left on the stack: depth 2.
+    let prog = [op(0, 1.5), op(0, -2.0), op(1, 0.0), op(0, 0.25), op(2, 0.0), op(0, 3.0)];
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let (got, got_depth) = stack_sp(&s, &x, &prog);
+        let want: Vec<f32> = x.to_vec().iter().map(|&x| (1.5 * x + -2.0 * x).max(0.25 * x)).collect();
+        assert_same(&got.to_vec(), &want, "stack_sp");
+        let want_depth: Vec<f32> = x.to_vec().iter().map(|&x| 20.0 + x).collect();
+        assert_same(&got_depth.to_vec(), &want_depth, "stack_sp depth");
     }
 }
