@@ -107,17 +107,21 @@ fn hard_sphere_cases_match_the_scalar_primary_phase() {
     }
 }
 
-/// A scene of every kind of object the tracer has, at random: spheres, planes and boxes (which
-/// the SIMD phase intersects in lanes), cylinders, cones, polygons and CSG trees (which it bounds
-/// and defers).
-fn mixed_scene(seed: u64, size: usize) -> Scene {
-    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    let mut rnd = move || {
+/// Uniform numbers in [0, 1) from a seed (xorshift: the tests' scenes stay the same everywhere).
+fn uniform(seed: u64, mix: u64) -> impl FnMut() -> f64 {
+    let mut state = seed.wrapping_mul(mix) | 1;
+    move || {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
         (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    }
+}
+
+/// A scene of every kind of object the tracer has, at random: spheres, planes, boxes, cylinders,
+/// cones, polygons and CSG trees.
+fn mixed_scene(seed: u64, size: usize) -> Scene {
+    let mut rnd = uniform(seed, 0x9e37_79b9_7f4a_7c15);
     let mut src = format!(
         "camera {{ eye 0 2 9 look_at 0 0.5 0 up 0 1 0 fov 50 resolution {size} {size} }}\n\
          light {{ position 5 8 5 colour 1 1 1 }}\nmaterial m {{ colour 0.8 0.7 0.6 diffuse 0.8 reflection 0.2 }}\n\
@@ -356,13 +360,7 @@ fn random_tree(rng: &mut impl FnMut() -> f64, depth: u32) -> String {
 fn random_csg_trees_match_the_scalar_primary_phase() {
     let (mut decided, mut hits) = (0, 0);
     for seed in 1..=24u64 {
-        let mut state = seed.wrapping_mul(0x2545_f491_4f6c_dd1d) | 1;
-        let mut rng = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = uniform(seed, 0x2545_f491_4f6c_dd1d);
         let eye = [rng() * 10.0 - 5.0, 0.5 + rng() * 5.0, 4.0 + rng() * 4.0];
         let mut src = format!(
             "camera {{ eye {} {} {} look_at 0 0.5 0 up 0 1 0 fov 60 resolution 48 40 }}\n\
