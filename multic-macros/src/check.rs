@@ -257,9 +257,9 @@ impl<'a> Checker<'a> {
 
     fn stmt(&mut self, s: &Stmt) -> Option<IStmt> {
         match s {
-            Stmt::Let { name, ty, init: Expr { kind: ExprKind::Repeat(elem, len), sp: isp }, .. } => {
+            Stmt::Let { name, ty, init: Expr { kind: ExprKind::Repeat(elem, len), .. }, .. } => {
                 self.lets += 1;
-                self.array_let(name, ty.as_ref(), elem, len, *isp)
+                self.array_let(name, ty.as_ref(), elem, len)
             }
             Stmt::Let { name, ty, init, sp } => {
                 let v = self.expr(init);
@@ -441,13 +441,7 @@ impl<'a> Checker<'a> {
             }
             AssignOp::Op(r) => {
                 let cur = IExpr { k: IK::Var(id), ty: tty.clone(), sp: tsp };
-                match r.binop() {
-                    Some(b) => self.binary(b, cur, v, sp),
-                    None => {
-                        let m = if r == RedOp::Max { "max" } else { "min" };
-                        self.builtin_call(m, vec![cur, v], sp)
-                    }
-                }
+                self.compound(r, cur, v, sp)
             }
         };
         let new = self.coerce(new, &tty, "assigned");
@@ -461,7 +455,6 @@ impl<'a> Checker<'a> {
         ty: Option<&TyAst>,
         elem: &Expr,
         len: &TokenStream,
-        sp: Sp,
     ) -> Option<IStmt> {
         if let Some(t) = ty {
             self.err(
@@ -478,7 +471,7 @@ impl<'a> Checker<'a> {
                 self.err(
                     v.sp,
                     format!(
-                        "a multi array holds one of f32, f64, i32, u32, bool, Vec3, found {}",
+                        "a multi array holds one of f32, f64, i32, u32, bool, Vec3, DVec3, found {}",
                         t.describe()
                     ),
                 );
@@ -486,7 +479,6 @@ impl<'a> Checker<'a> {
             }
         };
         let v = self.coerce(v, &Ty::multi(el), "stored");
-        let _ = sp;
         let id = self.declare(name.clone(), Ty::multi(el), None, false);
         self.vars[id].array = Some(len.clone());
         Some(IStmt::Let(id, v))
@@ -542,17 +534,22 @@ impl<'a> Checker<'a> {
             AssignOp::Set => v,
             AssignOp::Op(r) => {
                 let cur = IExpr { k: IK::Elem(id, None), ty: ty.clone(), sp: tsp };
-                match r.binop() {
-                    Some(b) => self.binary(b, cur, v, sp),
-                    None => {
-                        let m = if r == RedOp::Max { "max" } else { "min" };
-                        self.builtin_call(m, vec![cur, v], sp)
-                    }
-                }
+                self.compound(r, cur, v, sp)
             }
         };
         let new = self.coerce(new, &ty, "assigned");
         Some(IStmt::SetElem(id, i, new))
+    }
+
+    /// `cur op= v` of a multi (or uni) variable or element: `cur op v`, or `max` / `min`.
+    fn compound(&mut self, r: RedOp, cur: IExpr, v: IExpr, sp: Sp) -> IExpr {
+        match r.binop() {
+            Some(b) => self.binary(b, cur, v, sp),
+            None => {
+                let m = if r == RedOp::Max { "max" } else { "min" };
+                self.builtin_call(m, vec![cur, v], sp)
+            }
+        }
     }
 
     /// Turns the hoisted `/=` reduction into a product (see `assign`).

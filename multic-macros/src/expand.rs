@@ -155,13 +155,7 @@ impl<'k> Gen<'k> {
             IK::Splat(inner) => {
                 let v = self.expr(inner, cx);
                 let lt = rust_ty(&e.ty);
-                if e.ty.elem() == Some(Elem::Vec3) {
-                    quote!(#r::Vec3v::splat(#v))
-                } else if e.ty.elem() == Some(Elem::DVec3) {
-                    quote!(#r::DVec3v::splat(#v))
-                } else {
-                    quote!(<#lt as #r::Lane>::splat(#v))
-                }
+                quote!(<#lt as #r::Lane>::splat(#v))
             }
             IK::Un(op, a) => {
                 let a = self.expr(a, cx);
@@ -800,15 +794,18 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
     };
     // Generated functions document what they check, after the user's own docs.
     let has_multi = k.params.iter().any(|p| k.vars[*p].ty.is_multi());
-    let panics = if has_multi {
-        quote! {
-            #[doc = ""]
-            #[doc = "# Panics"]
-            #[doc = "If a multi argument belongs to a space of another shape than `space`."]
-        }
-    } else {
-        quote!()
-    };
+    let has_arrays = k.vars.iter().any(|v| v.array.is_some());
+    let mut panics = TokenStream::new();
+    if has_multi || has_arrays {
+        panics.extend(quote!(#[doc = ""] #[doc = "# Panics"]));
+    }
+    if has_multi {
+        panics
+            .extend(quote!(#[doc = "If a multi argument belongs to a space of another shape than `space`."]));
+    }
+    if has_arrays {
+        panics.extend(quote!(#[doc = "If a multi array is indexed out of its bounds."]));
+    }
     let mut code = quote! {
         #(#attrs)*
         #panics

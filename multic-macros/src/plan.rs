@@ -253,11 +253,7 @@ impl<'k> Planner<'k> {
                 items.push(Item::Host(s));
                 continue;
             }
-            let uni_control = match s {
-                IStmt::If { cond, .. } | IStmt::While { cond, .. } => cond.ty.var == Var::Uni,
-                IStmt::For { .. } => true,
-                _ => false,
-            };
+            let uni_control = uni_control(s);
             let self_split = !self.shift_after_assign(s).is_empty();
             if uni_control && (t.reduces || t.host_call || !uni_writes.is_empty() || t.escapes || self_split)
             {

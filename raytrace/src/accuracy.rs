@@ -255,20 +255,8 @@ pub struct Errors {
     pub other: usize,
 }
 
-/// The RMSE of `a` against `truth` in linear colour.
-fn errors_rmse(a: &Frame, truth: &Frame) -> f64 {
-    let se: f64 = a
-        .rgb
-        .iter()
-        .zip(&truth.rgb)
-        .flat_map(|(p, q)| (0..3).map(move |k| (f64::from(p[k]) - f64::from(q[k])).powi(2)))
-        .sum();
-    (se / (3 * a.rgb.len().max(1)) as f64).sqrt()
-}
-
-/// `a` against `truth` (frames of one scene's size). Differing ids are classified against the
-/// f64 scene `scene`.
-pub fn errors(a: &Frame, truth: &Frame, scene: &Compiled<f64>) -> Errors {
+/// The mean squared error and the relMSE of `a` against `truth` in linear colour.
+fn colour_errors(a: &Frame, truth: &Frame) -> (f64, f64) {
     let n = a.rgb.len().max(1) as f64 * 3.0;
     let (mut se, mut rel) = (0.0, 0.0);
     for (p, q) in a.rgb.iter().zip(&truth.rgb) {
@@ -278,11 +266,17 @@ pub fn errors(a: &Frame, truth: &Frame, scene: &Compiled<f64>) -> Errors {
             rel += (x - y) * (x - y) / (y * y + 0.01);
         }
     }
-    let mse = se / n;
+    (se / n, rel / n)
+}
+
+/// `a` against `truth` (frames of one scene's size). Differing ids are classified against the
+/// f64 scene `scene`.
+pub fn errors(a: &Frame, truth: &Frame, scene: &Compiled<f64>) -> Errors {
+    let (mse, relmse) = colour_errors(a, truth);
     let mut e = Errors {
         rmse: mse.sqrt(),
         psnr: if mse > 0.0 { -10.0 * mse.log10() } else { f64::INFINITY },
-        relmse: rel / n,
+        relmse,
         ..Errors::default()
     };
     for (i, (&x, &y)) in a.ids.iter().zip(&truth.ids).enumerate() {
@@ -405,6 +399,8 @@ pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
 pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     plan.check()?;
     let cases = cases(plan)?;
+    // Each scene in f64, once, for classifying differing ids.
+    let compiled: Vec<Compiled<f64>> = cases.iter().map(|c| Compiled::new(&c.scene)).collect();
     // The reference, then every other technique in f32 and in f64.
     let mut techniques = vec![(Technique::Reference, Precision::F64)];
     for p in [Precision::F32, Precision::F64] {
@@ -458,9 +454,8 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
         let ti = truth_of(truth)?;
         let converged = if c == 0 { Some(truth_of(strict)?) } else { None };
         let (frame, stats) = render(&case.scene, &opts(technique, limits))?;
-        let f64_scene = Compiled::<f64>::new(&case.scene);
-        let errors = errors(&frame, &truths[ti].2, &f64_scene);
-        let converged_rmse = converged.map(|i| errors_rmse(&frame, &truths[i].2));
+        let errors = errors(&frame, &truths[ti].2, &compiled[c]);
+        let converged_rmse = converged.map(|i| colour_errors(&frame, &truths[i].2).0.sqrt());
         let r = stats.rays;
         rows.push(Run {
             case: c,
