@@ -14,14 +14,14 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use multic::{Multi, Space};
-use raytrace::simd;
+use raytrace::simd_phase as simd;
 use raytrace::trace::{Limits, RayCount, Tracer};
 
 mod common;
 use common::wide_phase;
 
 fn phase(c: &mut Criterion) {
-    let (scene, _) = raytrace::random::spheres(50, 0.5, 384, 7).unwrap();
+    let (scene, _) = raytrace::scene::random::spheres(50, 0.5, 384, 7).unwrap();
     let tracer = Tracer::<f32>::new(&scene, Limits::default());
     let terms = simd::terms(&tracer.scene);
     let spheres = &terms.spheres;

@@ -10,8 +10,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use multic::{Multi, Space};
-use raytrace::experiment::median;
-use raytrace::simd;
+use raytrace::simd_phase as simd;
+use raytrace::study::median;
 use raytrace::trace::{Limits, Tracer};
 
 mod common;
@@ -22,7 +22,7 @@ const ROUNDS: usize = 400;
 fn main() {
     // `cargo test --benches` runs bench targets once with `--bench` absent: keep that quick.
     let rounds = if std::env::args().any(|a| a == "--bench") { ROUNDS } else { 3 };
-    let (scene, _) = raytrace::random::spheres(50, 0.5, 384, 7).unwrap();
+    let (scene, _) = raytrace::scene::random::spheres(50, 0.5, 384, 7).unwrap();
     let tracer = Tracer::<f32>::new(&scene, Limits::default());
     let terms = simd::terms(&tracer.scene);
     let spheres = &terms.spheres;

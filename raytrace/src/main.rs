@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use raytrace::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
+use raytrace::io::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
 use raytrace::render::{Options, Technique, render_with_progress};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
@@ -277,7 +277,7 @@ fn show(bar: &indicatif::ProgressBar, done: usize, total: usize, msg: &str) {
 }
 
 fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
-    use raytrace::accuracy;
+    use raytrace::study::accuracy;
     let mut plan = if a.quick { accuracy::Plan::quick() } else { accuracy::Plan::full() };
     if let Some(r) = a.reps {
         plan.reps = r;
@@ -320,7 +320,7 @@ fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
 }
 
 fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
-    use raytrace::experiment::{self, Which};
+    use raytrace::study::experiment::{self, Which};
     let which: Vec<Which> = match a.which {
         WhichArg::Accuracy => return run_accuracy(a),
         WhichArg::Objects => vec![Which::Objects],
@@ -381,14 +381,14 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
 }
 
 fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
-    let (scene, achieved) = raytrace::random::spheres(a.count, a.occupancy, a.size, a.seed)?;
+    let (scene, achieved) = raytrace::scene::random::spheres(a.count, a.occupancy, a.size, a.seed)?;
     let text = format!(
         "# {} random spheres, seed {}, target occupancy {}, achieved {:.4}\n{}",
         a.count,
         a.seed,
         a.occupancy,
         achieved,
-        raytrace::lang::write(&scene)
+        raytrace::io::scene_lang::write(&scene)
     );
     write_atomic(&a.output, text.as_bytes())?;
     println!(
@@ -405,8 +405,8 @@ fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
 fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let parse = match ext.as_str() {
-        "csg" => raytrace::lang::parse,
-        "nff" => raytrace::nff::parse,
+        "csg" => raytrace::io::scene_lang::parse,
+        "nff" => raytrace::io::nff::parse,
         _ => {
             return Err(format!(
                 "{}: unknown scene extension {ext:?}; expected .csg or .nff",

@@ -3,7 +3,7 @@
 //! depth and by Hall & Greenberg's adaptive test (a ray whose contribution to the pixel falls
 //! below a threshold is not traced).
 
-use crate::csg::Csg;
+pub use crate::aggregate::Hit;
 use crate::geom::{Ray, offset_origin, surface_error};
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, Scene};
@@ -47,17 +47,6 @@ impl core::ops::AddAssign for RayCount {
     }
 }
 
-/// A surface hit: distance, object and outward normal.
-#[derive(Clone, Copy, Debug)]
-pub struct Hit<R> {
-    /// Distance along the (unit) ray direction.
-    pub t: R,
-    /// Object index in scene order.
-    pub object: usize,
-    /// Outward unit normal of the object's surface.
-    pub normal: V3<R>,
-}
-
 #[derive(Clone, Copy, Debug)]
 struct Mat<R> {
     colour: V3<R>,
@@ -76,9 +65,6 @@ pub struct Tracer<R> {
     pub scene: Compiled<R>,
     mats: Vec<Mat<R>>,
     obj_mat: Vec<usize>,
-    /// Per object, the magnitude of its parameters (`Csg::error_scale`), for secondary rays'
-    /// offsets.
-    obj_scale: Vec<R>,
     lights: Vec<(V3<R>, V3<R>)>,
     ambient: V3<R>,
     background: V3<R>,
@@ -89,11 +75,8 @@ impl<R: Real> Tracer<R> {
     /// Prepares a scene.
     pub fn new(scene: &Scene, limits: Limits) -> Tracer<R> {
         let v = |c: [f64; 3]| V3::<R>::of(c);
-        let compiled = Compiled::new(scene);
-        let obj_scale = compiled.solids.iter().map(Csg::error_scale).collect();
         Tracer {
-            scene: compiled,
-            obj_scale,
+            scene: Compiled::new(scene),
             mats: scene
                 .materials
                 .iter()
@@ -115,24 +98,6 @@ impl<R: Real> Tracer<R> {
         }
     }
 
-    /// The nearest hit beyond `tmin`, over every object (exhaustive).
-    pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
-        let mut best: Option<Hit<R>> = None;
-        for (object, solid) in self.scene.solids.iter().enumerate() {
-            if let Some((t, normal)) = solid.first_hit(ray, tmin)
-                && best.is_none_or(|b| t < b.t)
-            {
-                best = Some(Hit { t, object, normal });
-            }
-        }
-        best
-    }
-
-    /// Whether anything lies on the ray between `tmin` and `tmax`.
-    fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
-        self.scene.solids.iter().any(|s| s.first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax))
-    }
-
     /// The colour seen along a primary ray through pixel `(px, py)`, and its first hit.
     pub fn pixel(&self, px: usize, py: usize, count: &mut RayCount) -> (V3<R>, Option<Hit<R>>) {
         let (ray, hit) = self.primary(px, py, count);
@@ -143,7 +108,7 @@ impl<R: Real> Tracer<R> {
     pub fn primary(&self, px: usize, py: usize, count: &mut RayCount) -> (Ray<R>, Option<Hit<R>>) {
         let ray = Ray { o: self.scene.eye, d: self.scene.primary_dir(px, py) };
         count.primary += 1;
-        let hit = self.nearest(&ray, R::ZERO);
+        let hit = self.scene.objects.nearest(&ray, R::ZERO);
         (ray, hit)
     }
 
@@ -163,7 +128,7 @@ impl<R: Real> Tracer<R> {
         // The normal facing the incoming ray, and whether the ray is entering the solid.
         let entering = hit.normal.dot(ray.d) <= R::ZERO;
         let nf = if entering { hit.normal } else { -hit.normal };
-        let err = surface_error(p, self.obj_scale[hit.object]);
+        let err = surface_error(p, self.scene.objects.error_scale(hit.object));
         let above = offset_origin(p, nf, err);
         // Secondary rays also ignore hits closer than the offset: quadrics solved by the
         // quadratic formula (the cone) can report a root within rounding error of their own
@@ -179,7 +144,7 @@ impl<R: Real> Tracer<R> {
                 continue;
             }
             count.shadow += 1;
-            if self.occluded(&Ray { o: above, d: l }, tmin, dist) {
+            if self.scene.objects.occluded(&Ray { o: above, d: l }, tmin, dist) {
                 continue;
             }
             c += m.colour.mul_elem(lc) * (m.diffuse * ndl);
@@ -227,7 +192,7 @@ impl<R: Real> Tracer<R> {
     /// The colour seen along a secondary ray.
     fn trace(&self, ray: &Ray<R>, tmin: R, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
         count.secondary += 1;
-        match self.nearest(ray, tmin) {
+        match self.scene.objects.nearest(ray, tmin) {
             Some(h) => self.shade(ray, &h, depth, weight, count),
             None => self.background,
         }

@@ -1,7 +1,7 @@
 //! The numerically hard cases, each against the naive method it replaces, so the reason for
 //! every robust formula stays visible and cannot silently regress.
 
-use raytrace::csg::Csg;
+use raytrace::geom::csg::Csg;
 use raytrace::geom::{Prim, Ray, offset_origin, sphere_roots, surface_error};
 use raytrace::math::{Real, V3};
 
@@ -352,7 +352,7 @@ fn total_internal_reflection_has_no_nan() {
     assert_eq!(robust, 0);
     assert!(naive > 20, "{naive}");
     fn scene_hit(tr: &Tracer<f32>, r: &Ray<f32>) -> (f32, V3<f32>) {
-        let h = tr.nearest(r, 0.0).expect("inside the sphere");
+        let h = tr.scene.objects.nearest(r, 0.0).expect("inside the sphere");
         (h.t, h.normal)
     }
 }

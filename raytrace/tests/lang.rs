@@ -1,11 +1,11 @@
 //! The scene language: good and bad inputs as data, with the diagnostics they must give.
 
-use raytrace::lang::parse;
+use raytrace::io::scene_lang::parse;
 use raytrace::scene::Scene;
 
 #[test]
 fn the_default_scene_file_parses() {
-    let s = parse(raytrace::scene::DEFAULT_SCENE).unwrap();
+    let s = parse(raytrace::io::DEFAULT_SCENE).unwrap();
     assert_eq!(s, Scene::default_scene());
     assert_eq!(s.objects.len(), 7);
 }
@@ -140,7 +140,7 @@ fn missing_camera_and_bad_resolution_are_refused() {
 fn transforms_scale_then_translate() {
     let src = format!("{HEAD}object m {{ sphere {{ centre 1 0 0 radius 1 scale 2 translate 0 3 0 }} }}");
     let s = parse(&src).unwrap();
-    let want = raytrace::csg::Csg::Prim(raytrace::geom::Prim::Sphere {
+    let want = raytrace::geom::csg::Csg::Prim(raytrace::geom::Prim::Sphere {
         c: raytrace::math::V3::of([2.0, 3.0, 0.0]),
         r: 2.0,
     });
@@ -169,10 +169,10 @@ proptest::proptest! {
 #[test]
 fn written_scenes_parse_back_to_the_same_scene() {
     let s = Scene::default_scene();
-    let text = raytrace::lang::write(&s);
+    let text = raytrace::io::scene_lang::write(&s);
     assert_eq!(parse(&text).unwrap(), s, "{text}");
-    let (r, _) = raytrace::random::spheres(25, 0.4, 64, 9).unwrap();
-    assert_eq!(parse(&raytrace::lang::write(&r)).unwrap(), r);
+    let (r, _) = raytrace::scene::random::spheres(25, 0.4, 64, 9).unwrap();
+    assert_eq!(parse(&raytrace::io::scene_lang::write(&r)).unwrap(), r);
 }
 
 /// Random-sphere scenes reach their target occupancy within 2 points (the generator aims for
@@ -180,12 +180,12 @@ fn written_scenes_parse_back_to_the_same_scene() {
 #[test]
 fn random_spheres_reach_their_occupancy() {
     for (count, target, seed) in [(10, 0.2, 1), (30, 0.5, 2), (50, 0.8, 3), (1, 0.3, 4)] {
-        let (scene, got) = raytrace::random::spheres(count, target, 96, seed).unwrap();
+        let (scene, got) = raytrace::scene::random::spheres(count, target, 96, seed).unwrap();
         assert_eq!(scene.objects.len(), count);
         assert!((got - target).abs() <= 0.02, "{count} spheres: {got} for {target}");
-        assert_eq!(raytrace::random::occupancy(&scene), got);
+        assert_eq!(raytrace::scene::random::occupancy(&scene), got);
     }
     for (count, target, size) in [(0, 0.5, 64), (5, 0.0, 64), (5, 1.0, 64), (5, f64::NAN, 64), (5, 0.5, 2)] {
-        assert!(raytrace::random::spheres(count, target, size, 1).is_err(), "{count} {target} {size}");
+        assert!(raytrace::scene::random::spheres(count, target, size, 1).is_err(), "{count} {target} {size}");
     }
 }

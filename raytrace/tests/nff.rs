@@ -1,7 +1,7 @@
 //! NFF: both forms parse alike, the camera follows NFF's angle convention, errors carry line and
 //! column, and NFF scenes round-trip through the scene language.
 
-use raytrace::nff::parse;
+use raytrace::io::nff::parse;
 
 const SAMPLE: &str = include_str!("../scenes/sample.nff");
 
@@ -32,7 +32,7 @@ fn the_angle_spans_the_centres_of_the_edge_pixels() {
 fn nff_files_round_trip_through_the_parser() {
     let src = "v from 1 2 9 at 0 0 0 up 0 1 0 angle 35 hither 1 resolution 64 48\nb 0.1 0.2 0.3\nl 4 5 6 0.5 0.5 0.5\nl -3 4 5 0.7 0.7 0.7\nf 1 0 0 0.7 0.3 20 0 1\ns 0 1 0 1\ns 2 0.5 -1 0.5\nf 0.8 0.8 0.8 0.9 0 0 0.5 1.3\np 4 -3 0 -3 -3 0 3 3 0 3 3 0 -3\n";
     let s = parse(src).unwrap();
-    let text = raytrace::nff::write(&s).unwrap();
+    let text = raytrace::io::nff::write(&s).unwrap();
     let again = parse(&text).unwrap();
     assert_eq!(again.objects, s.objects);
     assert_eq!(again.materials, s.materials);
@@ -44,14 +44,14 @@ fn nff_files_round_trip_through_the_parser() {
         (c.1.eye, c.1.look_at, c.1.up, c.1.width, c.1.height)
     );
     assert!((c.0.fov_deg - c.1.fov_deg).abs() < 1e-9, "the angle converts back and forth");
-    assert!(raytrace::nff::write(&raytrace::scene::Scene::default_scene()).is_err(), "CSG is refused");
+    assert!(raytrace::io::nff::write(&raytrace::scene::Scene::default_scene()).is_err(), "CSG is refused");
 }
 
 #[test]
 fn nff_scenes_round_trip_through_the_scene_language() {
     let s = parse(SAMPLE).unwrap();
-    let text = raytrace::lang::write(&s);
-    assert_eq!(raytrace::lang::parse(&text).unwrap(), s, "{text}");
+    let text = raytrace::io::scene_lang::write(&s);
+    assert_eq!(raytrace::io::scene_lang::parse(&text).unwrap(), s, "{text}");
 }
 
 #[test]

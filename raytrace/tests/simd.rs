@@ -2,9 +2,9 @@
 //! the same nearest object on every pixel (it decides by the same distances, computed bit for bit
 //! as the scalar tracer does; the MIMD phase recomputes the hit on that object).
 
-use raytrace::random;
+use raytrace::scene::random;
 use raytrace::scene::{Compiled, Scene};
-use raytrace::simd::{self, LaneReal};
+use raytrace::simd_phase::{self as simd, LaneReal};
 use raytrace::trace::{Limits, RayCount, Tracer};
 
 /// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object, and pixels that
@@ -65,7 +65,7 @@ fn spheres_scene(eye: [f64; 3], look_at: [f64; 3], spheres: &[([f64; 3], f64)], 
     for (c, r) in spheres {
         src += &format!("object m {{ sphere {{ centre {} {} {} radius {r} }} }}\n", c[0], c[1], c[2]);
     }
-    raytrace::lang::parse(&src).unwrap()
+    raytrace::io::scene_lang::parse(&src).unwrap()
 }
 
 #[test]
@@ -163,7 +163,7 @@ fn mixed_scene(seed: u64, size: usize) -> Scene {
         };
         src += &format!("object m {{ {solid} }}\n");
     }
-    raytrace::lang::parse(&src).unwrap()
+    raytrace::io::scene_lang::parse(&src).unwrap()
 }
 
 /// Pixels deferred to the MIMD phase, and pixels whose id disagrees with the scalar tracer's
@@ -223,7 +223,7 @@ fn scenes_of_every_object_kind_match_the_scalar_primary_phase_or_defer() {
              object m {{ sphere {{ centre 0 -0.5 2.5 radius 0.8 }} }}\n",
             eye[0], eye[1], eye[2], look[0], look[1], look[2]
         );
-        scenes.push(raytrace::lang::parse(&src).unwrap());
+        scenes.push(raytrace::io::scene_lang::parse(&src).unwrap());
     }
     for (i, scene) in scenes.iter().enumerate() {
         for threads in [Some(1), Some(2)] {
@@ -300,7 +300,7 @@ fn csg_trees_in_lanes_match_the_scalar_primary_phase() {
             "camera {{ eye {} {} {} look_at {} {} {} up 0 1 0 fov 70 resolution 96 80 }}\n{src}",
             eye[0], eye[1], eye[2], look[0], look[1], look[2]
         );
-        let scene = raytrace::lang::parse(&scene_src).unwrap();
+        let scene = raytrace::io::scene_lang::parse(&scene_src).unwrap();
         let tracer = Tracer::<f32>::new(&scene, Limits::default());
         let t = simd::terms(&tracer.scene);
         assert_eq!((t.solids.len(), t.bounds.len()), (objects.len() - 1 + 1, 1), "solids and bounds");
@@ -370,7 +370,8 @@ fn random_csg_trees_match_the_scalar_primary_phase() {
         for _ in 0..3 {
             src += &format!("object m {{ {} }}\n", random_tree(&mut rng, 3));
         }
-        let scene = raytrace::lang::parse(&src).unwrap_or_else(|e| panic!("seed {seed}: {e:?}\n{src}"));
+        let scene =
+            raytrace::io::scene_lang::parse(&src).unwrap_or_else(|e| panic!("seed {seed}: {e:?}\n{src}"));
         let tracer = Tracer::<f32>::new(&scene, Limits::default());
         let mut count = RayCount::default();
         hits += (0..48 * 40).filter(|&i| tracer.primary(i % 48, i / 48, &mut count).1.is_some()).count();

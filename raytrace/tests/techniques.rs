@@ -76,7 +76,7 @@ fn threads_and_tiles_do_not_change_the_image() {
 #[test]
 fn heterogeneous_matches_homogeneous_bit_for_bit() {
     for (count, occupancy, size, seed) in [(10, 0.2, 96, 1), (50, 0.8, 128, 2), (30, 0.5, 77, 3)] {
-        let (scene, _) = raytrace::random::spheres(count, occupancy, size, seed).unwrap();
+        let (scene, _) = raytrace::scene::random::spheres(count, occupancy, size, seed).unwrap();
         for (tile, threads) in [(32, Some(2)), (20, Some(1))] {
             let opts = |technique| Options { technique, tile, threads, ..Options::default() };
             let (hom, hs) = render(&scene, &opts(Technique::Homogeneous)).unwrap();
@@ -107,7 +107,7 @@ fn heterogeneous_matches_homogeneous_bit_for_bit() {
 #[test]
 fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
     // The NFF sample: a polygon, a sphere, a cone and a truncated cone (CSG).
-    let mut nff = raytrace::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    let mut nff = raytrace::io::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
     nff.camera.width = 96;
     nff.camera.height = 72;
     let mut scenes = vec![small(), nff];
@@ -142,7 +142,7 @@ fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
 /// same image, bit for bit.
 #[test]
 fn every_experiment_scene_gives_the_same_image_with_every_technique() {
-    use raytrace::experiment::{Plan, Which, check_images};
+    use raytrace::study::experiment::{Plan, Which, check_images};
     let plan = Plan::paper();
     let (checked, mismatches) = check_images(&plan, &[Which::Size]).unwrap();
     assert_eq!(checked, 60);
@@ -159,12 +159,12 @@ fn every_experiment_scene_gives_the_same_image_with_every_technique() {
 #[test]
 fn deferred_pixels_are_traced_in_full() {
     let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
-    for i in 1..=raytrace::simd::MAX_LEAVES {
+    for i in 1..=raytrace::simd_phase::MAX_LEAVES {
         chain =
             format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
     }
-    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::scene::DEFAULT_SCENE);
-    let mut scene = raytrace::lang::parse(&src).unwrap();
+    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::io::DEFAULT_SCENE);
+    let mut scene = raytrace::io::scene_lang::parse(&src).unwrap();
     scene.camera.width = 120;
     scene.camera.height = 90;
     let opts = |technique| Options { technique, tile: 16, threads: Some(2), ..Options::default() };
@@ -190,10 +190,10 @@ fn deferred_pixels_are_traced_in_full() {
 #[test]
 fn f64_techniques_give_the_reference_image() {
     use raytrace::render::Precision;
-    let mut nff = raytrace::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    let mut nff = raytrace::io::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
     nff.camera.width = 80;
     nff.camera.height = 60;
-    let (spheres, _) = raytrace::random::spheres(20, 0.5, 72, 3).unwrap();
+    let (spheres, _) = raytrace::scene::random::spheres(20, 0.5, 72, 3).unwrap();
     for (i, scene) in [small(), nff, spheres].iter().enumerate() {
         let opts = |technique| Options {
             technique,
@@ -203,12 +203,12 @@ fn f64_techniques_give_the_reference_image() {
             ..Options::default()
         };
         let (reference, rs) = render(scene, &opts(Technique::Reference)).unwrap();
-        assert_eq!(rs.precision, "f64");
+        assert_eq!(rs.precision, Precision::F64);
         let rgb = |f: &Frame| f.rgb.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
         for technique in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
             let (f, st) = render(scene, &opts(technique)).unwrap();
             let what = format!("scene {i}, {} in f64", technique.name());
-            assert_eq!(st.precision, "f64", "{what}");
+            assert_eq!(st.precision, Precision::F64, "{what}");
             assert_eq!(f.ids, reference.ids, "{what}");
             assert_eq!(rgb(&f), rgb(&reference), "{what}");
             assert_eq!(st.rays, rs.rays, "{what}");
@@ -226,10 +226,10 @@ fn f64_techniques_give_the_reference_image() {
 /// classified otherwise), at a PSNR of at least 50 dB in linear colour.
 #[test]
 fn f32_lanes_on_the_papers_scenes_are_within_the_bar() {
-    use raytrace::accuracy::errors;
     use raytrace::scene::Compiled;
+    use raytrace::study::accuracy::errors;
     for (count, occupancy, size, seed) in [(50, 0.5, 384, 1), (10, 0.8, 192, 2)] {
-        let (scene, _) = raytrace::random::spheres(count, occupancy, size, seed).unwrap();
+        let (scene, _) = raytrace::scene::random::spheres(count, occupancy, size, seed).unwrap();
         let (reference, _) =
             render(&scene, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
         let f64_scene = Compiled::<f64>::new(&scene);

@@ -1,6 +1,6 @@
 //! The SIMD phase's kernel written by hand with `wide`, shared by the benches.
 
-use raytrace::simd::SphereTerms;
+use raytrace::simd_phase::SphereTerms;
 use raytrace::trace::Tracer;
 
 #[cfg(target_feature = "avx512f")]

@@ -2,8 +2,8 @@
 //! position, scaled together until the fraction of pixels whose primary ray hits a sphere (the
 //! occupancy) is the one asked for.
 
-use crate::csg::Csg;
 use crate::geom::Prim;
+use crate::geom::csg::Csg;
 use crate::math::V3;
 use crate::scene::{Camera, Light, Material, Object, Scene};
 use crate::trace::{Limits, RayCount, Tracer};
@@ -29,8 +29,8 @@ impl Rng {
 pub fn occupancy(scene: &Scene) -> f64 {
     // The SIMD phase gives the scalar tracer's ids bit for bit, an order of magnitude sooner.
     let compiled = crate::scene::Compiled::<f32>::new(scene);
-    if let Ok(p) = crate::simd::primary(&compiled, None, 32)
-        && !p.ids.as_slice().contains(&crate::simd::DEFER)
+    if let Ok(p) = crate::simd_phase::primary(&compiled, None, 32)
+        && !p.ids.as_slice().contains(&crate::simd_phase::DEFER)
     {
         return p.ids.as_slice().iter().filter(|&&i| i >= 0).count() as f64 / p.ids.as_slice().len() as f64;
     }

@@ -8,7 +8,8 @@
 //! exit) vanishes the same way in every operation. The subtracted operand's normals are flipped
 //! where it bounds the result.
 
-use crate::geom::{Prim, Ray, Span};
+use super::polygon::polygon_hit;
+use super::{Prim, Ray, Span};
 use crate::math::{Affine, Real, V3};
 
 /// A CSG tree over primitives.
@@ -206,44 +207,6 @@ fn larger<R: Real>(a: R, b: R) -> R {
 fn nan_affine<R: Real>() -> Affine<R> {
     let n = R::of(f64::NAN);
     Affine { m: [[n; 3]; 3], t: V3::splat(n) }
-}
-
-/// Where the ray crosses a planar polygon, by the crossing-number test in the plane's best 2-D
-/// projection (any simple polygon, convex or not).
-pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>) -> Option<R> {
-    let dn = n.dot(ray.d);
-    if dn == R::ZERO || verts.len() < 3 {
-        return None;
-    }
-    let t = n.dot(verts[0] - ray.o) / dn;
-    if !t.is_finite() {
-        return None;
-    }
-    let p = ray.o + ray.d * t;
-    let (ax, ay) = projection_axes(n);
-    let (px, py) = (p.get(ax), p.get(ay));
-    let mut inside = false;
-    let mut j = verts.len() - 1;
-    for i in 0..verts.len() {
-        let (xi, yi, xj, yj) = (verts[i].get(ax), verts[i].get(ay), verts[j].get(ax), verts[j].get(ay));
-        if (yi > py) != (yj > py) && px < (xj - xi) * (py - yi) / (yj - yi) + xi {
-            inside = !inside;
-        }
-        j = i;
-    }
-    inside.then_some(t)
-}
-
-/// The two axes a polygon with normal `n` is projected on for its inside test: the normal's
-/// largest one dropped.
-pub fn projection_axes<R: Real>(n: V3<R>) -> (usize, usize) {
-    if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
-        (1, 2)
-    } else if n.y.abs() >= n.z.abs() {
-        (0, 2)
-    } else {
-        (0, 1)
-    }
 }
 
 /// The first boundary of a span beyond `tmin`.

@@ -12,9 +12,10 @@
 //! - `s`: sphere; `c`: cylinder or (truncated) cone, rendered capped (as a solid); `p`: polygon;
 //!   `pp`: polygon patch, rendered flat (its vertex normals are read and not used).
 
-use crate::csg::Csg;
 use crate::geom::Prim;
-use crate::lang::{Diagnostic, newell_normal};
+use crate::geom::csg::Csg;
+use crate::geom::polygon::newell_normal;
+use crate::io::Diagnostic;
 use crate::math::{Affine, V3};
 use crate::scene::{Camera, Light, Material, Object, Scene};
 

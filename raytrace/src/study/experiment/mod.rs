@@ -14,12 +14,15 @@
 //! technique's time it saves (the paper's percentages); where an experiment averages over
 //! scenes, it averages the median times first and takes the advantage of the averages.
 
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
+mod report;
 
-use crate::chart::{Chart, Series};
+pub use report::*;
+
+use std::collections::BTreeMap;
+
 use crate::render::{Frame, Options, Technique, render};
 use crate::scene::Scene;
+use crate::study::{Progress, median};
 use crate::trace::Limits;
 
 /// One of the experiments.
@@ -265,9 +268,6 @@ pub struct Outcome {
     pub checked: usize,
 }
 
-/// Progress as a run goes: renders done, renders in all, and what is happening.
-pub type Progress<'a> = &'a mut dyn FnMut(usize, usize, &str);
-
 /// Runs the experiments of `which` under `plan`.
 ///
 /// # Errors
@@ -311,7 +311,12 @@ fn run_rounds(plan: &Plan, which: &[Which], reps: usize, progress: Progress<'_>)
                 total,
                 &format!("scene {}x{}, {} spheres, {:.0}%", c.size, c.size, c.count, 100.0 * target),
             );
-            v.insert(crate::random::spheres(c.count, target, c.size, plan.scene_seed(c.count, c.occ))?);
+            v.insert(crate::scene::random::spheres(
+                c.count,
+                target,
+                c.size,
+                plan.scene_seed(c.count, c.occ),
+            )?);
         }
     }
     let opts = |c: &Config, technique| Options {
@@ -395,18 +400,6 @@ pub fn differing_pixels(a: &Frame, b: &Frame) -> usize {
                 || a.depth[i].to_bits() != b.depth[i].to_bits()
         })
         .count()
-}
-
-/// The median of some values (the mean of the middle two for an even count).
-pub fn median(xs: &[f64]) -> f64 {
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    match n {
-        0 => f64::NAN,
-        _ if n % 2 == 1 => v[n / 2],
-        _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
 }
 
 /// The medians of one setting and technique.
@@ -542,200 +535,6 @@ impl Row {
     /// Technique `t`'s advantage over the baseline, percent.
     pub fn advantage(&self, t: usize) -> f64 {
         100.0 * (1.0 - self.total_ms[t] / self.total_ms[0])
-    }
-}
-
-/// Every timed render, one per line.
-pub fn runs_csv(o: &Outcome) -> String {
-    let mut s = String::from(
-        "size,objects,occupancy_target,occupancy,tile,technique,rep,total_ms,primary_ms,secondary_ms,tiles,degenerate_tiles\n",
-    );
-    for m in &o.runs {
-        let c = m.config;
-        let _ = writeln!(
-            s,
-            "{},{},{},{:.4},{},{},{},{:.3},{:.3},{:.3},{},{}",
-            c.size,
-            c.count,
-            o.plan.occupancies[c.occ],
-            m.occupancy,
-            c.tile,
-            m.technique.name(),
-            m.rep,
-            m.total_ms,
-            m.primary_ms,
-            m.secondary_ms,
-            m.tiles,
-            m.degenerate
-        );
-    }
-    s
-}
-
-/// Each experiment's rows: x, every technique's time, and the advantages.
-pub fn summary_csv(o: &Outcome) -> String {
-    let names: Vec<&str> = o.plan.techniques.iter().map(|t| t.name()).collect();
-    let mut s = String::from("experiment,x,settings,degenerate_fraction");
-    for n in &names {
-        let _ = write!(s, ",{n}_ms,{n}_primary_ms,{n}_secondary_ms");
-    }
-    for n in &names[1..] {
-        let _ = write!(s, ",{n}_advantage_pct,{n}_wins");
-    }
-    s.push('\n');
-    for &w in &o.which {
-        for r in o.rows(w) {
-            let _ = write!(s, "{},{},{},{:.4}", w.name(), r.x, r.settings, r.degenerate);
-            for t in 0..names.len() {
-                let _ = write!(s, ",{:.3},{:.3},{:.3}", r.total_ms[t], r.primary_ms[t], r.secondary_ms[t]);
-            }
-            for t in 1..names.len() {
-                let _ = write!(s, ",{:.2},{}", r.advantage(t), r.wins[t - 1]);
-            }
-            s.push('\n');
-        }
-    }
-    s
-}
-
-/// The report: a table per experiment with the paper's advantages beside ours.
-pub fn markdown(o: &Outcome, machine: &str, charts: &[(Which, String)]) -> String {
-    let p = &o.plan;
-    let names: Vec<&str> = p.techniques.iter().map(|t| t.name()).collect();
-    let hetero = p.techniques.iter().position(|&t| t == Technique::Heterogeneous);
-    let mut s = String::new();
-    let _ = writeln!(s, "# The paper's experiments, reproduced\n");
-    let _ = writeln!(
-        s,
-        "{machine}; {} timed repetitions of every render after a warm-up, medians; times in ms, wall \
-         clock of the whole render (primary and secondary phases); advantage = 1 - T / T(homogeneous), \
-         from the times averaged over the settings of each row.\n",
-        p.reps
-    );
-    if o.mismatches.is_empty() {
-        let _ = writeln!(
-            s,
-            "Every technique gave the homogeneous technique's image, bit for bit, on all {} settings.\n",
-            o.checked
-        );
-    } else {
-        let _ = writeln!(s, "**Images differing from the homogeneous technique's:**\n");
-        for m in &o.mismatches {
-            let c = m.config;
-            let _ = writeln!(
-                s,
-                "- {} at {}x{}, {} spheres, occupancy {}, tile {}: {} pixels",
-                m.technique.name(),
-                c.size,
-                c.size,
-                c.count,
-                p.occupancies[c.occ],
-                c.tile,
-                m.pixels
-            );
-        }
-        s.push('\n');
-    }
-    for &w in &o.which {
-        let rows = o.rows(w);
-        let occs: Vec<String> = p.occupancies.iter().map(|o| format!("{:.0}%", 100.0 * o)).collect();
-        let counts: Vec<String> = p.counts.iter().map(ToString::to_string).collect();
-        let tcounts: Vec<String> = p.tile_counts.iter().map(ToString::to_string).collect();
-        let what = match w {
-            Which::Objects => format!(
-                "## Objects (the paper's figure 1)\n\n{0}x{0} images, {1}x{1} tiles, each row averaged over occupancies {2}.",
-                p.size,
-                p.tile,
-                occs.join(", ")
-            ),
-            Which::Occupancy => format!(
-                "## Occupied area (figure 2)\n\n{0}x{0} images, {1}x{1} tiles, each row averaged over {2} spheres.",
-                p.size,
-                p.tile,
-                counts.join(", ")
-            ),
-            Which::Size => format!(
-                "## Image size (figure 3)\n\n{0}x{0} tiles, each row averaged over {1} spheres at occupancies {2}.",
-                p.tile,
-                counts.join(", "),
-                occs.join(", ")
-            ),
-            Which::Tiles => format!(
-                "## Tile size (not in the paper, which fixed 32x32)\n\n{0}x{0} images, each row averaged over {1} spheres at occupancies {2}.",
-                p.size,
-                tcounts.join(", "),
-                occs.join(", ")
-            ),
-        };
-        let _ = writeln!(s, "{what}\n");
-        let _ = write!(s, "| {} | degenerate tiles |", w.x_label());
-        for n in &names {
-            let _ = write!(s, " {n} |");
-        }
-        if hetero.is_some() {
-            let _ = write!(s, " SIMD phase |");
-        }
-        for n in &names[1..] {
-            let _ = write!(s, " advantage, {n} |");
-        }
-        let _ = writeln!(s, " paper (heterogeneous) |");
-        let _ = writeln!(s, "|---:|---:|{}", "---:|".repeat(2 * names.len() + usize::from(hetero.is_some())));
-        let paper = w.paper();
-        for r in &rows {
-            let _ = write!(s, "| {} | {:.0}% |", r.x, 100.0 * r.degenerate);
-            for t in 0..names.len() {
-                let _ = write!(s, " {:.2} |", r.total_ms[t]);
-            }
-            if let Some(h) = hetero {
-                let _ = write!(s, " {:.2} |", r.primary_ms[h]);
-            }
-            for t in 1..names.len() {
-                let _ = write!(s, " {:.0}% ({}/{} won) |", r.advantage(t), r.wins[t - 1], r.settings);
-            }
-            match paper.iter().find(|(x, _)| *x == r.x) {
-                Some((_, a)) => {
-                    let _ = writeln!(s, " {a:.0}% |");
-                }
-                None => {
-                    let _ = writeln!(s, " |");
-                }
-            }
-        }
-        if let Some((_, file)) = charts.iter().find(|(c, _)| *c == w) {
-            let _ = writeln!(s, "\n![{}]({file})", w.name());
-        }
-        s.push('\n');
-    }
-    s
-}
-
-/// One experiment's chart: each technique's time on the left; on the right, the advantage of
-/// every other technique with the paper's figures dashed.
-pub fn chart(o: &Outcome, w: Which) -> Chart {
-    let rows = o.rows(w);
-    let names: Vec<&str> = o.plan.techniques.iter().map(|t| t.name()).collect();
-    let line = |name: String, colour, f: &dyn Fn(&Row) -> f64| Series {
-        name,
-        colour,
-        points: rows.iter().map(|r| (r.x, f(r))).collect(),
-        dashed: false,
-    };
-    let times = (0..names.len()).map(|t| line(names[t].to_string(), t, &|r| r.total_ms[t])).collect();
-    let mut adv: Vec<Series> =
-        (1..names.len()).map(|t| line(format!("{}, ours", names[t]), t, &|r| r.advantage(t))).collect();
-    if !w.paper().is_empty() {
-        adv.push(Series {
-            name: "heterogeneous, paper".into(),
-            points: w.paper().to_vec(),
-            dashed: true,
-            colour: 3,
-        });
-    }
-    Chart {
-        title: format!("{}: time and advantage over the homogeneous technique", w.name()),
-        x_label: w.x_label().into(),
-        left: ("time (ms)".into(), times),
-        right: ("advantage (%)".into(), adv),
     }
 }
 

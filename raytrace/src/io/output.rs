@@ -100,7 +100,7 @@ fn npy(descr: &str, shape: (usize, usize), data: &[u8]) -> Vec<u8> {
 
 /// The object ids as an int32 `.npy` of shape (height, width); -1 where nothing is hit.
 pub fn ids_npy(frame: &Frame) -> Vec<u8> {
-    let data: Vec<u8> = frame.ids.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let data: Vec<u8> = frame.ids.iter().flat_map(|v| v.lane().to_le_bytes()).collect();
     npy("<i4", (frame.height, frame.width), &data)
 }
 
@@ -121,7 +121,7 @@ mod tests {
             width: 3,
             height: 2,
             rgb: vec![[0.0; 3]; 6],
-            ids: vec![-1, 0, 1, 2, 3, 4],
+            ids: [-1, 0, 1, 2, 3, 4].map(crate::scene::ObjectId::from_lane).to_vec(),
             depth: vec![1.5; 6],
         };
         let b = ids_npy(&frame);

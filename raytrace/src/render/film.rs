@@ -1,0 +1,207 @@
+//! The film: the frame a render writes (linear RGB, object ids, depths), the image's tiles, and
+//! views of one tile each that workers write into in place.
+
+use crate::math::{Real, V3};
+use crate::scene::{ObjectId, Scene};
+
+/// A rendered image and its per-pixel outputs.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Linear RGB, row-major from the top-left.
+    pub rgb: Vec<[f32; 3]>,
+    /// Object id of each primary ray's first hit ([`ObjectId::NONE`] for none).
+    pub ids: Vec<ObjectId>,
+    /// Distance to each primary ray's first hit along its unit direction, +inf for none.
+    pub depth: Vec<f32>,
+}
+
+impl Frame {
+    /// A frame of background pixels that no ray hit, the size of the scene's image.
+    pub fn background(scene: &Scene) -> Frame {
+        let (w, h) = (scene.camera.width, scene.camera.height);
+        let b = scene.background.map(|c| c as f32);
+        Frame {
+            width: w,
+            height: h,
+            rgb: vec![b; w * h],
+            ids: vec![ObjectId::NONE; w * h],
+            depth: vec![f32::INFINITY; w * h],
+        }
+    }
+
+    /// The fraction of pixels whose primary ray hits an object.
+    pub fn occupancy(&self) -> f64 {
+        self.ids.iter().filter(|i| i.is_object()).count() as f64 / self.ids.len() as f64
+    }
+
+    /// Views of every tile of `tiles` (which must be this frame's), in tile order, each writing
+    /// its own pixels in place.
+    ///
+    /// # Panics
+    /// When `tiles` is not of this frame's size.
+    pub fn tile_views(&mut self, tiles: &Tiles) -> Vec<TileView<'_>> {
+        assert_eq!((tiles.width, tiles.height), (self.width, self.height), "the tiles are not the frame's");
+        let (across, side, w) = (tiles.across(), tiles.side, self.width);
+        let mut views: Vec<TileView<'_>> =
+            (0..tiles.count()).map(|i| TileView::empty(tiles.rect(i))).collect();
+        let rows = self.rgb.chunks_mut(w).zip(self.ids.chunks_mut(w)).zip(self.depth.chunks_mut(w));
+        for (y, ((mut rgb, mut ids), mut depth)) in rows.enumerate() {
+            for tx in 0..across {
+                let n = side.min(rgb.len());
+                let (a, r) = std::mem::take(&mut rgb).split_at_mut(n);
+                let (b, i) = std::mem::take(&mut ids).split_at_mut(n);
+                let (c, d) = std::mem::take(&mut depth).split_at_mut(n);
+                (rgb, ids, depth) = (r, i, d);
+                let v = &mut views[(y / side) * across + tx];
+                v.rgb.push(a);
+                v.ids.push(b);
+                v.depth.push(c);
+            }
+        }
+        views
+    }
+}
+
+/// The `side` x `side` tiles of a `width` x `height` image, row by row (the last column and row
+/// may be narrower).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tiles {
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Tile side (at least 1).
+    pub side: usize,
+}
+
+/// A rectangle of pixels: top-left corner and size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rect {
+    /// Left column.
+    pub x0: usize,
+    /// Top row.
+    pub y0: usize,
+    /// Width.
+    pub w: usize,
+    /// Height.
+    pub h: usize,
+}
+
+impl Rect {
+    /// The pixels, row by row.
+    pub fn pixels(self) -> impl Iterator<Item = (usize, usize)> {
+        (self.y0..self.y0 + self.h).flat_map(move |y| (self.x0..self.x0 + self.w).map(move |x| (x, y)))
+    }
+}
+
+impl Tiles {
+    /// The tiles of a `width` x `height` image; a side of 0 is taken as 1.
+    pub fn new(width: usize, height: usize, side: usize) -> Tiles {
+        Tiles { width, height, side: side.max(1) }
+    }
+
+    /// Tiles across.
+    pub fn across(&self) -> usize {
+        self.width.div_ceil(self.side)
+    }
+
+    /// Tiles down.
+    pub fn down(&self) -> usize {
+        self.height.div_ceil(self.side)
+    }
+
+    /// How many tiles there are.
+    pub fn count(&self) -> usize {
+        self.across() * self.down()
+    }
+
+    /// Tile `i`'s pixels (row-major tile order).
+    pub fn rect(&self, i: usize) -> Rect {
+        let (x0, y0) = ((i % self.across()) * self.side, (i / self.across()) * self.side);
+        Rect { x0, y0, w: self.side.min(self.width - x0), h: self.side.min(self.height - y0) }
+    }
+}
+
+/// One tile's pixels of a [`Frame`], written in place by the worker that owns the tile.
+#[derive(Debug)]
+pub struct TileView<'a> {
+    /// Which pixels.
+    pub rect: Rect,
+    rgb: Vec<&'a mut [[f32; 3]]>,
+    ids: Vec<&'a mut [ObjectId]>,
+    depth: Vec<&'a mut [f32]>,
+}
+
+impl<'a> TileView<'a> {
+    fn empty(rect: Rect) -> TileView<'a> {
+        TileView {
+            rect,
+            rgb: Vec::with_capacity(rect.h),
+            ids: Vec::with_capacity(rect.h),
+            depth: Vec::with_capacity(rect.h),
+        }
+    }
+
+    /// Sets pixel `(x, y)` (image coordinates, inside the tile): its colour (rounded to f32) and
+    /// its primary ray's first hit, object and distance, if any.
+    #[inline]
+    pub fn set<R: Real>(&mut self, (x, y): (usize, usize), colour: V3<R>, hit: Option<(usize, R)>) {
+        let (i, j) = (y - self.rect.y0, x - self.rect.x0);
+        self.rgb[i][j] = [colour.x.f64() as f32, colour.y.f64() as f32, colour.z.f64() as f32];
+        if let Some((object, t)) = hit {
+            self.ids[i][j] = ObjectId::object(object);
+            self.depth[i][j] = t.f64() as f32;
+        }
+    }
+
+    /// Whether no primary ray in the tile hit an object (so far).
+    pub fn degenerate(&self) -> bool {
+        self.ids.iter().all(|row| row.iter().all(|id| !id.is_object()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pixel belongs to exactly one tile, whatever the side (sides that divide the image,
+    /// that do not, and that exceed it), and a view writes only its own pixels.
+    #[test]
+    fn tiles_cover_the_image_once() {
+        for (w, h, side) in [(7, 5, 2), (8, 8, 4), (3, 9, 10), (1, 1, 1), (33, 17, 32)] {
+            let tiles = Tiles::new(w, h, side);
+            let mut owner = vec![usize::MAX; w * h];
+            for i in 0..tiles.count() {
+                for (x, y) in tiles.rect(i).pixels() {
+                    assert_eq!(owner[y * w + x], usize::MAX, "{w}x{h}/{side}: ({x}, {y}) twice");
+                    owner[y * w + x] = i;
+                }
+            }
+            assert!(owner.iter().all(|&o| o != usize::MAX), "{w}x{h}/{side}: a pixel in no tile");
+            let mut frame = Frame {
+                width: w,
+                height: h,
+                rgb: vec![[0.0; 3]; w * h],
+                ids: vec![ObjectId::NONE; w * h],
+                depth: vec![f32::INFINITY; w * h],
+            };
+            for (i, mut v) in frame.tile_views(&tiles).into_iter().enumerate() {
+                assert_eq!(v.rect, tiles.rect(i));
+                for (x, y) in v.rect.pixels() {
+                    v.set((x, y), V3::new(i as f32, 0.0, 0.0), Some((i, 1.0f32)));
+                }
+            }
+            for (p, &o) in owner.iter().enumerate() {
+                assert_eq!(
+                    (frame.rgb[p][0], frame.ids[p]),
+                    (o as f32, ObjectId::object(o)),
+                    "{w}x{h}/{side}: pixel {p}"
+                );
+            }
+        }
+    }
+}

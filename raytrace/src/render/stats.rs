@@ -1,0 +1,42 @@
+//! What a render measured.
+
+use super::{Precision, Technique};
+use crate::trace::RayCount;
+
+/// What a render measured.
+#[derive(Clone, Debug)]
+pub struct Stats {
+    /// The technique.
+    pub technique: Technique,
+    /// Its precision (the reference's is f64).
+    pub precision: Precision,
+    /// Threads used.
+    pub threads: usize,
+    /// Objects in the scene.
+    pub objects: usize,
+    /// Fraction of pixels whose primary ray hits an object.
+    pub occupancy: f64,
+    /// Tiles in the image.
+    pub tiles_total: usize,
+    /// Tiles where no primary ray hits.
+    pub tiles_degenerate: usize,
+    /// Wall time of the whole render, ms.
+    pub time_total_ms: f64,
+    /// Time in the primary phase (primary rays and their nearest hits), ms, summed over the
+    /// workers and divided by the thread count (so that primary + secondary is about the
+    /// wall time when the workers are busy).
+    pub time_primary_ms: f64,
+    /// Time in the secondary phase (shading, shadow rays, reflection and refraction), ms, on
+    /// the same scale.
+    pub time_secondary_ms: f64,
+    /// Rays traced.
+    pub rays: RayCount,
+    /// Bytes per pixel the primary phase hands to the secondary phase through memory: 4 for
+    /// the heterogeneous technique (an object id; the direction follows from the pixel and the
+    /// hit is recomputed for that one object), where the paper stored direction, id and t
+    /// ([`PAPER_HANDOFF_BYTES`]); 0 for the others, which keep each tile's hits in the worker.
+    pub handoff_bytes_per_pixel: usize,
+}
+
+/// The paper's hand-off per primary ray: the direction (three floats), the object id and t.
+pub const PAPER_HANDOFF_BYTES: usize = 3 * 4 + 4 + 4;

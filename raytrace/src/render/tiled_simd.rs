@@ -1,0 +1,48 @@
+//! The tiled-simd technique, SIMD inside MIMD as SPMD renderers do today: each worker runs the
+//! SIMD phase's kernel on its own tile, then shades it.
+
+use std::time::Instant;
+
+use super::mimd::{TileDone, ms, over_tiles, shade_from_ids};
+use super::{Frame, Options, Rendered, Tiles};
+use crate::scene::{ObjectId, Scene};
+use crate::simd_phase::{self, LaneReal};
+use crate::trace::{RayCount, Tracer};
+
+/// Renders on the current pool.
+pub(super) fn render<R: LaneReal>(
+    scene: &Scene,
+    opts: &Options,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Rendered, String> {
+    let tracer = Tracer::<R>::new(scene, opts.limits);
+    let terms = simd_phase::terms(&tracer.scene);
+    let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
+    let mut frame = Frame::background(scene);
+    let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
+        let mut count = RayCount::default();
+        let r = view.rect;
+        let t0 = Instant::now();
+        let ids = simd_phase::primary_tile(&tracer.scene, &terms, (r.x0, r.y0), (r.w, r.h))
+            .map_err(|e| format!("SIMD phase: {e}"))?;
+        let ids = ids.as_slice();
+        let t1 = Instant::now();
+        shade_from_ids(
+            &tracer,
+            view,
+            |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]),
+            &mut count,
+        );
+        count.primary = (r.w * r.h) as u64;
+        let degenerate = view.degenerate();
+        Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
+    })?;
+    Ok(Rendered {
+        frame,
+        rays: totals.rays,
+        tiles_total: tiles.count(),
+        tiles_degenerate: totals.degenerate,
+        primary_ms: totals.primary_ms,
+        secondary_ms: totals.secondary_ms,
+    })
+}

@@ -1,0 +1,84 @@
+//! A scene's geometry and camera in the precision a technique runs in, rounded once from f64.
+
+use crate::aggregate::Aggregate;
+use crate::geom::Prim;
+use crate::geom::csg::Csg;
+use crate::math::{Real, V3};
+use crate::scene::Scene;
+
+/// A scene's geometry and camera in the precision `R`.
+#[derive(Clone, Debug)]
+pub struct Compiled<R> {
+    /// The objects, as every ray reaches them.
+    pub objects: Aggregate<R>,
+    /// Camera basis: eye, and the vectors from the image centre to its right and top edges
+    /// (scaled by the field of view), and the forward direction.
+    pub eye: V3<R>,
+    /// Right half-extent of the image plane at distance 1.
+    pub right: V3<R>,
+    /// Up half-extent of the image plane at distance 1.
+    pub up: V3<R>,
+    /// Unit forward direction.
+    pub forward: V3<R>,
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+}
+
+fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
+    let p = |p: &Prim<f64>| match *p {
+        Prim::Sphere { c, r } => Prim::Sphere { c: V3::of(c.to_f64()), r: R::of(r) },
+        Prim::Plane { n, k } => Prim::Plane { n: V3::of(n.to_f64()), k: R::of(k) },
+        Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: V3::of(lo.to_f64()), hi: V3::of(hi.to_f64()) },
+        Prim::Cylinder => Prim::Cylinder,
+        Prim::Cone => Prim::Cone,
+    };
+    match c {
+        Csg::Prim(x) => Csg::Prim(p(x)),
+        Csg::Union(a, b) => Csg::Union(Box::new(convert(a)), Box::new(convert(b))),
+        Csg::Intersection(a, b) => Csg::Intersection(Box::new(convert(a)), Box::new(convert(b))),
+        Csg::Difference(a, b) => Csg::Difference(Box::new(convert(a)), Box::new(convert(b))),
+        Csg::Polygon { verts, n } => {
+            Csg::Polygon { verts: verts.iter().map(|v| V3::of(v.to_f64())).collect(), n: V3::of(n.to_f64()) }
+        }
+        Csg::Transform { solid, to_local, to_world } => Csg::Transform {
+            solid: Box::new(convert(solid)),
+            to_local: to_local.convert(),
+            to_world: to_world.convert(),
+        },
+    }
+}
+
+impl<R: Real> Compiled<R> {
+    /// Converts the scene's geometry and camera (computed in f64, then rounded once).
+    pub fn new(scene: &Scene) -> Compiled<R> {
+        let c = &scene.camera;
+        let eye = V3::<f64>::of(c.eye);
+        let forward = (V3::<f64>::of(c.look_at) - eye).normalize();
+        let right = forward.cross(V3::of(c.up)).normalize();
+        let up = right.cross(forward);
+        let half_h = (c.fov_deg.to_radians() * 0.5).tan();
+        let half_w = half_h * c.width as f64 / c.height as f64;
+        Compiled {
+            objects: Aggregate::new(scene.objects.iter().map(|o| convert(&o.solid)).collect()),
+            eye: V3::of(eye.to_f64()),
+            right: V3::of((right * half_w).to_f64()),
+            up: V3::of((up * half_h).to_f64()),
+            forward: V3::of(forward.to_f64()),
+            width: c.width,
+            height: c.height,
+        }
+    }
+
+    /// The unit direction of the primary ray through the centre of pixel `(px, py)` (row 0 at
+    /// the top).
+    #[inline]
+    pub fn primary_dir(&self, px: usize, py: usize) -> V3<R> {
+        // Multiplications by the reciprocal extents (not divisions), which the SIMD phase's
+        // lanes repeat exactly and cheaply.
+        let u = R::of((2.0 * (px as f64 + 0.5)) * (1.0 / self.width as f64) - 1.0);
+        let v = R::of(1.0 - (2.0 * (py as f64 + 0.5)) * (1.0 / self.height as f64));
+        (self.forward + self.right * u + self.up * v).normalize()
+    }
+}

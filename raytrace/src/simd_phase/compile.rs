@@ -1,0 +1,182 @@
+//! The scene compiled into the kernels' terms: plain spheres, planes and polygons directly,
+//! boxes, placed primitives and CSG trees of up to [`MAX_LEAVES`] primitives as postfix programs
+//! over their primitives' spans, and everything else as a conservative bound.
+
+use super::LaneReal;
+use super::terms::*;
+use crate::geom::Prim;
+use crate::geom::bounds::bounding_box;
+use crate::geom::csg::Csg;
+use crate::math::{Real, V3};
+use crate::scene::Compiled;
+
+/// A scene's objects as the kernels read them.
+pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
+    let eye = scene.eye;
+    let mut t = Terms::default();
+    for (i, solid) in scene.objects.solids().iter().enumerate() {
+        let id = i as i32;
+        match solid.as_prim() {
+            Some(&Prim::Sphere { c, r }) => t.spheres.push(SphereTerms { id, ..sphere_terms_at(eye, c, r) }),
+            Some(&Prim::Plane { n, k }) => {
+                t.planes.push(PlaneTerms { n: R::v3(n), dist: k - n.dot(eye), id })
+            }
+            _ if let Csg::Polygon { verts, n } = solid => {
+                // One with fewer than three vertices is never hit: no terms at all.
+                if verts.len() >= 3 {
+                    let (ax, ay) = crate::geom::polygon::projection_axes(*n);
+                    let unit = |a: usize| {
+                        let e = |k: usize| if a == k { R::ONE } else { R::ZERO };
+                        R::v3(V3::new(e(0), e(1), e(2)))
+                    };
+                    let first = t.edges.len();
+                    for i in 0..verts.len() {
+                        let j = if i == 0 { verts.len() - 1 } else { i - 1 };
+                        let (vi, vj) = (verts[i], verts[j]);
+                        t.edges.push(EdgeTerms {
+                            xi: vi.get(ax),
+                            yi: vi.get(ay),
+                            xj: vj.get(ax),
+                            yj: vj.get(ay),
+                        });
+                    }
+                    t.polygons.push(PolygonTerms {
+                        n: R::v3(*n),
+                        num: n.dot(verts[0] - eye),
+                        ex: unit(ax),
+                        ey: unit(ay),
+                        first,
+                        end: t.edges.len(),
+                        id,
+                    });
+                }
+            }
+            _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {
+                let (first_leaf, first_op) = (t.leaves.len(), t.ops.len());
+                program(solid, eye, &mut t, first_leaf, 0);
+                t.solids.push(SolidTerms {
+                    first_leaf,
+                    end_leaf: t.leaves.len(),
+                    first_op,
+                    end_op: t.ops.len(),
+                    single: t.leaves.len() - first_leaf == 1,
+                    id,
+                });
+            }
+            _ => t.bounds.push(match bounding_box(solid) {
+                Some((lo, hi)) => {
+                    // Grown by 1e-4 of the box's size and distance from the eye: the rounding
+                    // of the scalar hit distance and of the kernel's slab distances is a few
+                    // ulps (1e-7) of those.
+                    let scale = (hi - lo).max_abs() + (lo - eye).max_abs().max((hi - eye).max_abs());
+                    let pad = V3::splat(R::of(1e-4) * scale + R::of(1e-6));
+                    BoundTerms { lo: R::v3(lo - pad - eye), hi: R::v3(hi + pad - eye) }
+                }
+                None => BoundTerms { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)) },
+            }),
+        }
+    }
+    t
+}
+
+/// A sphere's terms for rays from `o` (`geom::sphere_roots`' per-ray values that depend on the
+/// origin only).
+fn sphere_terms_at<R: LaneReal>(o: V3<R>, c: V3<R>, r: R) -> SphereTerms<R> {
+    let f = o - c;
+    let fl = f.length();
+    SphereTerms { f: R::v3(f), r2: r * r, cc: (fl - r) * (fl + r), id: -1 }
+}
+
+/// The primitives of a solid the kernel can run (primitives, each under at most one transform,
+/// combined by CSG; polygons inside count and change nothing), or `None`.
+fn leaf_count<R: Real>(c: &Csg<R>) -> Option<usize> {
+    match c {
+        Csg::Prim(_) | Csg::Polygon { .. } => Some(1),
+        Csg::Transform { solid, .. } => matches!(**solid, Csg::Prim(_)).then_some(1),
+        Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
+            Some(leaf_count(a)? + leaf_count(b)?)
+        }
+    }
+}
+
+/// Appends the solid's primitives to the leaf lists and its postfix program, leaving its value in
+/// `slot` (the stack depth); `first_leaf` is the solid's first primitive. Only for solids
+/// [`leaf_count`] accepts.
+fn program<R: LaneReal>(c: &Csg<R>, eye: V3<R>, t: &mut Terms<R>, first_leaf: usize, slot: usize) {
+    let combine = |t: &mut Terms<R>, a: &Csg<R>, b: &Csg<R>, kind: i32| {
+        program(a, eye, t, first_leaf, slot);
+        program(b, eye, t, first_leaf, slot + 1);
+        t.ops.push(CsgOp { kind, leaf: 0, slot });
+    };
+    let (prim, to_local) = match c {
+        Csg::Union(a, b) => return combine(t, a, b, OP_UNION),
+        Csg::Intersection(a, b) => return combine(t, a, b, OP_INTERSECTION),
+        Csg::Difference(a, b) => return combine(t, a, b, OP_DIFFERENCE),
+        Csg::Prim(p) => (Some(*p), None),
+        Csg::Transform { solid, to_local, .. } => (solid.as_prim().copied(), Some(*to_local)),
+        Csg::Polygon { .. } => (None, None),
+    };
+    // The eye in the primitive's frame, as `Csg::spans` maps each ray's origin.
+    let o = to_local.map_or(eye, |m| m.point(eye));
+    let (kind, index) = match prim {
+        Some(Prim::Sphere { c, r }) => {
+            t.leaf_spheres.push(sphere_terms_at(o, c, r));
+            (LEAF_SPHERE, t.leaf_spheres.len() - 1)
+        }
+        Some(Prim::Plane { n, k }) => {
+            t.leaf_planes.push(PlaneTerms { n: R::v3(n), dist: k - n.dot(o), id: -1 });
+            (LEAF_PLANE, t.leaf_planes.len() - 1)
+        }
+        Some(Prim::Cuboid { lo, hi }) => {
+            t.leaf_boxes.push(BoxTerms {
+                lo: R::v3(lo - o),
+                hi: R::v3(hi - o),
+                out_x: o.x < lo.x || o.x > hi.x,
+                out_y: o.y < lo.y || o.y > hi.y,
+                out_z: o.z < lo.z || o.z > hi.z,
+            });
+            (LEAF_BOX, t.leaf_boxes.len() - 1)
+        }
+        Some(Prim::Cylinder) => {
+            let fl = (o.x * o.x + o.z * o.z).sqrt();
+            t.leaf_cylinders.push(CylinderTerms {
+                o: R::v3(o),
+                neg_oy: -o.y,
+                one_oy: R::ONE - o.y,
+                c: (fl - R::ONE) * (fl + R::ONE),
+                out_slab: !(o.y >= R::ZERO && o.y <= R::ONE),
+                out_side: o.x * o.x + o.z * o.z > R::ONE,
+            });
+            (LEAF_CYLINDER, t.leaf_cylinders.len() - 1)
+        }
+        Some(Prim::Cone) => {
+            let w = R::ONE - o.y;
+            let c = o.x * o.x + o.z * o.z - w * w;
+            t.leaf_cones.push(ConeTerms {
+                o: R::v3(o),
+                neg_oy: -o.y,
+                one_oy: w,
+                c,
+                out_slab: !(o.y >= R::ZERO && o.y <= R::ONE),
+                // Not `c <= 0`: NaN counts as positive.
+                c_pos: !matches!(
+                    c.partial_cmp(&R::ZERO),
+                    Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+                ),
+            });
+            (LEAF_CONE, t.leaf_cones.len() - 1)
+        }
+        None => (LEAF_EMPTY, 0),
+    };
+    let row =
+        |i: usize| to_local.map_or(R::V::default(), |m| R::v3(V3::new(m.m[i][0], m.m[i][1], m.m[i][2])));
+    let leaf = t.leaves.len() - first_leaf;
+    t.leaves.push(LeafTerms { kind, index, placed: to_local.is_some(), r0: row(0), r1: row(1), r2: row(2) });
+    t.ops.push(CsgOp { kind: OP_LEAF, leaf, slot });
+}
+
+/// The per-sphere terms of a scene whose objects are all plain spheres, or `None`.
+pub fn sphere_terms<R: LaneReal>(scene: &Compiled<R>) -> Option<Vec<SphereTerms<R>>> {
+    let t = terms(scene);
+    t.spheres_only().then_some(t.spheres)
+}

@@ -1,0 +1,452 @@
+//! The SIMD phase's kernels in the kernel language, written once and instantiated in f32 lanes
+//! ([`lanes32`]) and f64 lanes ([`lanes64`]). Each repeats the scalar tracer's arithmetic of its
+//! precision operation for operation; the comments name the scalar function each part repeats.
+
+use multic::{Multi, Space};
+
+use super::terms::*;
+use super::{DEFER, LaneReal};
+use crate::math::V3;
+use crate::scene::Compiled;
+
+/// The kernels, written once and instantiated in f32 lanes ([`lanes32`]) and f64 lanes
+/// ([`lanes64`]).
+macro_rules! phase_kernels {
+    ($m:ident, $f:ident, $v:ident, $doc:literal) => {
+        #[doc = $doc]
+        pub mod $m {
+            use super::*;
+
+            multic::kernel! {
+                /// The unit primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir`
+                /// computes it (the sums are exact in f64).
+                fn primary_dir(
+                    forward: uni $v, right: uni $v, up: uni $v, width: uni f64, height: uni f64,
+                    x0: uni f64, y0: uni f64,
+                ) -> multi $v {
+                    let u = ((2.0 * ((pcoord(0) as f64) + x0 + 0.5)) * (1.0 / width) - 1.0) as $f;
+                    let v = (1.0 - (2.0 * ((pcoord(1) as f64) + y0 + 0.5)) * (1.0 / height)) as $f;
+                    let d0 = forward + right * u + up * v;
+                    d0 * (1.0 / length(d0))
+                }
+
+                /// `m d` for the rows of a linear map, as `math::Affine::vector` computes it (unfused).
+                fn row_map(r0: uni $v, r1: uni $v, r2: uni $v, d: multi $v) -> multi $v {
+                    vec3(r0.x * d.x + r0.y * d.y + r0.z * d.z, r1.x * d.x + r1.y * d.y + r1.z * d.z,
+                        r2.x * d.x + r2.y * d.y + r2.z * d.z)
+                }
+
+                /// One Newton step of `geom::cone_span` on the cone's implicit function at distance `t`
+                /// along the local ray `o + d t`.
+                fn cone_polish(o: uni $v, d: multi $v, t: multi $f, far: uni $f) -> multi $f {
+                    let px = o.x + d.x * t;
+                    let py = o.y + d.y * t;
+                    let pz = o.z + d.z * t;
+                    let f = px * px + pz * pz - (1.0 - py) * (1.0 - py);
+                    let df = 2.0 * (px * d.x + pz * d.z + (1.0 - py) * d.y);
+                    select(df != 0.0 && abs(f) < far, t - f / df, t)
+                }
+
+                /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none), into
+                /// `ids`; per `tile` x `tile` tile, whether any ray hits.
+                pub fn nearest_sphere(
+                    spheres: uni &[SphereTerms<$f>], forward: uni $v, right: uni $v, up: uni $v,
+                    width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni $f, tile: uni usize,
+                    ids: mut multi i32,
+                ) -> uni Vec<bool> {
+                    let d = primary_dir(forward, right, up, width, height, x0, y0);
+                    let best = far;
+                    let id = -1;
+                    for k in 0..spheres.len() {
+                        let s = spheres[k];
+                        // `geom::sphere_roots`: b = -f.d, the squared distance from the centre to the line
+                        // as |f + b d|^2, the stable root pair q and cc / q.
+                        let b = -dot(d, s.f);
+                        let g = s.f + d * b;
+                        let disc = s.r2 - dot(g, g);
+                        if disc >= 0.0 {
+                            let sq = sqrt(disc);
+                            let q = select(b < 0.0, b - sq, b + sq);
+                            let a = s.cc / q;
+                            let t0 = select(a <= q, a, q);
+                            let t1 = select(a <= q, q, a);
+                            // `csg::first_boundary` beyond 0; a ray tangent at the eye (q = 0) has none.
+                            let near_ok = t0 > 0.0 && t0 < far;
+                            let t = select(near_ok, t0, t1);
+                            if q != 0.0 && (near_ok || (t1 > 0.0 && t1 < far)) && t < best {
+                                best = t;
+                                id = k as i32;
+                            }
+                        }
+                    }
+                    ids = id;
+                    (|= id >= 0 per tile, tile)
+                }
+
+                /// The span of the primary ray (direction `d` from the eye) inside one primitive of a
+                /// solid: `(t0, t1, 0)` in world distances, `(far, far, 0)` where the ray's line misses it,
+                /// repeating `geom::Prim::span` (and `csg::Csg::spans` of a transform) operation for
+                /// operation. `lf` says which primitive, in which of the lists, and its frame.
+                fn leaf_span(
+                    lf: uni LeafTerms<$f>, spheres: uni &[SphereTerms<$f>], planes: uni &[PlaneTerms<$f>], boxes: uni &[BoxTerms<$f>],
+                    cylinders: uni &[CylinderTerms<$f>], cones: uni &[ConeTerms<$f>], d: multi $v, far: uni $f,
+                ) -> multi $v {
+                    // Into the primitive's frame: the direction by the linear part's rows (unfused sums),
+                    // its length, the unit local direction; distances are divided by the length at the end.
+                    let ld = d;
+                    let len: multi $f = 1.0;
+                    if lf.placed {
+                        let l = row_map(lf.r0, lf.r1, lf.r2, d);
+                        len = length(l);
+                        ld = l * (1.0 / len);
+                    }
+                    let t0 = far;
+                    let t1 = far;
+                    let hit = false;
+                    if lf.kind == LEAF_SPHERE {
+                        // `geom::sphere_roots`: the geometric discriminant, the stable root pair, both
+                        // roots 0 for a ray tangent at its origin.
+                        let s = spheres[lf.index];
+                        let b = -dot(ld, s.f);
+                        let g = s.f + ld * b;
+                        let disc = s.r2 - dot(g, g);
+                        let sq = sqrt(disc);
+                        let q = select(b < 0.0, b - sq, b + sq);
+                        let a = s.cc / q;
+                        t0 = select(q == 0.0, 0.0, select(a <= q, a, q));
+                        t1 = select(q == 0.0, 0.0, select(a <= q, q, a));
+                        hit = disc >= 0.0;
+                    } else if lf.kind == LEAF_PLANE {
+                        // `geom::plane_span`: a half-space, entered or left at one crossing.
+                        let p = planes[lf.index];
+                        let dn = dot(ld, p.n);
+                        let t = p.dist / dn;
+                        t0 = select(dn < 0.0, t, -far);
+                        t1 = select(dn > 0.0, t, far);
+                        hit = dn != 0.0 || p.dist >= 0.0;
+                    } else if lf.kind == LEAF_BOX {
+                        // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
+                        // parallel to it (and missed when the eye is outside it).
+                        let bx = boxes[lf.index];
+                        let lo = -far;
+                        let hi = far;
+                        let px = ld.x == 0.0;
+                        let ix = 1.0 / ld.x;
+                        let nx = bx.lo.x * ix;
+                        let fx = bx.hi.x * ix;
+                        let sx = nx > fx;
+                        let ax = select(sx, fx, nx);
+                        let bx1 = select(sx, nx, fx);
+                        lo = select(!px && ax > lo, ax, lo);
+                        hi = select(!px && bx1 < hi, bx1, hi);
+                        let py = ld.y == 0.0;
+                        let iy = 1.0 / ld.y;
+                        let ny = bx.lo.y * iy;
+                        let fy = bx.hi.y * iy;
+                        let sy = ny > fy;
+                        let ay = select(sy, fy, ny);
+                        let by = select(sy, ny, fy);
+                        lo = select(!py && ay > lo, ay, lo);
+                        hi = select(!py && by < hi, by, hi);
+                        let pz = ld.z == 0.0;
+                        let iz = 1.0 / ld.z;
+                        let nz = bx.lo.z * iz;
+                        let fz = bx.hi.z * iz;
+                        let sz = nz > fz;
+                        let az = select(sz, fz, nz);
+                        let bz = select(sz, nz, fz);
+                        lo = select(!pz && az > lo, az, lo);
+                        hi = select(!pz && bz < hi, bz, hi);
+                        t0 = lo;
+                        t1 = hi;
+                        hit = !((px && bx.out_x) || (py && bx.out_y) || (pz && bx.out_z) || lo > hi);
+                    } else if lf.kind == LEAF_CYLINDER {
+                        // `geom::cylinder_span`: the cap slab, then the side circle in the xz-plane by the
+                        // geometric discriminant and the stable root pair.
+                        let cy = cylinders[lf.index];
+                        let flat = ld.y == 0.0;
+                        let sa = cy.neg_oy / ld.y;
+                        let sb = cy.one_oy / ld.y;
+                        let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+                        let s1 = select(flat, far, select(sa <= sb, sb, sa));
+                        let len2 = sqrt(ld.x * ld.x + ld.z * ld.z);
+                        let axial = len2 == 0.0;
+                        let ux = ld.x / len2;
+                        let uz = ld.z / len2;
+                        let b = -(cy.o.x * ux + cy.o.z * uz);
+                        let gx = cy.o.x + ux * b;
+                        let gz = cy.o.z + uz * b;
+                        let disc = 1.0 - (gx * gx + gz * gz);
+                        let sq = sqrt(disc);
+                        let q = select(b < 0.0, b - sq, b + sq);
+                        let qa = select(q == 0.0, 0.0, cy.c / q);
+                        let qz = select(q == 0.0, 0.0, q);
+                        let sw = qa > qz;
+                        let a1 = select(sw, qz, qa) / len2;
+                        let z1 = select(sw, qa, qz) / len2;
+                        t0 = select(!axial && a1 > s0, a1, s0);
+                        t1 = select(!axial && z1 < s1, z1, s1);
+                        hit = !((flat && cy.out_slab) || (axial && cy.out_side) || (!axial && disc < 0.0) || !(t0 <= t1));
+                    } else if lf.kind == LEAF_CONE {
+                        // `geom::cone_span`: the quadratic x^2 + z^2 - (1 - y)^2 along the ray, its linear
+                        // and no-crossing cases, the stable roots polished by a Newton step, the lower
+                        // nappe, then the cap slab.
+                        let co = cones[lf.index];
+                        let flat = ld.y == 0.0;
+                        let sa = co.neg_oy / ld.y;
+                        let sb = co.one_oy / ld.y;
+                        let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+                        let s1 = select(flat, far, select(sa <= sb, sb, sa));
+                        let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
+                        let b = 2.0 * (co.o.x * ld.x + co.o.z * ld.z + co.one_oy * ld.y);
+                        let lin = a == 0.0;
+                        let tl = -co.c / b;
+                        let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
+                        let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
+                        let lin_none = b == 0.0 && co.c_pos;
+                        let disc = b * b - 4.0 * a * co.c;
+                        let neg = disc < 0.0;
+                        let sq = sqrt(disc);
+                        let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
+                        let ra = cone_polish(co.o, ld, q / a, far);
+                        let rb = cone_polish(co.o, ld, select(q == 0.0, 0.0, co.c / q), far);
+                        let r0 = select(ra > rb, rb, ra);
+                        let r1 = select(ra > rb, ra, rb);
+                        let mid_low = co.o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
+                        let low0 = co.o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
+                        let low1 = co.o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
+                        let one = a > 0.0;
+                        let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
+                        let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
+                        let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
+                        let i0 = select(lin, lin0, q0);
+                        let i1 = select(lin, lin1, q1);
+                        t0 = select(i0 > s0, i0, s0);
+                        t1 = select(i1 < s1, i1, s1);
+                        hit = !((flat && co.out_slab) || (lin && lin_none) || (!lin && quad_none) || !(t0 <= t1));
+                    }
+                    if lf.placed {
+                        // `csg::Csg::spans` of a transform: no spans for a degenerate direction.
+                        t0 = t0 / len;
+                        t1 = t1 / len;
+                        hit = hit && len != 0.0 && len < far;
+                    }
+                    vec3(select(hit, t0, far), select(hit, t1, far), 0.0)
+                }
+
+                /// Per pixel, the nearest object among the spheres, planes, polygons and solids (boxes,
+                /// placed primitives, CSG trees) (-1 for none), or
+                /// [`DEFER`] where the ray meets one of `bounds` no farther than that, into `ids`; per
+                /// `tile` x `tile` tile, whether any ray hits or is deferred. Objects are compared by
+                /// distance, then by index, so the order of the lists does not matter.
+                pub fn nearest_object(
+                    spheres: uni &[SphereTerms<$f>], planes: uni &[PlaneTerms<$f>], polygons: uni &[PolygonTerms<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], leaves: uni &[LeafTerms<$f>],
+                    leaf_spheres: uni &[SphereTerms<$f>], leaf_planes: uni &[PlaneTerms<$f>], leaf_boxes: uni &[BoxTerms<$f>],
+                    leaf_cylinders: uni &[CylinderTerms<$f>], leaf_cones: uni &[ConeTerms<$f>], ops: uni &[CsgOp],
+                    bounds: uni &[BoundTerms<$f>], eye: uni $v, forward: uni $v,
+                    right: uni $v, up: uni $v,
+                    width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni $f, tile: uni usize,
+                    ids: mut multi i32,
+                ) -> uni Vec<bool> {
+                    let d = primary_dir(forward, right, up, width, height, x0, y0);
+                    let best = far;
+                    let id = -1;
+                    for k in 0..spheres.len() {
+                        // As in `nearest_sphere`, with ties broken by object index.
+                        let s = spheres[k];
+                        let b = -dot(d, s.f);
+                        let g = s.f + d * b;
+                        let disc = s.r2 - dot(g, g);
+                        if disc >= 0.0 {
+                            let sq = sqrt(disc);
+                            let q = select(b < 0.0, b - sq, b + sq);
+                            let a = s.cc / q;
+                            let t0 = select(a <= q, a, q);
+                            let t1 = select(a <= q, q, a);
+                            let near_ok = t0 > 0.0 && t0 < far;
+                            let t = select(near_ok, t0, t1);
+                            if q != 0.0 && (near_ok || (t1 > 0.0 && t1 < far)) && (t < best || (t == best && s.id < id)) {
+                                best = t;
+                                id = s.id;
+                            }
+                        }
+                    }
+                    for k in 0..planes.len() {
+                        // `geom::plane_span`, then its first boundary beyond 0: one finite crossing.
+                        let p = planes[k];
+                        let dn = dot(d, p.n);
+                        let t = p.dist / dn;
+                        if dn != 0.0 && t > 0.0 && t < far && (t < best || (t == best && p.id < id)) {
+                            best = t;
+                            id = p.id;
+                        }
+                    }
+                    // The reciprocal direction, once per pixel, for the bounds' slabs.
+                    let ix = 1.0 / d.x;
+                    let iy = 1.0 / d.y;
+                    let iz = 1.0 / d.z;
+                    let defer = false;
+                    for k in 0..solids.len() {
+                        // Boxes, placed primitives and CSG trees: every primitive's span, then the nearest
+                        // boundary beyond 0 (see `SolidTerms`).
+                        let so = solids[k];
+                        let los = [0.0 as $f; MAX_LEAVES];
+                        let his = [0.0 as $f; MAX_LEAVES];
+                        let bad = false;
+                        let live = false;
+                        for l in so.first_leaf..so.end_leaf {
+                            let sp = leaf_span(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, leaf_cylinders, leaf_cones, d, far);
+                            los[l - so.first_leaf] = sp.x;
+                            his[l - so.first_leaf] = sp.y;
+                            bad = bad || sp.x != sp.x || sp.y != sp.y;
+                            live = live || sp.x < far;
+                        }
+                        let t = far;
+                        if so.single {
+                            // `csg::first_boundary` beyond 0.
+                            let t0 = los[0];
+                            let t1 = his[0];
+                            t = select(t0 > 0.0 && t0 < far, t0, select(t1 > 0.0 && t1 < far, t1, far));
+                        } else if live {
+                            // `csg::combine`'s sweep, pointwise: the tree's boundaries are some of its
+                            // primitives', and one at distance v is where the tree's inside-ness just before
+                            // v differs from just after it (every boundary at v applied together). Each
+                            // primitive's are `t0 < v <= t1` and `t0 <= v < t1`; the postfix program
+                            // combines them on a stack whose slots are fixed in advance.
+                            let after = [false; MAX_LEAVES];
+                            let before = [false; MAX_LEAVES];
+                            for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                let v = los[c / 2];
+                                if c % 2 == 1 {
+                                    v = his[c / 2];
+                                }
+                                for p in so.first_op..so.end_op {
+                                    let op = ops[p];
+                                    let st = op.slot;
+                                    if op.kind == OP_LEAF {
+                                        let a = los[op.leaf];
+                                        let b = his[op.leaf];
+                                        after[st] = a <= v && v < b;
+                                        before[st] = a < v && v <= b;
+                                    } else if op.kind == OP_UNION {
+                                        after[st] = after[st] || after[st + 1];
+                                        before[st] = before[st] || before[st + 1];
+                                    } else if op.kind == OP_INTERSECTION {
+                                        after[st] = after[st] && after[st + 1];
+                                        before[st] = before[st] && before[st + 1];
+                                    } else {
+                                        after[st] = after[st] && !after[st + 1];
+                                        before[st] = before[st] && !before[st + 1];
+                                    }
+                                }
+                                let edge = after[0] != before[0];
+                                t = select(edge && v > 0.0 && v < t, v, t);
+                            }
+                        }
+                        if !bad && t < far && (t < best || (t == best && so.id < id)) {
+                            best = t;
+                            id = so.id;
+                        }
+                        // A primitive's span the sweep could not order (NaN): the MIMD phase decides.
+                        defer = defer || bad;
+                    }
+                    for k in 0..polygons.len() {
+                        // `csg::polygon_hit`: the plane's distance, the hit point projected on two axes, and
+                        // the even-odd crossing test over the edges.
+                        let pg = polygons[k];
+                        let dn = dot(pg.n, d);
+                        let t = pg.num / dn;
+                        let p = eye + d * t;
+                        let px = dot(p, pg.ex);
+                        let py = dot(p, pg.ey);
+                        let inside = false;
+                        for e in pg.first..pg.end {
+                            let ed = edges[e];
+                            let above_i = ed.yi > py;
+                            let above_j = ed.yj > py;
+                            if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
+                                inside = !inside;
+                            }
+                        }
+                        if inside && dn != 0.0 && abs(t) < far && t > 0.0 && (t < best || (t == best && pg.id < id)) {
+                            best = t;
+                            id = pg.id;
+                        }
+                    }
+                    for k in 0..bounds.len() {
+                        // The slab test on the grown box; a parallel ray inside a slab gets -inf..inf from
+                        // it, outside it an empty interval, so no case needs a branch.
+                        let bb = bounds[k];
+                        let enter = max(max(min(bb.lo.x * ix, bb.hi.x * ix), min(bb.lo.y * iy, bb.hi.y * iy)), min(bb.lo.z * iz, bb.hi.z * iz));
+                        let leave = min(min(max(bb.lo.x * ix, bb.hi.x * ix), max(bb.lo.y * iy, bb.hi.y * iy)), max(bb.lo.z * iz, bb.hi.z * iz));
+                        if !(enter > leave) && !(leave < 0.0) && !(enter > best) {
+                            defer = true;
+                        }
+                    }
+                    ids = select(defer, DEFER, id);
+                    (|= (defer || id >= 0) per tile, tile)
+                }
+            }
+
+        impl LaneReal for $f {
+            type V = glam::$v;
+            fn v3(v: V3<$f>) -> glam::$v {
+                glam::$v::new(v.x, v.y, v.z)
+            }
+            fn run_kernel(
+                scene: &Compiled<$f>,
+                t: &Terms<$f>,
+                space: &Space,
+                (x0, y0): (usize, usize),
+                tile: usize,
+                ids: &mut Multi<i32>,
+            ) -> Vec<bool> {
+                let v3 = <$f as LaneReal>::v3;
+                let (f, r, u) = (v3(scene.forward), v3(scene.right), v3(scene.up));
+                let (w, h) = (scene.width as f64, scene.height as f64);
+                let (x0, y0, far) = (x0 as f64, y0 as f64, <$f>::INFINITY);
+                if t.spheres_only() {
+                    nearest_sphere(space, &t.spheres, f, r, u, w, h, x0, y0, far, tile, ids)
+                } else {
+                    nearest_object(
+                        space,
+                        &t.spheres,
+                        &t.planes,
+                        &t.polygons,
+                        &t.edges,
+                        &t.solids,
+                        &t.leaves,
+                        &t.leaf_spheres,
+                        &t.leaf_planes,
+                        &t.leaf_boxes,
+                        &t.leaf_cylinders,
+                        &t.leaf_cones,
+                        &t.ops,
+                        &t.bounds,
+                        v3(scene.eye),
+                        f,
+                        r,
+                        u,
+                        w,
+                        h,
+                        x0,
+                        y0,
+                        far,
+                        tile,
+                        ids,
+                    )
+                }
+            }
+        }
+        }
+    };
+}
+
+phase_kernels!(lanes32, f32, Vec3, "The SIMD phase's kernels in f32 lanes.");
+phase_kernels!(
+    lanes64,
+    f64,
+    DVec3,
+    "The SIMD phase's kernels in f64 lanes (half as many pixels per register)."
+);

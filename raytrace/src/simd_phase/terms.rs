@@ -1,0 +1,232 @@
+//! The scene as the SIMD phase's kernels read it: per object kind, the terms of its
+//! intersection that do not depend on the pixel, computed once per frame.
+
+use super::LaneReal;
+/// A sphere as the kernels read it: the terms of the intersection that do not depend on the
+/// pixel, computed once in f32 exactly as the scalar tracer computes them per ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereTerms<R: LaneReal> {
+    /// The eye minus the centre (`f = o - c`).
+    pub f: R::V,
+    /// The squared radius.
+    pub r2: R,
+    /// `|f|^2 - r^2`, as `(|f| - r)(|f| + r)`: the product of the two roots.
+    pub cc: R,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A half-space `n . p <= k`: its normal and `k - n . eye`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneTerms<R: LaneReal> {
+    /// Outward unit normal.
+    pub n: R::V,
+    /// `k - n . eye`: positive when the eye is inside.
+    pub dist: R,
+    /// Object index.
+    pub id: i32,
+}
+
+/// An axis-aligned box relative to the eye in its frame (`lo - eye`, `hi - eye`), and, per axis,
+/// whether the eye lies outside its slab (a ray parallel to that slab misses).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxTerms<R: LaneReal> {
+    /// `lo - eye`.
+    pub lo: R::V,
+    /// `hi - eye`.
+    pub hi: R::V,
+    /// The eye outside the x slab.
+    pub out_x: bool,
+    /// The eye outside the y slab.
+    pub out_y: bool,
+    /// The eye outside the z slab.
+    pub out_z: bool,
+}
+
+/// The canonical capped cylinder: the eye in its frame, and the eye's terms of
+/// `geom::cylinder_span`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CylinderTerms<R: LaneReal> {
+    /// The eye in the local frame.
+    pub o: R::V,
+    /// `-o.y`.
+    pub neg_oy: R,
+    /// `1 - o.y`.
+    pub one_oy: R,
+    /// `(|o_xz| - 1)(|o_xz| + 1)`: the product of the side's two roots.
+    pub c: R,
+    /// The eye outside the cap slab `0 <= y <= 1`.
+    pub out_slab: bool,
+    /// The eye outside the side's infinite tube.
+    pub out_side: bool,
+}
+
+/// The canonical capped cone, as [`CylinderTerms`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConeTerms<R: LaneReal> {
+    /// The eye in the local frame.
+    pub o: R::V,
+    /// `-o.y`.
+    pub neg_oy: R,
+    /// `1 - o.y`.
+    pub one_oy: R,
+    /// `o.x^2 + o.z^2 - (1 - o.y)^2`: the quadratic's constant term.
+    pub c: R,
+    /// The eye outside the cap slab `0 <= y <= 1`.
+    pub out_slab: bool,
+    /// `!(c <= 0)`: the eye outside the double cone.
+    pub c_pos: bool,
+}
+
+pub(super) const LEAF_SPHERE: i32 = 0;
+pub(super) const LEAF_PLANE: i32 = 1;
+pub(super) const LEAF_BOX: i32 = 2;
+pub(super) const LEAF_CYLINDER: i32 = 3;
+pub(super) const LEAF_CONE: i32 = 4;
+/// A polygon inside a tree: CSG ignores it (its zero-length span changes nothing).
+pub(super) const LEAF_EMPTY: i32 = 5;
+
+pub(super) const OP_LEAF: i32 = 0;
+pub(super) const OP_UNION: i32 = 1;
+pub(super) const OP_INTERSECTION: i32 = 2;
+pub(super) const OP_DIFFERENCE: i32 = 3;
+
+/// The most primitives a solid may have for its kernel in lanes (each holds two distances per
+/// pixel in registers); a larger tree is bounded and its pixels deferred.
+pub const MAX_LEAVES: usize = 16;
+
+/// One primitive of a solid: its kind, its terms' index in that kind's list, and the rows of
+/// its world-to-local linear part when it is placed by a transform.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeafTerms<R: LaneReal> {
+    /// Sphere, plane, box, cylinder, cone, or nothing (a polygon inside a tree).
+    pub kind: i32,
+    /// Index into [`Terms::leaf_spheres`] and its siblings.
+    pub index: usize,
+    /// Under a transform: the ray is taken into the primitive's frame.
+    pub placed: bool,
+    /// Row 0 of the world-to-local linear part.
+    pub r0: R::V,
+    /// Row 1.
+    pub r1: R::V,
+    /// Row 2.
+    pub r2: R::V,
+}
+
+/// An instruction of a solid's postfix program: push a primitive's inside-ness into `slot`, or
+/// combine `slot` and `slot + 1` into `slot` (union, intersection, difference). Slots are the
+/// stack depths, fixed when the program is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CsgOp {
+    /// Leaf, union, intersection or difference.
+    pub kind: i32,
+    /// The primitive a leaf pushes, counted from the solid's first.
+    pub leaf: usize,
+    /// The stack slot written.
+    pub slot: usize,
+}
+
+/// A solid the kernel intersects in lanes: a box, a placed primitive, or a CSG tree of up to
+/// [`MAX_LEAVES`] primitives. Its primitives are `leaves[first_leaf..end_leaf]`, its program
+/// `ops[first_op..end_op]`. Every primitive is convex, so each gives one span per ray, and the
+/// tree's boundaries are among those spans' ends: the kernel finds the nearest where the
+/// program's value changes, which is the boundary `csg::combine` would report, with no span
+/// list to overflow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolidTerms {
+    /// First primitive.
+    pub first_leaf: usize,
+    /// One past the last.
+    pub end_leaf: usize,
+    /// First instruction.
+    pub first_op: usize,
+    /// One past the last.
+    pub end_op: usize,
+    /// One primitive, not a tree: its span's first boundary is the hit.
+    pub single: bool,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A flat polygon (`csg::polygon_hit`): its normal, `n . (v0 - eye)`, the two axes it is
+/// projected on (the normal's largest one dropped) as unit vectors, and its edges' range in
+/// [`Terms::edges`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolygonTerms<R: LaneReal> {
+    /// Unit normal.
+    pub n: R::V,
+    /// `n . (v0 - eye)`: the distance along the normal from the eye to the plane.
+    pub num: R,
+    /// The first projection axis, as a unit vector.
+    pub ex: R::V,
+    /// The second projection axis.
+    pub ey: R::V,
+    /// First edge.
+    pub first: usize,
+    /// One past the last edge.
+    pub end: usize,
+    /// Object index.
+    pub id: i32,
+}
+
+/// A polygon edge from vertex `j` to vertex `i`, projected: `(xi, yi)` and `(xj, yj)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeTerms<R: LaneReal> {
+    /// Vertex i, first axis.
+    pub xi: R,
+    /// Vertex i, second axis.
+    pub yi: R,
+    /// Vertex j, first axis.
+    pub xj: R,
+    /// Vertex j, second axis.
+    pub yj: R,
+}
+
+/// A conservative bounding box of an object without a kernel in lanes, relative to the eye and
+/// grown by a margin far above the rounding of either side's distances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundTerms<R: LaneReal> {
+    /// Lowest corner minus the eye.
+    pub lo: R::V,
+    /// Highest corner minus the eye.
+    pub hi: R::V,
+}
+
+/// A scene's objects as the kernels read them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Terms<R: LaneReal> {
+    /// Plain spheres.
+    pub spheres: Vec<SphereTerms<R>>,
+    /// Plain half-spaces.
+    pub planes: Vec<PlaneTerms<R>>,
+    /// Polygons (of three or more vertices).
+    pub polygons: Vec<PolygonTerms<R>>,
+    /// The polygons' edges.
+    pub edges: Vec<EdgeTerms<R>>,
+    /// Boxes, placed primitives and CSG trees.
+    pub solids: Vec<SolidTerms>,
+    /// The solids' primitives.
+    pub leaves: Vec<LeafTerms<R>>,
+    /// Spheres among the solids' primitives (the eye in their frames).
+    pub leaf_spheres: Vec<SphereTerms<R>>,
+    /// Half-spaces among them.
+    pub leaf_planes: Vec<PlaneTerms<R>>,
+    /// Boxes among them.
+    pub leaf_boxes: Vec<BoxTerms<R>>,
+    /// Cylinders among them.
+    pub leaf_cylinders: Vec<CylinderTerms<R>>,
+    /// Cones among them.
+    pub leaf_cones: Vec<ConeTerms<R>>,
+    /// The solids' programs.
+    pub ops: Vec<CsgOp>,
+    /// Bounds of the other objects (an unbounded one defers every pixel): trees of more than
+    /// [`MAX_LEAVES`] primitives, or with a transform above a combination.
+    pub bounds: Vec<BoundTerms<R>>,
+}
+
+impl<R: LaneReal> Terms<R> {
+    /// Whether the scene has only plain spheres (the spheres-only kernel's case).
+    pub fn spheres_only(&self) -> bool {
+        self.planes.is_empty() && self.polygons.is_empty() && self.solids.is_empty() && self.bounds.is_empty()
+    }
+}
