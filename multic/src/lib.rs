@@ -52,9 +52,10 @@
     clippy::redundant_closure_for_method_calls
 )]
 
+#[doc(hidden)]
+pub mod builtins;
 pub mod comm;
-pub mod dsl;
-pub mod kernel;
+pub mod exec;
 #[doc = include_str!("../../docs/LANGUAGE.md")]
 pub mod language {}
 pub mod lanes;
@@ -63,10 +64,10 @@ pub mod reduce;
 pub mod space;
 pub mod tiles;
 pub mod vec3;
+mod whole;
 
 pub use comm::Edge;
-pub use dsl::Updates;
-pub use kernel::{Ctx, Neighbor, Outputs};
+pub use exec::{Ctx, Neighbor, Outputs, Updates};
 pub use lanes::{FlatLane, IsaInfo, LANES, Lane, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32, isa};
 pub use multi::{Elem, LenMismatch, Multi};
 pub use reduce::Reduction;
@@ -76,11 +77,9 @@ pub use vec3::{DVec3v, Vec3v};
 /// Items the `kernel!` macro's generated code names by absolute path. Not a stable API.
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::builtins::{CastTo, Float, IntAbs, MinMax, Vector, splat};
     pub use crate::comm::Edge;
-    pub use crate::dsl::{
-        CastTo, Float, IntAbs, MinMax, Updates, Vector, check_space, run_split, run_unsplit, splat,
-    };
-    pub use crate::kernel::{Ctx, Neighbor, Outputs};
+    pub use crate::exec::{Ctx, Neighbor, Outputs, Updates, check_space, run_split, run_unsplit};
     pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
     pub use crate::reduce;

@@ -39,9 +39,9 @@
 
 use core::marker::PhantomData;
 
-use crate::kernel::Ctx;
+use crate::exec::Ctx;
+pub use crate::exec::Reduction;
 use crate::lanes::{LANES, MAX_LANES, Vf32, Vf64, Vi32, Vkey64, Vmask, Vu32};
-use crate::multi::{Elem, Multi};
 
 /// Virtual lanes of the canonical order: as if every machine had 32 lanes. Wider than any
 /// build's chunk, so that each build keeps at least two independent accumulators (two chains of
@@ -52,32 +52,6 @@ pub const REDUCE_LANES: usize = 2 * MAX_LANES;
 /// lane `l` is virtual lane `s * LANES + l` of the canonical `REDUCE_LANES`.
 const SLOTS: usize = REDUCE_LANES / LANES;
 const _: () = assert!(crate::space::BLOCK_VPS.is_multiple_of(REDUCE_LANES));
-
-/// A reduction the runtime can run over a space, block by block.
-///
-/// Implement it to fuse a custom reduction into a kernel; the built-ins below cover MultiC's
-/// operators. The runtime calls [`Reduction::init`] once per block, then
-/// [`Reduction::accumulate`] for each chunk of the block in VP order (`slot` counts chunks from
-/// 0 within the block), [`Reduction::finish_block`] at the block's end, and
-/// [`Reduction::combine`] once with the partials of every block in block order.
-pub trait Reduction: Sync {
-    /// What a kernel hands over per chunk.
-    type Input;
-    /// Per-block state.
-    type Acc: Send;
-    /// A finished block.
-    type Partial: Send;
-    /// The uni result.
-    type Output;
-    /// A fresh accumulator.
-    fn init(&self) -> Self::Acc;
-    /// Adds one chunk. Implementations must ignore lanes outside `ctx.active()`.
-    fn accumulate(&self, acc: &mut Self::Acc, slot: usize, ctx: &Ctx<'_>, input: Self::Input);
-    /// Condenses a block.
-    fn finish_block(&self, acc: Self::Acc) -> Self::Partial;
-    /// Condenses all blocks, given in block order.
-    fn combine(&self, partials: &[Self::Partial]) -> Self::Output;
-}
 
 macro_rules! marker {
     ($($(#[$doc:meta])* $name:ident),*) => {$(
@@ -623,72 +597,6 @@ arg_reduction!(ArgMax, i32, Vi32, true, |v: Vi32| v, |k: i32| k, |_v: Vi32| Vmas
 arg_reduction!(ArgMin, i32, Vi32, false, |v: Vi32| v, |k: i32| k, |_v: Vi32| Vmask::none_set());
 
 // ---------------------------------------------------------------------------------------------
-// Sugar on Multi.
-
-type Out<R> = <R as Reduction>::Output;
-
-impl<T: Elem> Multi<T> {
-    /// Sum over all VPs (see the module docs for the float error bound).
-    pub fn sum(&self) -> Out<Sum<T>>
-    where
-        Sum<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&Sum::new())
-    }
-    /// Product over all VPs.
-    pub fn product(&self) -> Out<Product<T>>
-    where
-        Product<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&Product::new())
-    }
-    /// Maximum over all VPs (IEEE `maximum` for floats: NaN wins).
-    pub fn max(&self) -> Out<Max<T>>
-    where
-        Max<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&Max::new())
-    }
-    /// Minimum over all VPs (IEEE `minimum` for floats: NaN wins).
-    pub fn min(&self) -> Out<Min<T>>
-    where
-        Min<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&Min::new())
-    }
-    /// Maximum and the lowest VP index holding it (NaN skipped).
-    pub fn argmax(&self) -> Out<ArgMax<T>>
-    where
-        ArgMax<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&ArgMax::new())
-    }
-    /// Minimum and the lowest VP index holding it (NaN skipped).
-    pub fn argmin(&self) -> Out<ArgMin<T>>
-    where
-        ArgMin<T>: Reduction<Input = (T::Lanes, Vmask)>,
-    {
-        self.reduce(&ArgMin::new())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn keys_follow_total_order() {
-        let vals = [f32::NEG_INFINITY, -1e30, -1.0, -1e-45, -0.0, 0.0, 1e-45, 1.0, 1e30, f32::INFINITY];
-        let keys: Vec<i32> = vals.iter().map(|&v| key32(Vf32::splat(v)).to_array()[0]).collect();
-        assert!(keys.windows(2).all(|w| w[0] < w[1]), "{keys:?}");
-        for &v in &vals {
-            assert_eq!(unkey32(key32(Vf32::splat(v)).to_array()[0]).to_bits(), v.to_bits());
-            assert_eq!(unkey64(key64(f64::from(v))).to_bits(), f64::from(v).to_bits());
-        }
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
 // Several reductions in one pass.
 
 impl Reduction for () {
@@ -734,3 +642,19 @@ tuple_reduction!(A 0, B 1, C 2);
 tuple_reduction!(A 0, B 1, C 2, D 3);
 tuple_reduction!(A 0, B 1, C 2, D 3, E 4);
 tuple_reduction!(A 0, B 1, C 2, D 3, E 4, F 5);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_follow_total_order() {
+        let vals = [f32::NEG_INFINITY, -1e30, -1.0, -1e-45, -0.0, 0.0, 1e-45, 1.0, 1e30, f32::INFINITY];
+        let keys: Vec<i32> = vals.iter().map(|&v| key32(Vf32::splat(v)).to_array()[0]).collect();
+        assert!(keys.windows(2).all(|w| w[0] < w[1]), "{keys:?}");
+        for &v in &vals {
+            assert_eq!(unkey32(key32(Vf32::splat(v)).to_array()[0]).to_bits(), v.to_bits());
+            assert_eq!(unkey64(key64(f64::from(v))).to_bits(), f64::from(v).to_bits());
+        }
+    }
+}

@@ -8,7 +8,7 @@
 //! cut it. Spaces of rank 3 reduce each z-slice's tiles apart (tile index
 //! `(z * tiles_y + ty) * tiles_x + tx`).
 
-use crate::kernel::Ctx;
+use crate::exec::Ctx;
 use crate::lanes::{LANES, Lane, Vi32, Vmask, Vu32};
 use crate::reduce::{And, Max, Min, Or, Reduction, Sum, Xor};
 use crate::space::{BLOCK_VPS, Space};

@@ -1,0 +1,61 @@
+//! The baseline backend: 4 f32 lanes (SSE2 or NEON, or `wide`'s scalar fallback).
+
+pub type F32 = wide::f32x4;
+pub type I32 = wide::i32x4;
+pub type U32 = wide::u32x4;
+pub type F64H = wide::f64x2;
+pub type I64H = wide::i64x2;
+pub const LANES: usize = 4;
+#[cfg(target_arch = "aarch64")]
+pub const ISA: &str = "neon";
+#[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+pub const ISA: &str = "sse4.1";
+#[cfg(all(target_arch = "x86_64", not(target_feature = "sse4.1")))]
+pub const ISA: &str = "sse2";
+#[cfg(not(any(target_arch = "aarch64", target_arch = "x86_64")))]
+pub const ISA: &str = "scalar";
+#[inline(always)]
+pub fn loadu_f32(s: &[f32; LANES]) -> F32 {
+    F32::new(*s)
+}
+#[inline(always)]
+pub fn loadu_i32(s: &[i32; LANES]) -> I32 {
+    I32::new(*s)
+}
+#[inline(always)]
+pub fn loadu_u32(s: &[u32; LANES]) -> U32 {
+    U32::new(*s)
+}
+#[inline(always)]
+pub fn loadu_f64h(s: &[f64]) -> F64H {
+    F64H::new(core::array::from_fn(|i| s[i]))
+}
+macro_rules! mask_load_lanes {
+    ($name:ident, $t:ty, $v:ty, $n:expr) => {
+        /// Lane by lane: lane l from `p + l` where bit l of `bits` is set, else `fill`.
+        ///
+        /// # Safety
+        /// `p + l` must be readable for every selected lane.
+        #[inline(always)]
+        pub unsafe fn $name(p: *const $t, bits: u32, fill: $v) -> $v {
+            let f = fill.to_array();
+            // SAFETY: only selected lanes are read; the caller guarantees they are readable.
+            <$v>::new(core::array::from_fn(|l| {
+                if bits & (1 << l) != 0 { unsafe { *p.wrapping_add(l) } } else { f[l] }
+            }))
+        }
+    };
+}
+mask_load_lanes!(mask_loadu_f32, f32, F32, LANES);
+mask_load_lanes!(mask_loadu_i32, i32, I32, LANES);
+mask_load_lanes!(mask_loadu_u32, u32, U32, LANES);
+mask_load_lanes!(mask_loadu_f64h, f64, F64H, LANES / 2);
+/// Widens f32 lanes to two halves of f64 lanes, exactly.
+#[inline(always)]
+pub fn widen_f32(v: F32) -> (F64H, F64H) {
+    let a = v.to_array();
+    (
+        F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
+        F64H::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
+    )
+}

@@ -1,0 +1,82 @@
+//! The machine's SIMD lanes: the one module of multic that names `wide` (and `core::arch`).
+//!
+//! One file per backend ([`avx512`](self) `avx512.rs`, `avx2.rs`, `baseline.rs`: `wide`'s vector types of
+//! the build's width and the loads it lacks), one per lane family (`f32.rs`, `int.rs`, `mask.rs`,
+//! `f64.rs`), the traits they share (`traits.rs`, with the shared implementations in
+//! `macros.rs`) and the ISA report (`detect.rs`).
+//!
+//! A *chunk* is [`LANES`] virtual processors held in one SIMD register per value. The lane types
+//! ([`Vf32`], [`Vf64`], [`Vi32`], [`Vu32`], [`Vmask`]) are thin newtypes over `wide`'s vectors,
+//! so that another backend (a run-time dispatched one, say) can replace this module without
+//! touching the rest of the crate. Every method is `#[inline(always)]`: a kernel written with
+//! them compiles to the same instructions as one written with `wide` directly.
+//!
+//! `LANES` follows the build's ISA: 16 f32 lanes with AVX-512F, 8 with AVX2, 4 otherwise (SSE2 or
+//! NEON, or `wide`'s scalar fallback). `wide` picks instructions at compile time only, which is
+//! why the workspace builds with `-C target-cpu=native`; [`isa()`] says what a build uses and
+//! whether the CPU it runs on could do more.
+
+use core::fmt;
+use core::ops::{
+    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, BitXor, BitXorAssign, Div, DivAssign, Mul,
+    MulAssign, Neg, Not, Shl, Shr, Sub, SubAssign,
+};
+
+#[macro_use]
+mod macros;
+mod detect;
+mod f32;
+mod f64;
+mod int;
+mod mask;
+#[cfg(target_feature = "avx2")]
+#[cfg(not(target_feature = "avx512f"))]
+#[path = "avx2.rs"]
+mod native;
+#[cfg(target_feature = "avx512f")]
+#[path = "avx512.rs"]
+mod native;
+#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
+#[path = "baseline.rs"]
+mod native;
+mod traits;
+
+pub use detect::{IsaInfo, isa};
+pub use f32::Vf32;
+pub use f64::{Vf64, Vkey64};
+pub use int::{Vi32, Vu32};
+pub use mask::Vmask;
+pub use traits::{FlatLane, Lane};
+
+use native::{F32, F64H, I32, I64H, U32};
+
+/// Number of 32-bit lanes in one chunk: 16 with AVX-512F, 8 with AVX2, 4 otherwise.
+pub const LANES: usize = native::LANES;
+/// Lanes of one `f64` half-register: a [`Vf64`] holds two of them.
+const HALF: usize = LANES / 2;
+/// The widest chunk any build uses. Reductions combine VPs as if the lanes were this wide, so
+/// their results are bit-identical whatever the build's lane width.
+pub const MAX_LANES: usize = 16;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_match_isa() {
+        let info = isa();
+        assert_eq!(info.lanes, LANES);
+        assert!(matches!(LANES, 4 | 8 | 16));
+        assert!(info.cpu_lanes >= 4);
+    }
+
+    #[test]
+    fn mask_bit_round_trip() {
+        for bits in [0_u32, 1, 0b1011, (1 << LANES) - 1, 1 << (LANES - 1)] {
+            assert_eq!(Vmask::from_bitmask(bits).bitmask(), bits);
+            let (lo, hi) = Vmask::from_bitmask(bits).halves();
+            assert_eq!(Vmask::from_halves(lo, hi).bitmask(), bits);
+        }
+        assert_eq!(Vmask::first(3).count(), 3.min(LANES as u32));
+    }
+}
