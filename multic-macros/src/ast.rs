@@ -11,17 +11,17 @@ use syn::{Attribute, Ident, Token, Visibility};
 
 /// A source range: the spans of its first and last tokens.
 #[derive(Clone, Copy)]
-pub struct Sp {
+pub struct SrcRange {
     pub lo: Span,
     pub hi: Span,
 }
 
-impl Sp {
-    pub fn one(s: Span) -> Sp {
-        Sp { lo: s, hi: s }
+impl SrcRange {
+    pub fn one(s: Span) -> SrcRange {
+        SrcRange { lo: s, hi: s }
     }
-    pub fn to(self, o: Sp) -> Sp {
-        Sp { lo: self.lo, hi: o.hi }
+    pub fn to(self, o: SrcRange) -> SrcRange {
+        SrcRange { lo: self.lo, hi: o.hi }
     }
     /// An error covering the range.
     pub fn error(self, msg: impl std::fmt::Display) -> syn::Error {
@@ -127,9 +127,9 @@ impl Elem {
 /// whose variability is inferred.
 #[derive(Clone)]
 pub enum TyAst {
-    Multi(Elem, Sp),
-    Uni(UniTy, Sp),
-    Bare(Elem, Sp),
+    Multi(Elem, SrcRange),
+    Uni(UniTy, SrcRange),
+    Bare(Elem, SrcRange),
 }
 
 #[derive(Clone)]
@@ -142,7 +142,7 @@ pub enum UniTy {
 pub struct Block {
     pub stmts: Vec<Stmt>,
     pub tail: Option<Expr>,
-    pub sp: Sp,
+    pub sp: SrcRange,
 }
 
 pub enum Stmt {
@@ -150,13 +150,13 @@ pub enum Stmt {
         name: Ident,
         ty: Option<TyAst>,
         init: Expr,
-        sp: Sp,
+        sp: SrcRange,
     },
     Assign {
         target: Ident,
         op: AssignOp,
         value: Expr,
-        sp: Sp,
+        sp: SrcRange,
     },
     /// `a[i] = e`, `a[i] op= e`: one element of a multi array.
     AssignElem {
@@ -164,7 +164,7 @@ pub enum Stmt {
         index: Expr,
         op: AssignOp,
         value: Expr,
-        sp: Sp,
+        sp: SrcRange,
     },
     If(IfAst),
     While {
@@ -177,8 +177,8 @@ pub enum Stmt {
         hi: Expr,
         body: Block,
     },
-    Break(Sp),
-    Continue(Sp),
+    Break(SrcRange),
+    Continue(SrcRange),
     Expr(Expr),
 }
 
@@ -186,7 +186,7 @@ pub struct IfAst {
     pub cond: Expr,
     pub then: Block,
     pub els: Option<Block>,
-    pub sp: Sp,
+    pub sp: SrcRange,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -325,7 +325,7 @@ pub struct ShiftAxis {
 
 pub struct Expr {
     pub kind: ExprKind,
-    pub sp: Sp,
+    pub sp: SrcRange,
 }
 
 pub enum ExprKind {
@@ -400,7 +400,7 @@ impl Parse for KernelFn {
         }
         let (ret, ret_sp) = if input.peek(Token![->]) {
             let arrow = input.parse::<Token![->]>()?;
-            let sp = Sp::one(arrow.spans[0]);
+            let sp = SrcRange::one(arrow.spans[0]);
             if input.peek(syn::token::Paren) {
                 let inner;
                 let paren = syn::parenthesized!(inner in input);
@@ -412,14 +412,14 @@ impl Parse for KernelFn {
                     }
                     inner.parse::<Token![,]>()?;
                 }
-                (Some(tys), sp.to(Sp::one(paren.span.close())))
+                (Some(tys), sp.to(SrcRange::one(paren.span.close())))
             } else {
                 let t = parse_type(input, true)?;
                 let tsp = ty_sp(&t);
                 (Some(vec![t]), sp.to(tsp))
             }
         } else {
-            (None, Sp::one(name.span()))
+            (None, SrcRange::one(name.span()))
         };
         let body = parse_block(input)?;
         let _ = ret_sp;
@@ -427,7 +427,7 @@ impl Parse for KernelFn {
     }
 }
 
-pub fn ty_sp(t: &TyAst) -> Sp {
+pub fn ty_sp(t: &TyAst) -> SrcRange {
     match t {
         TyAst::Multi(_, s) | TyAst::Uni(_, s) | TyAst::Bare(_, s) => *s,
     }
@@ -443,7 +443,7 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
     if peek_ident(input, "multi") {
         input.parse::<Ident>()?;
         let e: Ident = input.parse()?;
-        let sp = Sp::one(start).to(Sp::one(e.span()));
+        let sp = SrcRange::one(start).to(SrcRange::one(e.span()));
         return match Elem::from_ident(&e.to_string()) {
             Some(el) if el.multi_ok() => Ok(TyAst::Multi(el, sp)),
             _ => Err(e_err(&e, "a multi element type: one of f32, f64, i32, u32, bool, Vec3, DVec3")),
@@ -453,7 +453,7 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
         input.parse::<Ident>()?;
         let ty: syn::Type = input.parse()?;
         let end = last_span(&ty).unwrap_or(start);
-        let sp = Sp::one(start).to(Sp::one(end));
+        let sp = SrcRange::one(start).to(SrcRange::one(end));
         if let syn::Type::Path(p) = &ty
             && p.qself.is_none()
             && let Some(id) = p.path.get_ident()
@@ -476,7 +476,7 @@ fn parse_type(input: ParseStream<'_>, need_kind: bool) -> syn::Result<TyAst> {
         ));
     }
     match Elem::from_ident(&e.to_string()) {
-        Some(el) => Ok(TyAst::Bare(el, Sp::one(e.span()))),
+        Some(el) => Ok(TyAst::Bare(el, SrcRange::one(e.span()))),
         None => Err(e_err(
             &e,
             "an element type (f32, f64, i32, u32, bool, Vec3, DVec3, usize, u64, i64), or `uni T`",
@@ -495,7 +495,7 @@ fn e_err(i: &Ident, expected: &str) -> syn::Error {
 fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
     let content;
     let brace = syn::braced!(content in input);
-    let sp = Sp { lo: brace.span.open(), hi: brace.span.close() };
+    let sp = SrcRange { lo: brace.span.open(), hi: brace.span.close() };
     let mut stmts = Vec::new();
     let mut tail = None;
     while !content.is_empty() {
@@ -514,7 +514,7 @@ fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
             content.parse::<Token![=]>()?;
             let init = parse_expr(&content)?;
             let semi = content.parse::<Token![;]>()?;
-            stmts.push(Stmt::Let { name, ty, init, sp: Sp::one(kw.span).to(Sp::one(semi.span)) });
+            stmts.push(Stmt::Let { name, ty, init, sp: SrcRange::one(kw.span).to(SrcRange::one(semi.span)) });
         } else if content.peek(Token![if]) {
             let i = parse_if(&content)?;
             if content.is_empty() && i.els.is_some() {
@@ -542,11 +542,11 @@ fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
         } else if content.peek(Token![break]) {
             let kw = content.parse::<Token![break]>()?;
             content.parse::<Token![;]>()?;
-            stmts.push(Stmt::Break(Sp::one(kw.span)));
+            stmts.push(Stmt::Break(SrcRange::one(kw.span)));
         } else if content.peek(Token![continue]) {
             let kw = content.parse::<Token![continue]>()?;
             content.parse::<Token![;]>()?;
-            stmts.push(Stmt::Continue(Sp::one(kw.span)));
+            stmts.push(Stmt::Continue(SrcRange::one(kw.span)));
         } else if content.peek(Token![return]) {
             let kw = content.parse::<Token![return]>()?;
             return Err(syn::Error::new(
@@ -564,7 +564,7 @@ fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
             }
             let value = parse_expr(&content)?;
             let semi = content.parse::<Token![;]>()?;
-            let sp = Sp::one(target.span()).to(Sp::one(semi.span));
+            let sp = SrcRange::one(target.span()).to(SrcRange::one(semi.span));
             stmts.push(Stmt::AssignElem { target, index, op, value, sp });
         } else if let Some((target, op)) = peek_assign(&content) {
             let target: Ident = {
@@ -577,7 +577,7 @@ fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
             }
             let value = parse_expr(&content)?;
             let semi = content.parse::<Token![;]>()?;
-            let sp = Sp::one(target.span()).to(Sp::one(semi.span));
+            let sp = SrcRange::one(target.span()).to(SrcRange::one(semi.span));
             stmts.push(Stmt::Assign { target, op, value, sp });
         } else {
             let e = parse_expr(&content)?;
@@ -638,7 +638,7 @@ fn parse_if(input: ParseStream<'_>) -> syn::Result<IfAst> {
     let kw = input.parse::<Token![if]>()?;
     let cond = parse_expr(input)?;
     let then = parse_block(input)?;
-    let mut sp = Sp::one(kw.span).to(then.sp);
+    let mut sp = SrcRange::one(kw.span).to(then.sp);
     let els = if input.peek(Token![else]) {
         input.parse::<Token![else]>()?;
         if input.peek(Token![if]) {
@@ -740,13 +740,13 @@ fn parse_unary(input: ParseStream<'_>) -> syn::Result<Expr> {
     if input.peek(Token![-]) && !input.peek(Token![-=]) {
         input.parse::<Token![-]>()?;
         let e = parse_unary(input)?;
-        let sp = Sp::one(start).to(e.sp);
+        let sp = SrcRange::one(start).to(e.sp);
         return Ok(Expr { kind: ExprKind::Unary(UnOp::Neg, Box::new(e)), sp });
     }
     if input.peek(Token![!]) {
         input.parse::<Token![!]>()?;
         let e = parse_unary(input)?;
-        let sp = Sp::one(start).to(e.sp);
+        let sp = SrcRange::one(start).to(e.sp);
         return Ok(Expr { kind: ExprKind::Unary(UnOp::Not, Box::new(e)), sp });
     }
     let mut e = parse_primary(input)?;
@@ -757,10 +757,10 @@ fn parse_unary(input: ParseStream<'_>) -> syn::Result<Expr> {
             let name: Ident = input.parse()?;
             if input.peek(syn::token::Paren) {
                 let (args, close) = parse_args(input)?;
-                let sp = e.sp.to(Sp::one(close));
+                let sp = e.sp.to(SrcRange::one(close));
                 e = Expr { kind: ExprKind::Method(Box::new(e), name, args), sp };
             } else {
-                let sp = e.sp.to(Sp::one(name.span()));
+                let sp = e.sp.to(SrcRange::one(name.span()));
                 e = Expr { kind: ExprKind::Field(Box::new(e), name), sp };
             }
         } else if input.peek(syn::token::Bracket) {
@@ -768,7 +768,7 @@ fn parse_unary(input: ParseStream<'_>) -> syn::Result<Expr> {
             let br = syn::bracketed!(content in input);
             let idx = parse_expr(&content)?;
             expect_empty(&content)?;
-            let sp = e.sp.to(Sp::one(br.span.close()));
+            let sp = e.sp.to(SrcRange::one(br.span.close()));
             e = Expr { kind: ExprKind::Index(Box::new(e), Box::new(idx)), sp };
         } else {
             break;
@@ -799,15 +799,15 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
     let start = input.span();
     if input.peek(syn::LitFloat) {
         let l: syn::LitFloat = input.parse()?;
-        return Ok(Expr { sp: Sp::one(l.span()), kind: ExprKind::Float(l) });
+        return Ok(Expr { sp: SrcRange::one(l.span()), kind: ExprKind::Float(l) });
     }
     if input.peek(syn::LitInt) {
         let l: syn::LitInt = input.parse()?;
-        return Ok(Expr { sp: Sp::one(l.span()), kind: ExprKind::Int(l) });
+        return Ok(Expr { sp: SrcRange::one(l.span()), kind: ExprKind::Int(l) });
     }
     if input.peek(syn::LitBool) {
         let l: syn::LitBool = input.parse()?;
-        return Ok(Expr { sp: Sp::one(l.span), kind: ExprKind::Bool(l.value) });
+        return Ok(Expr { sp: SrcRange::one(l.span), kind: ExprKind::Bool(l.value) });
     }
     if input.peek(Token![if]) {
         let i = parse_if(input)?;
@@ -830,7 +830,7 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
     if input.peek(syn::token::Paren) {
         let content;
         let paren = syn::parenthesized!(content in input);
-        let sp = Sp { lo: paren.span.open(), hi: paren.span.close() };
+        let sp = SrcRange { lo: paren.span.open(), hi: paren.span.close() };
         // `(op= e)`: a reduction.
         let run = punct_run(content.cursor());
         if let Some(op) = RedOp::from_token(&run) {
@@ -881,10 +881,10 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
         let name: Ident = input.parse()?;
         if input.peek(syn::token::Paren) {
             let (args, close) = parse_args(input)?;
-            let sp = Sp::one(name.span()).to(Sp::one(close));
+            let sp = SrcRange::one(name.span()).to(SrcRange::one(close));
             return Ok(Expr { kind: ExprKind::Call(name, args), sp });
         }
-        return Ok(Expr { sp: Sp::one(name.span()), kind: ExprKind::Name(name) });
+        return Ok(Expr { sp: SrcRange::one(name.span()), kind: ExprKind::Name(name) });
     }
     Err(syn::Error::new(start, "expected an expression"))
 }
@@ -893,7 +893,7 @@ fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
 fn parse_repeat(input: ParseStream<'_>) -> syn::Result<Expr> {
     let content;
     let br = syn::bracketed!(content in input);
-    let sp = Sp { lo: br.span.open(), hi: br.span.close() };
+    let sp = SrcRange { lo: br.span.open(), hi: br.span.close() };
     let e = parse_expr(&content)?;
     if !content.peek(Token![;]) {
         return Err(sp.error(
@@ -920,11 +920,11 @@ fn parse_repeat(input: ParseStream<'_>) -> syn::Result<Expr> {
 /// `[.±k]...[.±k] operand`, the operand a name or `(name else fill)`.
 fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
     let mut axes = Vec::new();
-    let mut sp: Option<Sp> = None;
+    let mut sp: Option<SrcRange> = None;
     while input.peek(syn::token::Bracket) {
         let content;
         let br = syn::bracketed!(content in input);
-        let bsp = Sp { lo: br.span.open(), hi: br.span.close() };
+        let bsp = SrcRange { lo: br.span.open(), hi: br.span.close() };
         sp = Some(sp.map_or(bsp, |s| s.to(bsp)));
         if !content.peek(Token![.]) {
             return Err(bsp.error(
@@ -948,7 +948,7 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         }
         axes.push(ShiftAxis { neg, amount });
     }
-    let sp = sp.unwrap_or_else(|| Sp::one(input.span()));
+    let sp = sp.unwrap_or_else(|| SrcRange::one(input.span()));
     if axes.len() > 3 {
         return Err(sp.error("malformed shift: a space has at most 3 axes"));
     }
@@ -961,7 +961,7 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
                 "malformed shift: the operand is a multi variable, `(name else fill)`",
             )
         })?;
-        let operand = Expr { sp: Sp::one(name.span()), kind: ExprKind::Name(name) };
+        let operand = Expr { sp: SrcRange::one(name.span()), kind: ExprKind::Name(name) };
         if !content.peek(Token![else]) {
             return Err(syn::Error::new(
                 content.span(),
@@ -971,7 +971,7 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         content.parse::<Token![else]>()?;
         let fill = parse_expr(&content)?;
         expect_empty(&content)?;
-        let full = sp.to(Sp::one(paren.span.close()));
+        let full = sp.to(SrcRange::one(paren.span.close()));
         return Ok(Expr {
             kind: ExprKind::Shift { axes, operand: Box::new(operand), fill: Some(Box::new(fill)) },
             sp: full,
@@ -979,12 +979,12 @@ fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
     }
     if input.peek(Ident) && !peek_ident(input, "as") {
         let name: Ident = input.parse()?;
-        let full = sp.to(Sp::one(name.span()));
-        let operand = Expr { sp: Sp::one(name.span()), kind: ExprKind::Name(name) };
+        let full = sp.to(SrcRange::one(name.span()));
+        let operand = Expr { sp: SrcRange::one(name.span()), kind: ExprKind::Name(name) };
         return Ok(Expr { kind: ExprKind::Shift { axes, operand: Box::new(operand), fill: None }, sp: full });
     }
     let found = input.cursor().token_tree().map(|(t, _)| t);
-    let at = found.as_ref().map_or(sp, |t| Sp::one(t.span()));
+    let at = found.as_ref().map_or(sp, |t| SrcRange::one(t.span()));
     let what = match found {
         Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Brace => "a block".to_string(),
         Some(t) => format!("`{t}`"),

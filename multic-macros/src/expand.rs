@@ -8,7 +8,7 @@ use quote::{format_ident, quote};
 use syn::Ident;
 
 use crate::ast::{self, BinOp, Elem, KernelFn, RedOp, UnOp};
-use crate::ir::{El, IExpr, IK, IStmt, Kernel, ParamKind, RedKind, Ty, Var};
+use crate::ir::{ElemTy, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, Ty};
 use crate::plan::{self, Item, Planner};
 
 fn rt() -> TokenStream {
@@ -48,17 +48,17 @@ pub fn uni_ty(e: Elem) -> TokenStream {
 }
 
 fn rust_ty(t: &Ty) -> TokenStream {
-    match (&t.el, t.var) {
-        (El::Known(e), Var::Multi) => lane_ty(*e),
-        (El::Known(e), Var::Uni) => uni_ty(*e),
-        (El::Opaque(Some(t)), _) => t.clone(),
+    match (&t.el, t.qual) {
+        (ElemTy::Known(e), Qualifier::Multi) => lane_ty(*e),
+        (ElemTy::Known(e), Qualifier::Uni) => uni_ty(*e),
+        (ElemTy::Opaque(Some(t)), _) => t.clone(),
         _ => quote!(_),
     }
 }
 
 /// Where the code being generated runs.
 #[derive(Clone)]
-struct Cx {
+struct MaskScope {
     /// The current activity mask.
     mask: Ident,
     /// Whether the mask is the pass's whole active set (assignments need no select).
@@ -67,7 +67,7 @@ struct Cx {
     loops: Vec<Option<(Ident, Ident)>>,
 }
 
-pub struct Gen<'k> {
+pub struct Generator<'k> {
     k: &'k Kernel,
     names: &'k [Ident],
     homes: HashSet<usize>,
@@ -78,7 +78,7 @@ pub struct Gen<'k> {
     decl_mask: HashMap<usize, Ident>,
 }
 
-impl<'k> Gen<'k> {
+impl<'k> Generator<'k> {
     fn id(&mut self, what: &str) -> Ident {
         self.fresh += 1;
         format_ident!("__{}{}", what, self.fresh)
@@ -87,7 +87,7 @@ impl<'k> Gen<'k> {
     /// A variable as a register (multi) or plain (uni) value.
     fn val(&self, v: usize) -> Ident {
         let info = &self.k.vars[v];
-        let p = if info.ty.var == Var::Multi { "v" } else { "u" };
+        let p = if info.ty.qual == Qualifier::Multi { "v" } else { "u" };
         format_ident!("{}{}_{}", p, v, info.name.to_string().trim_start_matches('_'))
     }
 
@@ -95,7 +95,7 @@ impl<'k> Gen<'k> {
     /// under the same mask. (A lane that mask has lost since, by `break` / `continue`, is
     /// inactive for the rest of the scope `v` lives in, so its value of `v` is never read; a
     /// nested `if` or loop has a mask of its own.)
-    fn unmasked(&self, v: usize, cx: &Cx) -> bool {
+    fn unmasked(&self, v: usize, cx: &MaskScope) -> bool {
         cx.full || self.decl_mask.get(&v) == Some(&cx.mask)
     }
 
@@ -110,11 +110,11 @@ impl<'k> Gen<'k> {
         if self.k.vars[v].param.is_some() { quote!(&*#h) } else { quote!(&#h) }
     }
 
-    fn expr(&mut self, e: &IExpr, cx: &Cx) -> TokenStream {
+    fn expr(&mut self, e: &IrExpr, cx: &MaskScope) -> TokenStream {
         let r = rt();
         match &e.k {
-            IK::Float(l) => match &e.ty.el {
-                El::Known(x @ (Elem::F32 | Elem::F64)) => {
+            IrKind::Float(l) => match &e.ty.el {
+                ElemTy::Known(x @ (Elem::F32 | Elem::F64)) => {
                     // `1.` is a float literal, but `1.f32` is not: write `1.0f32`.
                     let digits = l.base10_digits();
                     let zero = if digits.ends_with('.') { "0" } else { "" };
@@ -123,8 +123,8 @@ impl<'k> Gen<'k> {
                 }
                 _ => quote!(#l),
             },
-            IK::Int(l) => match &e.ty.el {
-                El::Known(x) if x.is_int() || x.is_float() => {
+            IrKind::Int(l) => match &e.ty.el {
+                ElemTy::Known(x) if x.is_int() || x.is_float() => {
                     let digits = l.base10_digits();
                     if x.is_float() {
                         let lit = syn::LitFloat::new(&format!("{digits}.0{}", x.name()), l.span());
@@ -136,35 +136,35 @@ impl<'k> Gen<'k> {
                 }
                 _ => quote!(#l),
             },
-            IK::Bool(b) => quote!(#b),
-            IK::Zero => quote!(::core::default::Default::default()),
-            IK::Var(v) => {
+            IrKind::Bool(b) => quote!(#b),
+            IrKind::Zero => quote!(::core::default::Default::default()),
+            IrKind::Var(v) => {
                 let i = self.val(*v);
                 quote!(#i)
             }
-            IK::Const(c) => quote!(#c),
-            IK::Elem(v, Some(i)) => {
+            IrKind::Const(c) => quote!(#c),
+            IrKind::Elem(v, Some(i)) => {
                 let (a, i) = (self.val(*v), self.expr(i, cx));
                 quote!(#a[(#i) as usize])
             }
-            IK::Elem(v, None) => {
+            IrKind::Elem(v, None) => {
                 let a = self.val(*v);
                 let i = self.elem_ix.clone().expect("an element read without its assignment");
                 quote!(#a[#i])
             }
-            IK::Splat(inner) => {
+            IrKind::Splat(inner) => {
                 let v = self.expr(inner, cx);
                 let lt = rust_ty(&e.ty);
                 quote!(<#lt as #r::Lane>::splat(#v))
             }
-            IK::Un(op, a) => {
+            IrKind::Un(op, a) => {
                 let a = self.expr(a, cx);
                 match op {
                     UnOp::Neg => quote!((-(#a))),
                     UnOp::Not => quote!((!(#a))),
                 }
             }
-            IK::Bin(op, a, b) => {
+            IrKind::Bin(op, a, b) => {
                 let multi = a.ty.is_multi() || b.ty.is_multi();
                 let is_bool = a.ty.elem() == Some(Elem::Bool);
                 let (a, b) = (self.expr(a, cx), self.expr(b, cx));
@@ -192,7 +192,7 @@ impl<'k> Gen<'k> {
                     quote!((#a #o #b))
                 }
             }
-            IK::Cast(a, to) => {
+            IrKind::Cast(a, to) => {
                 let multi = a.ty.is_multi();
                 let from = rust_ty(&a.ty);
                 let a = self.expr(a, cx);
@@ -204,13 +204,13 @@ impl<'k> Gen<'k> {
                     quote!(((#a) as #t))
                 }
             }
-            IK::Builtin(tr, m, args) => {
+            IrKind::Builtin(tr, m, args) => {
                 let tr = format_ident!("{}", tr);
                 let m = format_ident!("{}", m);
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
                 quote!(#r::#tr::#m(#(#args),*))
             }
-            IK::Vec3New(args) => {
+            IrKind::Vec3New(args) => {
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
                 let double = e.ty.elem() == Some(Elem::DVec3);
                 match (e.ty.is_multi(), double) {
@@ -220,7 +220,7 @@ impl<'k> Gen<'k> {
                     (false, true) => quote!(#r::DVec3::new(#(#args),*)),
                 }
             }
-            IK::Select(c, a, b) => {
+            IrKind::Select(c, a, b) => {
                 let (c, a, b) = (self.expr(c, cx), self.expr(a, cx), self.expr(b, cx));
                 if e.ty.is_multi() {
                     let lt = rust_ty(&e.ty);
@@ -229,36 +229,36 @@ impl<'k> Gen<'k> {
                     quote!((if #c { #a } else { #b }))
                 }
             }
-            IK::PCoord(a) => {
+            IrKind::PCoord(a) => {
                 let a = self.expr(a, cx);
                 quote!(__c.pcoord((#a) as usize))
             }
-            IK::VpIndex => quote!(__c.vp_index()),
-            IK::Extent(a) => {
+            IrKind::VpIndex => quote!(__c.vp_index()),
+            IrKind::Extent(a) => {
                 let a = self.expr(a, cx);
                 quote!(__space.extent((#a) as usize))
             }
-            IK::Field(a, f) => {
+            IrKind::Field(a, f) => {
                 let a = self.expr(a, cx);
                 quote!((#a).#f)
             }
-            IK::Method(a, m, args) => {
+            IrKind::Method(a, m, args) => {
                 let a = self.expr(a, cx);
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
                 quote!((#a).#m(#(#args),*))
             }
-            IK::Index(a, i) => {
+            IrKind::Index(a, i) => {
                 let (a, i) = (self.expr(a, cx), self.expr(i, cx));
                 quote!((#a)[#i])
             }
-            IK::Shift { var, offsets, fill } => {
+            IrKind::Shift { var, offsets, fill } => {
                 let h = self.home_ref(*var);
                 let mut offs = Vec::new();
                 for a in 0..3 {
                     offs.push(match offsets.get(a) {
                         Some(Some((neg, amount))) => {
                             let amt = match &amount.k {
-                                IK::Int(l) => {
+                                IrKind::Int(l) => {
                                     let lit =
                                         syn::LitInt::new(&format!("{}isize", l.base10_digits()), l.span());
                                     quote!(#lit)
@@ -283,8 +283,8 @@ impl<'k> Gen<'k> {
                 quote!(__c.shifted(#h, [#(#offs),*], #edge))
             }
             // Both are whole statements (see `stmt`).
-            IK::Reduce { .. } | IK::HostCall { .. } => quote!(::core::unreachable!()),
-            IK::Call { kernel, args } => {
+            IrKind::Reduce { .. } | IrKind::HostCall { .. } => quote!(::core::unreachable!()),
+            IrKind::Call { kernel, args } => {
                 let f = format_ident!("__multic_lanes_{}", self.names[*kernel]);
                 let m = &cx.mask;
                 let args: Vec<_> = args.iter().map(|a| self.expr(a, cx)).collect();
@@ -295,16 +295,16 @@ impl<'k> Gen<'k> {
 
     /// A call of a kernel with passes of its own, from host code: multi arguments by reference
     /// to their homes.
-    fn host_call(&mut self, kernel: usize, args: &[IExpr], inout: &[bool], cx: &Cx) -> TokenStream {
+    fn host_call(&mut self, kernel: usize, args: &[IrExpr], inout: &[bool], cx: &MaskScope) -> TokenStream {
         let f = &self.names[kernel];
         let mut vals = Vec::new();
         for (a, io) in args.iter().zip(inout) {
             vals.push(match (&a.k, io) {
-                (IK::Var(v), true) => {
+                (IrKind::Var(v), true) => {
                     let h = self.home(*v);
                     if self.k.vars[*v].param.is_some() { quote!(&mut *#h) } else { quote!(&mut #h) }
                 }
-                (IK::Var(v), false) if self.k.vars[*v].ty.is_multi() => self.home_ref(*v),
+                (IrKind::Var(v), false) if self.k.vars[*v].ty.is_multi() => self.home_ref(*v),
                 _ => self.expr(a, cx),
             });
         }
@@ -312,7 +312,7 @@ impl<'k> Gen<'k> {
     }
 
     /// Statements inside a pass (per chunk).
-    fn stmts(&mut self, stmts: &[IStmt], cx: &Cx, out: &mut TokenStream) {
+    fn stmts(&mut self, stmts: &[IrStmt], cx: &MaskScope, out: &mut TokenStream) {
         for s in stmts {
             self.stmt(s, cx, out);
             // A `break` / `continue` inside took lanes out of the loop: narrow this level too.
@@ -326,21 +326,21 @@ impl<'k> Gen<'k> {
         }
     }
 
-    fn stmt(&mut self, s: &IStmt, cx: &Cx, out: &mut TokenStream) {
+    fn stmt(&mut self, s: &IrStmt, cx: &MaskScope, out: &mut TokenStream) {
         let r = rt();
         match s {
-            IStmt::Let(v, IExpr { k: IK::HostCall { kernel, args, inout }, .. }) => {
+            IrStmt::Let(v, IrExpr { k: IrKind::HostCall { kernel, args, inout }, .. }) => {
                 let call = self.host_call(*kernel, args, inout, cx);
                 let name = if self.k.vars[*v].ty.is_multi() { self.home(*v) } else { self.val(*v) };
                 out.extend(quote!(#[allow(unused_mut)] let mut #name = #call;));
             }
-            IStmt::Eval(IExpr { k: IK::HostCall { kernel, args, inout }, .. }) => {
+            IrStmt::Eval(IrExpr { k: IrKind::HostCall { kernel, args, inout }, .. }) => {
                 let call = self.host_call(*kernel, args, inout, cx);
                 out.extend(quote!(#call;));
             }
-            IStmt::Let(v, e) => {
+            IrStmt::Let(v, e) => {
                 let name = self.val(*v);
-                if let IK::Reduce { operand, .. } = &e.k {
+                if let IrKind::Reduce { operand, .. } = &e.k {
                     let val = self.expr(operand, cx);
                     let m = &cx.mask;
                     out.extend(quote!(let #name = (#val, #m);));
@@ -355,7 +355,7 @@ impl<'k> Gen<'k> {
                     out.extend(quote!(let mut #name: #t = #val;));
                 }
             }
-            IStmt::SetElem(v, i, e) => {
+            IrStmt::SetElem(v, i, e) => {
                 let (name, ix) = (self.val(*v), self.id("ix"));
                 let i = self.expr(i, cx);
                 let saved = self.elem_ix.replace(ix.clone());
@@ -370,7 +370,7 @@ impl<'k> Gen<'k> {
                 };
                 out.extend(quote!({ let #ix: usize = (#i) as usize; #store }));
             }
-            IStmt::Assign(v, e) => {
+            IrStmt::Assign(v, e) => {
                 let name = self.val(*v);
                 let val = self.expr(e, cx);
                 if self.k.vars[*v].ty.is_multi() && !self.unmasked(*v, cx) {
@@ -381,23 +381,31 @@ impl<'k> Gen<'k> {
                     out.extend(quote!(#name = #val;));
                 }
             }
-            IStmt::Eval(e) => {
+            IrStmt::Eval(e) => {
                 let val = self.expr(e, cx);
                 out.extend(quote!(let _ = #val;));
             }
-            IStmt::If { cond, then, els } => {
+            IrStmt::If { cond, then, els } => {
                 let c = self.expr(cond, cx);
                 if cond.ty.is_multi() {
                     let (cv, mt, me) = (self.id("cond"), self.id("m"), self.id("m"));
                     let m = &cx.mask;
                     let mut tb = TokenStream::new();
-                    self.stmts(then, &Cx { mask: mt.clone(), full: false, loops: cx.loops.clone() }, &mut tb);
+                    self.stmts(
+                        then,
+                        &MaskScope { mask: mt.clone(), full: false, loops: cx.loops.clone() },
+                        &mut tb,
+                    );
                     let mut eb = TokenStream::new();
-                    self.stmts(els, &Cx { mask: me.clone(), full: false, loops: cx.loops.clone() }, &mut eb);
+                    self.stmts(
+                        els,
+                        &MaskScope { mask: me.clone(), full: false, loops: cx.loops.clone() },
+                        &mut eb,
+                    );
                     // A branch is skipped when no lane of the chunk takes it, unless it is so short
                     // that its selects cost less than a (mispredicted) test.
-                    let guard = |b: &[IStmt], body: TokenStream, m: &Ident| {
-                        if heavy(b) { quote!(if #m.any() { #body }) } else { body }
+                    let guard = |b: &[IrStmt], body: TokenStream, m: &Ident| {
+                        if worth_skipping(b) { quote!(if #m.any() { #body }) } else { body }
                     };
                     let tg = guard(then, tb, &mt);
                     let mut code = quote! {
@@ -423,7 +431,7 @@ impl<'k> Gen<'k> {
                     out.extend(quote!(if #c { #tb } else { #eb }));
                 }
             }
-            IStmt::While { cond, body } => {
+            IrStmt::While { cond, body } => {
                 if cond.ty.is_multi() {
                     let (alive, bm) = (self.id("alive"), self.id("body"));
                     let m = &cx.mask;
@@ -431,7 +439,7 @@ impl<'k> Gen<'k> {
                     loops.push(Some((alive.clone(), bm.clone())));
                     let c = self.expr(cond, cx);
                     let mut bb = TokenStream::new();
-                    self.stmts(body, &Cx { mask: bm.clone(), full: false, loops }, &mut bb);
+                    self.stmts(body, &MaskScope { mask: bm.clone(), full: false, loops }, &mut bb);
                     out.extend(quote! {{
                         let mut #alive: #r::Vmask = #m;
                         loop {
@@ -447,24 +455,24 @@ impl<'k> Gen<'k> {
                     let mut loops = cx.loops.clone();
                     loops.push(None);
                     let mut bb = TokenStream::new();
-                    self.stmts(body, &Cx { loops, ..cx.clone() }, &mut bb);
+                    self.stmts(body, &MaskScope { loops, ..cx.clone() }, &mut bb);
                     out.extend(quote!(while #c { #bb }));
                 }
             }
-            IStmt::For { var, lo, hi, body } => {
+            IrStmt::For { var, lo, hi, body } => {
                 let (l, h) = (self.expr(lo, cx), self.expr(hi, cx));
                 let name = self.val(*var);
                 let mut loops = cx.loops.clone();
                 loops.push(None);
                 let mut bb = TokenStream::new();
-                self.stmts(body, &Cx { loops, ..cx.clone() }, &mut bb);
+                self.stmts(body, &MaskScope { loops, ..cx.clone() }, &mut bb);
                 out.extend(quote!(for #name in (#l)..(#h) { #bb }));
             }
-            IStmt::Break | IStmt::Continue => match cx.loops.last() {
+            IrStmt::Break | IrStmt::Continue => match cx.loops.last() {
                 Some(Some((alive, body))) => {
                     let m = &cx.mask;
                     let none = quote!(#r::Vmask::none_set());
-                    if matches!(s, IStmt::Break) {
+                    if matches!(s, IrStmt::Break) {
                         out.extend(quote!(#alive = #alive.and_not(#m);));
                     }
                     if *body == *m {
@@ -473,13 +481,13 @@ impl<'k> Gen<'k> {
                         out.extend(quote!(#body = #body.and_not(#m); #m = #none;));
                     }
                 }
-                _ => out.extend(if matches!(s, IStmt::Break) { quote!(break;) } else { quote!(continue;) }),
+                _ => out.extend(if matches!(s, IrStmt::Break) { quote!(break;) } else { quote!(continue;) }),
             },
         }
     }
 
     /// One pass: a `Space::run` with the statements fused into its closure.
-    fn pass(&mut self, stmts: &[&IStmt], out: &mut TokenStream) {
+    fn pass(&mut self, stmts: &[&IrStmt], out: &mut TokenStream) {
         let r = rt();
         // What the pass does with each home.
         let mut born = Vec::new();
@@ -492,11 +500,11 @@ impl<'k> Gen<'k> {
             reads.extend(t.multi_reads);
             shifted.extend(t.shifted);
             assigned.extend(t.assigned.iter().copied());
-            if let IStmt::Let(v, e) = s {
+            if let IrStmt::Let(v, e) = s {
                 if self.homes.contains(v) {
                     born.push(*v);
                 }
-                if let IK::Reduce { kind, elem, tiles, .. } = &e.k {
+                if let IrKind::Reduce { kind, elem, tiles, .. } = &e.k {
                     let tiles =
                         tiles.as_ref().map(|t| (self.expr(&t.0, &host_cx()), self.expr(&t.1, &host_cx())));
                     reductions.push((*v, *kind, *elem, tiles));
@@ -536,7 +544,7 @@ impl<'k> Gen<'k> {
                 }
             }
         }
-        let cx = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+        let cx = MaskScope { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
         let mut body = TokenStream::new();
         for s in stmts {
             self.stmt(s, &cx, &mut body);
@@ -602,12 +610,12 @@ impl<'k> Gen<'k> {
 
     /// Host code: uni statements, passes, and uni control flow around passes.
     fn items(&mut self, items: &[Item<'_>], out: &mut TokenStream) {
-        let host = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+        let host = MaskScope { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
         for it in items {
             match it {
                 Item::Host(s) => self.stmt(s, &host, out),
                 Item::Pass(stmts) => self.pass(stmts, out),
-                Item::HostIf { stmt: IStmt::If { cond, .. }, then, els } => {
+                Item::HostIf { stmt: IrStmt::If { cond, .. }, then, els } => {
                     let c = self.expr(cond, &host);
                     let (mut tb, mut eb) = (TokenStream::new(), TokenStream::new());
                     self.items(then, &mut tb);
@@ -618,11 +626,11 @@ impl<'k> Gen<'k> {
                     let mut bb = TokenStream::new();
                     self.items(body, &mut bb);
                     match stmt {
-                        IStmt::While { cond, .. } => {
+                        IrStmt::While { cond, .. } => {
                             let c = self.expr(cond, &host);
                             out.extend(quote!(while #c { #bb }));
                         }
-                        IStmt::For { var, lo, hi, .. } => {
+                        IrStmt::For { var, lo, hi, .. } => {
                             let (l, h) = (self.expr(lo, &host), self.expr(hi, &host));
                             let name = self.val(*var);
                             out.extend(quote!(for #name in (#l)..(#h) { #bb }));
@@ -638,30 +646,30 @@ impl<'k> Gen<'k> {
 
 /// Whether a masked branch is worth skipping when no lane takes it: it loops, calls a kernel,
 /// breaks out of a loop, or has more than a few operations.
-fn heavy(stmts: &[IStmt]) -> bool {
+fn worth_skipping(stmts: &[IrStmt]) -> bool {
     let mut nodes = 0;
     let (mut control, mut costly) = (false, false);
     for s in stmts {
         s.walk(
             &mut |s| {
                 control |=
-                    matches!(s, IStmt::While { .. } | IStmt::For { .. } | IStmt::Break | IStmt::Continue)
+                    matches!(s, IrStmt::While { .. } | IrStmt::For { .. } | IrStmt::Break | IrStmt::Continue)
             },
             &mut |e| {
                 nodes += 1;
-                costly |= matches!(e.k, IK::Call { .. } | IK::Shift { .. });
+                costly |= matches!(e.k, IrKind::Call { .. } | IrKind::Shift { .. });
             },
         );
     }
     control || costly || nodes > 12
 }
 
-fn escapes(s: &IStmt) -> bool {
-    fn go(s: &IStmt, depth: usize) -> bool {
+fn escapes(s: &IrStmt) -> bool {
+    fn go(s: &IrStmt, depth: usize) -> bool {
         match s {
-            IStmt::Break | IStmt::Continue => depth == 0,
-            IStmt::If { then, els, .. } => then.iter().chain(els).any(|s| go(s, depth)),
-            IStmt::While { body, .. } | IStmt::For { body, .. } => body.iter().any(|s| go(s, depth + 1)),
+            IrStmt::Break | IrStmt::Continue => depth == 0,
+            IrStmt::If { then, els, .. } => then.iter().chain(els).any(|s| go(s, depth)),
+            IrStmt::While { body, .. } | IrStmt::For { body, .. } => body.iter().any(|s| go(s, depth + 1)),
             _ => false,
         }
     }
@@ -669,8 +677,8 @@ fn escapes(s: &IStmt) -> bool {
 }
 
 /// The host context (outside any pass).
-fn host_cx() -> Cx {
-    Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() }
+fn host_cx() -> MaskScope {
+    MaskScope { mask: format_ident!("__m0"), full: true, loops: Vec::new() }
 }
 
 fn reduction_obj(kind: RedKind, e: Elem, tiles: Option<&(TokenStream, TokenStream)>) -> TokenStream {
@@ -709,11 +717,11 @@ fn reduction_obj(kind: RedKind, e: Elem, tiles: Option<&(TokenStream, TokenStrea
 
 fn param_ty(t: &Ty, kind: ParamKind) -> TokenStream {
     match (&t.el, kind) {
-        (El::Known(e), ParamKind::In) => {
+        (ElemTy::Known(e), ParamKind::In) => {
             let u = uni_ty(*e);
             quote!(&::multic::Multi<#u>)
         }
-        (El::Known(e), ParamKind::InOut) => {
+        (ElemTy::Known(e), ParamKind::InOut) => {
             let u = uni_ty(*e);
             quote!(&mut ::multic::Multi<#u>)
         }
@@ -722,8 +730,8 @@ fn param_ty(t: &Ty, kind: ParamKind) -> TokenStream {
 }
 
 fn ret_ty(t: &Ty) -> TokenStream {
-    match (&t.el, t.var) {
-        (El::Known(e), Var::Multi) => {
+    match (&t.el, t.qual) {
+        (ElemTy::Known(e), Qualifier::Multi) => {
             let u = uni_ty(*e);
             quote!(::multic::Multi<#u>)
         }
@@ -747,7 +755,7 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
             ));
         }
     }
-    let mut g = Gen { k, names, homes, fresh: 0, elem_ix: None, decl_mask: HashMap::new() };
+    let mut g = Generator { k, names, homes, fresh: 0, elem_ix: None, decl_mask: HashMap::new() };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;
     let mut params = Vec::new();
@@ -824,7 +832,7 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
 }
 
 /// The per-chunk form of an elemental kernel, which other kernels call inside their passes.
-fn lanes_fn(g: &mut Gen<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
+fn lanes_fn(g: &mut Generator<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
     let r = rt();
     let vis = &src.vis;
     let f = format_ident!("__multic_lanes_{}", src.name);
@@ -837,7 +845,7 @@ fn lanes_fn(g: &mut Gen<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
     }
     // Everything is in registers here.
     g.homes.clear();
-    let cx = Cx { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
+    let cx = MaskScope { mask: format_ident!("__m0"), full: true, loops: Vec::new() };
     let mut body = TokenStream::new();
     g.stmts(&k.body, &cx, &mut body);
     let (ret, value) = match k.results.first() {
@@ -861,11 +869,13 @@ fn lanes_fn(g: &mut Gen<'_>, src: &KernelFn, k: &Kernel) -> TokenStream {
 }
 
 /// Whether a statement has a multi `if` or `while` in it (control flow under a mask).
-fn masked(s: &IStmt) -> bool {
+fn masked(s: &IrStmt) -> bool {
     match s {
-        IStmt::If { cond, then, els } => cond.ty.var == Var::Multi || then.iter().chain(els).any(masked),
-        IStmt::While { cond, body } => cond.ty.var == Var::Multi || body.iter().any(masked),
-        IStmt::For { body, .. } => body.iter().any(masked),
+        IrStmt::If { cond, then, els } => {
+            cond.ty.qual == Qualifier::Multi || then.iter().chain(els).any(masked)
+        }
+        IrStmt::While { cond, body } => cond.ty.qual == Qualifier::Multi || body.iter().any(masked),
+        IrStmt::For { body, .. } => body.iter().any(masked),
         _ => false,
     }
 }

@@ -5,18 +5,18 @@
 use proc_macro2::TokenStream;
 use syn::Ident;
 
-use crate::ast::{BinOp, Elem, RedOp, Sp, UnOp};
+use crate::ast::{BinOp, Elem, RedOp, SrcRange, UnOp};
 
 /// Whether a value is per VP or shared.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Var {
+pub enum Qualifier {
     Multi,
     Uni,
 }
 
 /// An element type as far as the checker knows it.
 #[derive(Clone, Debug)]
-pub enum El {
+pub enum ElemTy {
     Known(Elem),
     /// An unsuffixed float literal: becomes whichever float it meets (f32 alone).
     FloatLit,
@@ -32,37 +32,37 @@ pub enum El {
 
 #[derive(Clone, Debug)]
 pub struct Ty {
-    pub var: Var,
-    pub el: El,
+    pub qual: Qualifier,
+    pub el: ElemTy,
 }
 
 impl Ty {
     pub fn multi(e: Elem) -> Ty {
-        Ty { var: Var::Multi, el: El::Known(e) }
+        Ty { qual: Qualifier::Multi, el: ElemTy::Known(e) }
     }
     pub fn uni(e: Elem) -> Ty {
-        Ty { var: Var::Uni, el: El::Known(e) }
+        Ty { qual: Qualifier::Uni, el: ElemTy::Known(e) }
     }
     pub fn err() -> Ty {
-        Ty { var: Var::Uni, el: El::Err }
+        Ty { qual: Qualifier::Uni, el: ElemTy::Err }
     }
     pub fn is_multi(&self) -> bool {
-        self.var == Var::Multi
+        self.qual == Qualifier::Multi
     }
     pub fn elem(&self) -> Option<Elem> {
         match self.el {
-            El::Known(e) => Some(e),
+            ElemTy::Known(e) => Some(e),
             _ => None,
         }
     }
     /// The element a literal defaults to when nothing else decides.
     pub fn defaulted(&self) -> Ty {
         let el = match self.el {
-            El::FloatLit => El::Known(Elem::F32),
-            El::IntLit => El::Known(Elem::I32),
+            ElemTy::FloatLit => ElemTy::Known(Elem::F32),
+            ElemTy::IntLit => ElemTy::Known(Elem::I32),
             ref e => e.clone(),
         };
-        Ty { var: self.var, el }
+        Ty { qual: self.qual, el }
     }
     /// The element, as a name to compare.
     pub fn el_name(&self) -> Option<&'static str> {
@@ -72,12 +72,12 @@ impl Ty {
     pub fn describe(&self) -> String {
         let v = if self.is_multi() { "multi" } else { "uni" };
         match &self.el {
-            El::Known(e) => format!("{v} {}", e.name()),
-            El::FloatLit => format!("{v} float"),
-            El::IntLit => format!("{v} integer"),
-            El::Opaque(Some(t)) => format!("{v} {t}"),
-            El::Opaque(None) => format!("{v} value"),
-            El::Err => "an erroneous value".into(),
+            ElemTy::Known(e) => format!("{v} {}", e.name()),
+            ElemTy::FloatLit => format!("{v} float"),
+            ElemTy::IntLit => format!("{v} integer"),
+            ElemTy::Opaque(Some(t)) => format!("{v} {t}"),
+            ElemTy::Opaque(None) => format!("{v} value"),
+            ElemTy::Err => "an erroneous value".into(),
         }
     }
 }
@@ -113,13 +113,13 @@ pub enum RedKind {
     Count,
 }
 
-pub struct IExpr {
-    pub k: IK,
+pub struct IrExpr {
+    pub k: IrKind,
     pub ty: Ty,
-    pub sp: Sp,
+    pub sp: SrcRange,
 }
 
-pub enum IK {
+pub enum IrKind {
     Float(syn::LitFloat),
     Int(syn::LitInt),
     Bool(bool),
@@ -129,82 +129,82 @@ pub enum IK {
     /// An UPPER_CASE name the kernel does not define: a Rust constant of the enclosing scope.
     Const(Ident),
     /// A uni value broadcast to every lane.
-    Splat(Box<IExpr>),
-    Un(UnOp, Box<IExpr>),
-    Bin(BinOp, Box<IExpr>, Box<IExpr>),
-    Cast(Box<IExpr>, Elem),
+    Splat(Box<IrExpr>),
+    Un(UnOp, Box<IrExpr>),
+    Bin(BinOp, Box<IrExpr>, Box<IrExpr>),
+    Cast(Box<IrExpr>, Elem),
     /// A built-in from one of the runtime's traits: `Trait::method(args)`.
-    Builtin(&'static str, &'static str, Vec<IExpr>),
-    Vec3New(Vec<IExpr>),
-    Select(Box<IExpr>, Box<IExpr>, Box<IExpr>),
-    PCoord(Box<IExpr>),
+    Builtin(&'static str, &'static str, Vec<IrExpr>),
+    Vec3New(Vec<IrExpr>),
+    Select(Box<IrExpr>, Box<IrExpr>, Box<IrExpr>),
+    PCoord(Box<IrExpr>),
     VpIndex,
-    Extent(Box<IExpr>),
-    Field(Box<IExpr>, Ident),
-    Method(Box<IExpr>, Ident, Vec<IExpr>),
-    Index(Box<IExpr>, Box<IExpr>),
+    Extent(Box<IrExpr>),
+    Field(Box<IrExpr>, Ident),
+    Method(Box<IrExpr>, Ident, Vec<IrExpr>),
+    Index(Box<IrExpr>, Box<IrExpr>),
     /// An element of a multi array variable at a uni index; `None` inside a
-    /// [`IStmt::SetElem`]'s value is the element it writes (`a[i] += x`).
-    Elem(usize, Option<Box<IExpr>>),
+    /// [`IrStmt::SetElem`]'s value is the element it writes (`a[i] += x`).
+    Elem(usize, Option<Box<IrExpr>>),
     /// A neighbour's value: `var` read at `offset` along each axis (None: 0).
     Shift {
         var: usize,
-        offsets: Vec<Option<(bool, IExpr)>>,
-        fill: Option<Box<IExpr>>,
+        offsets: Vec<Option<(bool, IrExpr)>>,
+        fill: Option<Box<IrExpr>>,
     },
     /// Only ever the whole initialiser of a `Let` of a synthetic uni variable.
     /// With `tiles`, one value per tile of that size (a `Vec`).
     Reduce {
         kind: RedKind,
         elem: Elem,
-        operand: Box<IExpr>,
-        tiles: Option<Box<(IExpr, IExpr)>>,
+        operand: Box<IrExpr>,
+        tiles: Option<Box<(IrExpr, IrExpr)>>,
     },
     /// A call of an elemental kernel defined earlier in the same invocation.
     Call {
         kernel: usize,
-        args: Vec<IExpr>,
+        args: Vec<IrExpr>,
     },
     /// A call of a kernel with passes of its own, run on the host between the caller's passes;
     /// only ever the whole initialiser of a `Let` or an `Eval`. Multi arguments are variables;
     /// `inout[i]` says whether argument `i` is updated in place.
     HostCall {
         kernel: usize,
-        args: Vec<IExpr>,
+        args: Vec<IrExpr>,
         inout: Vec<bool>,
     },
 }
 
-pub enum IStmt {
-    Let(usize, IExpr),
-    Assign(usize, IExpr),
+pub enum IrStmt {
+    Let(usize, IrExpr),
+    Assign(usize, IrExpr),
     /// `a[index] = value` for a multi array variable `a`.
-    SetElem(usize, IExpr, IExpr),
+    SetElem(usize, IrExpr, IrExpr),
     If {
-        cond: IExpr,
-        then: Vec<IStmt>,
-        els: Vec<IStmt>,
+        cond: IrExpr,
+        then: Vec<IrStmt>,
+        els: Vec<IrStmt>,
     },
     While {
-        cond: IExpr,
-        body: Vec<IStmt>,
+        cond: IrExpr,
+        body: Vec<IrStmt>,
     },
     For {
         var: usize,
-        lo: IExpr,
-        hi: IExpr,
-        body: Vec<IStmt>,
+        lo: IrExpr,
+        hi: IrExpr,
+        body: Vec<IrStmt>,
     },
     Break,
     Continue,
-    Eval(IExpr),
+    Eval(IrExpr),
 }
 
 pub struct Kernel {
     pub vars: Vec<VarInfo>,
     /// Parameter variable ids, in order.
     pub params: Vec<usize>,
-    pub body: Vec<IStmt>,
+    pub body: Vec<IrStmt>,
     /// Result variables (synthetic lets at the end of the body), one per result type.
     pub results: Vec<usize>,
     pub ret: Option<Vec<Ty>>,
@@ -213,47 +213,53 @@ pub struct Kernel {
     pub elemental: bool,
 }
 
-impl IExpr {
+impl IrExpr {
     /// Calls `f` on every sub-expression, this one included, outermost first.
-    pub fn walk(&self, f: &mut impl FnMut(&IExpr)) {
+    pub fn walk(&self, f: &mut impl FnMut(&IrExpr)) {
         f(self);
         match &self.k {
-            IK::Float(_) | IK::Int(_) | IK::Bool(_) | IK::Zero | IK::Var(_) | IK::Const(_) | IK::VpIndex => {}
-            IK::Splat(e)
-            | IK::Un(_, e)
-            | IK::Cast(e, _)
-            | IK::PCoord(e)
-            | IK::Extent(e)
-            | IK::Field(e, _)
-            | IK::Elem(_, Some(e)) => e.walk(f),
-            IK::Elem(_, None) => {}
-            IK::Reduce { operand, tiles, .. } => {
+            IrKind::Float(_)
+            | IrKind::Int(_)
+            | IrKind::Bool(_)
+            | IrKind::Zero
+            | IrKind::Var(_)
+            | IrKind::Const(_)
+            | IrKind::VpIndex => {}
+            IrKind::Splat(e)
+            | IrKind::Un(_, e)
+            | IrKind::Cast(e, _)
+            | IrKind::PCoord(e)
+            | IrKind::Extent(e)
+            | IrKind::Field(e, _)
+            | IrKind::Elem(_, Some(e)) => e.walk(f),
+            IrKind::Elem(_, None) => {}
+            IrKind::Reduce { operand, tiles, .. } => {
                 operand.walk(f);
                 if let Some(t) = tiles {
                     t.0.walk(f);
                     t.1.walk(f);
                 }
             }
-            IK::Bin(_, a, b) | IK::Index(a, b) => {
+            IrKind::Bin(_, a, b) | IrKind::Index(a, b) => {
                 a.walk(f);
                 b.walk(f);
             }
-            IK::Select(a, b, c) => {
+            IrKind::Select(a, b, c) => {
                 a.walk(f);
                 b.walk(f);
                 c.walk(f);
             }
-            IK::Builtin(_, _, args)
-            | IK::Vec3New(args)
-            | IK::Call { args, .. }
-            | IK::HostCall { args, .. } => {
+            IrKind::Builtin(_, _, args)
+            | IrKind::Vec3New(args)
+            | IrKind::Call { args, .. }
+            | IrKind::HostCall { args, .. } => {
                 args.iter().for_each(|a| a.walk(f));
             }
-            IK::Method(r, _, args) => {
+            IrKind::Method(r, _, args) => {
                 r.walk(f);
                 args.iter().for_each(|a| a.walk(f));
             }
-            IK::Shift { offsets, fill, .. } => {
+            IrKind::Shift { offsets, fill, .. } => {
                 for (_, e) in offsets.iter().flatten() {
                     e.walk(f);
                 }
@@ -265,31 +271,31 @@ impl IExpr {
     }
 }
 
-impl IStmt {
+impl IrStmt {
     /// Calls `fs` on every statement (this one included, outermost first) and `fe` on every
     /// expression.
-    pub fn walk(&self, fs: &mut impl FnMut(&IStmt), fe: &mut impl FnMut(&IExpr)) {
+    pub fn walk(&self, fs: &mut impl FnMut(&IrStmt), fe: &mut impl FnMut(&IrExpr)) {
         fs(self);
         match self {
-            IStmt::Let(_, e) | IStmt::Assign(_, e) | IStmt::Eval(e) => e.walk(fe),
-            IStmt::SetElem(_, i, e) => {
+            IrStmt::Let(_, e) | IrStmt::Assign(_, e) | IrStmt::Eval(e) => e.walk(fe),
+            IrStmt::SetElem(_, i, e) => {
                 i.walk(fe);
                 e.walk(fe);
             }
-            IStmt::If { cond, then, els } => {
+            IrStmt::If { cond, then, els } => {
                 cond.walk(fe);
                 then.iter().chain(els).for_each(|s| s.walk(fs, fe));
             }
-            IStmt::While { cond, body } => {
+            IrStmt::While { cond, body } => {
                 cond.walk(fe);
                 body.iter().for_each(|s| s.walk(fs, fe));
             }
-            IStmt::For { lo, hi, body, .. } => {
+            IrStmt::For { lo, hi, body, .. } => {
                 lo.walk(fe);
                 hi.walk(fe);
                 body.iter().for_each(|s| s.walk(fs, fe));
             }
-            IStmt::Break | IStmt::Continue => {}
+            IrStmt::Break | IrStmt::Continue => {}
         }
     }
 }

@@ -2,10 +2,11 @@
 //! (`multic::kernel!`); the language is described in the workspace's `docs/LANGUAGE.md`.
 //!
 //! The stages follow serde_derive's: [`ast`] parses, [`check`] resolves names and types
-//! (collecting every error with its span), [`plan`] splits kernels into passes, [`expand`]
-//! generates Rust over `::multic::__private`.
+//! (collecting every error with its span; the built-ins come from one table, [`builtins`]),
+//! [`plan`] splits kernels into passes, [`expand`] generates Rust over `::multic::__private`.
 
 mod ast;
+mod builtins;
 mod check;
 mod expand;
 mod ir;
@@ -36,18 +37,7 @@ fn expand_all(kernels: &ast::Kernels) -> proc_macro2::TokenStream {
             let p = k.params.iter().find(|p| p.name == "space").unwrap();
             errors.push(syn::Error::new(p.name.span(), "`space` is the name of every kernel's first argument (the space it runs over): rename this parameter"));
         }
-        // Unannotated `let`s that the kernel later gives multi values are multi: check again
-        // with them promoted until nothing changes (each round promotes at least one).
-        let mut promote = std::collections::HashSet::new();
-        let (kern, sig, errs) = loop {
-            let mut errs = Vec::new();
-            let (kern, sig, wants) = check::Checker::new(&mut errs, &sigs, &promote, &all_names).kernel(k);
-            let before = promote.len();
-            promote.extend(wants);
-            if promote.len() == before {
-                break (kern, sig, errs);
-            }
-        };
+        let (kern, sig, errs) = check::check_kernel(k, &sigs, &all_names);
         let ok = errs.is_empty();
         errors.extend(errs);
         sigs.push(sig);
@@ -84,16 +74,16 @@ fn fallback(src: &ast::KernelFn, k: &ir::Kernel) -> proc_macro2::TokenStream {
             let info = &k.vars[*p];
             let n = &sp.name;
             let t = match (&info.ty.el, info.param) {
-                (ir::El::Known(e), Some(ir::ParamKind::In)) => {
+                (ir::ElemTy::Known(e), Some(ir::ParamKind::In)) => {
                     let u = expand::uni_ty(*e);
                     quote!(&::multic::Multi<#u>)
                 }
-                (ir::El::Known(e), Some(ir::ParamKind::InOut)) => {
+                (ir::ElemTy::Known(e), Some(ir::ParamKind::InOut)) => {
                     let u = expand::uni_ty(*e);
                     quote!(&mut ::multic::Multi<#u>)
                 }
-                (ir::El::Known(e), _) => expand::uni_ty(*e),
-                (ir::El::Opaque(Some(t)), _) => t.clone(),
+                (ir::ElemTy::Known(e), _) => expand::uni_ty(*e),
+                (ir::ElemTy::Opaque(Some(t)), _) => t.clone(),
                 _ => quote!(()),
             };
             quote!(#n: #t)
@@ -104,13 +94,13 @@ fn fallback(src: &ast::KernelFn, k: &ir::Kernel) -> proc_macro2::TokenStream {
         Some(tys) => {
             let ts: Vec<_> = tys
                 .iter()
-                .map(|t| match (&t.el, t.var) {
-                    (ir::El::Known(e), ir::Var::Multi) => {
+                .map(|t| match (&t.el, t.qual) {
+                    (ir::ElemTy::Known(e), ir::Qualifier::Multi) => {
                         let u = expand::uni_ty(*e);
                         quote!(::multic::Multi<#u>)
                     }
-                    (ir::El::Known(e), _) => expand::uni_ty(*e),
-                    (ir::El::Opaque(Some(t)), _) => t.clone(),
+                    (ir::ElemTy::Known(e), _) => expand::uni_ty(*e),
+                    (ir::ElemTy::Opaque(Some(t)), _) => t.clone(),
                     _ => quote!(()),
                 })
                 .collect();

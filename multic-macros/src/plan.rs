@@ -10,14 +10,14 @@
 
 use std::collections::HashSet;
 
-use crate::ast::Sp;
-use crate::ir::{IK, IStmt, Kernel, Var};
+use crate::ast::SrcRange;
+use crate::ir::{IrKind, IrStmt, Kernel, Qualifier};
 
 pub enum Item<'k> {
-    Host(&'k IStmt),
-    Pass(Vec<&'k IStmt>),
-    HostIf { stmt: &'k IStmt, then: Vec<Item<'k>>, els: Vec<Item<'k>> },
-    HostLoop { stmt: &'k IStmt, body: Vec<Item<'k>> },
+    Host(&'k IrStmt),
+    Pass(Vec<&'k IrStmt>),
+    HostIf { stmt: &'k IrStmt, then: Vec<Item<'k>>, els: Vec<Item<'k>> },
+    HostLoop { stmt: &'k IrStmt, body: Vec<Item<'k>> },
 }
 
 /// What a statement touches.
@@ -36,42 +36,42 @@ pub struct Touch {
     pub host_call: bool,
 }
 
-pub fn touch(k: &Kernel, s: &IStmt) -> Touch {
+pub fn touch(k: &Kernel, s: &IrStmt) -> Touch {
     let mut t = Touch::default();
     touch_into(k, s, &mut t, 0);
     t
 }
 
-fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
-    let expr = |t: &mut Touch, e: &crate::ir::IExpr| {
+fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
+    let expr = |t: &mut Touch, e: &crate::ir::IrExpr| {
         e.walk(&mut |e| {
-            if e.ty.var == Var::Multi {
+            if e.ty.qual == Qualifier::Multi {
                 t.needs_pass = true;
             }
             match &e.k {
-                IK::Elem(v, _) => {
+                IrKind::Elem(v, _) => {
                     t.multi_reads.insert(*v);
                 }
-                IK::Var(v) => {
-                    if k.vars[*v].ty.var == Var::Multi {
+                IrKind::Var(v) => {
+                    if k.vars[*v].ty.qual == Qualifier::Multi {
                         t.multi_reads.insert(*v);
                     } else {
                         t.uni_reads.insert(*v);
                     }
                 }
-                IK::Shift { var, .. } => {
+                IrKind::Shift { var, .. } => {
                     t.shifted.insert(*var);
                     t.needs_pass = true;
                 }
-                IK::Reduce { .. } => {
+                IrKind::Reduce { .. } => {
                     t.reduces = true;
                     t.needs_pass = true;
                 }
-                IK::Call { .. } | IK::PCoord(_) | IK::VpIndex => t.needs_pass = true,
-                IK::HostCall { args, inout, .. } => {
+                IrKind::Call { .. } | IrKind::PCoord(_) | IrKind::VpIndex => t.needs_pass = true,
+                IrKind::HostCall { args, inout, .. } => {
                     t.host_call = true;
                     for (a, io) in args.iter().zip(inout) {
-                        if let (IK::Var(v), true) = (&a.k, io) {
+                        if let (IrKind::Var(v), true) = (&a.k, io) {
                             t.assigned.insert(*v);
                         }
                     }
@@ -81,43 +81,43 @@ fn touch_into(k: &Kernel, s: &IStmt, t: &mut Touch, loops: usize) {
         });
     };
     match s {
-        IStmt::Let(v, e) => {
+        IrStmt::Let(v, e) => {
             expr(t, e);
             t.declared.insert(*v);
             t.assigned.insert(*v);
-            if k.vars[*v].ty.var == Var::Multi {
+            if k.vars[*v].ty.qual == Qualifier::Multi {
                 t.needs_pass = true;
             }
         }
-        IStmt::Assign(v, e) => {
+        IrStmt::Assign(v, e) => {
             expr(t, e);
             t.assigned.insert(*v);
-            if k.vars[*v].ty.var == Var::Multi {
+            if k.vars[*v].ty.qual == Qualifier::Multi {
                 t.needs_pass = true;
             }
         }
-        IStmt::SetElem(v, i, e) => {
+        IrStmt::SetElem(v, i, e) => {
             expr(t, i);
             expr(t, e);
             t.assigned.insert(*v);
             t.needs_pass = true;
         }
-        IStmt::Eval(e) => expr(t, e),
-        IStmt::If { cond, then, els } => {
+        IrStmt::Eval(e) => expr(t, e),
+        IrStmt::If { cond, then, els } => {
             expr(t, cond);
             then.iter().chain(els).for_each(|s| touch_into(k, s, t, loops));
         }
-        IStmt::While { cond, body } => {
+        IrStmt::While { cond, body } => {
             expr(t, cond);
             body.iter().for_each(|s| touch_into(k, s, t, loops + 1));
         }
-        IStmt::For { var, lo, hi, body } => {
+        IrStmt::For { var, lo, hi, body } => {
             expr(t, lo);
             expr(t, hi);
             t.declared.insert(*var);
             body.iter().for_each(|s| touch_into(k, s, t, loops + 1));
         }
-        IStmt::Break | IStmt::Continue => {
+        IrStmt::Break | IrStmt::Continue => {
             if loops == 0 {
                 t.escapes = true;
             }
@@ -133,10 +133,10 @@ pub struct Planner<'k> {
 }
 
 /// Whether a statement is uni control flow (a `for`, or an `if` / `while` on a uni condition).
-fn uni_control(s: &IStmt) -> bool {
+fn uni_control(s: &IrStmt) -> bool {
     match s {
-        IStmt::If { cond, .. } | IStmt::While { cond, .. } => cond.ty.var == Var::Uni,
-        IStmt::For { .. } => true,
+        IrStmt::If { cond, .. } | IrStmt::While { cond, .. } => cond.ty.qual == Qualifier::Uni,
+        IrStmt::For { .. } => true,
         _ => false,
     }
 }
@@ -146,12 +146,12 @@ impl<'k> Planner<'k> {
     /// (a stack pointer, a counter): run on the host, that loop would split into a pass per
     /// statement. Such a variable lives in the pass instead, computed alike by every chunk (it
     /// depends on uni values only), and must not be used outside that pass.
-    fn pass_locals(&self, stmts: &[IStmt]) -> HashSet<usize> {
+    fn pass_locals(&self, stmts: &[IrStmt]) -> HashSet<usize> {
         let mut out = HashSet::new();
         for (i, s) in stmts.iter().enumerate() {
-            let IStmt::Let(v, _) = s else { continue };
+            let IrStmt::Let(v, _) = s else { continue };
             let t = touch(self.k, s);
-            if self.k.vars[*v].ty.var != Var::Uni || t.needs_pass || t.reduces || t.host_call {
+            if self.k.vars[*v].ty.qual != Qualifier::Uni || t.needs_pass || t.reduces || t.host_call {
                 continue;
             }
             let written_in_pass = stmts[i + 1..].iter().any(|s2| {
@@ -165,9 +165,9 @@ impl<'k> Planner<'k> {
         out
     }
 
-    pub fn plan(&mut self, stmts: &'k [IStmt]) -> Vec<Item<'k>> {
+    pub fn plan(&mut self, stmts: &'k [IrStmt]) -> Vec<Item<'k>> {
         let mut items = Vec::new();
-        let mut cur: Vec<&'k IStmt> = Vec::new();
+        let mut cur: Vec<&'k IrStmt> = Vec::new();
         let mut dirty = HashSet::new();
         let mut pending = HashSet::new();
         let mut uni_reads = HashSet::new();
@@ -176,7 +176,7 @@ impl<'k> Planner<'k> {
         // The pass-local variables declared in the open pass.
         let mut live_locals: HashSet<usize> = HashSet::new();
         let flush = |items: &mut Vec<Item<'k>>,
-                     cur: &mut Vec<&'k IStmt>,
+                     cur: &mut Vec<&'k IrStmt>,
                      dirty: &mut HashSet<usize>,
                      pending: &mut HashSet<usize>,
                      uni_reads: &mut HashSet<usize>,
@@ -209,7 +209,7 @@ impl<'k> Planner<'k> {
                 ));
                 live_locals.insert(v);
             }
-            if let IStmt::Let(v, _) = s
+            if let IrStmt::Let(v, _) = s
                 && locals.contains(v)
             {
                 if !t.uni_reads.is_disjoint(&pending) {
@@ -225,11 +225,13 @@ impl<'k> Planner<'k> {
                 .iter()
                 .copied()
                 .filter(|v| {
-                    self.k.vars[*v].ty.var == Var::Uni && !t.declared.contains(v) && !live_locals.contains(v)
+                    self.k.vars[*v].ty.qual == Qualifier::Uni
+                        && !t.declared.contains(v)
+                        && !live_locals.contains(v)
                 })
                 .collect();
             let on_locals = t.uni_reads.iter().chain(&t.assigned).any(|v| live_locals.contains(v));
-            if t.host_call && matches!(s, IStmt::Let(..) | IStmt::Eval(..)) {
+            if t.host_call && matches!(s, IrStmt::Let(..) | IrStmt::Eval(..)) {
                 // Its multi arguments must be in memory: finish the pass first.
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
                 items.push(Item::Host(s));
@@ -245,7 +247,7 @@ impl<'k> Planner<'k> {
                 let conflict = !uni_writes.is_disjoint(&uni_reads)
                     || !t.uni_reads.is_disjoint(&pending)
                     || !uni_writes.is_disjoint(&pending)
-                    || matches!(s, IStmt::Break | IStmt::Continue)
+                    || matches!(s, IrStmt::Break | IrStmt::Continue)
                     || t.escapes;
                 if conflict {
                     flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
@@ -259,10 +261,10 @@ impl<'k> Planner<'k> {
             {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
                 items.push(match s {
-                    IStmt::If { then, els, .. } => {
+                    IrStmt::If { then, els, .. } => {
                         Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) }
                     }
-                    IStmt::While { body, .. } | IStmt::For { body, .. } => {
+                    IrStmt::While { body, .. } | IrStmt::For { body, .. } => {
                         Item::HostLoop { stmt: s, body: self.plan(body) }
                     }
                     _ => unreachable!(),
@@ -279,9 +281,9 @@ impl<'k> Planner<'k> {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
             }
             cur.push(s);
-            dirty.extend(t.assigned.iter().copied().filter(|v| self.k.vars[*v].ty.var == Var::Multi));
-            if let IStmt::Let(v, e) = s
-                && matches!(e.k, IK::Reduce { .. })
+            dirty.extend(t.assigned.iter().copied().filter(|v| self.k.vars[*v].ty.qual == Qualifier::Multi));
+            if let IrStmt::Let(v, e) = s
+                && matches!(e.k, IrKind::Reduce { .. })
             {
                 pending.insert(*v);
             }
@@ -293,17 +295,17 @@ impl<'k> Planner<'k> {
 
     /// Shifts inside `s` of a variable `s` has already assigned (in evaluation order; a loop
     /// body counts twice), which no split between statements can serve.
-    fn shift_after_assign(&self, s: &IStmt) -> Vec<(usize, Sp)> {
+    fn shift_after_assign(&self, s: &IrStmt) -> Vec<(usize, SrcRange)> {
         let mut assigned = HashSet::new();
         let mut bad = Vec::new();
         self.walk_order(s, &mut assigned, &mut bad);
         bad
     }
 
-    fn walk_order(&self, s: &IStmt, assigned: &mut HashSet<usize>, bad: &mut Vec<(usize, Sp)>) {
-        let check = |e: &crate::ir::IExpr, assigned: &HashSet<usize>, bad: &mut Vec<(usize, Sp)>| {
+    fn walk_order(&self, s: &IrStmt, assigned: &mut HashSet<usize>, bad: &mut Vec<(usize, SrcRange)>) {
+        let check = |e: &crate::ir::IrExpr, assigned: &HashSet<usize>, bad: &mut Vec<(usize, SrcRange)>| {
             e.walk(&mut |e| {
-                if let IK::Shift { var, .. } = e.k
+                if let IrKind::Shift { var, .. } = e.k
                     && assigned.contains(&var)
                     && !bad.iter().any(|(v, _)| *v == var)
                 {
@@ -312,34 +314,34 @@ impl<'k> Planner<'k> {
             });
         };
         match s {
-            IStmt::Let(v, e) | IStmt::Assign(v, e) => {
+            IrStmt::Let(v, e) | IrStmt::Assign(v, e) => {
                 check(e, assigned, bad);
                 assigned.insert(*v);
             }
-            IStmt::SetElem(v, i, e) => {
+            IrStmt::SetElem(v, i, e) => {
                 check(i, assigned, bad);
                 check(e, assigned, bad);
                 assigned.insert(*v);
             }
-            IStmt::Eval(e) => check(e, assigned, bad),
-            IStmt::If { cond, then, els } => {
+            IrStmt::Eval(e) => check(e, assigned, bad),
+            IrStmt::If { cond, then, els } => {
                 check(cond, assigned, bad);
                 then.iter().chain(els).for_each(|s| self.walk_order(s, assigned, bad));
             }
-            IStmt::While { cond, body } => {
+            IrStmt::While { cond, body } => {
                 for _ in 0..2 {
                     check(cond, assigned, bad);
                     body.iter().for_each(|s| self.walk_order(s, assigned, bad));
                 }
             }
-            IStmt::For { lo, hi, body, .. } => {
+            IrStmt::For { lo, hi, body, .. } => {
                 check(lo, assigned, bad);
                 check(hi, assigned, bad);
                 for _ in 0..2 {
                     body.iter().for_each(|s| self.walk_order(s, assigned, bad));
                 }
             }
-            IStmt::Break | IStmt::Continue => {}
+            IrStmt::Break | IrStmt::Continue => {}
         }
     }
 }
@@ -397,8 +399,8 @@ pub fn homes(k: &Kernel, items: &[Item<'_>]) -> HashSet<usize> {
             homes.insert(v);
         }
     }
-    homes.extend(k.params.iter().copied().filter(|p| k.vars[*p].ty.var == Var::Multi));
-    homes.extend(k.results.iter().copied().filter(|r| k.vars[*r].ty.var == Var::Multi));
-    homes.retain(|v| k.vars[*v].ty.var == Var::Multi);
+    homes.extend(k.params.iter().copied().filter(|p| k.vars[*p].ty.qual == Qualifier::Multi));
+    homes.extend(k.results.iter().copied().filter(|r| k.vars[*r].ty.qual == Qualifier::Multi));
+    homes.retain(|v| k.vars[*v].ty.qual == Qualifier::Multi);
     homes
 }

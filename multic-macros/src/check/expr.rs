@@ -1,0 +1,459 @@
+//! Expressions: literals, names, operators, conversions, fields and indexing, shifts and
+//! if-expressions.
+
+#[allow(unused_imports)]
+use super::*;
+
+impl Checker<'_> {
+    pub(super) fn binary(&mut self, op: BinOp, a: IrExpr, b: IrExpr, sp: SrcRange) -> IrExpr {
+        let var = combined_qual(&a.ty, &b.ty);
+        let bad = |me: &mut Self, a: &IrExpr, b: &IrExpr| {
+            me.err(
+                sp,
+                format!("`{}` cannot combine {} and {}", op.token(), a.ty.describe(), b.ty.describe()),
+            );
+            IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+        };
+        if matches!(a.ty.el, ElemTy::Err) || matches!(b.ty.el, ElemTy::Err) {
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        // Vectors scale by floats. An opaque uni operand (a field of a Rust struct) beside a vector
+        // is taken to be a vector in a sum or difference, a scalar in a product (rustc checks).
+        let (mut ae, mut be) = (a.ty.elem(), b.ty.elem());
+        // The vector type of the operation (Vec3 or DVec3), if an operand is a vector.
+        let vec = [ae, be].into_iter().flatten().find(|e| e.is_vector());
+        let opaque = |e: &ElemTy| matches!(e, ElemTy::Opaque(_));
+        if let Some(v) = vec
+            && matches!(op, BinOp::Add | BinOp::Sub)
+        {
+            if opaque(&a.ty.el) {
+                ae = Some(v);
+            }
+            if opaque(&b.ty.el) {
+                be = Some(v);
+            }
+        }
+        if let Some(v) = vec {
+            let comp = v.component().unwrap_or(Elem::F32);
+            let scalar = |e: &ElemTy| {
+                matches!(e, ElemTy::FloatLit | ElemTy::Opaque(_))
+                    || matches!(e, ElemTy::Known(x) if *x == comp)
+            };
+            let ok = match op {
+                BinOp::Add | BinOp::Sub => ae == be,
+                BinOp::Mul => (ae == Some(v) && scalar(&b.ty.el)) || (be == Some(v) && scalar(&a.ty.el)),
+                BinOp::Div => ae == Some(v) && scalar(&b.ty.el),
+                _ => false,
+            };
+            if !ok {
+                return bad(self, &a, &b);
+            }
+            let (a, b) = (self.conform(a, var, ae.unwrap_or(comp)), self.conform(b, var, be.unwrap_or(comp)));
+            return IrExpr {
+                k: IrKind::Bin(op, Box::new(a), Box::new(b)),
+                ty: Ty { qual: var, el: ElemTy::Known(v) },
+                sp,
+            };
+        }
+        let Some(el) = unify(&a.ty.el, &b.ty.el) else { return bad(self, &a, &b) };
+        let e = match &el {
+            ElemTy::Known(e) => Some(*e),
+            _ => None,
+        };
+        let is_bool = e == Some(Elem::Bool);
+        let ok = match op {
+            BinOp::Add | BinOp::Sub | BinOp::Mul => !is_bool,
+            BinOp::Div => !(is_bool || var == Qualifier::Multi && e.is_some_and(|e| e.is_int())),
+            BinOp::Rem => var == Qualifier::Uni && !is_bool,
+            BinOp::BitAnd | BinOp::BitOr | BinOp::BitXor => {
+                !e.is_some_and(|e| e.is_float()) && !matches!(el, ElemTy::FloatLit)
+            }
+            BinOp::And | BinOp::Or => is_bool || matches!(el, ElemTy::Opaque(_)),
+            BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => !is_bool,
+            BinOp::Eq | BinOp::Ne => true,
+        };
+        if !ok {
+            if var == Qualifier::Multi
+                && matches!(op, BinOp::Div | BinOp::Rem)
+                && e.is_some_and(|e| e.is_int() || e.is_float())
+            {
+                self.err(
+                    sp,
+                    format!(
+                        "`{}` of multi {} is not supported by the lanes (convert to f32 or f64)",
+                        op.token(),
+                        e.unwrap().name()
+                    ),
+                );
+                return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+            }
+            return bad(self, &a, &b);
+        }
+        let default = match el {
+            ElemTy::FloatLit => Elem::F32,
+            _ => Elem::I32,
+        };
+        let settled_el = match &el {
+            ElemTy::FloatLit | ElemTy::IntLit if var == Qualifier::Multi => ElemTy::Known(default),
+            o => o.clone(),
+        };
+        let (a, b) = if let ElemTy::Known(k) = settled_el {
+            (self.conform(a, var, k), self.conform(b, var, k))
+        } else {
+            (a, b)
+        };
+        let ty = if op.is_cmp() {
+            Ty { qual: var, el: ElemTy::Known(Elem::Bool) }
+        } else {
+            Ty { qual: var, el: settled_el }
+        };
+        IrExpr { k: IrKind::Bin(op, Box::new(a), Box::new(b)), ty, sp }
+    }
+
+    pub(super) fn expr(&mut self, e: &Expr) -> IrExpr {
+        let sp = e.sp;
+        match &e.kind {
+            ExprKind::Float(l) => self.float_lit(l, sp),
+            ExprKind::Int(l) => self.int_lit(l, sp),
+            ExprKind::Bool(b) => IrExpr { k: IrKind::Bool(*b), ty: Ty::uni(Elem::Bool), sp },
+            ExprKind::Name(n) => self.name(n, sp),
+            ExprKind::Paren(inner) => self.expr(inner),
+            ExprKind::Unary(op, inner) => self.unary(*op, inner, sp),
+            ExprKind::Binary(op, a, b) => {
+                let a = self.expr(a);
+                let b = self.expr(b);
+                self.binary(*op, a, b, sp)
+            }
+            ExprKind::Cast(inner, t) => self.cast(inner, t, sp),
+            ExprKind::Call(name, args) => self.call(name, args, sp),
+            ExprKind::Method(recv, name, args) => self.method(recv, name, args, sp),
+            ExprKind::Field(recv, name) => self.field(recv, name, sp),
+            ExprKind::Index(base, idx)
+                if let ExprKind::Name(n) = &base.kind
+                    && let Some(id) = self.lookup(&n.to_string())
+                    && self.vars[id].array.is_some() =>
+            {
+                let i = self.array_index(idx, n);
+                IrExpr { k: IrKind::Elem(id, Some(Box::new(i))), ty: self.vars[id].ty.clone(), sp }
+            }
+            ExprKind::Index(base, idx) => self.index(base, idx, sp),
+            ExprKind::Shift { axes, operand, fill } => self.shift(axes, operand, fill.as_deref(), sp),
+            ExprKind::Reduce(op, inner, None) => {
+                let v = self.expr(inner);
+                self.reduction(RedKind::Op(*op), v, sp)
+            }
+            ExprKind::Reduce(op, inner, Some(tiles)) => self.per_tile_reduction(*op, inner, tiles, sp),
+            ExprKind::If(i) => self.if_value(i, sp),
+            ExprKind::Tuple(_) => {
+                self.err(sp, "tuples are only a kernel's multiple results");
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+            }
+            ExprKind::Repeat(..) => {
+                self.err(sp, "a multi array `[x; N]` is only a `let`'s initialiser: `let a = [0.0; 8];`");
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+            }
+        }
+    }
+
+    /// A float literal: of its suffix's type, or a float that adapts to what it meets.
+    fn float_lit(&mut self, l: &syn::LitFloat, sp: SrcRange) -> IrExpr {
+        let el = match l.suffix() {
+            "f32" => ElemTy::Known(Elem::F32),
+            "f64" => ElemTy::Known(Elem::F64),
+            _ => ElemTy::FloatLit,
+        };
+        IrExpr { k: IrKind::Float(l.clone()), ty: Ty { qual: Qualifier::Uni, el }, sp }
+    }
+
+    /// An integer literal: of its suffix's type, or an integer that adapts to what it meets.
+    fn int_lit(&mut self, l: &syn::LitInt, sp: SrcRange) -> IrExpr {
+        let el = match Elem::from_ident(l.suffix()) {
+            Some(x) if x.is_int() => ElemTy::Known(x),
+            Some(Elem::F32) | Some(Elem::F64) => ElemTy::Known(Elem::from_ident(l.suffix()).unwrap()),
+            _ => ElemTy::IntLit,
+        };
+        IrExpr { k: IrKind::Int(l.clone()), ty: Ty { qual: Qualifier::Uni, el }, sp }
+    }
+
+    /// A name: a variable in scope, or an UPPER_CASE Rust constant of the enclosing scope.
+    fn name(&mut self, n: &Ident, sp: SrcRange) -> IrExpr {
+        match self.lookup(&n.to_string()) {
+            Some(id) if self.vars[id].array.is_some() => {
+                self.err(sp, format!("`{n}` is a multi array: read one element at a time, `{n}[i]`"));
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+            }
+            Some(id) => IrExpr { k: IrKind::Var(id), ty: self.vars[id].ty.clone(), sp },
+            None if is_const_name(&n.to_string()) => IrExpr {
+                k: IrKind::Const(n.clone()),
+                ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
+                sp,
+            },
+            None => {
+                let hint = if self.all_names.iter().any(|s| *n == s) {
+                    " (a kernel is called with arguments)"
+                } else {
+                    " (values from outside a kernel come in as parameters)"
+                };
+                self.err(sp, format!("cannot find `{n}` in this kernel{hint}"));
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+            }
+        }
+    }
+
+    /// `-x`, `!x`.
+    fn unary(&mut self, op: UnOp, inner: &Expr, sp: SrcRange) -> IrExpr {
+        let v = self.expr(inner);
+        let ok = matches!(
+            (op, &v.ty.el),
+            (_, ElemTy::Err | ElemTy::Opaque(_))
+                | (
+                    UnOp::Neg,
+                    ElemTy::Known(Elem::F32 | Elem::F64 | Elem::I32 | Elem::I64 | Elem::Vec3 | Elem::DVec3)
+                )
+                | (UnOp::Neg, ElemTy::FloatLit | ElemTy::IntLit)
+                | (UnOp::Not, ElemTy::Known(Elem::Bool | Elem::I32 | Elem::U32) | ElemTy::IntLit)
+        );
+        if !ok {
+            let t = if op == UnOp::Neg { "-" } else { "!" };
+            self.err(sp, format!("`{t}` cannot apply to {}", v.ty.describe()));
+        }
+        let ty = v.ty.clone();
+        IrExpr { k: IrKind::Un(op, Box::new(v)), ty, sp }
+    }
+
+    /// `x as T`: element conversions the lanes have, literals written in the target type.
+    fn cast(&mut self, inner: &Expr, t: &TyAst, sp: SrcRange) -> IrExpr {
+        let v = self.expr(inner);
+        let (tt, kind) = ty_of(t);
+        if kind.is_some() {
+            self.err(ast::ty_sp(t), "`as` converts the element type; write `x as f32`");
+        }
+        let Some(to) = tt.elem() else { return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp } };
+        let from = match v.ty.el {
+            ElemTy::Known(f) => Some(f),
+            ElemTy::FloatLit => Some(Elem::F64),
+            ElemTy::IntLit => Some(Elem::I64),
+            _ => None,
+        };
+        if v.ty.is_multi() {
+            let ok = match (from, to) {
+                (Some(f), t) if f == t => true,
+                (Some(Elem::F32 | Elem::F64), Elem::F32 | Elem::F64 | Elem::I32) => true,
+                (Some(Elem::I32), Elem::F32 | Elem::F64 | Elem::U32) => true,
+                (Some(Elem::U32), Elem::F32 | Elem::I32) => true,
+                (Some(Elem::Bool), Elem::I32 | Elem::U32) => true,
+                _ => false,
+            };
+            if !ok {
+                self.err(sp, format!("no lane conversion from {} to {}", v.ty.describe(), to.name()));
+            }
+        } else if from.is_some_and(Elem::is_vector)
+            || to.is_vector()
+            || (to == Elem::Bool && from != Some(Elem::Bool))
+        {
+            self.err(sp, format!("no conversion from {} to {}", v.ty.describe(), to.name()));
+        }
+        let var = v.ty.qual;
+        let v = if matches!(v.ty.el, ElemTy::FloatLit | ElemTy::IntLit) {
+            // A literal is written in the target type directly.
+            IrExpr { ty: Ty { qual: var, el: ElemTy::Known(to) }, ..v }
+        } else {
+            v
+        };
+        if v.ty.elem() == Some(to) {
+            return v;
+        }
+        IrExpr { k: IrKind::Cast(Box::new(v), to), ty: Ty { qual: var, el: ElemTy::Known(to) }, sp }
+    }
+
+    /// `r.m(args)`: a method of a uni Rust value.
+    fn method(&mut self, recv: &Expr, name: &Ident, args: &[Expr], sp: SrcRange) -> IrExpr {
+        let r = self.expr(recv);
+        let vals: Vec<IrExpr> = args.iter().map(|a| self.expr(a)).collect();
+        if r.ty.is_multi() || vals.iter().any(|v| v.ty.is_multi()) {
+            self.err(sp, format!("`.{name}(..)`: methods are for uni Rust values; multi values use the built-in functions (`dot(a, b)`, `length(v)`, `sqrt(x)`, ...)"));
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        IrExpr {
+            k: IrKind::Method(Box::new(r), name.clone(), vals),
+            ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
+            sp,
+        }
+    }
+
+    /// `r.f`: a vector's component, or a field of a uni Rust value.
+    fn field(&mut self, recv: &Expr, name: &Ident, sp: SrcRange) -> IrExpr {
+        let r = self.expr(recv);
+        match (&r.ty.el, name.to_string().as_str()) {
+            (ElemTy::Known(v @ (Elem::Vec3 | Elem::DVec3)), "x" | "y" | "z") => {
+                let ty = Ty { qual: r.ty.qual, el: ElemTy::Known(v.component().unwrap_or(Elem::F32)) };
+                IrExpr { k: IrKind::Field(Box::new(r), name.clone()), ty, sp }
+            }
+            (ElemTy::Opaque(_), _) if !r.ty.is_multi() => IrExpr {
+                k: IrKind::Field(Box::new(r), name.clone()),
+                ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
+                sp,
+            },
+            (ElemTy::Err, _) => r,
+            _ => {
+                self.err(sp, format!("{} has no field `{name}`", r.ty.describe()));
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
+            }
+        }
+    }
+
+    /// `b[i]` of a uni Rust value.
+    fn index(&mut self, base: &Expr, idx: &Expr, sp: SrcRange) -> IrExpr {
+        let b = self.expr(base);
+        let i = self.expr(idx);
+        if b.ty.is_multi() || i.ty.is_multi() {
+            self.err(sp, "indexing is for uni Rust values (a per-VP index into memory is a router operation, which the language does not have)");
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        IrExpr {
+            k: IrKind::Index(Box::new(b), Box::new(i)),
+            ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
+            sp,
+        }
+    }
+
+    /// `(op= e per tw, th)`: a reduction per tile of a 2-D space.
+    fn per_tile_reduction(&mut self, op: RedOp, inner: &Expr, tiles: &(Expr, Expr), sp: SrcRange) -> IrExpr {
+        let v = self.expr(inner);
+        let (tw, th) = (self.expr(&tiles.0), self.expr(&tiles.1));
+        for t in [&tw, &th] {
+            let int = matches!(
+                t.ty.el,
+                ElemTy::IntLit
+                    | ElemTy::Known(Elem::Usize | Elem::I32 | Elem::U32 | Elem::U64 | Elem::I64)
+                    | ElemTy::Opaque(_)
+                    | ElemTy::Err
+            );
+            if t.ty.is_multi() || !int {
+                self.err(t.sp, format!("a tile side is a uni integer, found {}", t.ty.describe()));
+            }
+        }
+        let r = self.reduction(RedKind::Op(op), v, sp);
+        self.make_per_tile(r, tw, th, sp)
+    }
+
+    pub(super) fn if_value(&mut self, i: &ast::IfAst, sp: SrcRange) -> IrExpr {
+        if self.no_hoist {
+            self.err(sp, "an `if` value in a loop condition or range: compute it in a variable first");
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        let c = self.expr(&i.cond);
+        let c = self.want_bool(c, "an `if` condition");
+        let multi = c.ty.is_multi();
+        let outer_pre = std::mem::take(&mut self.pre);
+        if multi {
+            self.multi_depth += 1;
+        }
+        let mut arms = Vec::new();
+        let mut tails = Vec::new();
+        for b in [Some(&i.then), i.els.as_ref()].into_iter().flatten() {
+            self.scopes.push(HashMap::new());
+            let mut out = Vec::new();
+            let tail = self.block_into(b, &mut out, true);
+            let v = match tail {
+                Some(t) => {
+                    let v = self.expr(t);
+                    out.append(&mut self.pre);
+                    v
+                }
+                None => {
+                    self.err(b.sp, "this branch must end in a value (an expression without `;`)");
+                    IrExpr { k: IrKind::Zero, ty: Ty::err(), sp: b.sp }
+                }
+            };
+            self.scopes.pop();
+            arms.push(out);
+            tails.push(v);
+        }
+        if multi {
+            self.multi_depth -= 1;
+        }
+        self.pre = outer_pre;
+        let (b, a) = (tails.pop().unwrap(), tails.pop().unwrap());
+        let var = if multi { Qualifier::Multi } else { combined_qual(&a.ty, &b.ty) };
+        let el = match unify(&a.ty.el, &b.ty.el) {
+            Some(el) => el,
+            None => {
+                self.err(
+                    sp,
+                    format!("the branches have different types: {} and {}", a.ty.describe(), b.ty.describe()),
+                );
+                ElemTy::Err
+            }
+        };
+        let ty = Ty { qual: var, el }.defaulted();
+        let id = self.fresh("if", ty.clone(), sp);
+        self.pre.push(IrStmt::Let(id, IrExpr { k: IrKind::Zero, ty: ty.clone(), sp }));
+        let (mut then, mut els) = (arms.remove(0), arms.remove(0));
+        let a = self.coerce(a, &ty, "assigned");
+        let b = self.coerce(b, &ty, "assigned");
+        then.push(IrStmt::Assign(id, a));
+        els.push(IrStmt::Assign(id, b));
+        self.pre.push(IrStmt::If { cond: c, then, els });
+        IrExpr { k: IrKind::Var(id), ty, sp }
+    }
+
+    pub(super) fn shift(
+        &mut self,
+        axes: &[ast::ShiftAxis],
+        operand: &Expr,
+        fill: Option<&Expr>,
+        sp: SrcRange,
+    ) -> IrExpr {
+        let ExprKind::Name(n) = &operand.kind else { unreachable!("the parser only makes named operands") };
+        let Some(id) = self.lookup(&n.to_string()) else {
+            self.err(operand.sp, format!("cannot find `{n}` in this kernel"));
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        };
+        let ty = self.vars[id].ty.clone();
+        if !ty.is_multi() {
+            self.err(
+                sp,
+                format!(
+                    "a shift reads another VP's value, but `{n}` is {}: every VP already has the same",
+                    ty.describe()
+                ),
+            );
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        if ty.elem().is_some_and(Elem::is_vector) {
+            self.err(
+                sp,
+                "a multi vector cannot be shifted yet: shift its components (bind `v.x` etc. with `let`)",
+            );
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        let mut offsets = Vec::new();
+        for a in axes {
+            match &a.amount {
+                None => offsets.push(None),
+                Some(e) => {
+                    let v = self.expr(e);
+                    if v.ty.is_multi() {
+                        self.err(v.sp, "a shift's offset is uni: every VP moves by the same amount");
+                    } else if !matches!(
+                        v.ty.el,
+                        ElemTy::IntLit
+                            | ElemTy::Known(Elem::I32 | Elem::Usize | Elem::I64 | Elem::U32 | Elem::U64)
+                            | ElemTy::Opaque(_)
+                            | ElemTy::Err
+                    ) {
+                        self.err(v.sp, format!("a shift's offset is an integer, found {}", v.ty.describe()));
+                    }
+                    offsets.push(Some((a.neg, v)));
+                }
+            }
+        }
+        let fill = fill.map(|f| {
+            let v = self.expr(f);
+            let want = Ty { qual: Qualifier::Uni, el: ty.el.clone() };
+            Box::new(self.coerce(v, &want, "used as the fill value"))
+        });
+        IrExpr { k: IrKind::Shift { var: id, offsets, fill }, ty, sp }
+    }
+}

@@ -1,0 +1,198 @@
+//! Name resolution and typing: the syntax tree to the checked kernel, collecting every error
+//! with the span of the tokens at fault (a bad statement is reported and skipped, so one
+//! mistake does not hide the next).
+
+use std::collections::HashMap;
+
+use proc_macro2::TokenStream;
+use quote::ToTokens;
+use syn::Ident;
+
+use crate::ast::{
+    self, AssignOp, BinOp, Block, Elem, Expr, ExprKind, RedOp, SrcRange, Stmt, TyAst, UnOp, UniTy,
+};
+use crate::ir::{ElemTy, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, Ty, VarInfo};
+
+/// What a kernel that is being checked knows of the kernels before it.
+pub struct Sig {
+    pub name: String,
+    pub params: Vec<(Ty, ParamKind)>,
+    pub ret: Option<Vec<Ty>>,
+    pub elemental: bool,
+}
+
+struct Checker<'a> {
+    errors: &'a mut Vec<syn::Error>,
+    earlier: &'a [Sig],
+    vars: Vec<VarInfo>,
+    /// Multi-control depth at each variable's declaration.
+    decl_depth: Vec<usize>,
+    scopes: Vec<HashMap<String, usize>>,
+    multi_depth: usize,
+    /// Enclosing loops: (multi, multi depth at entry).
+    loops: Vec<(bool, usize)>,
+    /// Statements the current one needs first (if-expressions, reductions).
+    pre: Vec<IrStmt>,
+    /// Inside a loop condition or range, where nothing can be hoisted.
+    no_hoist: bool,
+    synth: usize,
+    /// `let`s seen so far, and those (by ordinal) to make multi.
+    lets: usize,
+    promote: &'a std::collections::HashSet<usize>,
+    /// Unannotated uni `let`s that turned out to need multi: the next round promotes them.
+    wants_promotion: Vec<usize>,
+    /// Every kernel of the invocation, for the "defined later" hint.
+    all_names: &'a [String],
+}
+
+mod calls;
+mod expr;
+mod reduction;
+mod stmt;
+mod types;
+
+use types::*;
+
+impl<'a> Checker<'a> {
+    fn new(
+        errors: &'a mut Vec<syn::Error>,
+        earlier: &'a [Sig],
+        promote: &'a std::collections::HashSet<usize>,
+        all_names: &'a [String],
+    ) -> Checker<'a> {
+        Checker {
+            errors,
+            earlier,
+            vars: Vec::new(),
+            decl_depth: Vec::new(),
+            scopes: vec![HashMap::new()],
+            multi_depth: 0,
+            loops: Vec::new(),
+            pre: Vec::new(),
+            no_hoist: false,
+            synth: 0,
+            lets: 0,
+            promote,
+            wants_promotion: Vec::new(),
+            all_names,
+        }
+    }
+
+    fn err(&mut self, sp: SrcRange, msg: impl std::fmt::Display) {
+        self.errors.push(sp.error(msg));
+    }
+
+    fn declare(&mut self, name: Ident, ty: Ty, param: Option<ParamKind>, synthetic: bool) -> usize {
+        let id = self.vars.len();
+        if !synthetic {
+            self.scopes.last_mut().unwrap().insert(name.to_string(), id);
+        }
+        self.vars.push(VarInfo { name, ty, param, inferred_let: None, array: None });
+        self.decl_depth.push(self.multi_depth);
+        id
+    }
+
+    fn fresh(&mut self, what: &str, ty: Ty, sp: SrcRange) -> usize {
+        self.synth += 1;
+        let name = Ident::new(&format!("__{what}{}", self.synth), sp.lo);
+        self.declare(name, ty, None, true)
+    }
+
+    fn lookup(&self, name: &str) -> Option<usize> {
+        self.scopes.iter().rev().find_map(|s| s.get(name).copied())
+    }
+
+    /// Checks one kernel; also returns the `let`s the next round should make multi.
+    fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, Vec<usize>) {
+        let mut params = Vec::new();
+        let mut sig_params = Vec::new();
+        for p in &k.params {
+            let (ty, _) = ty_of(&p.ty);
+            let kind = match (&p.ty, p.inout) {
+                (TyAst::Multi(..), true) => ParamKind::InOut,
+                (TyAst::Multi(..), false) => ParamKind::In,
+                _ => ParamKind::Uni,
+            };
+            if self.lookup(&p.name.to_string()).is_some() {
+                self.err(SrcRange::one(p.name.span()), format!("parameter `{}` is declared twice", p.name));
+            }
+            sig_params.push((ty.clone(), kind));
+            params.push(self.declare(p.name.clone(), ty, Some(kind), false));
+        }
+        let ret: Option<Vec<Ty>> = k.ret.as_ref().map(|r| r.iter().map(|t| ty_of(t).0).collect());
+        let mut body = Vec::new();
+        let tail = self.block_into(&k.body, &mut body, true);
+        let mut results = Vec::new();
+        match (&ret, tail) {
+            (None, None) => {}
+            (None, Some(t)) => self.tail_as_stmt(
+                t,
+                &mut body,
+                "this kernel has no result type, so its body cannot end in a value: add `-> multi T` or `-> uni T`, or a `;`",
+            ),
+            (Some(_), None) => {
+                self.err(k.body.sp, "this kernel's body must end in its result (an expression without `;`)");
+            }
+            (Some(tys), Some(t)) => {
+                let items: Vec<&Expr> = match &t.kind {
+                    ExprKind::Tuple(items) if tys.len() > 1 => items.iter().collect(),
+                    _ => vec![t],
+                };
+                if items.len() != tys.len() {
+                    self.err(
+                        t.sp,
+                        format!("the kernel returns {} values but this has {}", tys.len(), items.len()),
+                    );
+                } else {
+                    for (e, want) in items.into_iter().zip(tys) {
+                        let v = self.expr(e);
+                        let v = self.coerce(v, want, "returned");
+                        body.append(&mut self.pre);
+                        let id = self.fresh("result", want.clone(), e.sp);
+                        body.push(IrStmt::Let(id, v));
+                        results.push(id);
+                    }
+                }
+            }
+        }
+        let mut elemental = sig_params.iter().all(|(_, k)| *k != ParamKind::InOut);
+        for s in &body {
+            s.walk(&mut |_| {}, &mut |e| {
+                if matches!(e.k, IrKind::Shift { .. } | IrKind::Reduce { .. }) {
+                    elemental = false;
+                }
+                if let IrKind::Call { kernel, .. } = e.k
+                    && !self.earlier[kernel].elemental
+                {
+                    elemental = false;
+                }
+            });
+        }
+        if ret.as_ref().is_some_and(|r| r.len() != 1) {
+            elemental = false;
+        }
+        let sig = Sig { name: k.name.to_string(), params: sig_params, ret: ret.clone(), elemental };
+        (Kernel { vars: self.vars, params, body, results, ret, elemental }, sig, self.wants_promotion)
+    }
+}
+
+/// Checks one kernel against the signatures of the kernels before it: its checked form, its
+/// signature, and every error found. Unannotated `let`s that the kernel later gives multi values
+/// are multi: it is checked again with them promoted until nothing changes (each round promotes
+/// at least one, so this ends).
+pub fn check_kernel(
+    k: &ast::KernelFn,
+    earlier: &[Sig],
+    all_names: &[String],
+) -> (Kernel, Sig, Vec<syn::Error>) {
+    let mut promote = std::collections::HashSet::new();
+    loop {
+        let mut errs = Vec::new();
+        let (kern, sig, wants) = Checker::new(&mut errs, earlier, &promote, all_names).kernel(k);
+        let before = promote.len();
+        promote.extend(wants);
+        if promote.len() == before {
+            return (kern, sig, errs);
+        }
+    }
+}
