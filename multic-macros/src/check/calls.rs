@@ -1,7 +1,6 @@
 //! Calls: kernels defined earlier (inlined or on the host between passes) and the built-ins of
 //! [`crate::builtins`].
 
-#[allow(unused_imports)]
 use super::*;
 use crate::builtins::{self, Builtin, Shape};
 

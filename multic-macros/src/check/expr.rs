@@ -1,7 +1,6 @@
 //! Expressions: literals, names, operators, conversions, fields and indexing, shifts and
 //! if-expressions.
 
-#[allow(unused_imports)]
 use super::*;
 
 impl Checker<'_> {

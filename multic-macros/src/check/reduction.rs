@@ -1,6 +1,5 @@
 //! Reductions to uni values, and per-tile reductions.
 
-#[allow(unused_imports)]
 use super::*;
 
 impl Checker<'_> {

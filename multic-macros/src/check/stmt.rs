@@ -1,7 +1,6 @@
 //! Statements: blocks and scopes, `let`s (multi arrays among them), assignments and compound
 //! assignments, control flow.
 
-#[allow(unused_imports)]
 use super::*;
 
 impl Checker<'_> {

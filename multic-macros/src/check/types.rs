@@ -1,6 +1,5 @@
 //! Types: annotations read, element types unified, literals and uni operands made to fit.
 
-#[allow(unused_imports)]
 use super::*;
 
 pub(super) fn ty_of(t: &TyAst) -> (Ty, Option<Qualifier>) {

@@ -14,7 +14,8 @@ mod tiled_simd;
 use std::fmt;
 use std::time::Instant;
 
-pub use film::{Frame, Rect, TileView, Tiles};
+pub use film::{Frame, TileView};
+pub use crate::scene::{Rect, Tiles};
 pub use stats::{PAPER_HANDOFF_BYTES, Stats};
 
 use crate::scene::Scene;

@@ -4,9 +4,11 @@
 mod compiled;
 mod id;
 pub mod random;
+mod tiles;
 
 pub use compiled::Compiled;
 pub use id::ObjectId;
+pub use tiles::{Rect, Tiles};
 
 use crate::geom::csg::Csg;
 use crate::math::{Affine, V3};

@@ -31,7 +31,7 @@ pub use terms::*;
 use multic::{Multi, Space, SpaceError};
 
 use crate::math::{Real, V3};
-use crate::scene::{Compiled, ObjectId};
+use crate::scene::{Compiled, ObjectId, Tiles};
 
 /// The id a kernel writes for a pixel whose nearest object the SIMD phase leaves to the MIMD
 /// phase (its ray may meet an object that has no kernel in lanes): [`ObjectId::DEFERRED`].
@@ -102,9 +102,9 @@ pub fn primary_into<R: LaneReal>(
     ids: &mut Multi<i32>,
 ) -> (Vec<bool>, (usize, usize)) {
     assert_eq!(space.extents(), [scene.width, scene.height], "the space is not the image's");
-    let tile = tile.max(1);
-    let live = R::run_kernel(scene, terms, space, (0, 0), tile, ids);
-    (live, (scene.width.div_ceil(tile), scene.height.div_ceil(tile)))
+    let tiles = Tiles::new(scene.width, scene.height, tile);
+    let live = R::run_kernel(scene, terms, space, (0, 0), tiles.side, ids);
+    (live, (tiles.across(), tiles.down()))
 }
 
 /// The SIMD phase of one `w` x `h` tile whose top-left pixel is `(x0, y0)`, on the calling
