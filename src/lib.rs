@@ -3,6 +3,7 @@
 //! The real code lives in the `multic`, `multic-macros` and `raytrace` crates; this package owns
 //! `examples/` and `tests/`, and holds the tour of the runtime that both the `tour` example and
 //! its test run.
+#![forbid(unsafe_code)]
 
 pub use multic;
 

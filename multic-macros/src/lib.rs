@@ -1,9 +1,10 @@
 //! Procedural macros for multic's MultiC-like kernel language. Use them through `multic`
 //! (`multic::kernel!`); the language is described in the workspace's `docs/LANGUAGE.md`.
 //!
-//! The stages follow serde_derive's: [`ast`] parses, [`check`] resolves names and types
-//! (collecting every error with its span; the built-ins come from one table, [`builtins`]),
-//! [`plan`] splits kernels into passes, [`expand`] generates Rust over `::multic::__private`.
+//! The stages follow serde_derive's: `ast` parses, `check` resolves names and types
+//! (collecting every error with its span; the built-ins come from one table, `builtins`),
+//! `plan` splits kernels into passes, `expand` generates Rust over `::multic::__private`.
+#![forbid(unsafe_code)]
 
 mod ast;
 mod builtins;

@@ -18,6 +18,7 @@
 //!
 //! Every piece of the tracer is generic over the precision.
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 
 pub mod aggregate;
 pub mod geom;

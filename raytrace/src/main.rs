@@ -1,4 +1,5 @@
 //! The `raytrace` command.
+#![forbid(unsafe_code)]
 
 use std::path::PathBuf;
 use std::process::ExitCode;

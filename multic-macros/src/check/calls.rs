@@ -117,7 +117,7 @@ impl Checker<'_> {
         let vals: Vec<IrExpr> = args.iter().map(|a| self.expr(a)).collect();
         match builtins::find(&n) {
             Some(b) => self.builtin_call(b, vals, sp),
-            None if self.all_names.iter().any(|s| *s == n) => {
+            None if self.all_names.contains(&n) => {
                 self.err(sp, format!("kernel `{n}` is defined later in this `kernel!` block: a kernel can call only the kernels defined before it"));
                 IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
             }

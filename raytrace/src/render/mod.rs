@@ -2,7 +2,7 @@
 //! workers trace each tile completely), its heterogeneous one (a SIMD phase finds every primary
 //! ray's nearest object at once, then pool workers shade the live tiles), and the f64 reference
 //! (the same tracer in f64, one tile), and what a render reports. One file per technique; the
-//! film they write into ([`film`]); the MIMD phase's tile work they share ([`mimd`]).
+//! film they write into (`film.rs`); the MIMD phase's tile work they share (`mimd.rs`).
 
 mod film;
 mod heterogeneous;
@@ -14,8 +14,8 @@ mod tiled_simd;
 use std::fmt;
 use std::time::Instant;
 
-pub use film::{Frame, TileView};
 pub use crate::scene::{Rect, Tiles};
+pub use film::{Frame, TileView};
 pub use stats::{PAPER_HANDOFF_BYTES, Stats};
 
 use crate::scene::Scene;

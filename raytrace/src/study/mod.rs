@@ -1,5 +1,5 @@
 //! Studies of the tracer: the paper's experiments reproduced ([`experiment`]), speed against
-//! error ([`accuracy`]), and their charts ([`chart`], with the `charts` feature).
+//! error ([`accuracy`]), and their charts (`chart`, with the `charts` feature).
 
 pub mod accuracy;
 #[cfg(feature = "charts")]
