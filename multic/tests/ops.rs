@@ -90,14 +90,10 @@ proptest! {
         for (name, lane, scalar) in unary {
             check(name, &a, &ma.map(*lane), |i| scalar(a[i]), same_f32);
         }
-        // mul_add is one rounding with FMA in the build; without it, two.
+        // mul_add is one rounding on every backend (an FMA instruction, or software without one).
         let fma = ma.zip_map(&mb, |x, y| (x, y));
         let fused = s.map(|k| k.load(&fma.0).mul_add(k.load(&fma.1), k.load(&mc)));
-        if cfg!(target_feature = "fma") {
-            check("mul_add", &a, &fused, |i| a[i].mul_add(b[i], c[i]), same_f32);
-        } else {
-            check("mul_add", &a, &fused, |i| a[i] * b[i] + c[i], same_f32);
-        }
+        check("mul_add", &a, &fused, |i| a[i].mul_add(b[i], c[i]), same_f32);
         check("to_i32", &a, &ma.map(Vf32::to_i32), |i| a[i] as i32, eq);
         check("to_f64", &a, &ma.map(Vf32::to_f64), |i| f64::from(a[i]), same_f64);
         check("to_bits", &a, &ma.map(Vf32::to_bits), |i| a[i].to_bits() as i32, eq);
@@ -133,8 +129,7 @@ proptest! {
             ("sub", |x, y| x - y, |x, y| x - y),
             ("mul", |x, y| x * y, |x, y| x * y),
             ("div", |x, y| x / y, |x, y| x / y),
-            ("mul_add", |x, y| if cfg!(target_feature = "fma") { x.mul_add(y, Vf64::splat(1.5)) } else { x * y + 1.5 },
-                |x, y| if cfg!(target_feature = "fma") { x.mul_add(y, 1.5) } else { x * y + 1.5 }),
+            ("mul_add", |x, y| x.mul_add(y, Vf64::splat(1.5)), |x, y| x.mul_add(y, 1.5)),
         ];
         for (name, lane, scalar) in binary {
             check(name, &a, &ma.zip_map(&mb, *lane), |i| scalar(a[i], b[i]), same_f64);

@@ -132,6 +132,11 @@ impl<R: Real> V3<R> {
     pub fn to_f64(self) -> [f64; 3] {
         [self.x.f64(), self.y.f64(), self.z.f64()]
     }
+    /// In precision `S` (each component rounded once).
+    #[inline(always)]
+    pub fn cast<S: Real>(self) -> V3<S> {
+        V3::of(self.to_f64())
+    }
     /// Dot product.
     #[inline(always)]
     pub fn dot(self, o: V3<R>) -> R {
@@ -346,6 +351,6 @@ impl<R: Real> Affine<R> {
     }
     /// Converts the precision.
     pub fn convert<S: Real>(&self) -> Affine<S> {
-        Affine { m: self.m.map(|row| row.map(|e| S::of(e.f64()))), t: V3::of(self.t.to_f64()) }
+        Affine { m: self.m.map(|row| row.map(|e| S::of(e.f64()))), t: self.t.cast() }
     }
 }

@@ -74,7 +74,7 @@ pub struct Tracer<R> {
 impl<R: Real> Tracer<R> {
     /// Prepares a scene.
     pub fn new(scene: &Scene, limits: Limits) -> Tracer<R> {
-        let v = |c: [f64; 3]| V3::<R>::of(c);
+        let v = |c: V3<f64>| c.cast::<R>();
         Tracer {
             scene: Compiled::new(scene),
             mats: scene

@@ -308,7 +308,7 @@ fn total_internal_reflection_has_no_nan() {
     use raytrace::trace::{Hit, Limits, RayCount, Tracer};
     let glass = Material {
         name: "glass".into(),
-        colour: [1.0; 3],
+        colour: V3::splat(1.0),
         diffuse: 0.1,
         specular: 0.5,
         shininess: 50.0,
@@ -318,16 +318,16 @@ fn total_internal_reflection_has_no_nan() {
     };
     let scene = Scene {
         camera: Camera {
-            eye: [0.0, 0.0, 5.0],
-            look_at: [0.0; 3],
-            up: [0.0, 1.0, 0.0],
+            eye: V3::new(0.0, 0.0, 5.0),
+            look_at: V3::splat(0.0),
+            up: V3::new(0.0, 1.0, 0.0),
             fov_deg: 40.0,
             width: 8,
             height: 8,
         },
-        lights: vec![Light { pos: [3.0, 3.0, 3.0], colour: [1.0; 3] }],
-        ambient: [0.1; 3],
-        background: [0.2; 3],
+        lights: vec![Light { pos: V3::new(3.0, 3.0, 3.0), colour: V3::splat(1.0) }],
+        ambient: V3::splat(0.1),
+        background: V3::splat(0.2),
         materials: vec![glass],
         objects: vec![Object { solid: Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), material: 0 }],
     };

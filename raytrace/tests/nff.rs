@@ -12,8 +12,8 @@ fn one_line_and_multi_line_forms_parse_alike() {
     assert_eq!(parse(&one).unwrap(), multi);
     assert_eq!(multi.objects.len(), 4);
     assert_eq!(multi.materials.len(), 4);
-    assert_eq!(multi.lights[1].colour, [0.4, 0.4, 0.5]);
-    assert_eq!(multi.lights[0].colour, [1.0 / 2f64.sqrt(); 3], "uncoloured lights share 1/sqrt(n)");
+    assert_eq!(multi.lights[1].colour.to_f64(), [0.4, 0.4, 0.5]);
+    assert_eq!(multi.lights[0].colour.to_f64(), [1.0 / 2f64.sqrt(); 3], "uncoloured lights share 1/sqrt(n)");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The techniques agree: homogeneous (f32) against the f64 reference, and the same scene scaled
 //! or moved far from the origin renders the same picture.
 
+use raytrace::math::V3;
 use raytrace::render::{Frame, Options, Technique, render};
 use raytrace::scene::Scene;
 
@@ -50,7 +51,7 @@ fn homogeneous_matches_the_reference() {
 fn scaled_and_moved_scenes_render_the_same_picture() {
     let base = frame(&small(), Technique::Homogeneous);
     for (scale, shift) in [(1e-3, [0.0; 3]), (1e3, [0.0; 3]), (1.0, [1e4, 1e4, 1e4])] {
-        let s = small().transformed(scale, shift);
+        let s = small().transformed(scale, V3::of(shift));
         let f = frame(&s, Technique::Homogeneous);
         let (bad, rmse) = compare(&base, &f);
         assert!(bad <= base.ids.len() / 100, "scale {scale} shift {shift:?}: {bad} id mismatches");
@@ -111,7 +112,7 @@ fn simd_techniques_match_homogeneous_on_scenes_of_every_kind() {
     nff.camera.width = 96;
     nff.camera.height = 72;
     let mut scenes = vec![small(), nff];
-    let mut far = small().transformed(1.0, [1e4, 1e4, 1e4]);
+    let mut far = small().transformed(1.0, V3::splat(1e4));
     far.camera.width = 96;
     far.camera.height = 72;
     scenes.push(far);

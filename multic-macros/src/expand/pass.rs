@@ -89,7 +89,7 @@ impl Generator<'_> {
         let (o, rd) = (self.id("out"), self.id("red"));
         // A pass with masked control flow runs its full chunks with a constant active mask (the
         // masks' "any lane?" tests fold to the conditions' own); others keep one call site,
-        // which measured faster for shift-heavy passes (the stencil).
+        // which is faster for shift-heavy passes (BENCHMARKS.md, the kernel language section).
         let run = if stmts.iter().any(|s| masked(s)) { quote!(run_split) } else { quote!(run_unsplit) };
         out.extend(quote! {
             #[allow(unused_variables, unused_mut, clippy::let_unit_value)]

@@ -59,18 +59,19 @@ pub fn wide(sph: &[Sphere], tw: &mut [F], iw: &mut [I]) {
     for py in 0..RH {
         for cx in 0..RW / LANES {
             let px = iota() + F::splat((cx * LANES) as f32);
-            let dx = (px + F::splat(0.5)).mul_add(F::splat(sx), F::splat(ox));
+            let dx = super::fma(px + F::splat(0.5), F::splat(sx), F::splat(ox));
             let dy = F::splat(oy - (py as f32 + 0.5) * sy);
             let dz = F::splat(-1.0);
-            let inv = F::splat(1.0) / dx.mul_add(dx, dy.mul_add(dy, dz * dz)).sqrt();
+            let inv = F::splat(1.0) / super::fma(dx, dx, super::fma(dy, dy, dz * dz)).sqrt();
             let (dx, dy, dz) = (dx * inv, dy * inv, dz * inv);
             let (mut best, mut id) = (F::splat(f32::INFINITY), I::splat(-1));
             for (k, s) in sph.iter().enumerate() {
-                let bb = dx.mul_add(F::splat(s.oc.x), dy.mul_add(F::splat(s.oc.y), dz * F::splat(s.oc.z)));
+                let bb =
+                    super::fma(dx, F::splat(s.oc.x), super::fma(dy, F::splat(s.oc.y), dz * F::splat(s.oc.z)));
                 let fx = F::splat(s.oc.x) - bb * dx;
                 let fy = F::splat(s.oc.y) - bb * dy;
                 let fz = F::splat(s.oc.z) - bb * dz;
-                let disc = F::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
+                let disc = F::splat(s.r2) - super::fma(fx, fx, super::fma(fy, fy, fz * fz));
                 let m = disc.simd_ge(F::splat(0.0));
                 if !m.any() {
                     continue;

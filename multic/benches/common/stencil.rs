@@ -30,7 +30,7 @@ pub fn wide(v: &[f32], dst: &mut [f32], alpha: f32) {
         while x + 2 * LANES <= W {
             let t = load(row, x);
             let lap = load(row, x - 1) + load(row, x + 1) + load(up, x) + load(down, x) - F::splat(4.0) * t;
-            out[x..x + LANES].copy_from_slice(&F::splat(alpha).mul_add(lap, t).to_array());
+            out[x..x + LANES].copy_from_slice(&super::fma(F::splat(alpha), lap, t).to_array());
             x += LANES;
         }
         for x in (0..LANES).chain(x..W) {

@@ -163,7 +163,7 @@ where
 
 /// One block of [`Space::run`], out of line: the kernel arrives as a `&F`, which the compiler
 /// knows nothing writes during the call, so what it captures is loaded once per block rather
-/// than reloaded after every chunk's stores (measured: about 15% on a 5-point stencil).
+/// than reloaded after every chunk's stores (BENCHMARKS.md, the stencil).
 ///
 /// # Safety
 /// Each block may run once per pass.

@@ -1,6 +1,7 @@
 //! The baseline backend: 4 f32 lanes (SSE2 or NEON, or `wide`'s scalar fallback).
 
 pub type F32 = wide::f32x4;
+use super::Round;
 pub type I32 = wide::i32x4;
 pub type U32 = wide::u32x4;
 pub type F64H = wide::f64x2;
@@ -58,4 +59,51 @@ pub fn widen_f32(v: F32) -> (F64H, F64H) {
         F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
         F64H::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
     )
+}
+/// `a * b + c` with one rounding, as the scalar `f32::mul_add`. Without FMA `wide` computes
+/// `a * b + c` with two roundings, so such builds go lane by lane through the correctly rounded
+/// software `fma` (slow, but the same result as every other backend and as uni values).
+#[inline(always)]
+pub fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
+    if cfg!(any(target_feature = "fma", target_arch = "aarch64")) {
+        a.mul_add(b, c)
+    } else {
+        let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
+        F32::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    }
+}
+/// As [`mul_add_f32`], for f64 half registers.
+#[inline(always)]
+pub fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
+    if cfg!(any(target_feature = "fma", target_arch = "aarch64")) {
+        a.mul_add(b, c)
+    } else {
+        let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
+        F64H::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    }
+}
+/// Whether `wide`'s roundings are single instructions here (SSE4.1's `roundps`, NEON). Without
+/// them `wide` emulates them and a zero result can lose its sign (`-0.3` rounds to `+0.0`), so
+/// such builds go lane by lane through the scalar functions.
+const ROUND_IN_HARDWARE: bool = cfg!(any(target_feature = "sse4.1", target_arch = "aarch64"));
+
+/// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even, as the scalar functions.
+#[inline(always)]
+pub fn round_f32(v: F32, mode: Round) -> F32 {
+    if ROUND_IN_HARDWARE {
+        return match mode {
+            Round::Floor => v.floor(),
+            Round::Ceil => v.ceil(),
+            Round::Trunc => v.trunc(),
+            Round::TiesEven => v.round_ties_even(),
+        };
+    }
+    let f: fn(f32) -> f32 = match mode {
+        Round::Floor => f32::floor,
+        Round::Ceil => f32::ceil,
+        Round::Trunc => f32::trunc,
+        Round::TiesEven => f32::round_ties_even,
+    };
+    let x = v.to_array();
+    F32::new(core::array::from_fn(|i| f(x[i])))
 }

@@ -11,7 +11,8 @@ pub struct IsaInfo {
     pub isa: &'static str,
     /// f32 lanes per chunk in this build.
     pub lanes: usize,
-    /// Whether fused multiply-add is compiled in (`mul_add` is a single rounding).
+    /// Whether fused multiply-add instructions are compiled in (`mul_add` is a single rounding
+    /// either way; without them it goes lane by lane in software).
     pub fma: bool,
     /// The widest lane count the running CPU supports (checked at run time).
     pub cpu_lanes: usize,

@@ -21,11 +21,12 @@ impl Neg for Vf32 {
 }
 
 impl Vf32 {
-    /// `self * a + b`, with a single rounding when the build has FMA.
+    /// `self * a + b` with a single rounding, as `f32::mul_add`: one instruction with FMA,
+    /// lane by lane in software without it.
     #[inline(always)]
     #[must_use]
     pub fn mul_add(self, a: Vf32, b: Vf32) -> Vf32 {
-        Vf32(self.0.mul_add(a.0, b.0))
+        Vf32(native::mul_add_f32(self.0, a.0, b.0))
     }
     /// Correctly rounded square root (NaN for negative lanes).
     #[inline(always)]
@@ -43,25 +44,25 @@ impl Vf32 {
     #[inline(always)]
     #[must_use]
     pub fn floor(self) -> Vf32 {
-        Vf32(self.0.floor())
+        Vf32(native::round_f32(self.0, Round::Floor))
     }
     /// Smallest integer not below each lane.
     #[inline(always)]
     #[must_use]
     pub fn ceil(self) -> Vf32 {
-        Vf32(self.0.ceil())
+        Vf32(native::round_f32(self.0, Round::Ceil))
     }
     /// Integer part, rounding toward zero.
     #[inline(always)]
     #[must_use]
     pub fn trunc(self) -> Vf32 {
-        Vf32(self.0.trunc())
+        Vf32(native::round_f32(self.0, Round::Trunc))
     }
     /// Nearest integer, ties to even.
     #[inline(always)]
     #[must_use]
     pub fn round_ties_even(self) -> Vf32 {
-        Vf32(self.0.round_ties_even())
+        Vf32(native::round_f32(self.0, Round::TiesEven))
     }
     /// `1 / self`, correctly rounded.
     #[inline(always)]

@@ -170,11 +170,12 @@ impl Vf64 {
     pub fn min(self, rhs: Vf64) -> Vf64 {
         Vf64 { lo: self.lo.min(rhs.lo), hi: self.hi.min(rhs.hi) }
     }
-    /// `self * a + b`, with a single rounding when the build has FMA.
+    /// `self * a + b` with a single rounding, as `f64::mul_add`: one instruction with FMA,
+    /// lane by lane in software without it.
     #[inline(always)]
     #[must_use]
     pub fn mul_add(self, a: Vf64, b: Vf64) -> Vf64 {
-        Vf64 { lo: self.lo.mul_add(a.lo, b.lo), hi: self.hi.mul_add(a.hi, b.hi) }
+        Vf64 { lo: native::mul_add_f64h(self.lo, a.lo, b.lo), hi: native::mul_add_f64h(self.hi, a.hi, b.hi) }
     }
     /// `1 / self`, correctly rounded.
     #[inline(always)]

@@ -50,6 +50,15 @@ pub use traits::{FlatLane, Lane};
 
 use native::{F32, F64H, I32, I64H, U32};
 
+/// Which rounding of a float to an integer value a backend applies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Round {
+    Floor,
+    Ceil,
+    Trunc,
+    TiesEven,
+}
+
 /// Number of 32-bit lanes in one chunk: 16 with AVX-512F, 8 with AVX2, 4 otherwise.
 pub const LANES: usize = native::LANES;
 /// Lanes of one `f64` half-register: a [`Vf64`] holds two of them.

@@ -90,8 +90,8 @@ impl<'a> Reader<'a> {
             }
         }
     }
-    fn vec3(&mut self, what: &str) -> Option<[f64; 3]> {
-        Some([self.num(what)?, self.num(what)?, self.num(what)?])
+    fn vec3(&mut self, what: &str) -> Option<V3<f64>> {
+        Some(V3::new(self.num(what)?, self.num(what)?, self.num(what)?))
     }
     fn keyword(&mut self, kw: &str) -> Option<()> {
         if self.toks.get(self.pos).is_some_and(|t| t.text == kw) {
@@ -152,7 +152,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
     let mut r = Reader::new(src);
     let mut camera: Option<Camera> = None;
     let mut lights: Vec<(Light, bool)> = Vec::new();
-    let mut background = [0.0; 3];
+    let mut background = V3::splat(0.0);
     let mut materials: Vec<Material> = Vec::new();
     let mut objects = Vec::new();
     while r.pos < r.toks.len() {
@@ -206,7 +206,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                 "l" => {
                     let pos = r.vec3("the light position")?;
                     let colour = if r.next_is_number() { Some(r.vec3("the light colour")?) } else { None };
-                    lights.push((Light { pos, colour: colour.unwrap_or([1.0; 3]) }, colour.is_some()));
+                    lights.push((Light { pos, colour: colour.unwrap_or(V3::splat(1.0)) }, colour.is_some()));
                 }
                 "f" => {
                     let colour = r.vec3("the colour")?;
@@ -239,7 +239,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                                 r.pos += 1;
                                 return None;
                             }
-                            Csg::Prim(Prim::Sphere { c: V3::of(c), r: rad })
+                            Csg::Prim(Prim::Sphere { c: c, r: rad })
                         }
                         "c" => {
                             let (b, rb) = (r.vec3("the base")?, r.num("the base radius")?);
@@ -251,7 +251,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                                 r.pos = end;
                                 return None;
                             }
-                            match cone_between(V3::of(b), rb, V3::of(a), ra) {
+                            match cone_between(b, rb, a, ra) {
                                 Some(c) => c,
                                 None => {
                                     let end = r.pos;
@@ -266,7 +266,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                             let n = r.count("the vertex count")?;
                             let mut verts = Vec::with_capacity(n);
                             for _ in 0..n {
-                                verts.push(V3::of(r.vec3("a vertex")?));
+                                verts.push(r.vec3("a vertex")?);
                                 if kw == "pp" {
                                     r.vec3("a vertex normal")?;
                                 }
@@ -316,12 +316,12 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
         .into_iter()
         .map(|(mut l, coloured)| {
             if !coloured {
-                l.colour = [1.0 / uncoloured; 3];
+                l.colour = V3::splat(1.0 / uncoloured);
             }
             l
         })
         .collect();
-    let scene = Scene { camera, lights, ambient: [0.0; 3], background, materials, objects };
+    let scene = Scene { camera, lights, ambient: V3::splat(0.0), background, materials, objects };
     if r.errs.is_empty() {
         let more: Vec<Diagnostic> =
             scene.validate().into_iter().map(|m| Diagnostic { line: 1, col: 1, message: m }).collect();
@@ -345,12 +345,12 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
 pub fn write(scene: &Scene) -> Result<String, String> {
     use std::fmt::Write;
     let c = &scene.camera;
-    if scene.ambient != [0.0; 3] {
+    if scene.ambient != V3::splat(0.0) {
         return Err("NFF has no ambient light".into());
     }
     let h = c.height as f64;
     let half = (c.fov_deg.to_radians() * 0.5).tan() / if c.height > 1 { h / (h - 1.0) } else { 1.0 };
-    let v = |a: [f64; 3]| format!("{} {} {}", a[0], a[1], a[2]);
+    let v = |a: V3<f64>| format!("{} {} {}", a.x, a.y, a.z);
     let mut s = String::new();
     let _ = writeln!(
         s,

@@ -23,7 +23,7 @@ impl Frame {
     /// A frame of background pixels that no ray hit, the size of the scene's image.
     pub fn background(scene: &Scene) -> Frame {
         let (w, h) = (scene.camera.width, scene.camera.height);
-        let b = scene.background.map(|c| c as f32);
+        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
         Frame {
             width: w,
             height: h,

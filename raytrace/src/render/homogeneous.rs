@@ -31,12 +31,5 @@ pub(super) fn render<R: Real>(
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered {
-        frame,
-        rays: totals.rays,
-        tiles_total: tiles.count(),
-        tiles_degenerate: totals.degenerate,
-        primary_ms: totals.primary_ms,
-        secondary_ms: totals.secondary_ms,
-    })
+    Ok(Rendered::of_tiles(frame, &tiles, totals))
 }

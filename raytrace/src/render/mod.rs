@@ -193,3 +193,17 @@ struct Rendered {
     /// Time of the secondary phase, ms, likewise.
     secondary_ms: f64,
 }
+
+impl Rendered {
+    /// A technique whose every tile went through the MIMD phase's workers.
+    fn of_tiles(frame: Frame, tiles: &Tiles, totals: mimd::Totals) -> Rendered {
+        Rendered {
+            frame,
+            rays: totals.rays,
+            tiles_total: tiles.count(),
+            tiles_degenerate: totals.degenerate,
+            primary_ms: totals.primary_ms,
+            secondary_ms: totals.secondary_ms,
+        }
+    }
+}

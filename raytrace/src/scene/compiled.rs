@@ -28,9 +28,9 @@ pub struct Compiled<R> {
 
 fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
     let p = |p: &Prim<f64>| match *p {
-        Prim::Sphere { c, r } => Prim::Sphere { c: V3::of(c.to_f64()), r: R::of(r) },
-        Prim::Plane { n, k } => Prim::Plane { n: V3::of(n.to_f64()), k: R::of(k) },
-        Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: V3::of(lo.to_f64()), hi: V3::of(hi.to_f64()) },
+        Prim::Sphere { c, r } => Prim::Sphere { c: c.cast(), r: R::of(r) },
+        Prim::Plane { n, k } => Prim::Plane { n: n.cast(), k: R::of(k) },
+        Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: lo.cast(), hi: hi.cast() },
         Prim::Cylinder => Prim::Cylinder,
         Prim::Cone => Prim::Cone,
     };
@@ -40,7 +40,7 @@ fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
         Csg::Intersection(a, b) => Csg::Intersection(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Difference(a, b) => Csg::Difference(Box::new(convert(a)), Box::new(convert(b))),
         Csg::Polygon { verts, n } => {
-            Csg::Polygon { verts: verts.iter().map(|v| V3::of(v.to_f64())).collect(), n: V3::of(n.to_f64()) }
+            Csg::Polygon { verts: verts.iter().map(|v| v.cast()).collect(), n: n.cast() }
         }
         Csg::Transform { solid, to_local, to_world } => Csg::Transform {
             solid: Box::new(convert(solid)),
@@ -54,18 +54,18 @@ impl<R: Real> Compiled<R> {
     /// Converts the scene's geometry and camera (computed in f64, then rounded once).
     pub fn new(scene: &Scene) -> Compiled<R> {
         let c = &scene.camera;
-        let eye = V3::<f64>::of(c.eye);
-        let forward = (V3::<f64>::of(c.look_at) - eye).normalize();
-        let right = forward.cross(V3::of(c.up)).normalize();
+        let eye = c.eye;
+        let forward = (c.look_at - eye).normalize();
+        let right = forward.cross(c.up).normalize();
         let up = right.cross(forward);
         let half_h = (c.fov_deg.to_radians() * 0.5).tan();
         let half_w = half_h * c.width as f64 / c.height as f64;
         Compiled {
             objects: Aggregate::new(scene.objects.iter().map(|o| convert(&o.solid)).collect()),
-            eye: V3::of(eye.to_f64()),
+            eye: eye.cast(),
             right: V3::of((right * half_w).to_f64()),
             up: V3::of((up * half_h).to_f64()),
-            forward: V3::of(forward.to_f64()),
+            forward: forward.cast(),
             width: c.width,
             height: c.height,
         }

@@ -20,11 +20,11 @@ pub const MAX_PIXELS: usize = 1 << 26;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     /// Eye position.
-    pub eye: [f64; 3],
+    pub eye: V3<f64>,
     /// Point looked at.
-    pub look_at: [f64; 3],
+    pub look_at: V3<f64>,
     /// Up direction (need not be orthogonal to the view).
-    pub up: [f64; 3],
+    pub up: V3<f64>,
     /// Vertical field of view in degrees, spanning the image's full height.
     pub fov_deg: f64,
     /// Image width in pixels.
@@ -37,9 +37,9 @@ pub struct Camera {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Light {
     /// Position.
-    pub pos: [f64; 3],
+    pub pos: V3<f64>,
     /// Colour (linear RGB).
-    pub colour: [f64; 3],
+    pub colour: V3<f64>,
 }
 
 /// A surface material (Whitted's model).
@@ -48,7 +48,7 @@ pub struct Material {
     /// Name, as the scene file gives it.
     pub name: String,
     /// Surface colour (linear RGB).
-    pub colour: [f64; 3],
+    pub colour: V3<f64>,
     /// Diffuse coefficient.
     pub diffuse: f64,
     /// Specular (Phong highlight) coefficient.
@@ -80,9 +80,9 @@ pub struct Scene {
     /// Point lights.
     pub lights: Vec<Light>,
     /// Ambient light colour.
-    pub ambient: [f64; 3],
+    pub ambient: V3<f64>,
     /// Colour of rays that hit nothing.
-    pub background: [f64; 3],
+    pub background: V3<f64>,
     /// Materials, referenced by index.
     pub materials: Vec<Material>,
     /// Objects, in scene-file order (their index is the object id).
@@ -92,15 +92,15 @@ pub struct Scene {
 impl Scene {
     /// The same scene scaled by `s` about the origin, then moved by `t`: camera, lights and
     /// every solid. A robust tracer renders the same picture for any `s > 0` and `t`.
-    pub fn transformed(&self, s: f64, t: [f64; 3]) -> Scene {
-        let p = |v: [f64; 3]| [v[0] * s + t[0], v[1] * s + t[1], v[2] * s + t[2]];
+    pub fn transformed(&self, s: f64, t: V3<f64>) -> Scene {
+        let p = |v: V3<f64>| v * s + t;
         let mut out = self.clone();
         out.camera.eye = p(self.camera.eye);
         out.camera.look_at = p(self.camera.look_at);
         for l in &mut out.lights {
             l.pos = p(l.pos);
         }
-        let a = Affine::translate(V3::of(t)).after(&Affine::scale(s));
+        let a = Affine::translate(t).after(&Affine::scale(s));
         for o in &mut out.objects {
             o.solid = o.solid.moved(&a);
         }
@@ -122,8 +122,8 @@ impl Scene {
         if !(c.fov_deg > 0.0 && c.fov_deg < 180.0) {
             errs.push(format!("field of view {} is outside (0, 180) degrees", c.fov_deg));
         }
-        let view = V3::<f64>::of(c.look_at) - V3::of(c.eye);
-        if view.length() == 0.0 || V3::<f64>::of(c.up).cross(view).length() == 0.0 {
+        let view = c.look_at - c.eye;
+        if view.length() == 0.0 || c.up.cross(view).length() == 0.0 {
             errs.push("the camera's view direction is zero or parallel to its up vector".into());
         }
         for (i, o) in self.objects.iter().enumerate() {

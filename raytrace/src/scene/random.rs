@@ -68,26 +68,26 @@ pub fn spheres(count: usize, target: f64, size: usize, seed: u64) -> Result<(Sce
         })
         .collect();
     let materials = vec![
-        mat("red", [0.85, 0.2, 0.15], 0.0),
-        mat("green", [0.2, 0.75, 0.3], 0.0),
-        mat("blue", [0.2, 0.35, 0.85], 0.2),
-        mat("mirror", [0.85, 0.85, 0.9], 0.6),
+        mat("red", V3::new(0.85, 0.2, 0.15), 0.0),
+        mat("green", V3::new(0.2, 0.75, 0.3), 0.0),
+        mat("blue", V3::new(0.2, 0.35, 0.85), 0.2),
+        mat("mirror", V3::new(0.85, 0.85, 0.9), 0.6),
     ];
     let build = |k: f64| Scene {
         camera: Camera {
-            eye: [0.0, 0.0, 14.0],
-            look_at: [0.0; 3],
-            up: [0.0, 1.0, 0.0],
+            eye: V3::new(0.0, 0.0, 14.0),
+            look_at: V3::splat(0.0),
+            up: V3::new(0.0, 1.0, 0.0),
             fov_deg: 40.0,
             width: size,
             height: size,
         },
         lights: vec![
-            Light { pos: [-8.0, 10.0, 12.0], colour: [0.7, 0.7, 0.65] },
-            Light { pos: [9.0, 4.0, 10.0], colour: [0.3, 0.3, 0.4] },
+            Light { pos: V3::new(-8.0, 10.0, 12.0), colour: V3::new(0.7, 0.7, 0.65) },
+            Light { pos: V3::new(9.0, 4.0, 10.0), colour: V3::new(0.3, 0.3, 0.4) },
         ],
-        ambient: [0.1, 0.1, 0.12],
-        background: [0.05, 0.05, 0.08],
+        ambient: V3::new(0.1, 0.1, 0.12),
+        background: V3::new(0.05, 0.05, 0.08),
         materials: materials.clone(),
         objects: base
             .iter()
@@ -123,7 +123,7 @@ pub fn spheres(count: usize, target: f64, size: usize, seed: u64) -> Result<(Sce
     Ok((build(best.1), best.2))
 }
 
-fn mat(name: &str, colour: [f64; 3], reflection: f64) -> Material {
+fn mat(name: &str, colour: V3<f64>, reflection: f64) -> Material {
     Material {
         name: name.into(),
         colour,

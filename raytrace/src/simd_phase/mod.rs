@@ -17,8 +17,7 @@
 //!
 //! The phase hands over only the object ids (the MIMD phase recomputes the hit on that one
 //! object), and writes them into a buffer the caller may keep from frame to frame
-//! ([`primary_into`]): a fresh output costs its page faults (about 0.3 ms for 384 x 384 x 4 bytes
-//! here, a sixth of the phase).
+//! ([`primary_into`]): a fresh output costs its page faults (BENCHMARKS.md, the SIMD phase).
 
 mod compile;
 mod kernels;

@@ -11,6 +11,7 @@ pub use write::write;
 use std::collections::HashMap;
 
 use crate::io::Diagnostic;
+use crate::math::V3;
 use crate::scene::{Camera, Light, Material, Object, Scene};
 use solid::solid;
 use tokens::{P, Parser, STATEMENTS, Tok, tokenize};
@@ -30,8 +31,8 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
     let mut camera: Option<Camera> = None;
     let mut saw_camera = false;
     let mut lights = Vec::new();
-    let mut ambient = [0.1; 3];
-    let mut background = [0.0; 3];
+    let mut ambient = V3::splat(0.1);
+    let mut background = V3::splat(0.0);
     let mut materials: Vec<Material> = Vec::new();
     let mut mat_index: HashMap<String, usize> = HashMap::new();
     let mut objects = Vec::new();
@@ -56,9 +57,9 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                     saw_camera = true;
                     p.expect_open("camera")?;
                     let mut c = Camera {
-                        eye: [0.0, 0.0, 5.0],
-                        look_at: [0.0; 3],
-                        up: [0.0, 1.0, 0.0],
+                        eye: V3::new(0.0, 0.0, 5.0),
+                        look_at: V3::splat(0.0),
+                        up: V3::new(0.0, 1.0, 0.0),
                         fov_deg: 45.0,
                         width: 640,
                         height: 480,
@@ -118,7 +119,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                 }
                 "light" => {
                     p.expect_open("light")?;
-                    let mut l = Light { pos: [0.0; 3], colour: [1.0; 3] };
+                    let mut l = Light { pos: V3::splat(0.0), colour: V3::splat(1.0) };
                     let mut has_pos = false;
                     p.fields("light", |p, key, _| {
                         Ok(match key {
@@ -144,7 +145,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                     p.expect_open("the material name")?;
                     let mut m = Material {
                         name: name.clone(),
-                        colour: [1.0; 3],
+                        colour: V3::splat(1.0),
                         diffuse: 0.8,
                         specular: 0.0,
                         shininess: 10.0,
@@ -252,7 +253,14 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
             if !saw_camera {
                 p.errs.push(Diagnostic { line: 1, col: 1, message: "the scene has no camera".into() });
             }
-            Camera { eye: [0.0; 3], look_at: [0.0; 3], up: [0.0; 3], fov_deg: 0.0, width: 0, height: 0 }
+            Camera {
+                eye: V3::splat(0.0),
+                look_at: V3::splat(0.0),
+                up: V3::splat(0.0),
+                fov_deg: 0.0,
+                width: 0,
+                height: 0,
+            }
         }
     };
     let scene = Scene { camera, lights, ambient, background, materials, objects };

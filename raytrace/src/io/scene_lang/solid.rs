@@ -59,7 +59,7 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
             p.fields("polygon", |p, key, _| {
                 Ok(match key {
                     "vertex" => {
-                        verts.push(V3::of(p.vec3("a vertex")?));
+                        verts.push(p.vec3("a vertex")?);
                         true
                     }
                     k if TRANSFORMS.contains(&k) => {
@@ -91,7 +91,7 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     ("plane", "normal") => {
                         let at = p.peek().clone();
                         let n = p.vec3("the normal")?;
-                        let len = V3::<f64>::of(n).length();
+                        let len = n.length();
                         if len == 0.0 {
                             return Err(p.error_at(&at, "expected a non-zero normal, found 0 0 0".into()));
                         }
@@ -139,7 +139,7 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
             let prim = match kind.as_str() {
                 "cylinder" | "cone" => match (lo, hi, radius) {
                     (Some(b), Some(top), Some(r)) => {
-                        let (b, top) = (V3::<f64>::of(b), V3::<f64>::of(top));
+                        let (b, top) = (b, top);
                         frame = Affine::axis_frame(b, top - b, r);
                         if kind == "cylinder" { Prim::Cylinder } else { Prim::Cone }
                     }
@@ -148,20 +148,20 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "radius")),
                 },
                 "sphere" => match (centre, radius) {
-                    (Some(c), Some(r)) => Prim::Sphere { c: V3::of(c), r },
+                    (Some(c), Some(r)) => Prim::Sphere { c: c, r },
                     (None, _) => return Err(missing(p, "centre")),
                     _ => return Err(missing(p, "radius")),
                 },
                 "plane" => match normal {
-                    Some(n) => Prim::Plane { n: V3::<f64>::of(n).normalize(), k: offset.unwrap_or(0.0) },
+                    Some(n) => Prim::Plane { n: n.normalize(), k: offset.unwrap_or(0.0) },
                     None => return Err(missing(p, "normal")),
                 },
                 _ => match (lo, hi) {
                     (Some(l), Some(h)) => {
-                        if (0..3).any(|a| l[a] > h[a]) {
+                        if (0..3).any(|a| l.get(a) > h.get(a)) {
                             return Err(p.error_at(&t, "box: min must not exceed max on any axis".into()));
                         }
-                        Prim::Cuboid { lo: V3::of(l), hi: V3::of(h) }
+                        Prim::Cuboid { lo: l, hi: h }
                     }
                     _ => return Err(missing(p, "min and max corners")),
                 },
@@ -187,11 +187,11 @@ pub(super) const TRANSFORMS: [&str; 4] = ["translate", "scale", "rotate", "affin
 pub(super) fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) -> P<()> {
     let at_key = p.toks[p.pos.saturating_sub(1)].clone();
     let next = match key {
-        "translate" => Affine::translate(V3::of(p.vec3("translate")?)),
+        "translate" => Affine::translate(p.vec3("translate")?),
         "scale" => Affine::scale(p.positive("scale", "a scale")?),
         "rotate" => {
             let at = p.peek().clone();
-            let axis = V3::<f64>::of(p.vec3("the rotation axis")?);
+            let axis = p.vec3("the rotation axis")?;
             if axis.length() == 0.0 {
                 return Err(p.error_at(&at, "expected a non-zero rotation axis, found 0 0 0".into()));
             }

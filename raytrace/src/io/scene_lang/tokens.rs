@@ -2,6 +2,7 @@
 //! recording and resynchronisation.
 
 use crate::io::Diagnostic;
+use crate::math::V3;
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum Tok {
     Word(String),
@@ -134,8 +135,8 @@ impl Parser {
         }
         Ok(v)
     }
-    pub(super) fn vec3(&mut self, what: &str) -> P<[f64; 3]> {
-        Ok([self.number(what)?, self.number(what)?, self.number(what)?])
+    pub(super) fn vec3(&mut self, what: &str) -> P<V3<f64>> {
+        Ok(V3::new(self.number(what)?, self.number(what)?, self.number(what)?))
     }
     pub(super) fn word(&mut self, what: &str) -> P<(String, Token)> {
         let t = self.next();

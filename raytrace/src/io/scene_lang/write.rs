@@ -9,7 +9,7 @@ use crate::scene::Scene;
 /// written with Rust's shortest round-trip formatting).
 pub fn write(scene: &Scene) -> String {
     use std::fmt::Write;
-    let v = |a: [f64; 3]| format!("{} {} {}", a[0], a[1], a[2]);
+    let v = |a: V3<f64>| format!("{} {} {}", a.x, a.y, a.z);
     let mut s = String::new();
     let c = &scene.camera;
     let _ = writeln!(

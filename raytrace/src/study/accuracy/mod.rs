@@ -208,7 +208,7 @@ pub fn cases(plan: &Plan) -> Result<Vec<Case>, String> {
     out.push(Case {
         name: "far from the origin (built-in, moved 1e4)".into(),
         kind: "hard",
-        scene: resized(Scene::default_scene(), plan.width / 2).transformed(1.0, [1e4, 1e4, 1e4]),
+        scene: resized(Scene::default_scene(), plan.width / 2).transformed(1.0, V3::splat(1e4)),
     });
     Ok(out)
 }
