@@ -239,7 +239,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                                 r.pos += 1;
                                 return None;
                             }
-                            Csg::Prim(Prim::Sphere { c: c, r: rad })
+                            Csg::Prim(Prim::Sphere { c, r: rad })
                         }
                         "c" => {
                             let (b, rb) = (r.vec3("the base")?, r.num("the base radius")?);

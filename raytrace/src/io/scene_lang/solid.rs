@@ -148,7 +148,7 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "radius")),
                 },
                 "sphere" => match (centre, radius) {
-                    (Some(c), Some(r)) => Prim::Sphere { c: c, r },
+                    (Some(c), Some(r)) => Prim::Sphere { c, r },
                     (None, _) => return Err(missing(p, "centre")),
                     _ => return Err(missing(p, "radius")),
                 },
