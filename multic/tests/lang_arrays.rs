@@ -1,0 +1,271 @@
+//! The kernel language against hand-written scalar versions, continued: multi arrays (a sort, a
+//! stack machine with masked writes, one whose stack pointer moves), locals of blocks, and f64
+//! vectors, on awkward space shapes, random inputs and masks, on one and two threads.
+
+mod common;
+
+use common::{Rng, awkward_shapes, same_f32};
+use multic::{Multi, Space};
+
+multic::kernel! {
+    /// The same in f64: `vec3` of f64 components is a DVec3; DVec3 in and out of memory.
+    fn dvectors(x: multi f64, p: multi DVec3, c: uni DVec3) -> (multi f64, multi DVec3) {
+        let v = vec3(x, p.y, 1.0);
+        let n = normalize(v - c);
+        let w = cross(n, dvec3(0.0, 0.0, 1.0)) * 2.0 + c;
+        let s = if dot(n, c) > 0.0 { length(w) } else { -w.x };
+        (s + n.y, select(x > 0.0, w, -p) / 2.0)
+    }
+
+    /// Multi arrays: four values per VP, put in order by compare-and-swap under masks (uni
+    /// indices from the loops), then one of them read at a uni index.
+    fn kth(x: multi f32, y: multi f32, k: uni usize) -> multi f32 {
+        let a = [0.0; 4];
+        a[0] = x;
+        a[1] = y;
+        a[2] = x * y;
+        a[3] = x - y;
+        for i in 1..4 {
+            for j in 0..i {
+                let lo = a[j];
+                let hi = a[i];
+                if hi < lo {
+                    a[j] = hi;
+                    a[i] = lo;
+                }
+            }
+        }
+        a[k]
+    }
+
+    /// A stack machine per VP over a uni program whose slots are fixed in advance: pushes,
+    /// `+=` and `>?=` of the top two, and a masked negation; an integer array alongside.
+    fn stack_eval(x: multi f32, m: multi bool, prog: uni &[Op]) -> (multi f32, multi i32) {
+        let st = [0.0; 8];
+        let hits = [0; 8];
+        for p in 0..prog.len() {
+            let op = prog[p];
+            if op.kind == 0 {
+                st[op.slot] = x * op.c;
+            } else if op.kind == 1 {
+                st[op.slot] += st[op.slot + 1];
+            } else if op.kind == 2 {
+                st[op.slot] >?= st[op.slot + 1];
+            } else if m && x > op.c {
+                st[op.slot] = -st[op.slot];
+                hits[op.slot] += 1;
+            }
+        }
+        (st[0], hits[0] + hits[1] * 10)
+    }
+
+    /// Variables declared inside masked blocks and loops, assigned at their own level (no
+    /// select needed), in nested `if`s (a select), and after a `continue` took lanes out.
+    fn block_locals(x: multi f32, m: multi bool, n: uni i32) -> multi f32 {
+        let out = 0.0;
+        if m {
+            let y = x;
+            y = y + 1.0;
+            if x > 0.5 { y = -y; }
+            let a = [y; 2];
+            a[1] = a[0] * 3.0;
+            if x < -0.5 { a[0] = 0.25; }
+            out = a[0] + a[1];
+        }
+        let i: multi i32 = 0;
+        while i < n {
+            i += 1;
+            let acc = x * (i as f32);
+            if acc > 1.0 { continue; }
+            acc = acc + 0.5;
+            out = out + acc;
+        }
+        out
+    }
+
+    /// The stack machine written naturally: a uni stack pointer that the uni loop moves (it
+    /// lives in the pass, every chunk computing it alike), and uni code reading it after.
+    fn stack_sp(x: multi f32, prog: uni &[Op]) -> (multi f32, multi f32) {
+        let st = [0.0; 8];
+        let sp = 0;
+        for p in 0..prog.len() {
+            let op = prog[p];
+            if op.kind == 0 {
+                st[sp] = x * op.c;
+                sp += 1;
+            } else if op.kind == 1 {
+                sp -= 1;
+                st[sp - 1] += st[sp];
+            } else {
+                sp -= 1;
+                st[sp - 1] >?= st[sp];
+            }
+        }
+        let depth = sp * 10;
+        (st[0], (depth as f32) + x)
+    }
+}
+
+/// An instruction of `stack_eval`: 0 pushes `x * c` into `slot`, 1 and 2 fold `slot + 1` into
+/// `slot` (sum, max), 3 negates `slot` where `m && x > c`.
+#[derive(Clone, Copy)]
+struct Op {
+    kind: i32,
+    slot: usize,
+    c: f32,
+}
+
+fn spaces() -> Vec<Space> {
+    let mut out = Vec::new();
+    for sh in awkward_shapes() {
+        let s = Space::new(&sh).unwrap();
+        out.push(s.with_threads(2).unwrap());
+        out.push(s);
+    }
+    out
+}
+
+fn random_f32(s: &Space, rng: &mut Rng, lo: f32, hi: f32) -> Multi<f32> {
+    Multi::from_fn(s, |_| lo + (hi - lo) * rng.unit() as f32)
+}
+
+fn assert_same(got: &[f32], want: &[f32], what: &str) {
+    assert_eq!(got.len(), want.len());
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(same_f32(*g, *w), "{what}: VP {i}: got {g}, want {w}");
+    }
+}
+
+#[test]
+fn multi_arrays_match_scalar() {
+    let mut rng = Rng::new(11);
+    let op = |kind, slot, c| Op { kind, slot, c };
+    // (x*1.5 + x*-2) max x*0.25, negated where m && x > 0.1, then x*3 added; slot 1 negated too.
+    let prog = [
+        op(0, 0, 1.5),
+        op(0, 1, -2.0),
+        op(1, 0, 0.0),
+        op(0, 1, 0.25),
+        op(2, 0, 0.0),
+        op(3, 0, 0.1),
+        op(0, 1, 3.0),
+        op(3, 1, -0.5),
+        op(1, 0, 0.0),
+    ];
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let y = random_f32(&s, &mut rng, -2.0, 2.0);
+        let m = Multi::from_fn(&s, |_| rng.unit() < 0.5);
+        let (xs, ys, ms) = (x.to_vec(), y.to_vec(), m.to_vec());
+        for k in 0..4 {
+            let got = kth(&s, &x, &y, k).to_vec();
+            let want: Vec<f32> = xs
+                .iter()
+                .zip(&ys)
+                .map(|(&x, &y)| {
+                    let mut a = [x, y, x * y, x - y];
+                    a.sort_by(f32::total_cmp);
+                    a[k]
+                })
+                .collect();
+            assert_same(&got, &want, "kth");
+        }
+        let (got, got_hits) = stack_eval(&s, &x, &m, &prog);
+        let (got, got_hits) = (got.to_vec(), got_hits.to_vec());
+        for (i, (&x, &m)) in xs.iter().zip(&ms).enumerate() {
+            let (mut st, mut hits) = ([0.0_f32; 8], [0_i32; 8]);
+            for o in &prog {
+                match o.kind {
+                    0 => st[o.slot] = x * o.c,
+                    1 => st[o.slot] += st[o.slot + 1],
+                    2 => st[o.slot] = st[o.slot].max(st[o.slot + 1]),
+                    _ if m && x > o.c => {
+                        st[o.slot] = -st[o.slot];
+                        hits[o.slot] += 1;
+                    }
+                    _ => {}
+                }
+            }
+            assert!(same_f32(got[i], st[0]), "stack_eval VP {i}: {} vs {}", got[i], st[0]);
+            assert_eq!(got_hits[i], hits[0] + hits[1] * 10, "hits VP {i}");
+        }
+    }
+}
+
+#[test]
+fn block_locals_match_scalar() {
+    let mut rng = Rng::new(12);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let m = Multi::from_fn(&s, |_| rng.unit() < 0.5);
+        let got = block_locals(&s, &x, &m, 4).to_vec();
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .zip(m.to_vec())
+            .map(|(&x, m)| {
+                let mut out = 0.0_f32;
+                if m {
+                    let mut y = x + 1.0;
+                    if x > 0.5 {
+                        y = -y;
+                    }
+                    let mut a = [y, y * 3.0];
+                    if x < -0.5 {
+                        a[0] = 0.25;
+                    }
+                    out = a[0] + a[1];
+                }
+                for i in 1..=4 {
+                    let acc = x * i as f32;
+                    if acc > 1.0 {
+                        continue;
+                    }
+                    out += acc + 0.5;
+                }
+                out
+            })
+            .collect();
+        assert_same(&got, &want, "block_locals");
+    }
+}
+
+#[test]
+fn f64_vectors_match_scalar() {
+    use glam::DVec3;
+    let mut rng = Rng::new(13);
+    let c = DVec3::new(0.3, -0.2, 0.9);
+    for s in spaces() {
+        let x = Multi::from_fn(&s, |_| rng.unit() * 2.0 - 1.0);
+        let p = Multi::from_fn(&s, |_| DVec3::new(rng.unit(), rng.unit() * 2.0 - 1.0, rng.unit()));
+        let (got, got_w) = dvectors(&s, &x, &p, c);
+        let dot = |a: DVec3, b: DVec3| a.x.mul_add(b.x, a.y.mul_add(b.y, a.z * b.z));
+        for (i, (&x, &p)) in x.to_vec().iter().zip(&p.to_vec()).enumerate() {
+            // The lanes' dot is two fused multiply-adds, length its square root, normalise a
+            // multiplication by the correctly rounded reciprocal: the same here, bit for bit.
+            let d = DVec3::new(x, p.y, 1.0) - c;
+            let n = d * (1.0 / dot(d, d).sqrt());
+            let w = n.cross(DVec3::Z) * 2.0 + c;
+            let sv = if dot(n, c) > 0.0 { dot(w, w).sqrt() } else { -w.x };
+            assert_eq!(got.get(i).unwrap().to_bits(), (sv + n.y).to_bits(), "VP {i}");
+            let want_w = if x > 0.0 { w } else { -p } / 2.0;
+            assert_eq!(got_w.get(i).unwrap(), want_w, "VP {i}");
+        }
+    }
+}
+
+#[test]
+fn pass_local_uni_variables_match_scalar() {
+    let mut rng = Rng::new(14);
+    let op = |kind, c| Op { kind, slot: 0, c };
+    // (1.5x + -2x) max 0.25x, then 3x left on the stack: depth 2.
+    let prog = [op(0, 1.5), op(0, -2.0), op(1, 0.0), op(0, 0.25), op(2, 0.0), op(0, 3.0)];
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let (got, got_depth) = stack_sp(&s, &x, &prog);
+        let want: Vec<f32> = x.to_vec().iter().map(|&x| (1.5 * x + -2.0 * x).max(0.25 * x)).collect();
+        assert_same(&got.to_vec(), &want, "stack_sp");
+        let want_depth: Vec<f32> = x.to_vec().iter().map(|&x| 20.0 + x).collect();
+        assert_same(&got_depth.to_vec(), &want_depth, "stack_sp depth");
+    }
+}
