@@ -295,8 +295,7 @@ impl<R: Real> Affine<R> {
     /// largest entry first, so that tiny or huge (but regular) maps invert without the
     /// determinant under- or overflowing.
     pub fn inverse(&self) -> Option<Affine<R>> {
-        // Plain comparisons, not a fold of `max`: rustc 1.95 miscompiles such folds at opt-level 2
-        // (see `simd::hull`), and the tests run at opt-level 2.
+        // Plain comparisons, not a fold of `max` (`docs/rustc-fold-miscompile/NOTE.md`).
         let big = self.m.iter().flatten().fold(R::ZERO, |a, &v| if v.abs() > a { v.abs() } else { a });
         if big == R::ZERO || !big.is_finite() {
             return None;

@@ -41,9 +41,8 @@ pub fn bounding_box<R: Real>(c: &Csg<R>) -> Option<(V3<R>, V3<R>)> {
     }
 }
 
-/// The smallest box holding the points (at least one). Written with plain comparisons: the same
-/// hull as a fold of `f32::min` / `f32::max` over the corners was miscompiled by rustc 1.95 at
-/// opt-level 2 (the last corner dropped; see the test `transformed_bounds_hold_every_corner`).
+/// The smallest box holding the points (at least one), by plain comparisons: the same hull as a
+/// fold of `f32::min` / `f32::max` is miscompiled (`docs/rustc-fold-miscompile/NOTE.md`).
 fn hull<R: Real>(points: impl IntoIterator<Item = V3<R>>) -> (V3<R>, V3<R>) {
     let (mut lo, mut hi) = ([R::INFINITY; 3], [-R::INFINITY; 3]);
     for p in points {
@@ -65,7 +64,7 @@ mod tests {
     use crate::math::Affine;
 
     /// A rotated, scaled cylinder's box holds the images of all eight corners of the canonical
-    /// cylinder's box (this exact map once lost its last corner to a miscompiled fold).
+    /// cylinder's box (the map of `docs/rustc-fold-miscompile/`).
     #[test]
     fn transformed_bounds_hold_every_corner() {
         let to_world: Affine<f32> = Affine {

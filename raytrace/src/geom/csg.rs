@@ -164,7 +164,7 @@ impl<R: Real> Csg<R> {
             Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b) => {
                 a.error_scale().max(b.error_scale())
             }
-            // Folds by plain comparison (see `simd::hull` on a miscompiled fold of `max`).
+            // Folds by plain comparison (`docs/rustc-fold-miscompile/NOTE.md`).
             Csg::Polygon { verts, .. } => verts.iter().fold(R::ZERO, |m, v| larger(m, v.max_abs())),
             Csg::Transform { solid, to_world, .. } => {
                 let lin = to_world.m.iter().flatten().fold(R::ZERO, |m, v| larger(m, v.abs()));
