@@ -1,5 +1,6 @@
 //! The kernel language's syntax tree (this file) and its parser (tokens to tree; no typing here):
-//! kernels, types, blocks and statements in `parse.rs`, expressions in `expr.rs`.
+//! the top level in `parse.rs`, blocks, statements and expressions in `body.rs`, token helpers in
+//! `tokens.rs`.
 //!
 //! MultiC's notation is not Rust's (`[.-1][.]t` shifts, `(+= x)` reduces), so expressions are
 //! parsed by hand from the token stream with syn's cursor helpers; Rust types of uni parameters
@@ -9,11 +10,11 @@ use proc_macro2::{Span, TokenStream};
 use quote::quote_spanned;
 use syn::{Attribute, Ident, Visibility};
 
-mod expr;
+mod body;
 mod parse;
+mod tokens;
 
-pub use expr::parse_expr;
-pub use parse::ty_sp;
+pub use tokens::ty_sp;
 
 /// A source range: the spans of its first and last tokens.
 #[derive(Clone, Copy)]

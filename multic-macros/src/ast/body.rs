@@ -1,7 +1,9 @@
-//! Parsing expressions: operators by precedence, MultiC's shifts `[.-1][.]t` and reductions
-//! `(+= x)`, calls, fields, indexing, if-expressions and array initialisers.
+//! Parsing a kernel's body: blocks and statements, and expressions (operators by precedence,
+//! MultiC's shifts `[.-1][.]t` and reductions `(+= x)`, calls, fields, indexing, if-expressions
+//! and array initialisers). Blocks, statements and expressions nest in one another, so they
+//! are parsed in one file.
 
-use super::parse::{parse_if, parse_type, peek_ident, punct_run};
+use super::tokens::{expect_empty, op_len, parse_type, peek_assign, peek_elem_assign, peek_ident, punct_run};
 use super::*;
 use proc_macro2::{Delimiter, Span, TokenStream, TokenTree};
 use syn::parse::ParseStream;
@@ -113,10 +115,6 @@ pub(super) fn parse_unary(input: ParseStream<'_>) -> syn::Result<Expr> {
         }
     }
     Ok(e)
-}
-
-pub(super) fn expect_empty(content: ParseStream<'_>) -> syn::Result<()> {
-    if content.is_empty() { Ok(()) } else { Err(content.error("unexpected tokens")) }
 }
 
 pub(super) fn parse_args(input: ParseStream<'_>) -> syn::Result<(Vec<Expr>, Span)> {
@@ -331,4 +329,139 @@ pub(super) fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
     Err(at.error(format!(
         "malformed shift: the shifted operand must be a multi variable (bind an expression with `let` first), found {what}"
     )))
+}
+
+pub(super) fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
+    let content;
+    let brace = syn::braced!(content in input);
+    let sp = SrcRange { lo: brace.span.open(), hi: brace.span.close() };
+    let mut stmts = Vec::new();
+    let mut tail = None;
+    while !content.is_empty() {
+        if content.peek(Token![let]) {
+            let kw = content.parse::<Token![let]>()?;
+            if content.peek(Token![mut]) {
+                content.parse::<Token![mut]>()?;
+            }
+            let name: Ident = content.parse()?;
+            let ty = if content.peek(Token![:]) {
+                content.parse::<Token![:]>()?;
+                Some(parse_type(&content, false)?)
+            } else {
+                None
+            };
+            content.parse::<Token![=]>()?;
+            let init = parse_expr(&content)?;
+            let semi = content.parse::<Token![;]>()?;
+            stmts.push(Stmt::Let { name, ty, init, sp: SrcRange::one(kw.span).to(SrcRange::one(semi.span)) });
+        } else if content.peek(Token![if]) {
+            let i = parse_if(&content)?;
+            if content.is_empty() && i.els.is_some() {
+                let sp = i.sp;
+                tail = Some(Expr { kind: ExprKind::If(Box::new(i)), sp });
+            } else {
+                stmts.push(Stmt::If(i));
+            }
+        } else if content.peek(Token![while]) {
+            let kw = content.parse::<Token![while]>()?;
+            let cond = parse_expr(&content)?;
+            let _ = kw;
+            let body = parse_block(&content)?;
+            stmts.push(Stmt::While { cond, body });
+        } else if content.peek(Token![for]) {
+            let kw = content.parse::<Token![for]>()?;
+            let var: Ident = content.parse()?;
+            content.parse::<Token![in]>()?;
+            let lo = parse_expr_prec(&content, 1)?;
+            content.parse::<Token![..]>()?;
+            let hi = parse_expr(&content)?;
+            let _ = kw;
+            let body = parse_block(&content)?;
+            stmts.push(Stmt::For { var, lo, hi, body });
+        } else if content.peek(Token![break]) {
+            let kw = content.parse::<Token![break]>()?;
+            content.parse::<Token![;]>()?;
+            stmts.push(Stmt::Break(SrcRange::one(kw.span)));
+        } else if content.peek(Token![continue]) {
+            let kw = content.parse::<Token![continue]>()?;
+            content.parse::<Token![;]>()?;
+            stmts.push(Stmt::Continue(SrcRange::one(kw.span)));
+        } else if content.peek(Token![return]) {
+            let kw = content.parse::<Token![return]>()?;
+            return Err(syn::Error::new(
+                kw.span,
+                "`return` is not part of the kernel language: a kernel's result is its final expression",
+            ));
+        } else if let Some(op) = peek_elem_assign(&content) {
+            let target: Ident = content.parse()?;
+            let br;
+            syn::bracketed!(br in content);
+            let index = parse_expr(&br)?;
+            expect_empty(&br)?;
+            for _ in 0..op_len(op) {
+                content.parse::<proc_macro2::Punct>()?;
+            }
+            let value = parse_expr(&content)?;
+            let semi = content.parse::<Token![;]>()?;
+            let sp = SrcRange::one(target.span()).to(SrcRange::one(semi.span));
+            stmts.push(Stmt::AssignElem { target, index, op, value, sp });
+        } else if let Some((target, op)) = peek_assign(&content) {
+            let target: Ident = {
+                let t = content.parse::<Ident>()?;
+                debug_assert_eq!(t, target);
+                t
+            };
+            for _ in 0..op_len(op) {
+                content.parse::<proc_macro2::Punct>()?;
+            }
+            let value = parse_expr(&content)?;
+            let semi = content.parse::<Token![;]>()?;
+            let sp = SrcRange::one(target.span()).to(SrcRange::one(semi.span));
+            stmts.push(Stmt::Assign { target, op, value, sp });
+        } else {
+            let e = parse_expr(&content)?;
+            if content.is_empty() {
+                tail = Some(e);
+            } else {
+                content.parse::<Token![;]>()?;
+                stmts.push(Stmt::Expr(e));
+            }
+        }
+    }
+    Ok(Block { stmts, tail, sp })
+}
+
+pub(super) fn parse_if(input: ParseStream<'_>) -> syn::Result<IfAst> {
+    let kw = input.parse::<Token![if]>()?;
+    let cond = parse_expr(input)?;
+    let then = parse_block(input)?;
+    let mut sp = SrcRange::one(kw.span).to(then.sp);
+    let els = if input.peek(Token![else]) {
+        input.parse::<Token![else]>()?;
+        if input.peek(Token![if]) {
+            let inner = parse_if(input)?;
+            let isp = inner.sp;
+            sp = sp.to(isp);
+            Some(Block { stmts: vec![Stmt::If(inner)], tail: None, sp: isp })
+        } else {
+            let b = parse_block(input)?;
+            sp = sp.to(b.sp);
+            Some(b)
+        }
+    } else {
+        None
+    };
+    // `else if` chains whose inner `if` has an `else` are values: make the inner one a tail.
+    let els = els.map(|mut b| {
+        if b.tail.is_none()
+            && b.stmts.len() == 1
+            && matches!(&b.stmts[0], Stmt::If(i) if i.els.is_some())
+            && let Some(Stmt::If(i)) = b.stmts.pop()
+        {
+            let isp = i.sp;
+            b.tail = Some(Expr { kind: ExprKind::If(Box::new(i)), sp: isp });
+        }
+        b
+    });
+    Ok(IfAst { cond, then, els, sp })
 }
