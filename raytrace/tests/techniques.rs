@@ -243,3 +243,23 @@ fn f32_lanes_on_the_papers_scenes_are_within_the_bar() {
         }
     }
 }
+
+/// A tile side far larger than the image (and the reference's one tile of a long thin image)
+/// costs only the image's pixels: every technique gives the same frame as with 32 x 32 tiles.
+/// (A per-tile buffer of side x side pixels once made these abort on a 28.8 GB allocation.)
+#[test]
+fn tiles_larger_than_the_image_cost_only_the_image() {
+    let mut s = Scene::default_scene();
+    s.camera.width = 32;
+    s.camera.height = 24;
+    for technique in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
+        let (huge, st) = render(&s, &Options { technique, tile: 60_000, ..Options::default() }).unwrap();
+        let (small, _) = render(&s, &Options { technique, tile: 32, ..Options::default() }).unwrap();
+        assert_eq!(st.tiles_total, 1, "{}", technique.name());
+        assert_eq!((huge.ids, huge.depth.len()), (small.ids, small.depth.len()), "{}", technique.name());
+    }
+    s.camera.width = 30_000;
+    s.camera.height = 1;
+    let (f, _) = render(&s, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
+    assert_eq!(f.rgb.len(), 30_000);
+}
