@@ -23,6 +23,9 @@ fn tour_on_awkward_spaces() {
 #[test]
 fn isa_report_names_the_lanes() {
     let info = multic_workspace::multic::isa();
-    assert_eq!(info.lanes, LANES);
-    assert!(info.to_string().contains(&format!("x{}", info.lanes)));
+    // The lanes a chunk really holds: a space of 1 VP is one chunk.
+    let s = Space::new_1d(1).unwrap();
+    let per_chunk = multic_workspace::multic::Multi::splat(&s, 0_i32).as_flat().len();
+    assert_eq!((info.lanes, LANES), (per_chunk, per_chunk));
+    assert!(info.to_string().contains(&format!("x{per_chunk}")));
 }

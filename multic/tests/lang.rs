@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, awkward_shapes, same_f32};
+use common::{Rng, awkward_shapes, canonical_product, canonical_sum_f32, same_f32};
 use multic::{Multi, Space};
 
 multic::kernel! {
@@ -91,7 +91,7 @@ multic::kernel! {
     }
 
     /// Reductions as operators and as assignments, all in one pass.
-    fn stats(x: multi f32, i: multi i32, u: multi u32, b: multi bool) -> (uni f32, uni f32, uni f32, uni f32, uni i32, uni u32) {
+    fn stats(x: multi f32, p: multi f32, i: multi i32, u: multi u32, b: multi bool) -> (uni f32, uni f32, uni f32, uni f32, uni i32, uni u32) {
         let total = (+= x);
         let neg = (-= x);
         let hi = (>?= x);
@@ -100,7 +100,7 @@ multic::kernel! {
         let ib = (&= i) ^ (|= i) ^ (^= i);
         let n = (+= b);
         let uu = (+= u) + (*= u) + (>?= u) + (<?= u);
-        (total, neg + lo, hi, (*= x) + (/= x), ib + (n as i32), uu)
+        (total, neg + lo, hi, (*= p) + (/= p), ib + (n as i32), uu)
     }
 
     /// A reduction used by the same kernel: a barrier between two passes.
@@ -170,6 +170,11 @@ multic::kernel! {
 
 
     /// VP coordinates and argument reductions.
+    /// Arg reductions of given values (ties included).
+    fn args(v: multi f32, k: multi i32) -> (uni Option<(f32, usize)>, uni Option<(f32, usize)>, uni Option<(i32, usize)>, uni Option<(i32, usize)>) {
+        (argmax(v), argmin(v), argmax(k), argmin(k))
+    }
+
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
         (v, argmax(v), argmin(v))
@@ -348,31 +353,82 @@ fn shifts_match_scalar() {
     }
 }
 
+/// Every reduction operator of the language against independent scalar folds (the floats' in
+/// the documented association, `common::canonical_*`): sums and extremes of values of both
+/// signs (so `lo <?= x` from 0 is not 0), products of values near 1 (finite on the largest
+/// spaces), bitwise and integer reductions.
 #[test]
-fn reductions_match_the_runtime() {
-    use multic::reduce::{And, Divide, Or, Xor};
+fn reductions_match_scalar_folds() {
     let mut rng = Rng::new(6);
     for s in spaces() {
-        let x = random_f32(&s, &mut rng, 0.5, 1.5);
+        let x = random_f32(&s, &mut rng, -1.5, 1.5);
+        let p = random_f32(&s, &mut rng, 0.999, 1.001);
         let i = Multi::from_fn(&s, |_| rng.i32_any());
         let u = Multi::from_fn(&s, |_| rng.below(1000) as u32);
         let b = Multi::from_slice(&s, &rng.mask(s.len())).unwrap();
-        let (total, neg_lo, hi, pd, ib, uu) = stats(&s, &x, &i, &u, &b);
-        assert_eq!(total.to_bits(), x.sum().to_bits());
-        let lo = 0.0_f32.min(x.min());
-        assert_eq!(neg_lo.to_bits(), (-x.sum() + lo).to_bits());
-        assert_eq!(hi.to_bits(), x.max().to_bits());
-        assert_eq!(pd.to_bits(), (x.product() + x.reduce(&Divide::<f32>::new())).to_bits());
-        let ib_want =
-            (i.reduce(&And::<i32>::new()) ^ i.reduce(&Or::<i32>::new()) ^ i.reduce(&Xor::<i32>::new()))
-                .wrapping_add(b.count() as i32);
-        assert_eq!(ib, ib_want);
-        let uu_want = u.sum().wrapping_add(u.product()).wrapping_add(u.max()).wrapping_add(u.min());
-        assert_eq!(uu, uu_want, "sum {} product {} max {} min {}", u.sum(), u.product(), u.max(), u.min());
+        let (total, neg_lo, hi, pd, ib, uu) = stats(&s, &x, &p, &i, &u, &b);
+        let (xs, all) = (x.to_vec(), vec![true; s.len()]);
+        let sum = canonical_sum_f32(&xs, &all);
+        assert_eq!(total.to_bits(), sum.to_bits(), "{:?}: sum", s.extents());
+        let lo = xs.iter().fold(0.0_f32, |m, &v| if v < m { v } else { m });
+        assert_eq!(neg_lo.to_bits(), (-sum + lo).to_bits(), "{:?}: -= and <?=", s.extents());
+        let hi_want = xs.iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+        assert_eq!(hi.to_bits(), hi_want.to_bits(), "{:?}: >?=", s.extents());
+        let ps: Vec<f64> = p.to_vec().iter().map(|&v| f64::from(v)).collect();
+        let prod = canonical_product(&ps, &all);
+        assert!(prod.is_finite() && prod > 0.0, "{prod}");
+        assert_eq!(
+            pd.to_bits(),
+            ((prod as f32) + (1.0 / prod) as f32).to_bits(),
+            "{:?}: *= and /=",
+            s.extents()
+        );
+        let is = i.to_vec();
+        let (and, or, xor) = is.iter().fold((!0_i32, 0_i32, 0_i32), |(a, o, x), &v| (a & v, o | v, x ^ v));
+        let count = b.to_vec().iter().filter(|&&v| v).count() as i32;
+        assert_eq!(ib, (and ^ or ^ xor).wrapping_add(count), "{:?}: &= |= ^= and count", s.extents());
+        let us = u.to_vec();
+        let (su, pu, mx, mn) = us.iter().fold((0_u32, 1_u32, 0_u32, u32::MAX), |(s, p, a, b), &v| {
+            (s.wrapping_add(v), p.wrapping_mul(v), a.max(v), b.min(v))
+        });
+        assert_eq!(
+            uu,
+            su.wrapping_add(pu).wrapping_add(mx).wrapping_add(mn),
+            "{:?}: u32 reductions",
+            s.extents()
+        );
         let n = normalise(&s, &x).to_vec();
-        let norm = x.zip_map(&x, |a, b| a * b).sum().sqrt();
-        let want: Vec<f32> = x.to_vec().iter().map(|v| v / norm).collect();
+        let squares: Vec<f32> = xs.iter().map(|v| v * v).collect();
+        let norm = canonical_sum_f32(&squares, &all).sqrt();
+        let want: Vec<f32> = xs.iter().map(|v| v / norm).collect();
         assert_same(&n, &want, "normalise");
+    }
+}
+
+/// `argmax` / `argmin` with ties: the lowest VP index among equal values, as a scalar scan
+/// with strict comparisons finds it.
+#[test]
+fn arg_reductions_report_the_lowest_index_of_ties() {
+    let mut rng = Rng::new(11);
+    for s in spaces() {
+        let k = Multi::from_fn(&s, |_| rng.below(5) as i32 - 2);
+        let v = Multi::from_fn(&s, |_| (rng.below(5) as f32 - 2.0) * 0.5);
+        let (vmax, vmin, kmax, kmin) = args(&s, &v, &k);
+        let scan = |xs: &[f32], better: fn(f32, f32) -> bool| {
+            let mut best: Option<(f32, usize)> = None;
+            for (i, &x) in xs.iter().enumerate() {
+                if best.is_none_or(|(b, _)| better(x, b)) {
+                    best = Some((x, i));
+                }
+            }
+            best
+        };
+        let (vs, ks) = (v.to_vec(), k.to_vec());
+        let kf: Vec<f32> = ks.iter().map(|&x| x as f32).collect();
+        assert_eq!(vmax, scan(&vs, |a, b| a > b), "{:?}", s.extents());
+        assert_eq!(vmin, scan(&vs, |a, b| a < b), "{:?}", s.extents());
+        assert_eq!(kmax.map(|(x, i)| (x as f32, i)), scan(&kf, |a, b| a > b), "{:?}", s.extents());
+        assert_eq!(kmin.map(|(x, i)| (x as f32, i)), scan(&kf, |a, b| a < b), "{:?}", s.extents());
     }
 }
 

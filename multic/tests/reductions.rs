@@ -5,86 +5,16 @@
 
 mod common;
 
-use common::{Rng, awkward_shapes, exact_sum, same_f32, same_f64, shape};
+use common::{
+    Rng, awkward_shapes, canonical_product, canonical_sum_f32, canonical_sum_f64, exact_sum, same_f32,
+    same_f64, shape,
+};
 use multic::reduce::*;
-use multic::{BLOCK_VPS, Multi, Space};
+use multic::{Multi, Space};
 use proptest::prelude::*;
 
-const VLANES: usize = multic::reduce::REDUCE_LANES;
 const U32: f64 = 1.0 / (1u64 << 24) as f64;
 const U64: f64 = 1.0 / (1u64 << 53) as f64;
-
-fn tree(v: &[f64], op: fn(f64, f64) -> f64, id: f64) -> f64 {
-    match v.len() {
-        0 => id,
-        1 => v[0],
-        n => {
-            let mid = n.next_power_of_two() / 2;
-            op(tree(&v[..mid], op, id), tree(&v[mid..], op, id))
-        }
-    }
-}
-
-fn neumaier(s: &mut f64, c: &mut f64, x: f64) {
-    let t = *s + x;
-    *c += if s.abs() >= x.abs() { (*s - t) + x } else { (x - t) + *s };
-    *s = t;
-}
-fn finish(s: f64, c: f64) -> f64 {
-    if s.is_finite() { s + c } else { s }
-}
-
-/// The documented association of `Sum<f32>`, written per VP without lanes.
-fn canonical_sum_f32(v: &[f32], m: &[bool]) -> f32 {
-    let (mut s, mut c) = (0.0, 0.0);
-    for (bv, bm) in v.chunks(BLOCK_VPS).zip(m.chunks(BLOCK_VPS)) {
-        let mut lanes = [0.0f64; VLANES];
-        for (i, (&x, &a)) in bv.iter().zip(bm).enumerate() {
-            lanes[i % VLANES] += if a { f64::from(x) } else { 0.0 };
-        }
-        neumaier(&mut s, &mut c, tree(&lanes, |a, b| a + b, 0.0));
-    }
-    finish(s, c) as f32
-}
-
-/// The documented association of `Sum<f64>`.
-fn canonical_sum_f64(v: &[f64], m: &[bool]) -> f64 {
-    fn pair_tree(s: &[f64], c: &[f64]) -> (f64, f64) {
-        if s.len() == 1 {
-            return (s[0], c[0]);
-        }
-        let mid = s.len() / 2;
-        let (s1, c1) = pair_tree(&s[..mid], &c[..mid]);
-        let (s2, c2) = pair_tree(&s[mid..], &c[mid..]);
-        let (mut t, mut e) = (s1, c1 + c2);
-        neumaier(&mut t, &mut e, s2);
-        (t, e)
-    }
-    let (mut s, mut c) = (0.0, 0.0);
-    for (bv, bm) in v.chunks(BLOCK_VPS).zip(m.chunks(BLOCK_VPS)) {
-        let (mut ls, mut lc) = ([0.0f64; VLANES], [0.0f64; VLANES]);
-        for (i, (&x, &a)) in bv.iter().zip(bm).enumerate() {
-            neumaier(&mut ls[i % VLANES], &mut lc[i % VLANES], if a { x } else { 0.0 });
-        }
-        let (ps, pc) = pair_tree(&ls, &lc);
-        neumaier(&mut s, &mut c, ps);
-        c += pc;
-    }
-    finish(s, c)
-}
-
-/// The documented association of `Product` (f32 terms multiplied in f64).
-fn canonical_product(v: &[f64], m: &[bool]) -> f64 {
-    let mut p = 1.0;
-    for (bv, bm) in v.chunks(BLOCK_VPS).zip(m.chunks(BLOCK_VPS)) {
-        let mut lanes = [1.0f64; VLANES];
-        for (i, (&x, &a)) in bv.iter().zip(bm).enumerate() {
-            lanes[i % VLANES] *= if a { x } else { 1.0 };
-        }
-        p *= tree(&lanes, |a, b| a * b, 1.0);
-    }
-    p
-}
 
 /// IEEE maximum / minimum over the active values: NaN wins, -0 < +0.
 fn ieee_extremum<F: Copy + PartialOrd>(

@@ -110,7 +110,10 @@ fn results_do_not_depend_on_threads() {
 #[test]
 fn isa_is_reported() {
     let info = multic::isa();
-    assert_eq!(info.lanes, LANES);
+    // The chunk width the runtime really uses: a space of 1 VP has one chunk of that many lanes.
+    let s = Space::new_1d(1).unwrap();
+    let chunk_lanes = Multi::splat(&s, 0.0_f32).as_flat().len();
+    assert_eq!((info.lanes, LANES), (chunk_lanes, chunk_lanes));
     let text = info.to_string();
-    assert!(text.contains(info.isa) && text.contains(&LANES.to_string()), "{text}");
+    assert!(text.contains(info.isa) && text.contains(&format!("x{chunk_lanes} f32 lanes")), "{text}");
 }

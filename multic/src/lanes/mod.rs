@@ -73,10 +73,23 @@ mod tests {
 
     #[test]
     fn lanes_match_isa() {
+        // What the build's target features say, independently of the backend's constants.
+        let (lanes, name) = if cfg!(target_feature = "avx512f") {
+            (16, Some("avx512f"))
+        } else if cfg!(target_feature = "avx2") {
+            (8, Some("avx2"))
+        } else {
+            (4, None)
+        };
         let info = isa();
-        assert_eq!(info.lanes, LANES);
-        assert!(matches!(LANES, 4 | 8 | 16));
-        assert!(info.cpu_lanes >= 4);
+        assert_eq!((info.lanes, LANES), (lanes, lanes));
+        if let Some(name) = name {
+            assert_eq!(info.isa, name);
+        }
+        assert_eq!(info.fma, cfg!(target_feature = "fma"));
+        // A build runs only on a CPU that has its instructions.
+        assert!(info.cpu_lanes >= info.lanes, "{info:?}");
+        assert_eq!(info.could_do_more(), info.cpu_lanes > lanes);
     }
 
     #[test]
