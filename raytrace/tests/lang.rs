@@ -3,11 +3,45 @@
 use raytrace::io::scene_lang::parse;
 use raytrace::scene::Scene;
 
+/// The built-in scene file parses to what it says, object by object (material and the kind of
+/// solid), and `Scene::default_scene` is that file.
 #[test]
 fn the_default_scene_file_parses() {
+    use raytrace::geom::Prim;
+    use raytrace::geom::csg::Csg;
+    fn kind(c: &Csg<f64>) -> String {
+        match c {
+            Csg::Prim(Prim::Plane { .. }) => "plane".into(),
+            Csg::Prim(Prim::Sphere { .. }) => "sphere".into(),
+            Csg::Prim(Prim::Cuboid { .. }) => "box".into(),
+            Csg::Prim(Prim::Cylinder) => "cylinder".into(),
+            Csg::Prim(Prim::Cone) => "cone".into(),
+            Csg::Union(a, b) => format!("union({}, {})", kind(a), kind(b)),
+            Csg::Intersection(a, b) => format!("intersection({}, {})", kind(a), kind(b)),
+            Csg::Difference(a, b) => format!("difference({}, {})", kind(a), kind(b)),
+            Csg::Polygon { .. } => "polygon".into(),
+            Csg::Transform { solid, .. } => format!("placed {}", kind(solid)),
+        }
+    }
     let s = parse(raytrace::io::DEFAULT_SCENE).unwrap();
-    assert_eq!(s, Scene::default_scene());
-    assert_eq!(s.objects.len(), 7);
+    let c = &s.camera;
+    assert_eq!((c.width, c.height, c.fov_deg), (640, 480, 45.0));
+    assert_eq!((c.eye.to_f64(), c.look_at.to_f64()), ([0.0, 2.2, 7.0], [0.0, 0.7, 0.0]));
+    assert_eq!(s.lights.len(), 2);
+    let objects: Vec<(&str, String)> =
+        s.objects.iter().map(|o| (s.materials[o.material].name.as_str(), kind(&o.solid))).collect();
+    let want = [
+        ("floor", "plane"),
+        ("mirror", "sphere"),
+        ("glass", "sphere"),
+        ("red", "intersection(difference(box, sphere), sphere)"),
+        ("blue", "union(sphere, sphere)"),
+        ("gold", "placed cylinder"),
+        ("gold", "placed cone"),
+    ];
+    assert_eq!(objects, want.map(|(m, k)| (m, k.to_string())));
+    assert_eq!(s.materials[2].transmission, 0.85);
+    assert_eq!(Scene::default_scene(), s);
 }
 
 /// Placed and turned solids hit where the geometry says.
@@ -175,15 +209,21 @@ fn written_scenes_parse_back_to_the_same_scene() {
     assert_eq!(parse(&raytrace::io::scene_lang::write(&r)).unwrap(), r);
 }
 
-/// Random-sphere scenes reach their target occupancy within 2 points (the generator aims for
-/// half a point), and the figure it reports is what the scene measures.
+/// Random-sphere scenes reach their target occupancy within the documented half point, and the figure the generator reports is the share of pixels a render
+/// of the scene finds an object on.
 #[test]
 fn random_spheres_reach_their_occupancy() {
+    use raytrace::render::{Options, Technique, render};
     for (count, target, seed) in [(10, 0.2, 1), (30, 0.5, 2), (50, 0.8, 3), (1, 0.3, 4)] {
         let (scene, got) = raytrace::scene::random::spheres(count, target, 96, seed).unwrap();
         assert_eq!(scene.objects.len(), count);
-        assert!((got - target).abs() <= 0.02, "{count} spheres: {got} for {target}");
-        assert_eq!(raytrace::scene::random::occupancy(&scene), got);
+        // The documented half point (`random::OCCUPANCY_TOLERANCE`, written out so that a looser
+        // constant fails here).
+        assert!((got - target).abs() <= 0.005, "{count} spheres: {got} for {target}");
+        let (frame, _) =
+            render(&scene, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
+        let hits = frame.ids.iter().filter(|id| id.index().is_some()).count();
+        assert_eq!(hits as f64 / frame.ids.len() as f64, got, "{count} spheres");
     }
     for (count, target, size) in [(0, 0.5, 64), (5, 0.0, 64), (5, 1.0, 64), (5, f64::NAN, 64), (5, 0.5, 2)] {
         assert!(raytrace::scene::random::spheres(count, target, size, 1).is_err(), "{count} {target} {size}");
