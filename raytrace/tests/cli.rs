@@ -15,8 +15,28 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
+/// The value of `key` in the flat stats JSON, as written (strings without their quotes).
+fn json_field<'a>(json: &'a str, key: &str) -> &'a str {
+    let at = json.find(&format!("\"{key}\":")).unwrap_or_else(|| panic!("{key} missing from {json}"));
+    let rest = &json[at + key.len() + 3..];
+    let end = rest.find([',', '}']).unwrap_or(rest.len());
+    rest[..end].trim_matches('"')
+}
+
+/// The data of a 2-D `.npy` file of 4-byte little-endian values: its header's shape and values.
+fn npy_values(bytes: &[u8]) -> (String, Vec<[u8; 4]>) {
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = String::from_utf8_lossy(&bytes[10..10 + len]).to_string();
+    let data = bytes[10 + len..].chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    (header, data)
+}
+
+/// A render writes its PNG, ids, depths and stats, and each holds what the same render made in
+/// the library holds: the ids and depths pixel for pixel, the stats' sizes, counts and names.
 #[test]
 fn render_writes_png_ids_depth_and_stats() {
+    use raytrace::render::{Options, Technique, render};
     let d = tmpdir("ok");
     let out = bin()
         .args(["render", "--technique", "homogeneous", "--size", "64x48", "-o"])
@@ -32,33 +52,52 @@ fn render_writes_png_ids_depth_and_stats() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let png = std::fs::read(d.join("a.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
-    assert_eq!(std::fs::read(d.join("ids.npy")).unwrap().len(), 128 + 64 * 48 * 4);
+    let mut scene = raytrace::scene::Scene::default_scene();
+    (scene.camera.width, scene.camera.height) = (64, 48);
+    let (want, st) =
+        render(&scene, &Options { technique: Technique::Homogeneous, ..Options::default() }).unwrap();
+    let (header, ids) = npy_values(&std::fs::read(d.join("ids.npy")).unwrap());
+    assert!(header.contains("'descr': '<i4'") && header.contains("'shape': (48, 64)"), "{header}");
+    let ids: Vec<i32> = ids.into_iter().map(i32::from_le_bytes).collect();
+    assert_eq!(ids, want.ids.iter().map(|id| id.lane()).collect::<Vec<_>>());
+    let (header, depth) = npy_values(&std::fs::read(d.join("depth.npy")).unwrap());
+    assert!(header.contains("'descr': '<f4'") && header.contains("'shape': (48, 64)"), "{header}");
+    let depth: Vec<u32> = depth.into_iter().map(u32::from_le_bytes).collect();
+    assert_eq!(depth, want.depth.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     let stats = std::fs::read_to_string(d.join("s.json")).unwrap();
-    for key in [
-        "technique",
-        "width",
-        "height",
-        "objects",
-        "occupancy",
-        "tiles_total",
-        "tiles_degenerate",
-        "threads",
-        "isa",
-        "lanes",
-        "time_total_ms",
-        "rays_primary",
-        "rays_secondary",
-        "handoff_bytes_per_pixel",
-    ] {
-        assert!(stats.contains(&format!("\"{key}\"")), "{key} missing from {stats}");
+    let cases: [(&str, String); 10] = [
+        ("technique", "homogeneous".into()),
+        ("precision", "f32".into()),
+        ("width", "64".into()),
+        ("height", "48".into()),
+        ("objects", "7".into()),
+        ("occupancy", format!("{:.6}", want.occupancy())),
+        ("tiles_total", "4".into()),
+        ("tiles_degenerate", st.tiles_degenerate.to_string()),
+        ("rays_primary", (64 * 48).to_string()),
+        ("lanes", multic::LANES.to_string()),
+    ];
+    for (key, value) in cases {
+        assert_eq!(json_field(&stats, key), value, "{key} in {stats}");
+    }
+    for key in ["threads", "isa", "time_total_ms", "rays_secondary", "handoff_bytes_per_pixel"] {
+        assert!(!json_field(&stats, key).is_empty(), "{key} in {stats}");
     }
 }
 
+/// A scene file is read: the built-in scene rewritten by the scene writer (other text, the same
+/// scene) renders the built-in scene's PNG, and the same file with another background does not.
 #[test]
 fn the_scene_file_renders_like_the_built_in_scene() {
     let d = tmpdir("file");
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/default.csg");
-    for (args, name) in [(vec![scene], "f.png"), (vec![], "b.png")] {
+    let mut scene = raytrace::scene::Scene::default_scene();
+    let same = d.join("same.csg");
+    std::fs::write(&same, raytrace::io::scene_lang::write(&scene)).unwrap();
+    scene.background = raytrace::math::V3::new(1.0, 0.0, 0.0);
+    let other = d.join("other.csg");
+    std::fs::write(&other, raytrace::io::scene_lang::write(&scene)).unwrap();
+    assert_ne!(std::fs::read_to_string(&same).unwrap(), raytrace::io::DEFAULT_SCENE);
+    for (args, name) in [(vec![same], "f.png"), (vec![], "b.png"), (vec![other], "o.png")] {
         let st = bin()
             .arg("render")
             .args(&args)
@@ -68,7 +107,9 @@ fn the_scene_file_renders_like_the_built_in_scene() {
             .unwrap();
         assert!(st.success());
     }
-    assert_eq!(std::fs::read(d.join("f.png")).unwrap(), std::fs::read(d.join("b.png")).unwrap());
+    let png = |n: &str| std::fs::read(d.join(n)).unwrap();
+    assert_eq!(png("f.png"), png("b.png"));
+    assert_ne!(png("o.png"), png("b.png"));
 }
 
 #[test]
