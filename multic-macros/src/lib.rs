@@ -224,14 +224,11 @@ mod tests {
         })
     }
 
-    /// Expands `src`; whether it parsed as kernels.
+    /// Expands `src`; whether it parsed as kernels and expanded without a compile error.
     fn expand(src: &str) -> bool {
         let Ok(ts) = src.parse::<proc_macro2::TokenStream>() else { return false };
         match syn::parse2::<crate::ast::Kernels>(ts) {
-            Ok(k) => {
-                let _ = crate::expand_all(&k);
-                true
-            }
+            Ok(k) => !crate::expand_all(&k).to_string().contains("compile_error"),
             Err(_) => false,
         }
     }
@@ -262,7 +259,8 @@ mod tests {
 
         #[test]
         fn splicing_whole_statements_keeps_most_kernels_parsing(n in 0usize..8) {
-            // The generator is not vacuous: statements spliced at statement boundaries parse.
+            // The generator is not vacuous: statements spliced at statement boundaries parse and
+            // check without an error.
             let stmts = ["let z = x * a;", "y = sqrt(abs(y));", "if x > 1.0 { y = -y; }", "let c = count(x > 0.0);"];
             let body: String = (0..n).map(|i| stmts[i % stmts.len()]).collect::<Vec<_>>().join(" ");
             let src = format!("fn k(x: multi f32, a: uni f32) -> multi f32 {{ let y = x; {body} y }}");

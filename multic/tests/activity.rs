@@ -5,7 +5,7 @@ mod common;
 
 use common::{Rng, shape};
 use multic::reduce::{Max, Min, Product, Sum};
-use multic::{Multi, Space, Vf32, Vmask};
+use multic::{Multi, Space, Vf32};
 use proptest::prelude::*;
 
 proptest! {
@@ -94,10 +94,16 @@ proptest! {
         prop_assert!((sum - want).abs() <= f32::EPSILON * want.abs().max(1e-30), "{} vs {}", sum, want);
         let mx = d.reduce_where(&Max::<f32>::new(), &m);
         let mn = d.reduce_where(&Min::<f32>::new(), &m);
-        let p = d.reduce_where(&Product::<f32>::new(), &m);
+        // Products of values near 1 stay finite and non-zero on every shape, so a leaked poison
+        // (NaN, an infinity, f32::MAX) changes them.
+        let dirty_p: Vec<f32> = (0..s.len())
+            .map(|i| if mask[i] { 0.99 + 0.02 * r.unit() as f32 } else { poison[r.below(4) as usize] })
+            .collect();
+        let p = Multi::from_slice(&s, &dirty_p).unwrap().reduce_where(&Product::<f32>::new(), &m);
         prop_assert_eq!(mx, active_clean.iter().copied().fold(f32::NEG_INFINITY, f32::max));
         prop_assert_eq!(mn, active_clean.iter().copied().fold(f32::INFINITY, f32::min));
-        prop_assert!(p.is_finite());
+        let p_want = common::canonical_product(&dirty_p.iter().map(|&v| f64::from(v)).collect::<Vec<_>>(), &mask) as f32;
+        prop_assert!(p.is_finite() && p > 0.0 && p.to_bits() == p_want.to_bits(), "{} vs {}", p, p_want);
         prop_assert_eq!(m.count() as usize, active_clean.len());
         // Assignment under the mask leaves the inactive VPs' (poisoned) values alone.
         let mut target = d.clone();
@@ -107,7 +113,9 @@ proptest! {
         }
         // Selecting by the mask.
         let sel = Multi::select(&m, &d, &Multi::splat(&s, 0.0)).to_vec();
-        prop_assert!(sel.iter().all(|x| x.is_finite()));
+        for (i, v) in sel.iter().enumerate() {
+            prop_assert!(common::same_f32(*v, if mask[i] { clean[i] } else { 0.0 }), "VP {}: {}", i, v);
+        }
     }
 }
 
@@ -116,13 +124,13 @@ fn chunk_any_all_count_respect_activity() {
     let s = Space::new_1d(multic::LANES * 3 + 1).unwrap();
     let counts = s.map(|c| {
         let even = (c.vp_index() & 1).eq(0);
-        let n = c.count(even) as i32;
-        let any = c.any(even);
-        let all = c.all(Vmask::all_set());
-        multic::Vi32::splat(n * 4 + i32::from(any) * 2 + i32::from(all))
+        let (n, any, all, any_odd) = (c.count(even) as i32, c.any(even), c.all(even), c.any(!even));
+        multic::Vi32::splat(n * 8 + i32::from(any) * 4 + i32::from(all) * 2 + i32::from(any_odd))
     });
     let v = counts.to_vec();
-    // The tail chunk has one live VP (index LANES * 3, even): count 1, any, all.
-    assert_eq!(v[multic::LANES * 3], 4 + 2 + 1);
-    assert_eq!(v[0], (multic::LANES as i32 / 2) * 4 + 2 + 1);
+    // The tail chunk has one live VP (index LANES * 3, even): count 1, any even, all even, no
+    // odd one; counting its inactive lanes (odd indices among them) would break all three.
+    assert_eq!(v[multic::LANES * 3], 8 + 4 + 2);
+    // A full chunk: half its lanes even, so not all, and some odd.
+    assert_eq!(v[0], (multic::LANES as i32 / 2) * 8 + 4 + 1);
 }

@@ -98,7 +98,10 @@ fn results_do_not_depend_on_threads() {
         let base = Space::new(&shape).unwrap();
         let run = |threads: usize| {
             let s = base.with_threads(threads).unwrap();
-            s.map(|c| (c.pcoord_f32(0) * 0.5 + c.pcoord_f32(1)).sqrt() * c.pcoord_f32(2)).to_vec()
+            // Non-zero on every shape (a product with the third coordinate would be 0 on 1-D and
+            // 2-D spaces).
+            s.map(|c| (c.pcoord_f32(0) * 0.5 + c.pcoord_f32(1)).sqrt() + c.pcoord_f32(2) * 0.25 + 1.0)
+                .to_vec()
         };
         let one = run(1);
         for t in [2, 4] {
