@@ -106,7 +106,11 @@ fn heat_matches_the_scalar_stencil_bit_for_bit() {
                 })
                 .collect();
             assert_eq!(t.to_vec(), want, "heat on {w} x {h}");
-            assert_eq!(total.to_bits(), t.sum().to_bits());
+            // An f32 sum accumulated in f64: the f32 nearest the exact sum (half an ulp, plus the
+            // f64 reference's own rounding).
+            let exact: f64 = want.iter().map(|&v| f64::from(v)).sum();
+            let half_ulp = 0.5 * f64::from(f32::EPSILON) * exact.abs();
+            assert!((f64::from(total) - exact).abs() <= half_ulp * 1.0001 + 1e-9, "{total} vs {exact}");
         }
         let hottest = want.iter().fold(f32::NEG_INFINITY, |m, &v| m.max(v));
         assert_eq!(heat::hottest(&s, &t), hottest);
@@ -155,8 +159,9 @@ fn reductions_match_scalar_folds() {
         assert_eq!(v, want);
         let (total, mean, lo, hi) = reductions::summary(&s, &f);
         let exact: f64 = v.iter().map(|&x| f64::from(x)).sum();
-        assert!((f64::from(total) - exact).abs() <= exact.abs() * 1e-7 + 1e-3, "{total} vs {exact}");
-        assert_eq!(total.to_bits(), f.sum().to_bits());
+        // The f32 nearest the exact sum (half an ulp, plus the f64 reference's own rounding).
+        let half_ulp = 0.5 * f64::from(f32::EPSILON) * exact.abs();
+        assert!((f64::from(total) - exact).abs() <= half_ulp * 1.0001 + 1e-9, "{total} vs {exact}");
         assert_eq!(mean, total / s.len() as f32);
         let (vmin, vmax) = (
             v.iter().copied().fold(f32::INFINITY, f32::min),

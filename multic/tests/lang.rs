@@ -548,7 +548,8 @@ fn kernels_with_passes_called_from_kernels_match_scalar() {
         let doubled: Vec<f32> = xv.iter().map(|v| v * 2.0).collect();
         let bumped: Vec<f32> = (0..n).map(|i| at(&doubled, i, 1, None) + 1.0).collect();
         assert_same(&y.to_vec(), &bumped, "calls");
-        let norm = Multi::from_slice(&s, &bumped).unwrap().zip_map(&x, |a, _| a.abs()).sum();
+        let abs: Vec<f32> = bumped.iter().map(|v| v.abs()).collect();
+        let norm = canonical_sum_f32(&abs, &vec![true; n]);
         assert_eq!(total, norm + 1.0);
     }
 }
