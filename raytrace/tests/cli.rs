@@ -201,19 +201,19 @@ fn quick_accuracy_report_writes_every_output() {
     // hard), then 2 x (3 depths + 3 thresholds) sweep runs.
     let csv = std::fs::read_to_string(d.join("accuracy.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 9 * 7 + 12, "{csv}");
-    // The reference against itself is exact; every f32 run of the random scenes is far above
-    // 50 dB and has no misclassified pixel.
+    // The reference against itself is exact; every f32 run of the random scenes (measured: 113
+    // and 118 dB, no differing id) stays above 100 dB with every id the reference's.
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.rsplitn(21, ',').collect::<Vec<_>>().into_iter().rev().collect();
         let (kind, sweep, precision) = (f[1], f[4], f[6]);
-        let (psnr, other) = (f[13], f[19]);
+        let (psnr, ids) = (f[13], f[15]);
         // Every technique in f64 gives the reference's image exactly.
         if precision == "f64" && sweep == "techniques" {
             assert_eq!(psnr, "inf", "{line}");
         }
         if kind == "random" {
-            assert!(psnr == "inf" || psnr.parse::<f64>().unwrap() >= 50.0, "{line}");
-            assert_eq!(other, "0", "{line}");
+            assert!(psnr == "inf" || psnr.parse::<f64>().unwrap() >= 100.0, "{line}");
+            assert_eq!(ids, "0", "{line}");
         }
     }
     let png = std::fs::read(d.join("accuracy.png")).unwrap();

@@ -33,29 +33,35 @@ fn compare(a: &Frame, b: &Frame) -> (usize, f64) {
     (bad, (se / n as f64).sqrt())
 }
 
-/// Homogeneous f32 against the f64 reference on the built-in scene: ids differ on at most 0.2%
-/// of pixels (silhouettes), and colours agree to an RMSE of 2e-3 elsewhere.
+/// Homogeneous f32 against the f64 reference on the built-in scene at 160 x 120: the same id on
+/// every pixel and colours within an RMSE of 1e-5 (measured: 0 ids, 3.8e-6; the scalar f32
+/// tracer's arithmetic is the same on every machine).
 #[test]
 fn homogeneous_matches_the_reference() {
     let s = small();
     let (h, r) = (frame(&s, Technique::Homogeneous), frame(&s, Technique::Reference));
     let (bad, rmse) = compare(&h, &r);
-    assert!(bad <= h.ids.len() / 500, "{bad} id mismatches");
-    assert!(rmse <= 2e-3, "rmse {rmse}");
+    assert_eq!(bad, 0, "id mismatches");
+    assert!(rmse <= 1e-5, "rmse {rmse}");
 }
 
-/// The same scene scaled by 1e-3 and 1e3 and moved by 1e4 renders the same picture: ids differ
-/// on at most 1% of pixels and colours agree to an RMSE of 0.02 elsewhere (f32: the hit points
-/// of a scene 1e4 away carry only ~1e-3 of absolute precision).
+/// The same scene scaled by 1e-3 and 1e3 and moved by 1e4 renders the same picture in f32, each
+/// within a bar near what it measures at 160 x 120 (ids differing of 19,200; colour RMSE over the
+/// pixels whose ids agree):
+/// - scaled by 1e3: 0 ids, RMSE 4.6e-6;
+/// - scaled by 1e-3: 0 ids, RMSE 6.0e-3: secondary rays' offsets have an absolute floor of 16
+///   ulps of 1 (`geom::surface_error`), 2e-3 of this scene's size, which shows in its shadows;
+/// - moved by 1e4: 4 ids, RMSE 1.9e-2: its hit points carry only ~1e-3 of absolute precision.
 #[test]
 fn scaled_and_moved_scenes_render_the_same_picture() {
     let base = frame(&small(), Technique::Homogeneous);
-    for (scale, shift) in [(1e-3, [0.0; 3]), (1e3, [0.0; 3]), (1.0, [1e4, 1e4, 1e4])] {
+    let cases = [(1e3, [0.0; 3], 0, 1e-5), (1e-3, [0.0; 3], 0, 1.2e-2), (1.0, [1e4, 1e4, 1e4], 12, 2.5e-2)];
+    for (scale, shift, max_bad, max_rmse) in cases {
         let s = small().transformed(scale, V3::of(shift));
         let f = frame(&s, Technique::Homogeneous);
         let (bad, rmse) = compare(&base, &f);
-        assert!(bad <= base.ids.len() / 100, "scale {scale} shift {shift:?}: {bad} id mismatches");
-        assert!(rmse <= 0.02, "scale {scale} shift {shift:?}: rmse {rmse}");
+        assert!(bad <= max_bad, "scale {scale} shift {shift:?}: {bad} id mismatches");
+        assert!(rmse <= max_rmse, "scale {scale} shift {shift:?}: rmse {rmse}");
     }
 }
 
@@ -222,14 +228,14 @@ fn f64_techniques_give_the_reference_image() {
     }
 }
 
-/// The bar for f32: on random-sphere scenes of the paper's sizes, the f32 SIMD
-/// techniques' ids equal the f64 reference's except at silhouettes or depth ties (none here
-/// classified otherwise), at a PSNR of at least 50 dB in linear colour.
+/// On random-sphere scenes of the paper's sizes the f32 SIMD techniques' ids equal the f64
+/// reference's on every pixel, at a PSNR in linear colour near what each seed measures (76.7 dB
+/// and 121.8 dB; the bars allow about 2x the RMSE).
 #[test]
 fn f32_lanes_on_the_papers_scenes_are_within_the_bar() {
     use raytrace::scene::Compiled;
     use raytrace::study::accuracy::errors;
-    for (count, occupancy, size, seed) in [(50, 0.5, 384, 1), (10, 0.8, 192, 2)] {
+    for (count, occupancy, size, seed, min_psnr) in [(50, 0.5, 384, 1, 70.0), (10, 0.8, 192, 2, 115.0)] {
         let (scene, _) = raytrace::scene::random::spheres(count, occupancy, size, seed).unwrap();
         let (reference, _) =
             render(&scene, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
@@ -238,8 +244,8 @@ fn f32_lanes_on_the_papers_scenes_are_within_the_bar() {
             let (f, _) = render(&scene, &Options { technique, ..Options::default() }).unwrap();
             let e = errors(&f, &reference, &f64_scene);
             let what = format!("{count} spheres, {size} px, {}", technique.name());
-            assert_eq!(e.other, 0, "{what}: {e:?}");
-            assert!(e.psnr >= 50.0, "{what}: {e:?}");
+            assert_eq!(e.id_mismatches, 0, "{what}: {e:?}");
+            assert!(e.psnr >= min_psnr, "{what}: {e:?}");
         }
     }
 }
