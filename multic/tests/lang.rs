@@ -441,24 +441,23 @@ fn vectors_and_if_values_match_scalar() {
         let x = random_f32(&s, &mut rng, -1.0, 1.0);
         let y = random_f32(&s, &mut rng, -1.0, 1.0);
         let got = vectors(&s, &x, &y, c).to_vec();
+        // The lanes' dot is two fused multiply-adds, length its square root, normalise a
+        // multiplication by the correctly rounded reciprocal: the same here, bit for bit (as
+        // the f64 twin in lang_arrays.rs).
+        let dot = |a: Vec3, b: Vec3| a.x.mul_add(b.x, a.y.mul_add(b.y, a.z * b.z));
         let want: Vec<f32> = x
             .to_vec()
             .iter()
             .zip(y.to_vec())
             .map(|(&x, y)| {
-                let v = Vec3::new(x, y, 1.0);
-                let d = v - c;
-                let n = d / d.length();
+                let d = Vec3::new(x, y, 1.0) - c;
+                let n = d * (1.0 / dot(d, d).sqrt());
                 let w = n.cross(Vec3::Z) * 2.0 + c;
-                let dot = n.x.mul_add(c.x, n.y.mul_add(c.y, n.z * c.z));
-                let s = if dot > 0.0 { w.length() } else { -w.x };
+                let s = if dot(n, c) > 0.0 { dot(w, w).sqrt() } else { -w.x };
                 s + n.y
             })
             .collect();
-        // The lanes' length and normalise may round differently from glam's: a few ulps.
-        for (g, w) in got.iter().zip(&want) {
-            assert!((g - w).abs() <= 1e-5 * w.abs().max(1.0), "vectors: {g} vs {w}");
-        }
+        assert_same(&got, &want, "vectors");
     }
 }
 
