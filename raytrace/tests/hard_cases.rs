@@ -301,7 +301,9 @@ fn grazing_rays_are_classified_exactly() {
     assert!(naive > rays / 20, "the textbook discriminant should misclassify grazing rays ({naive})");
 }
 
-/// Total internal reflection inside glass gives a finite colour (no NaN from the square root).
+/// Total internal reflection inside glass gives a finite colour (no NaN from the square root),
+/// and beyond the critical angle the glass shades as a mirror whose reflection is the glass's
+/// transmission (the transmitted share is reflected), bit for bit; below it, it does not.
 #[test]
 fn total_internal_reflection_has_no_nan() {
     use raytrace::scene::{Camera, Light, Material, Object, Scene};
@@ -332,6 +334,10 @@ fn total_internal_reflection_has_no_nan() {
         objects: vec![Object { solid: Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), material: 0 }],
     };
     let tr = Tracer::<f32>::new(&scene, Limits { max_depth: 8, threshold: 0.0 });
+    let mut mirror_scene = scene.clone();
+    (mirror_scene.materials[0].reflection, mirror_scene.materials[0].transmission) = (0.9, 0.0);
+    let mirror = Tracer::<f32>::new(&mirror_scene, Limits { max_depth: 8, threshold: 0.0 });
+    let (mut as_mirror, mut beyond) = (0, 0);
     // From inside, straight down -z at heights 0..1: beyond y = 1 / 1.5 the ray meets the
     // surface past the critical angle (41.8 deg), where Snell's `k = 1 - eta^2 (1 - cos^2)` is
     // negative and the textbook `sqrt(k)` is NaN.
@@ -341,6 +347,19 @@ fn total_internal_reflection_has_no_nan() {
         let (t, n) = scene_hit(&tr, &r);
         let mut count = RayCount::default();
         let c = tr.shade(&r, &Hit { t, object: 0, normal: n }, 0, 1.0, &mut count);
+        let m = mirror.shade(&r, &Hit { t, object: 0, normal: n }, 0, 1.0, &mut RayCount::default());
+        let same = c.x.to_bits() == m.x.to_bits()
+            && c.y.to_bits() == m.y.to_bits()
+            && c.z.to_bits() == m.z.to_bits();
+        // Inside a sphere every bounce meets the surface at the same angle, so a ray past the
+        // critical angle (sin > 1 / 1.5; a margin for rounding) stays totally reflected.
+        let sin = i as f64 / 100.0;
+        if sin > 0.7 {
+            beyond += 1;
+            as_mirror += usize::from(same);
+        } else if sin < 0.6 {
+            assert!(!same, "below the critical angle at {sin} the glass refracts");
+        }
         rays += 1;
         robust += usize::from(!(c.x.is_finite() && c.y.is_finite() && c.z.is_finite()));
         assert!(count.secondary > 0);
@@ -351,6 +370,7 @@ fn total_internal_reflection_has_no_nan() {
     eprintln!("total internal reflection: NaN pixels, robust {robust} / naive {naive} of {rays}");
     assert_eq!(robust, 0);
     assert!(naive > 20, "{naive}");
+    assert_eq!(as_mirror, beyond, "totally reflected rays shade as the mirror");
     fn scene_hit(tr: &Tracer<f32>, r: &Ray<f32>) -> (f32, V3<f32>) {
         let h = tr.scene.objects.nearest(r, 0.0).expect("inside the sphere");
         (h.t, h.normal)
