@@ -13,10 +13,15 @@ proptest! {
     #[test]
     fn pcoord_and_index_match_row_major(shape in shape(6000)) {
         let s = Space::new(&shape).unwrap();
+        // Row-major with axis 0 fastest, written out from the extents (not through
+        // `Space::coord`): VP i is at (i % w, (i / w) % h, i / (w h)).
+        let (w, h) = (shape[0], shape.get(1).copied().unwrap_or(1));
+        let row_major = |i: usize| [i % w, (i / w) % h, i / (w * h)];
         for axis in 0..3 {
             let got = Multi::pcoord(&s, axis).to_vec();
             for (i, &g) in got.iter().enumerate() {
-                prop_assert_eq!(g as usize, s.coord(i)[axis], "axis {} VP {}", axis, i);
+                prop_assert_eq!(g as usize, row_major(i)[axis], "axis {} VP {}", axis, i);
+                prop_assert_eq!(s.coord(i)[axis], row_major(i)[axis], "coord: axis {} VP {}", axis, i);
             }
         }
         let idx = Multi::vp_index(&s).to_vec();
