@@ -386,3 +386,45 @@ fn random_csg_trees_match_the_scalar_primary_phase() {
     assert!(decided > 24 * 2 * 48 * 40 * 9 / 10, "most pixels decided in lanes: {decided}");
     assert!(hits > 24 * 48 * 40 / 5, "the trees cover a fifth of the pixels or more: {hits}");
 }
+
+/// Objects of different kinds at exactly the same distance: a sphere and the same sphere as a
+/// CSG tree's leaf, a plane and the same half-space as a tree's leaf (their lanes arithmetic is
+/// the same, so the distances tie bit for bit). The first in scene order wins, in lanes as in
+/// the scalar tracer: every pixel on the sphere is object 0 and every pixel on the floor object
+/// 2, whichever of the kernel's per-kind loops meets them first.
+#[test]
+fn ties_between_objects_of_different_kinds_go_to_the_first_in_scene_order() {
+    let src = "camera { eye 0 2 6 look_at 0 0.5 0 up 0 1 0 fov 60 resolution 96 72 }\n\
+               material m { colour 1 1 1 }\n\
+               object m { union { sphere { centre 0 1 0 radius 1 } sphere { centre 40 40 -40 radius 0.01 } } }\n\
+               object m { sphere { centre 0 1 0 radius 1 } }\n\
+               object m { union { plane { normal 0 1 0 offset 0 } sphere { centre -40 40 -40 radius 0.01 } } }\n\
+               object m { plane { normal 0 1 0 offset 0 } }\n";
+    let scene = raytrace::io::scene_lang::parse(src).unwrap();
+    let tracer = Tracer::<f32>::new(&scene, Limits::default());
+    let t = simd::terms(&tracer.scene);
+    assert_eq!((t.spheres.len(), t.planes.len(), t.solids.len()), (1, 1, 2), "one of each kind");
+    let ids = simd::primary(&tracer.scene, Some(1), 16).unwrap().ids.to_vec();
+    let (w, h) = (scene.camera.width, scene.camera.height);
+    let (mut on_sphere, mut on_floor) = (0, 0);
+    let mut count = RayCount::default();
+    for y in 0..h {
+        for x in 0..w {
+            let (ray, nearest) = tracer.primary(x, y, &mut count);
+            // The winner by geometry alone: the plain sphere's and the plain plane's own hits.
+            let sphere = tracer.scene.objects.hit_on(1, &ray, 0.0).map(|h| h.t);
+            let floor = tracer.scene.objects.hit_on(3, &ray, 0.0).map(|h| h.t);
+            let want = match (sphere, floor) {
+                (Some(s), Some(f)) if f < s => 2,
+                (Some(_), _) => 0,
+                (None, Some(_)) => 2,
+                (None, None) => -1,
+            };
+            on_sphere += usize::from(want == 0);
+            on_floor += usize::from(want == 2);
+            assert_eq!(ids[y * w + x], want, "pixel ({x}, {y}): lanes");
+            assert_eq!(nearest.map_or(-1, |h| h.object as i32), want, "pixel ({x}, {y}): scalar");
+        }
+    }
+    assert!(on_sphere > 200 && on_floor > 1000, "{on_sphere} on the sphere, {on_floor} on the floor");
+}
