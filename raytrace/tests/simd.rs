@@ -428,3 +428,43 @@ fn ties_between_objects_of_different_kinds_go_to_the_first_in_scene_order() {
     }
     assert!(on_sphere > 200 && on_floor > 1000, "{on_sphere} on the sphere, {on_floor} on the floor");
 }
+
+/// Concave and self-intersecting polygons in lanes: an L (a square without its top-right
+/// quarter) and a pentagram, whose centre the even-odd rule leaves open. The lanes agree with the
+/// scalar tracer on every pixel, and where the shapes say: the L's arm is hit and its notch is
+/// not, the star's tips are hit and its centre is not.
+#[test]
+fn concave_and_self_intersecting_polygons_match_the_scalar_tracer() {
+    let star: String = (0..5)
+        .map(|k| {
+            let a = std::f64::consts::FRAC_PI_2 + f64::from(k * 2 % 5) * 2.0 * std::f64::consts::PI / 5.0;
+            format!("vertex {} {} 0 ", 1.5 * a.cos(), 1.5 * a.sin())
+        })
+        .collect();
+    let shapes = [
+        (
+            "vertex -1 -1 0 vertex 1 -1 0 vertex 1 0 0 vertex 0 0 0 vertex 0 1 0 vertex -1 1 0".to_string(),
+            [(36, 60), (30, 30)],
+            (60, 36),
+        ),
+        (star, [(48, 16), (48, 20)], (48, 48)),
+    ];
+    for (verts, inside, outside) in shapes {
+        let src = format!(
+            "camera {{ eye 0 0 5 look_at 0 0 0 up 0 1 0 fov 40 resolution 96 96 }}\n\
+             material m {{ colour 1 1 1 }}\nobject m {{ polygon {{ {verts} }} }}\n"
+        );
+        let scene = raytrace::io::scene_lang::parse(&src).unwrap();
+        for threads in [Some(1), Some(2)] {
+            let (bad, hits) = mismatches::<f32>(&scene, threads);
+            assert_eq!(bad, 0, "{verts}");
+            assert!(hits > 500, "{verts}: {hits} hits");
+        }
+        let tracer = Tracer::<f32>::new(&scene, Limits::default());
+        let ids = simd::primary(&tracer.scene, None, 16).unwrap().ids.to_vec();
+        for (x, y) in inside {
+            assert_eq!(ids[y * 96 + x], 0, "{verts}: ({x}, {y}) inside");
+        }
+        assert_eq!(ids[outside.1 * 96 + outside.0], -1, "{verts}: {outside:?} outside");
+    }
+}
