@@ -152,6 +152,11 @@ fn multi_arrays_match_scalar() {
         op(3, 1, -0.5),
         op(1, 0, 0.0),
     ];
+    // Every one of the 8 slots: pushes into 0..8, negations deep in the stack under the mask,
+    // then folds from slot 6 down to 0, sums and maxima alternating.
+    let mut deep: Vec<Op> = (0..8).map(|k| op(0, k, (k as f32 - 3.5) * 0.5)).collect();
+    deep.extend([op(3, 5, -1.0), op(3, 7, 0.3), op(3, 1, 0.0)]);
+    deep.extend((0..7).rev().map(|k| op(if k % 2 == 0 { 1 } else { 2 }, k, 0.0)));
     for s in spaces() {
         let x = random_f32(&s, &mut rng, -2.0, 2.0);
         let y = random_f32(&s, &mut rng, -2.0, 2.0);
@@ -170,24 +175,26 @@ fn multi_arrays_match_scalar() {
                 .collect();
             assert_same(&got, &want, "kth");
         }
-        let (got, got_hits) = stack_eval(&s, &x, &m, &prog);
-        let (got, got_hits) = (got.to_vec(), got_hits.to_vec());
-        for (i, (&x, &m)) in xs.iter().zip(&ms).enumerate() {
-            let (mut st, mut hits) = ([0.0_f32; 8], [0_i32; 8]);
-            for o in &prog {
-                match o.kind {
-                    0 => st[o.slot] = x * o.c,
-                    1 => st[o.slot] += st[o.slot + 1],
-                    2 => st[o.slot] = st[o.slot].max(st[o.slot + 1]),
-                    _ if m && x > o.c => {
-                        st[o.slot] = -st[o.slot];
-                        hits[o.slot] += 1;
+        for prog in [&prog[..], &deep[..]] {
+            let (got, got_hits) = stack_eval(&s, &x, &m, prog);
+            let (got, got_hits) = (got.to_vec(), got_hits.to_vec());
+            for (i, (&x, &m)) in xs.iter().zip(&ms).enumerate() {
+                let (mut st, mut hits) = ([0.0_f32; 8], [0_i32; 8]);
+                for o in prog {
+                    match o.kind {
+                        0 => st[o.slot] = x * o.c,
+                        1 => st[o.slot] += st[o.slot + 1],
+                        2 => st[o.slot] = st[o.slot].max(st[o.slot + 1]),
+                        _ if m && x > o.c => {
+                            st[o.slot] = -st[o.slot];
+                            hits[o.slot] += 1;
+                        }
+                        _ => {}
                     }
-                    _ => {}
                 }
+                assert!(same_f32(got[i], st[0]), "stack_eval VP {i}: {} vs {}", got[i], st[0]);
+                assert_eq!(got_hits[i], hits[0] + hits[1] * 10, "hits VP {i}");
             }
-            assert!(same_f32(got[i], st[0]), "stack_eval VP {i}: {} vs {}", got[i], st[0]);
-            assert_eq!(got_hits[i], hits[0] + hits[1] * 10, "hits VP {i}");
         }
     }
 }
