@@ -168,6 +168,14 @@ multic::kernel! {
         ((|= b per tw, 3), (+= b per tw, 3), (>?= i per 5, 2), (^= i per 1, 1))
     }
 
+    /// The other per-tile operator and type pairs the language allows.
+    fn per_tile_bool_i32(b: multi bool, i: multi i32, tw: uni usize) -> (uni Vec<bool>, uni Vec<bool>, uni Vec<i32>, uni Vec<i32>, uni Vec<i32>, uni Vec<i32>) {
+        ((&= b per tw, 2), (^= b per tw, 2), (+= i per tw, 2), (<?= i per tw, 2), (|= i per tw, 2), (&= i per tw, 2))
+    }
+    fn per_tile_u32(u: multi u32, tw: uni usize) -> (uni Vec<u32>, uni Vec<u32>, uni Vec<u32>) {
+        ((+= u per tw, 2), (>?= u per tw, 2), (<?= u per tw, 2))
+    }
+
 
     /// VP coordinates and argument reductions.
     /// Arg reductions of given values (ties included).
@@ -561,6 +569,8 @@ fn reductions_per_tile_match_scalar_folds() {
         let b = Multi::from_slice(&s, &bv).unwrap();
         let i = Multi::from_fn(&s, |_| rng.i32_any());
         let iv = i.to_vec();
+        let u = Multi::from_fn(&s, |_| rng.u32_any());
+        let uv = u.to_vec();
         for tw in [1, 4, 7] {
             let (any, count, max, xor) = per_tile(&s, &b, &i, tw);
             // Scalar folds, tile index (z * tiles_y + ty) * tiles_x + tx.
@@ -588,6 +598,34 @@ fn reductions_per_tile_match_scalar_folds() {
             }
             assert_eq!(max, want_max);
             assert_eq!(xor, iv, "1 x 1 tiles are the VPs themselves (rank <= 2) or their slices");
+            // The other nine pairs, on tw x 2 tiles, against folds from each operator's identity.
+            let (n, tile) = fold(tw, 2);
+            let folded = |id: i64, f: &dyn Fn(i64, i64) -> i64, v: &dyn Fn(usize) -> i64| {
+                let mut out = vec![id; n];
+                for k in 0..s.len() {
+                    out[tile(k)] = f(out[tile(k)], v(k));
+                }
+                out
+            };
+            let (and_b, xor_b, sum_i, min_i, or_i, and_i) = per_tile_bool_i32(&s, &b, &i, tw);
+            let as_bool = |v: Vec<i64>| v.into_iter().map(|x| x != 0).collect::<Vec<_>>();
+            let as_i32 = |v: Vec<i64>| v.into_iter().map(|x| x as i32).collect::<Vec<_>>();
+            let bk = |k: usize| i64::from(bv[k]);
+            let ik = |k: usize| i64::from(iv[k]);
+            assert_eq!(and_b, as_bool(folded(1, &|a, x| a & x, &bk)), "&= bool");
+            assert_eq!(xor_b, as_bool(folded(0, &|a, x| a ^ x, &bk)), "^= bool");
+            let wrap = |a: i64, x: i64| i64::from((a as i32).wrapping_add(x as i32));
+            assert_eq!(sum_i, as_i32(folded(0, &wrap, &ik)), "+= i32");
+            assert_eq!(min_i, as_i32(folded(i64::from(i32::MAX), &|a, x| a.min(x), &ik)), "<?= i32");
+            assert_eq!(or_i, as_i32(folded(0, &|a, x| a | x, &ik)), "|= i32");
+            assert_eq!(and_i, as_i32(folded(-1, &|a, x| a & x, &ik)), "&= i32");
+            let (sum_u, max_u, min_u) = per_tile_u32(&s, &u, tw);
+            let as_u32 = |v: Vec<i64>| v.into_iter().map(|x| x as u32).collect::<Vec<_>>();
+            let uk = |k: usize| i64::from(uv[k]);
+            let wrap_u = |a: i64, x: i64| i64::from((a as u32).wrapping_add(x as u32));
+            assert_eq!(sum_u, as_u32(folded(0, &wrap_u, &uk)), "+= u32");
+            assert_eq!(max_u, as_u32(folded(0, &|a, x| a.max(x), &uk)), ">?= u32");
+            assert_eq!(min_u, as_u32(folded(i64::from(u32::MAX), &|a, x| a.min(x), &uk)), "<?= u32");
         }
     }
 }
