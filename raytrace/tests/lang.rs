@@ -225,7 +225,16 @@ fn random_spheres_reach_their_occupancy() {
         let hits = frame.ids.iter().filter(|id| id.index().is_some()).count();
         assert_eq!(hits as f64 / frame.ids.len() as f64, got, "{count} spheres");
     }
-    for (count, target, size) in [(0, 0.5, 64), (5, 0.0, 64), (5, 1.0, 64), (5, f64::NAN, 64), (5, 0.5, 2)] {
-        assert!(raytrace::scene::random::spheres(count, target, size, 1).is_err(), "{count} {target} {size}");
+    // Each impossible request is refused by name, before any scene is made.
+    let bad = [
+        (0, 0.5, 64, "--count 0"),
+        (5, 0.0, 64, "--occupancy 0"),
+        (5, 1.0, 64, "--occupancy 1"),
+        (5, f64::NAN, 64, "--occupancy NaN"),
+        (5, 0.5, 2, "--size 2"),
+    ];
+    for (count, target, size, names) in bad {
+        let err = raytrace::scene::random::spheres(count, target, size, 1).unwrap_err();
+        assert!(err.starts_with(names), "{count} {target} {size}: {err}");
     }
 }
