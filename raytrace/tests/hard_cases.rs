@@ -81,7 +81,8 @@ fn huge_sphere_under_the_eye_hits_on_the_surface() {
     eprintln!(
         "huge sphere under the eye: worst surface error per unit distance, robust {worst_robust:.2e} / naive {worst_naive:.2e}"
     );
-    assert!(worst_robust < 1e-5, "robust: surface error {worst_robust} per unit distance");
+    // Measured 5.2e-7 (the naive form: 2.6e-4).
+    assert!(worst_robust < 2e-6, "robust: surface error {worst_robust} per unit distance");
     assert!(worst_naive > 100.0 * worst_robust, "naive should be far worse: {worst_naive}");
 }
 
@@ -176,8 +177,9 @@ fn no_self_shadowing_on_a_huge_sphere() {
 fn ray_inside_a_sphere_hits_the_exit() {
     let s = Csg::Prim(Prim::Sphere { c: V3::<f32>::of([0.0, 0.0, -2.0]), r: 3.0 });
     let (t, n) = s.first_hit(&ray::<f32>([0.0; 3], [0.0, 0.0, -1.0]), 0.0).unwrap();
-    assert!((t - 5.0).abs() < 1e-5, "{t}");
-    assert!((n.z + 1.0).abs() < 1e-6, "outward normal at the exit: {n:?}");
+    // Exact here (measured): the exit distance and the normal need no rounding.
+    assert_eq!(t, 5.0);
+    assert_eq!(n.to_f64(), [0.0, 0.0, -1.0], "outward normal at the exit");
 }
 
 /// A tangent ray: the same classification and distance in f32 and f64.
@@ -194,7 +196,8 @@ fn tangent_rays_classify_alike_in_both_precisions() {
         assert_eq!(a.is_some(), b.is_some(), "{o:?}");
         let (a, b) = (a.unwrap(), b.unwrap());
         assert_eq!(a.0, a.1, "tangent: both roots equal");
-        assert!((f64::from(a.0) - b.0).abs() < 1e-5);
+        // The same distance: f32's is f64's rounded to f32 (measured: they differ by 8.9e-16).
+        assert_eq!(a.0, b.0 as f32, "{o:?}");
     }
 }
 

@@ -49,9 +49,11 @@ fn random_sphere_scenes_match_the_scalar_primary_phase() {
             assert_eq!(bad, 0, "{count} spheres, {occupancy} occupancy, {size} px");
             let (bad64, hits64) = mismatches::<f64>(&scene, threads);
             assert_eq!(bad64, 0, "f64 lanes: {count} spheres, {occupancy} occupancy, {size} px");
-            assert!(hits64.abs_diff(hits) <= size, "f64 hits {hits64} against f32 {hits}");
+            // Measured: the same hit count in f32 and f64 on these seeds, and the generator's
+            // half point of occupancy (0.0016-0.0030 of the pixels off the target).
+            assert!(hits64.abs_diff(hits) <= 2, "f64 hits {hits64} against f32 {hits}");
             let expected = occupancy * (size * size) as f64;
-            assert!((hits as f64 - expected).abs() < 0.05 * (size * size) as f64, "{hits} hits");
+            assert!((hits as f64 - expected).abs() <= 0.005 * (size * size) as f64, "{hits} hits");
         }
     }
 }
