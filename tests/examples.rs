@@ -181,7 +181,8 @@ fn reductions_match_scalar_folds() {
         assert_eq!(xor, k.iter().fold(0, |a, &b| a ^ b));
         let (prod, recip) = reductions::products(&s, &f);
         let p: f64 = v.iter().map(|&x| f64::from(1.0 + x * 0.00001)).product();
-        assert!((f64::from(prod) / p - 1.0).abs() < 1e-6, "{prod} vs {p}");
-        assert!((f64::from(recip) * p - 1.0).abs() < 1e-6, "{recip} vs 1/{p}");
+        // f32 results of an f64 product: within an f32 ulp (measured: 4.2e-8 and 3.0e-8 at most).
+        assert!((f64::from(prod) / p - 1.0).abs() <= f64::from(f32::EPSILON), "{prod} vs {p}");
+        assert!((f64::from(recip) * p - 1.0).abs() <= f64::from(f32::EPSILON), "{recip} vs 1/{p}");
     }
 }

@@ -54,7 +54,8 @@ fn cylinders_cones_and_rotations_hit_where_expected() {
         let ray = Ray { o: V3::of(o), d: V3::<f64>::of(d).normalize() };
         s.objects[0].solid.first_hit(&ray, 0.0)
     };
-    let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+    // f64 distances and normals: measured at most 2.2e-16 off.
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-15;
     let (t, n) =
         hit("cylinder { base 0 0 0 top 0 2 0 radius 0.5 }", [-3.0, 1.0, 0.0], [1.0, 0.0, 0.0]).unwrap();
     assert!(close(t, 2.5) && close(n.x, -1.0), "{t} {n:?}");

@@ -21,7 +21,7 @@ fn the_angle_spans_the_centres_of_the_edge_pixels() {
     let s = parse(SAMPLE).unwrap();
     // 40 degrees between the centres of rows 0 and 191 of 192.
     let want = 2.0 * ((20f64).to_radians().tan() * 192.0 / 191.0).atan().to_degrees();
-    assert!((s.camera.fov_deg - want).abs() < 1e-12, "{} vs {want}", s.camera.fov_deg);
+    assert_eq!(s.camera.fov_deg, want, "exact (measured)");
     assert_eq!((s.camera.width, s.camera.height), (256, 192));
 }
 
@@ -43,7 +43,7 @@ fn nff_files_round_trip_through_the_parser() {
         (c.0.eye, c.0.look_at, c.0.up, c.0.width, c.0.height),
         (c.1.eye, c.1.look_at, c.1.up, c.1.width, c.1.height)
     );
-    assert!((c.0.fov_deg - c.1.fov_deg).abs() < 1e-9, "the angle converts back and forth");
+    assert_eq!(c.0.fov_deg, c.1.fov_deg, "the angle converts back and forth exactly (measured)");
     assert!(raytrace::io::nff::write(&raytrace::scene::Scene::default_scene()).is_err(), "CSG is refused");
 }
 

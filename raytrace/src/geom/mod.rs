@@ -167,19 +167,19 @@ mod tests {
     fn cylinder_and_cone_spans() {
         // Through the cylinder's side, at mid height.
         let s = cylinder_span(&ray([-3.0, 0.5, 0.0], [1.0, 0.0, 0.0])).unwrap();
-        assert!((s.t0 - 2.0).abs() < 1e-12 && (s.t1 - 4.0).abs() < 1e-12);
+        assert_eq!((s.t0, s.t1), (2.0, 4.0), "exact (measured)");
         assert_eq!(s.n0, V3::of([-1.0, 0.0, 0.0]));
         // Down the axis: through both caps.
         let s = cylinder_span(&ray([0.2, 3.0, 0.0], [0.0, -1.0, 0.0])).unwrap();
-        assert!((s.t0 - 2.0).abs() < 1e-12 && (s.t1 - 3.0).abs() < 1e-12);
+        assert_eq!((s.t0, s.t1), (2.0, 3.0), "exact (measured)");
         assert_eq!(s.n0, V3::of([0.0, 1.0, 0.0]));
         assert!(cylinder_span(&ray([2.0, 3.0, 0.0], [0.0, -1.0, 0.0])).is_none());
         // The cone at height 0.5 has radius 0.5.
         let s = cone_span(&ray([-3.0, 0.5, 0.0], [1.0, 0.0, 0.0])).unwrap();
-        assert!((s.t0 - 2.5).abs() < 1e-12 && (s.t1 - 3.5).abs() < 1e-12, "{s:?}");
+        assert_eq!((s.t0, s.t1), (2.5, 3.5), "exact (measured)");
         // Down the axis from above the apex: enters at the apex, leaves through the base.
         let s = cone_span(&ray([0.0, 3.0, 0.0], [0.0, -1.0, 0.0])).unwrap();
-        assert!((s.t0 - 2.0).abs() < 1e-9 && (s.t1 - 3.0).abs() < 1e-12, "{s:?}");
+        assert_eq!((s.t0, s.t1), (2.0, 3.0), "exact (measured)");
         // Above the apex, sideways: misses (the upper nappe is not part of the solid).
         assert!(cone_span(&ray([-3.0, 1.5, 0.0], [1.0, 0.0, 0.0])).is_none());
     }
