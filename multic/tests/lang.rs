@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, awkward_shapes, canonical_product, canonical_sum_f32, same_f32};
+use common::{Rng, assert_same, canonical_product, canonical_sum_f32, random_f32, spaces};
 use multic::{Multi, Space};
 
 multic::kernel! {
@@ -118,7 +118,6 @@ multic::kernel! {
         s + n.y
     }
 
-
     /// Updates in place; a `for` loop on the host whose body shifts what it updates (each
     /// iteration is a pass, double-buffered).
     fn diffuse(t: mut multi f32, steps: uni usize) {
@@ -176,7 +175,6 @@ multic::kernel! {
         ((+= u per tw, 2), (>?= u per tw, 2), (<?= u per tw, 2))
     }
 
-
     /// VP coordinates and argument reductions.
     /// Arg reductions of given values (ties included).
     fn args(v: multi f32, k: multi i32) -> (uni Option<(f32, usize)>, uni Option<(f32, usize)>, uni Option<(i32, usize)>, uni Option<(i32, usize)>) {
@@ -186,27 +184,6 @@ multic::kernel! {
     fn coords(w: uni f32) -> (multi f32, uni Option<(f32, usize)>, uni Option<(f32, usize)>) {
         let v = (pcoord(0) as f32) + w * (pcoord(1) as f32) - (vp_index() as f32) * 0.001;
         (v, argmax(v), argmin(v))
-    }
-}
-
-fn spaces() -> Vec<Space> {
-    let mut out = Vec::new();
-    for sh in awkward_shapes() {
-        let s = Space::new(&sh).unwrap();
-        out.push(s.with_threads(2).unwrap());
-        out.push(s);
-    }
-    out
-}
-
-fn random_f32(s: &Space, rng: &mut Rng, lo: f32, hi: f32) -> Multi<f32> {
-    Multi::from_fn(s, |_| lo + (hi - lo) * rng.unit() as f32)
-}
-
-fn assert_same(got: &[f32], want: &[f32], what: &str) {
-    assert_eq!(got.len(), want.len());
-    for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!(same_f32(*g, *w), "{what}: VP {i}: got {g}, want {w}");
     }
 }
 

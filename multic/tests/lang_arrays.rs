@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::{Rng, awkward_shapes, same_f32};
-use multic::{Multi, Space};
+use common::{Rng, assert_same, random_f32, same_f32, spaces};
+use multic::Multi;
 
 multic::kernel! {
     /// The same in f64: `vec3` of f64 components is a DVec3; DVec3 in and out of memory.
@@ -113,27 +113,6 @@ struct Op {
     kind: i32,
     slot: usize,
     c: f32,
-}
-
-fn spaces() -> Vec<Space> {
-    let mut out = Vec::new();
-    for sh in awkward_shapes() {
-        let s = Space::new(&sh).unwrap();
-        out.push(s.with_threads(2).unwrap());
-        out.push(s);
-    }
-    out
-}
-
-fn random_f32(s: &Space, rng: &mut Rng, lo: f32, hi: f32) -> Multi<f32> {
-    Multi::from_fn(s, |_| lo + (hi - lo) * rng.unit() as f32)
-}
-
-fn assert_same(got: &[f32], want: &[f32], what: &str) {
-    assert_eq!(got.len(), want.len());
-    for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!(same_f32(*g, *w), "{what}: VP {i}: got {g}, want {w}");
-    }
 }
 
 #[test]

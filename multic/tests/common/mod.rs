@@ -2,6 +2,7 @@
 //! and comparison of lane results with scalar references.
 #![allow(dead_code)]
 
+use multic::{Multi, Space};
 use proptest::prelude::*;
 
 /// Extents that are awkward for 4, 8 and 16 lanes: 1, primes, powers of two and their
@@ -247,4 +248,30 @@ pub fn canonical_product(v: &[f64], m: &[bool]) -> f64 {
         p *= tree(&lanes, |a, b| a * b, 1.0);
     }
     p
+}
+
+// Helpers of the kernel-language tests (lang.rs, lang_arrays.rs).
+
+/// Every awkward shape, on one thread and on two.
+pub fn spaces() -> Vec<Space> {
+    let mut out = Vec::new();
+    for sh in awkward_shapes() {
+        let s = Space::new(&sh).unwrap();
+        out.push(s.with_threads(2).unwrap());
+        out.push(s);
+    }
+    out
+}
+
+/// Values uniform in `lo..hi`.
+pub fn random_f32(s: &Space, rng: &mut Rng, lo: f32, hi: f32) -> Multi<f32> {
+    Multi::from_fn(s, |_| lo + (hi - lo) * rng.unit() as f32)
+}
+
+/// `got` equals `want` VP by VP, bit for bit (NaN equal to NaN).
+pub fn assert_same(got: &[f32], want: &[f32], what: &str) {
+    assert_eq!(got.len(), want.len());
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(same_f32(*g, *w), "{what}: VP {i}: got {g}, want {w}");
+    }
 }
