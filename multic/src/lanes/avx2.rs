@@ -88,23 +88,5 @@ pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
     let mf: F64H = bytemuck::cast(m);
     mf.select(v, fill)
 }
-/// `a * b + c` with one rounding: one FMA instruction (x86-64-v3 and AVX-512 builds have FMA).
-#[inline(always)]
-pub fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
-    a.mul_add(b, c)
-}
-/// As [`mul_add_f32`], for f64 half registers.
-#[inline(always)]
-pub fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
-    a.mul_add(b, c)
-}
-/// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even: one rounding instruction each.
-#[inline(always)]
-pub fn round_f32(v: F32, mode: Round) -> F32 {
-    match mode {
-        Round::Floor => v.floor(),
-        Round::Ceil => v.ceil(),
-        Round::Trunc => v.trunc(),
-        Round::TiesEven => v.round_ties_even(),
-    }
-}
+// x86-64-v3 and AVX-512 builds have FMA and `roundps`: `wide`'s instructions are exact.
+wide_fma_and_rounding!(pub);

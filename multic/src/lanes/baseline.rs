@@ -60,43 +60,47 @@ pub fn widen_f32(v: F32) -> (F64H, F64H) {
         F64H::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
     )
 }
-/// `a * b + c` with one rounding, as the scalar `f32::mul_add`. Without FMA `wide` computes
-/// `a * b + c` with two roundings, so such builds go lane by lane through the correctly rounded
-/// software `fma` (slow, but the same result as every other backend and as uni values).
+/// `wide`'s own instructions, used where the build has them.
+mod wide_ops {
+    use super::{F32, F64H, Round};
+    wide_fma_and_rounding!(pub(super));
+}
+
+/// Whether `wide`'s `mul_add` is one rounding here (FMA, or NEON's fused multiply-add).
+const FMA_IN_HARDWARE: bool = cfg!(any(target_feature = "fma", target_arch = "aarch64"));
+
+/// Whether `wide`'s roundings are single instructions here (SSE4.1's `roundps`, NEON). Without
+/// them `wide` emulates them and a zero result can lose its sign (`-0.3` rounds to `+0.0`).
+const ROUND_IN_HARDWARE: bool = cfg!(any(target_feature = "sse4.1", target_arch = "aarch64"));
+
+/// `a * b + c` with one rounding, as the scalar `f32::mul_add`. Without FMA `wide` rounds twice,
+/// so such builds go lane by lane through the correctly rounded software `fma` (slow, but the
+/// same result as every other backend and as uni values).
 #[inline(always)]
 pub fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
-    if cfg!(any(target_feature = "fma", target_arch = "aarch64")) {
-        a.mul_add(b, c)
-    } else {
-        let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
-        F32::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    if FMA_IN_HARDWARE {
+        return wide_ops::mul_add_f32(a, b, c);
     }
+    let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
+    F32::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
 }
+
 /// As [`mul_add_f32`], for f64 half registers.
 #[inline(always)]
 pub fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
-    if cfg!(any(target_feature = "fma", target_arch = "aarch64")) {
-        a.mul_add(b, c)
-    } else {
-        let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
-        F64H::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    if FMA_IN_HARDWARE {
+        return wide_ops::mul_add_f64h(a, b, c);
     }
+    let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
+    F64H::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
 }
-/// Whether `wide`'s roundings are single instructions here (SSE4.1's `roundps`, NEON). Without
-/// them `wide` emulates them and a zero result can lose its sign (`-0.3` rounds to `+0.0`), so
-/// such builds go lane by lane through the scalar functions.
-const ROUND_IN_HARDWARE: bool = cfg!(any(target_feature = "sse4.1", target_arch = "aarch64"));
 
-/// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even, as the scalar functions.
+/// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even, as the scalar functions: lane by
+/// lane where `wide` would emulate them.
 #[inline(always)]
 pub fn round_f32(v: F32, mode: Round) -> F32 {
     if ROUND_IN_HARDWARE {
-        return match mode {
-            Round::Floor => v.floor(),
-            Round::Ceil => v.ceil(),
-            Round::Trunc => v.trunc(),
-            Round::TiesEven => v.round_ties_even(),
-        };
+        return wide_ops::round_f32(v, mode);
     }
     let f: fn(f32) -> f32 = match mode {
         Round::Floor => f32::floor,

@@ -191,3 +191,31 @@ macro_rules! int_shifts {
         }
     };
 }
+
+/// A backend's fused multiply-add and roundings as `wide`'s own instructions: the whole story on
+/// builds with FMA and SSE4.1 (or NEON); the baseline wraps them for builds without
+/// (`baseline.rs`). Expects `F32`, `F64H` and `Round` in scope.
+macro_rules! wide_fma_and_rounding {
+    ($vis:vis) => {
+        /// `a * b + c` with one rounding where the build has FMA (`wide`'s `mul_add`).
+        #[inline(always)]
+        $vis fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
+            a.mul_add(b, c)
+        }
+        /// As [`mul_add_f32`], for f64 half registers.
+        #[inline(always)]
+        $vis fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
+            a.mul_add(b, c)
+        }
+        /// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even, as `wide` computes them.
+        #[inline(always)]
+        $vis fn round_f32(v: F32, mode: Round) -> F32 {
+            match mode {
+                Round::Floor => v.floor(),
+                Round::Ceil => v.ceil(),
+                Round::Trunc => v.trunc(),
+                Round::TiesEven => v.round_ties_even(),
+            }
+        }
+    };
+}
