@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use raytrace::aggregate::Accel;
 use raytrace::io::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
 use raytrace::render::{Options, Technique, render_with_progress};
 use raytrace::scene::Scene;
@@ -97,6 +98,13 @@ enum WhichArg {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum AccelArg {
+    Auto,
+    Exhaustive,
+    Bvh,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Prec {
     F32,
     F64,
@@ -143,6 +151,10 @@ struct RenderArgs {
     /// Adaptive depth threshold (Hall & Greenberg); 0 disables it.
     #[arg(long, default_value_t = 1e-3)]
     threshold: f64,
+    /// How rays reach the objects: a bounding volume hierarchy, every object, or the hierarchy
+    /// only past a handful of bounded objects (the same image either way).
+    #[arg(long, value_enum, default_value = "auto")]
+    accel: AccelArg,
     /// Write render statistics as JSON here.
     #[arg(long)]
     stats: Option<PathBuf>,
@@ -216,6 +228,11 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             tile: a.tile,
             threads: a.threads,
             limits: Limits { max_depth: a.max_depth, threshold: a.threshold },
+            accel: match a.accel {
+                AccelArg::Auto => Accel::Auto,
+                AccelArg::Exhaustive => Accel::Exhaustive,
+                AccelArg::Bvh => Accel::Bvh,
+            },
         };
         let out =
             if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };

@@ -4,6 +4,7 @@
 //! below a threshold is not traced).
 
 pub use crate::aggregate::Hit;
+use crate::aggregate::Accel;
 use crate::geom::{Ray, offset_origin, surface_error};
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, Scene};
@@ -74,9 +75,14 @@ pub struct Tracer<R> {
 impl<R: Real> Tracer<R> {
     /// Prepares a scene.
     pub fn new(scene: &Scene, limits: Limits) -> Tracer<R> {
+        Tracer::with_accel(scene, limits, Accel::Auto)
+    }
+
+    /// [`Tracer::new`], with the objects reached as `accel` says.
+    pub fn with_accel(scene: &Scene, limits: Limits, accel: Accel) -> Tracer<R> {
         let v = |c: V3<f64>| c.cast::<R>();
         Tracer {
-            scene: Compiled::new(scene),
+            scene: Compiled::with_accel(scene, accel),
             mats: scene
                 .materials
                 .iter()

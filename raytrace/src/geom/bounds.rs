@@ -19,10 +19,13 @@ pub fn bounding_box<R: Real>(c: &Csg<R>) -> Option<(V3<R>, V3<R>)> {
             Some(hull([a.0, a.1, b.0, b.1]))
         }
         Csg::Intersection(a, b) => match (bounding_box(a), bounding_box(b)) {
-            (Some(x), Some(y)) => Some((
-                V3::new(x.0.x.max(y.0.x), x.0.y.max(y.0.y), x.0.z.max(y.0.z)),
-                V3::new(x.1.x.min(y.1.x), x.1.y.min(y.1.y), x.1.z.min(y.1.z)),
-            )),
+            (Some(x), Some(y)) => {
+                let lo = V3::new(x.0.x.max(y.0.x), x.0.y.max(y.0.y), x.0.z.max(y.0.z));
+                let hi = V3::new(x.1.x.min(y.1.x), x.1.y.min(y.1.y), x.1.z.min(y.1.z));
+                // Operands whose boxes miss each other can still meet within rounding error
+                // where they touch: the first operand's box bounds that.
+                Some(if lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z { (lo, hi) } else { x })
+            }
             (x, y) => x.or(y),
         },
         Csg::Difference(a, _) => bounding_box(a),
@@ -100,7 +103,7 @@ mod tests {
         let plane = Csg::Prim(Prim::Plane { n: V3::new(0.0, 1.0, 0.0), k: 0.0 });
         let b = |c: &Csg<f32>| bounding_box(c).map(|(l, h)| ([l.x, l.y, l.z], [h.x, h.y, h.z]));
         type Bounds = Option<([f32; 3], [f32; 3])>;
-        let cases: [(Csg<f32>, Bounds); 5] = [
+        let cases: [(Csg<f32>, Bounds); 6] = [
             (
                 Csg::Union(Box::new(s([0.0; 3], 1.0)), Box::new(s([3.0, 0.0, 0.0], 1.0))),
                 Some(([-1.0; 3], [4.0, 1.0, 1.0])),
@@ -118,6 +121,11 @@ mod tests {
                 Some(([-2.0; 3], [2.0; 3])),
             ),
             (Csg::Union(Box::new(plane), Box::new(s([0.0; 3], 2.0))), None),
+            // Disjoint operands: the first one's box, not an inside-out one.
+            (
+                Csg::Intersection(Box::new(s([0.0; 3], 1.0)), Box::new(s([3.0, 0.0, 0.0], 1.0))),
+                Some(([-1.0; 3], [1.0; 3])),
+            ),
         ];
         for (i, (c, want)) in cases.iter().enumerate() {
             assert_eq!(b(c), *want, "case {i}");

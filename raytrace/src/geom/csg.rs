@@ -198,6 +198,33 @@ impl<R: Real> Csg<R> {
     }
 }
 
+impl Csg<f64> {
+    /// This solid rounded to the precision `R`, parameter by parameter.
+    pub fn cast<R: Real>(&self) -> Csg<R> {
+        let p = |p: &Prim<f64>| match *p {
+            Prim::Sphere { c, r } => Prim::Sphere { c: c.cast(), r: R::of(r) },
+            Prim::Plane { n, k } => Prim::Plane { n: n.cast(), k: R::of(k) },
+            Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: lo.cast(), hi: hi.cast() },
+            Prim::Cylinder => Prim::Cylinder,
+            Prim::Cone => Prim::Cone,
+        };
+        match self {
+            Csg::Prim(x) => Csg::Prim(p(x)),
+            Csg::Union(a, b) => Csg::Union(Box::new(a.cast()), Box::new(b.cast())),
+            Csg::Intersection(a, b) => Csg::Intersection(Box::new(a.cast()), Box::new(b.cast())),
+            Csg::Difference(a, b) => Csg::Difference(Box::new(a.cast()), Box::new(b.cast())),
+            Csg::Polygon { verts, n } => {
+                Csg::Polygon { verts: verts.iter().map(|v| v.cast()).collect(), n: n.cast() }
+            }
+            Csg::Transform { solid, to_local, to_world } => Csg::Transform {
+                solid: Box::new(solid.cast()),
+                to_local: to_local.convert(),
+                to_world: to_world.convert(),
+            },
+        }
+    }
+}
+
 fn larger<R: Real>(a: R, b: R) -> R {
     if b > a { b } else { a }
 }

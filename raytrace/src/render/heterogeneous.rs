@@ -18,7 +18,7 @@ pub(super) fn render<R: LaneReal>(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<R>::new(scene, opts.limits);
+    let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let tiles = Tiles::new(w, h, opts.tile);
     let t0 = Instant::now();

@@ -16,7 +16,7 @@ pub(super) fn render<R: Real>(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<R>::new(scene, opts.limits);
+    let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {

@@ -18,6 +18,7 @@ pub use crate::scene::{Rect, Tiles};
 pub use film::{Frame, TileView};
 pub use stats::{PAPER_HANDOFF_BYTES, Stats};
 
+use crate::aggregate::Accel;
 use crate::scene::Scene;
 use crate::trace::{Limits, RayCount};
 
@@ -90,6 +91,9 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Ray-tree limits.
     pub limits: Limits,
+    /// How rays reach the objects (every technique, the reference included: the hierarchy
+    /// changes no hit).
+    pub accel: Accel,
 }
 
 impl Default for Options {
@@ -100,6 +104,7 @@ impl Default for Options {
             tile: 32,
             threads: None,
             limits: Limits::default(),
+            accel: Accel::Auto,
         }
     }
 }

@@ -15,7 +15,7 @@ pub(super) fn render<R: LaneReal>(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<R>::new(scene, opts.limits);
+    let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let terms = simd_phase::terms(&tracer.scene);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);

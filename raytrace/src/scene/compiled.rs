@@ -1,8 +1,6 @@
 //! A scene's geometry and camera in the precision a technique runs in, rounded once from f64.
 
-use crate::aggregate::Aggregate;
-use crate::geom::Prim;
-use crate::geom::csg::Csg;
+use crate::aggregate::{Accel, Aggregate};
 use crate::math::{Real, V3};
 use crate::scene::Scene;
 
@@ -26,33 +24,14 @@ pub struct Compiled<R> {
     pub height: usize,
 }
 
-fn convert<R: Real>(c: &Csg<f64>) -> Csg<R> {
-    let p = |p: &Prim<f64>| match *p {
-        Prim::Sphere { c, r } => Prim::Sphere { c: c.cast(), r: R::of(r) },
-        Prim::Plane { n, k } => Prim::Plane { n: n.cast(), k: R::of(k) },
-        Prim::Cuboid { lo, hi } => Prim::Cuboid { lo: lo.cast(), hi: hi.cast() },
-        Prim::Cylinder => Prim::Cylinder,
-        Prim::Cone => Prim::Cone,
-    };
-    match c {
-        Csg::Prim(x) => Csg::Prim(p(x)),
-        Csg::Union(a, b) => Csg::Union(Box::new(convert(a)), Box::new(convert(b))),
-        Csg::Intersection(a, b) => Csg::Intersection(Box::new(convert(a)), Box::new(convert(b))),
-        Csg::Difference(a, b) => Csg::Difference(Box::new(convert(a)), Box::new(convert(b))),
-        Csg::Polygon { verts, n } => {
-            Csg::Polygon { verts: verts.iter().map(|v| v.cast()).collect(), n: n.cast() }
-        }
-        Csg::Transform { solid, to_local, to_world } => Csg::Transform {
-            solid: Box::new(convert(solid)),
-            to_local: to_local.convert(),
-            to_world: to_world.convert(),
-        },
-    }
-}
-
 impl<R: Real> Compiled<R> {
     /// Converts the scene's geometry and camera (computed in f64, then rounded once).
     pub fn new(scene: &Scene) -> Compiled<R> {
+        Compiled::with_accel(scene, Accel::Auto)
+    }
+
+    /// [`Compiled::new`], with the objects reached as `accel` says.
+    pub fn with_accel(scene: &Scene, accel: Accel) -> Compiled<R> {
         let c = &scene.camera;
         let eye = c.eye;
         let forward = (c.look_at - eye).normalize();
@@ -61,7 +40,7 @@ impl<R: Real> Compiled<R> {
         let half_h = (c.fov_deg.to_radians() * 0.5).tan();
         let half_w = half_h * c.width as f64 / c.height as f64;
         Compiled {
-            objects: Aggregate::new(scene.objects.iter().map(|o| convert(&o.solid)).collect()),
+            objects: Aggregate::new(scene.objects.iter().map(|o| &o.solid), accel),
             eye: eye.cast(),
             right: V3::of((right * half_w).to_f64()),
             up: V3::of((up * half_h).to_f64()),

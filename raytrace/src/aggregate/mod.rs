@@ -1,0 +1,204 @@
+//! The aggregate: the one place every ray reaches the scene's objects through.
+//!
+//! The scalar tracer asks it for a ray's nearest hit ([`Aggregate::nearest`]), whether a shadow
+//! ray is blocked ([`Aggregate::occluded`]), and, in the MIMD phase after a SIMD phase, the hit on
+//! one object the SIMD phase named ([`Aggregate::hit_on`]); the SIMD phase compiles its kernels'
+//! terms from the same objects ([`Aggregate::solids`]).
+//!
+//! Behind it, the objects are reached one of two ways ([`Accel`]): exhaustively, every object in
+//! scene order (fastest for a handful of objects), or through a wide bounding volume hierarchy
+//! over the bounded objects (`build.rs` builds it in f64, `wide.rs` stores and traverses it in
+//! the precision), with the unbounded ones (planes, half-space CSG) tested for every ray. Both
+//! give the same hits bit for bit: the hierarchy is conservative (see `wide.rs`), the hits are
+//! the objects' own, and ties go to the lower object index as in scene order.
+
+mod build;
+mod wide;
+
+pub use build::{MAX_LEAF, WIDTH};
+
+use crate::geom::Ray;
+use crate::geom::bounds::bounding_box;
+use crate::geom::csg::Csg;
+use crate::math::{Real, V3};
+use build::{Bounds, Item};
+use wide::Wide;
+
+/// How rays reach the objects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Accel {
+    /// The hierarchy when there are more bounded objects than [`EXHAUSTIVE_MAX`], else
+    /// exhaustive search.
+    #[default]
+    Auto,
+    /// Every object for every ray.
+    Exhaustive,
+    /// The hierarchy over every bounded object (however few).
+    Bvh,
+}
+
+impl Accel {
+    /// The name the CLI and the stats use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Accel::Auto => "auto",
+            Accel::Exhaustive => "exhaustive",
+            Accel::Bvh => "bvh",
+        }
+    }
+}
+
+/// The most bounded objects [`Accel::Auto`] searches exhaustively: the measured crossover of the
+/// scalar tracer (BENCHMARKS.md, "Exhaustive against the hierarchy").
+pub const EXHAUSTIVE_MAX: usize = 8;
+
+/// What a built hierarchy holds and cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BvhInfo {
+    /// Wide nodes.
+    pub nodes: usize,
+    /// Objects under it (the bounded ones).
+    pub objects: usize,
+    /// Objects tested for every ray (unbounded ones).
+    pub unbounded: usize,
+    /// Bytes of nodes and object order.
+    pub bytes: usize,
+    /// Build time in seconds (from the objects' boxes to the nodes in the precision).
+    pub build_seconds: f64,
+}
+
+#[derive(Clone, Debug)]
+struct Hierarchy<R> {
+    wide: Wide<R>,
+    /// Objects without a box, in scene order.
+    unbounded: Vec<u32>,
+    info: BvhInfo,
+}
+
+/// A surface hit: distance, object and outward normal.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit<R> {
+    /// Distance along the (unit) ray direction.
+    pub t: R,
+    /// Object index in scene order.
+    pub object: usize,
+    /// Outward unit normal of the object's surface.
+    pub normal: V3<R>,
+}
+
+/// The scene's objects in precision `R`, in scene order (an object's index is its id).
+#[derive(Clone, Debug)]
+pub struct Aggregate<R> {
+    solids: Vec<Csg<R>>,
+    /// Per object, the magnitude of its parameters (`Csg::error_scale`), for secondary rays'
+    /// offsets.
+    scales: Vec<R>,
+    bvh: Option<Hierarchy<R>>,
+}
+
+impl<R: Real> Aggregate<R> {
+    /// The objects' solids (exact, in f64, in scene order) rounded to `R`, reached as `accel`
+    /// says.
+    pub fn new<'a>(exact: impl IntoIterator<Item = &'a Csg<f64>>, accel: Accel) -> Aggregate<R> {
+        let exact: Vec<&Csg<f64>> = exact.into_iter().collect();
+        let solids: Vec<Csg<R>> = exact.iter().map(|c| c.cast()).collect();
+        let scales = solids.iter().map(Csg::error_scale).collect();
+        let start = std::time::Instant::now();
+        let mut items = Vec::new();
+        let mut unbounded = Vec::new();
+        for (i, c) in exact.iter().enumerate() {
+            match bounding_box(c).filter(|_| !c.is_degenerate()) {
+                Some((lo, hi)) => {
+                    let b = Bounds { lo: lo.to_f64(), hi: hi.to_f64() };
+                    items.push(Item { bounds: wide::padded::<R>(b, c.error_scale()), object: i as u32 });
+                }
+                None => unbounded.push(i as u32),
+            }
+        }
+        let use_bvh = match accel {
+            Accel::Auto => items.len() > EXHAUSTIVE_MAX,
+            Accel::Exhaustive => false,
+            Accel::Bvh => !items.is_empty(),
+        };
+        let bvh = use_bvh.then(|| {
+            let objects = items.len();
+            let wide = Wide::new(&build::build(items));
+            let info = BvhInfo {
+                nodes: wide.node_count(),
+                objects,
+                unbounded: unbounded.len(),
+                bytes: wide.bytes(),
+                build_seconds: start.elapsed().as_secs_f64(),
+            };
+            Hierarchy { wide, unbounded, info }
+        });
+        Aggregate { solids, scales, bvh }
+    }
+
+    /// What the hierarchy holds, when there is one.
+    pub fn bvh_info(&self) -> Option<BvhInfo> {
+        self.bvh.as_ref().map(|h| h.info)
+    }
+
+    /// How many objects there are.
+    pub fn len(&self) -> usize {
+        self.solids.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.solids.is_empty()
+    }
+
+    /// The objects' solids, in scene order.
+    pub fn solids(&self) -> &[Csg<R>] {
+        &self.solids
+    }
+
+    /// The magnitude of object `object`'s parameters ([`Csg::error_scale`]): its hits' rounding
+    /// error is a few ulps of this.
+    pub fn error_scale(&self, object: usize) -> R {
+        self.scales[object]
+    }
+
+    /// The nearest hit beyond `tmin`; on equal distances, the object first in scene order.
+    pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
+        if let Some(h) = &self.bvh {
+            let mut best: Option<(R, u32, V3<R>)> = None;
+            for &object in &h.unbounded {
+                if let Some((t, n)) = self.solids[object as usize].first_hit(ray, tmin)
+                    && best.is_none_or(|b| t < b.0)
+                {
+                    best = Some((t, object, n));
+                }
+            }
+            let best = h.wide.nearest(ray, tmin, best, |o| self.solids[o as usize].first_hit(ray, tmin));
+            return best.map(|(t, object, normal)| Hit { t, object: object as usize, normal });
+        }
+        let mut best: Option<Hit<R>> = None;
+        for (object, solid) in self.solids.iter().enumerate() {
+            if let Some((t, normal)) = solid.first_hit(ray, tmin)
+                && best.is_none_or(|b| t < b.t)
+            {
+                best = Some(Hit { t, object, normal });
+            }
+        }
+        best
+    }
+
+    /// Whether anything lies on the ray between `tmin` and `tmax`.
+    pub fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
+        let blocks = |o: u32| self.solids[o as usize].first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax);
+        if let Some(h) = &self.bvh {
+            return h.unbounded.iter().any(|&o| blocks(o)) || h.wide.any(ray, tmin, tmax, blocks);
+        }
+        self.solids.iter().any(|s| s.first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax))
+    }
+
+    /// The first hit beyond `tmin` on object `object` alone (what [`Aggregate::nearest`] would
+    /// report when that object is the nearest).
+    pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
+        let (t, normal) = self.solids[object].first_hit(ray, tmin)?;
+        Some(Hit { t, object, normal })
+    }
+}

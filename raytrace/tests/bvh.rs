@@ -1,0 +1,210 @@
+//! The hierarchy changes no hit: for every ray, `Accel::Bvh` gives exhaustive search's nearest
+//! hit bit for bit (distance, object, normal; ties to the lower index) and the same occlusion,
+//! in f32 and f64, over soups of every kind of object at awkward scales, with rays aimed at
+//! silhouettes and edges (where a box test that rounds the wrong way would drop a hit).
+
+use raytrace::aggregate::{Accel, Aggregate};
+use raytrace::geom::csg::Csg;
+use raytrace::geom::polygon::newell_normal;
+use raytrace::geom::{Prim, Ray, surface_error};
+use raytrace::math::{Affine, Real, V3};
+
+/// xorshift64*: a small, seeded, reproducible stream.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+    fn point(&mut self, s: f64) -> V3<f64> {
+        V3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+    fn unit(&mut self) -> V3<f64> {
+        loop {
+            let p = self.point(1.0);
+            if p.length() > 0.1 && p.length() < 1.0 {
+                return p.normalize();
+            }
+        }
+    }
+}
+
+fn sphere(c: V3<f64>, r: f64) -> Csg<f64> {
+    Csg::Prim(Prim::Sphere { c, r })
+}
+
+/// A soup of `n` objects of every kind within `size` of `centre`, with duplicates (exact ties).
+fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
+    let mut out: Vec<Csg<f64>> = Vec::new();
+    while out.len() < n {
+        let c = centre + rng.point(size);
+        let r = size * 0.02 * (1.0 + 4.0 * rng.next());
+        let solid = match out.len() % 9 {
+            0 | 1 | 2 => sphere(c, r),
+            3 => {
+                let e = V3::new(rng.range(0.1, 1.0), rng.range(0.1, 1.0), rng.range(0.1, 1.0)) * r;
+                Csg::Prim(Prim::Cuboid { lo: c - e, hi: c + e })
+            }
+            4 => Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(c, rng.unit() * (2.0 * r), r * 0.5)),
+            5 => Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(c, rng.unit() * (2.0 * r), r)),
+            6 => {
+                let verts = vec![c + rng.point(r), c + rng.point(r), c + rng.point(r)];
+                match newell_normal(&verts) {
+                    Some(n) => Csg::Polygon { verts, n },
+                    None => continue,
+                }
+            }
+            7 => {
+                let a = sphere(c, r);
+                let b = sphere(c + rng.unit() * r, r * 0.8);
+                match rng.next() {
+                    x if x < 0.33 => Csg::Difference(Box::new(a), Box::new(b)),
+                    x if x < 0.66 => Csg::Intersection(Box::new(a), Box::new(b)),
+                    _ => Csg::Union(Box::new(a), Box::new(b)),
+                }
+            }
+            // An exact copy of an earlier object: hits tie and the lower index must win.
+            _ => out[(rng.next() * out.len() as f64) as usize % out.len()].clone(),
+        };
+        out.push(solid);
+    }
+    out
+}
+
+/// Points worth aiming at: the objects' silhouettes (sphere rims, box edges and corners,
+/// polygon vertices), the centres, and points near them.
+fn targets(rng: &mut Rng, solids: &[Csg<f64>], eye: V3<f64>) -> Vec<V3<f64>> {
+    let mut out = Vec::new();
+    for s in solids {
+        match s {
+            Csg::Prim(Prim::Sphere { c, r }) => {
+                // A point on the rim as seen from the eye: the ray grazes.
+                let d = (*c - eye).normalize();
+                let side = d.cross(rng.unit()).normalize();
+                out.push(*c + side * *r);
+                out.push(*c);
+            }
+            Csg::Prim(Prim::Cuboid { lo, hi }) => {
+                out.push(V3::new(lo.x, hi.y, lo.z));
+                out.push(V3::new(hi.x, lo.y, rng.range(lo.z, hi.z)));
+            }
+            Csg::Polygon { verts, .. } => out.extend(verts.iter().copied()),
+            _ => {}
+        }
+    }
+    let near: Vec<_> = out.iter().map(|&p| p + rng.point(1e-6 * (1.0 + p.max_abs()))).collect();
+    out.extend(near);
+    out
+}
+
+/// Bits of a hit, for exact comparison.
+fn bits<R: Real>(h: Option<raytrace::aggregate::Hit<R>>) -> Option<(u64, usize, [u64; 3])> {
+    h.map(|h| (h.t.f64().to_bits(), h.object, [h.normal.x, h.normal.y, h.normal.z].map(|v| v.f64().to_bits())))
+}
+
+/// Rays from `eyes` at every target, and secondary rays leaving each hit; returns how many rays
+/// were compared and how many hit.
+fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (usize, usize) {
+    let bvh = Aggregate::<R>::new(solids, Accel::Bvh);
+    let flat = Aggregate::<R>::new(solids, Accel::Exhaustive);
+    assert!(bvh.bvh_info().is_some() && flat.bvh_info().is_none());
+    let (mut rays, mut hits) = (0, 0);
+    for &eye in eyes {
+        for target in targets(rng, solids, eye) {
+            let d = target - eye;
+            if d.length() == 0.0 {
+                continue;
+            }
+            let ray = Ray { o: eye.cast::<R>(), d: d.normalize().cast::<R>() };
+            let (a, b) = (flat.nearest(&ray, R::ZERO), bvh.nearest(&ray, R::ZERO));
+            assert_eq!(bits(a), bits(b), "primary ray {ray:?}");
+            rays += 1;
+            let Some(h) = a else {
+                assert!(!bvh.occluded(&ray, R::ZERO, R::INFINITY));
+                continue;
+            };
+            hits += 1;
+            // Occlusion up to the hit itself, just beyond it, and unbounded.
+            for tmax in [h.t, h.t * R::of(1.0 + 1e-6), R::INFINITY] {
+                assert_eq!(flat.occluded(&ray, R::ZERO, tmax), bvh.occluded(&ray, R::ZERO, tmax), "{ray:?} to {tmax:?}");
+            }
+            // A secondary ray off the surface, as the tracer starts one.
+            let p = ray.o + ray.d * h.t;
+            let err = surface_error(p, flat.error_scale(h.object));
+            let nf = if h.normal.dot(ray.d) <= R::ZERO { h.normal } else { -h.normal };
+            let dir = (nf + rng.unit().cast::<R>() * R::of(0.9)).normalize();
+            let sec = Ray { o: p + nf * err, d: dir };
+            assert_eq!(bits(flat.nearest(&sec, err)), bits(bvh.nearest(&sec, err)), "secondary ray {sec:?}");
+            assert_eq!(flat.occluded(&sec, err, R::of(1e3)), bvh.occluded(&sec, err, R::of(1e3)));
+            rays += 1;
+        }
+    }
+    (rays, hits)
+}
+
+fn scenes(seed: u64) -> Vec<(Vec<Csg<f64>>, Vec<V3<f64>>)> {
+    let mut rng = Rng(seed);
+    let mut out = Vec::new();
+    for (n, centre, size) in [
+        (300, V3::splat(0.0), 1.0),
+        (200, V3::new(1e4, -3e3, 7e3), 10.0),
+        (200, V3::splat(0.0), 1e-3),
+        (120, V3::new(0.5, 0.5, 0.5), 1e3),
+    ] {
+        let mut solids = soup(&mut rng, n, centre, size);
+        // An unbounded object too: a ground plane under everything.
+        solids.push(Csg::Prim(Prim::Plane { n: V3::new(0.0, 1.0, 0.0), k: centre.y - 2.0 * size }));
+        let eyes = vec![centre + V3::new(0.3, 0.2, 4.0) * size, centre + rng.point(0.5 * size), centre];
+        out.push((solids, eyes));
+    }
+    out
+}
+
+#[test]
+fn the_hierarchy_changes_no_hit_in_f32() {
+    let mut rng = Rng(17);
+    let (mut rays, mut hits) = (0, 0);
+    for (solids, eyes) in scenes(5) {
+        let (r, h) = compare::<f32>(&solids, &eyes, &mut rng);
+        (rays, hits) = (rays + r, hits + h);
+    }
+    // The comparison is not vacuous: about half the aimed rays hit something (measured 47%).
+    assert!(rays > 5000 && hits * 3 > rays, "{hits} hits of {rays} rays");
+}
+
+#[test]
+fn the_hierarchy_changes_no_hit_in_f64() {
+    let mut rng = Rng(23);
+    let (mut rays, mut hits) = (0, 0);
+    for (solids, eyes) in scenes(9) {
+        let (r, h) = compare::<f64>(&solids, &eyes, &mut rng);
+        (rays, hits) = (rays + r, hits + h);
+    }
+    assert!(rays > 5000 && hits * 3 > rays, "{hits} hits of {rays} rays");
+}
+
+#[test]
+fn a_huge_flat_scene_of_spheres_builds_and_agrees() {
+    // 20,000 small spheres on a grid, seen from above at a grazing angle.
+    let mut solids = Vec::new();
+    for i in 0..20_000 {
+        let (x, z) = ((i % 200) as f64, (i / 200) as f64);
+        solids.push(sphere(V3::new(x, 0.0, z), 0.45));
+    }
+    let bvh = Aggregate::<f32>::new(&solids, Accel::Bvh);
+    let flat = Aggregate::<f32>::new(&solids, Accel::Exhaustive);
+    let info = bvh.bvh_info().unwrap();
+    assert_eq!((info.objects, info.unbounded), (20_000, 0));
+    let mut rng = Rng(3);
+    for _ in 0..300 {
+        let o = V3::new(rng.range(-10.0, 210.0), rng.range(0.5, 3.0), -5.0);
+        let t = V3::new(rng.range(0.0, 200.0), 0.0, rng.range(0.0, 100.0));
+        let ray = Ray { o: o.cast::<f32>(), d: (t - o).normalize().cast::<f32>() };
+        assert_eq!(bits(flat.nearest(&ray, 0.0)), bits(bvh.nearest(&ray, 0.0)), "{ray:?}");
+    }
+}
