@@ -36,6 +36,19 @@ enum Cmd {
 enum GenWhat {
     /// Random spheres as in the paper's experiments, scaled to a target occupancy.
     Spheres(SpheresArgs),
+    /// The Standard Procedural Databases' `balls` (sphereflake) as NFF: (9^(level+1)-1)/8
+    /// spheres (820 at level 3, 7381 at level 4) and a floor.
+    Balls(BallsArgs),
+}
+
+#[derive(clap::Args)]
+struct BallsArgs {
+    /// Levels of nine children (0..=6).
+    #[arg(long, default_value_t = 4)]
+    level: u32,
+    /// Output scene file (.nff).
+    #[arg(short, long)]
+    output: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -177,6 +190,7 @@ fn main() -> ExitCode {
     let result = match cli.cmd {
         Cmd::Render(a) => run_render(&a),
         Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
+        Cmd::Gen { what: GenWhat::Balls(a) } => run_gen_balls(&a),
         Cmd::Experiment(a) => run_experiment(&a),
     };
     match result {
@@ -416,6 +430,17 @@ fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
         achieved,
         a.occupancy
     );
+    Ok(())
+}
+
+fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
+    let ext = a.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if ext.as_deref() != Some("nff") {
+        return Err(format!("{}: balls are written as NFF; name the file .nff", a.output.display()));
+    }
+    let text = raytrace::io::spd::balls(a.level)?;
+    write_atomic(&a.output, text.as_bytes())?;
+    println!("{}: SPD balls level {}, {} spheres", a.output.display(), a.level, (9u64.pow(a.level + 1) - 1) / 8);
     Ok(())
 }
 

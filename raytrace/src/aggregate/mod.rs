@@ -195,6 +195,41 @@ impl<R: Real> Aggregate<R> {
         self.solids.iter().any(|s| s.first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax))
     }
 
+    /// The objects a ray from `eye` with a direction inside the pyramid spanned by `corners` (in
+    /// order around it) may hit, in scene order, into `out`: those whose boxes meet the pyramid
+    /// (grown by rounding error) and the unbounded ones. `None` without a hierarchy (then every
+    /// object may be hit). The SIMD phase culls each tile's objects by its corner rays with this.
+    pub fn in_frustum(&self, eye: V3<R>, corners: [V3<R>; 4], out: &mut Vec<u32>) -> Option<()> {
+        let h = self.bvh.as_ref()?;
+        out.clear();
+        out.extend_from_slice(&h.unbounded);
+        let centre = corners[0] + corners[1] + corners[2] + corners[3];
+        // The side planes through the eye, normals pointing in.
+        let planes = [0, 1, 2, 3].map(|i| {
+            let n = corners[i].cross(corners[(i + 1) % 4]);
+            if n.dot(centre) < R::ZERO { -n } else { n }
+        });
+        let c = R::of(wide::WIDEN_ULPS) * R::EPSILON;
+        let eye_mag = eye.max_abs();
+        h.wide.collect(
+            |lo, hi| {
+                planes.iter().all(|n| {
+                    // The corner farthest along the normal, relative to the eye.
+                    let p = V3::new(
+                        if n.x >= R::ZERO { hi[0] } else { lo[0] },
+                        if n.y >= R::ZERO { hi[1] } else { lo[1] },
+                        if n.z >= R::ZERO { hi[2] } else { lo[2] },
+                    ) - eye;
+                    let slack = c * (n.x.abs() + n.y.abs() + n.z.abs()) * (p.max_abs() + eye_mag);
+                    n.dot(p) >= -slack
+                })
+            },
+            out,
+        );
+        out.sort_unstable();
+        Some(())
+    }
+
     /// The first hit beyond `tmin` on object `object` alone (what [`Aggregate::nearest`] would
     /// report when that object is the nearest).
     pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {

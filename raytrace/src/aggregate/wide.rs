@@ -248,6 +248,29 @@ impl<R: Real> Wide<R> {
         best
     }
 
+    /// Appends to `out` every object whose box `keep(lo, hi)` accepts, descending only into
+    /// nodes whose boxes it accepts (a conservative query: `keep` must accept every box that holds
+    /// an accepted one).
+    pub fn collect(&self, keep: impl Fn([R; 3], [R; 3]) -> bool, out: &mut Vec<u32>) {
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n as usize];
+            for i in 0..WIDTH {
+                let lo = [node.lo[0][i], node.lo[1][i], node.lo[2][i]];
+                let hi = [node.hi[0][i], node.hi[1][i], node.hi[2][i]];
+                if !(lo[0] <= hi[0]) || !keep(lo, hi) {
+                    continue;
+                }
+                let (link, count) = (node.link[i], node.count[i]);
+                if count == 0 {
+                    stack.push(link);
+                } else {
+                    out.extend_from_slice(&self.order[link as usize..(link + count) as usize]);
+                }
+            }
+        }
+    }
+
     /// Whether `hit(object)` holds for an object whose box the ray meets within `tmin..=tmax`.
     #[inline]
     pub fn any(&self, ray: &Ray<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> bool {

@@ -7,6 +7,7 @@ mod diagnostic;
 pub mod nff;
 pub mod output;
 pub mod scene_lang;
+pub mod spd;
 
 pub use builtin::DEFAULT_SCENE;
 pub use diagnostic::Diagnostic;

@@ -22,8 +22,13 @@ pub(super) fn render<R: LaneReal>(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let tiles = Tiles::new(w, h, opts.tile);
     let t0 = Instant::now();
-    let simd =
-        simd_phase::primary(&tracer.scene, None, tiles.side).map_err(|e| format!("SIMD phase: {e}"))?;
+    // Over the hierarchy's culled objects where the scene has one, else the whole image at once.
+    let simd = if tracer.scene.objects.bvh_info().is_some() {
+        simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
+    } else {
+        simd_phase::primary(&tracer.scene, None, tiles.side)
+    }
+    .map_err(|e| format!("SIMD phase: {e}"))?;
     let ids = simd.ids.as_slice();
     let t1 = Instant::now();
     let mut frame = Frame::background(scene);

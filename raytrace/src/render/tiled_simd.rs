@@ -23,7 +23,9 @@ pub(super) fn render<R: LaneReal>(
         let mut count = RayCount::default();
         let r = view.rect;
         let t0 = Instant::now();
-        let ids = simd_phase::primary_tile(&tracer.scene, &terms, (r.x0, r.y0), (r.w, r.h))
+        // Each tile's kernel over the objects its rays may hit (all of them without a hierarchy).
+        let mut cull = simd_phase::Cull::default();
+        let ids = simd_phase::primary_tile_culled(&tracer.scene, &terms, &mut cull, (r.x0, r.y0), (r.w, r.h))
             .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();

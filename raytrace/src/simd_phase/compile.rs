@@ -70,9 +70,9 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
                     // ulps (1e-7) of those.
                     let scale = (hi - lo).max_abs() + (lo - eye).max_abs().max((hi - eye).max_abs());
                     let pad = V3::splat(R::of(1e-4) * scale + R::of(1e-6));
-                    BoundTerms { lo: R::v3(lo - pad - eye), hi: R::v3(hi + pad - eye) }
+                    BoundTerms { lo: R::v3(lo - pad - eye), hi: R::v3(hi + pad - eye), id }
                 }
-                None => BoundTerms { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)) },
+                None => BoundTerms { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id },
             }),
         }
     }

@@ -15,6 +15,14 @@
 //! rule), so every id they give is [`crate::trace::Tracer::primary`]'s; the tests check it pixel
 //! by pixel.
 //!
+//! **Culling by the hierarchy** (scenes with an [`crate::aggregate::Accel`] hierarchy): the
+//! kernels are exhaustive over the objects they are given, which is fastest for the paper's
+//! tens of objects and hopeless for thousands; so for a large scene the phase runs tile by tile
+//! ([`primary_culled`], [`primary_tile_culled`]), each tile's kernel over only the objects whose
+//! boxes meet the pyramid of the tile's corner rays ([`crate::aggregate::Aggregate::in_frustum`],
+//! a packet traversal of the hierarchy by the tile's frustum). Culling is conservative, so the
+//! ids are the same as the whole scene's kernel's.
+//!
 //! The phase hands over only the object ids (the MIMD phase recomputes the hit on that one
 //! object), and writes them into a buffer the caller may keep from frame to frame
 //! ([`primary_into`]): a fresh output costs its page faults (BENCHMARKS.md, the SIMD phase).
@@ -28,6 +36,7 @@ pub use kernels::{lanes32, lanes64};
 pub use terms::*;
 
 use multic::{Multi, Space, SpaceError};
+use rayon::prelude::*;
 
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, ObjectId, Tiles};
@@ -122,4 +131,89 @@ pub fn primary_tile<R: LaneReal>(
     let mut ids = Multi::splat(&space, -1);
     R::run_kernel(scene, terms, &space, origin, w.max(h), &mut ids);
     Ok(ids)
+}
+
+/// Side of the tiles [`primary_culled`] culls by: small enough that a tile's pyramid meets few
+/// objects, large enough that a tile fills the lanes many times over (BENCHMARKS.md, "The SIMD
+/// phase over the hierarchy").
+pub const CULL_SIDE: usize = 16;
+
+/// What culling a tile's objects needs, kept from tile to tile on one thread.
+#[derive(Debug, Default)]
+pub struct Cull<R: LaneReal> {
+    list: Vec<u32>,
+    keep: Vec<bool>,
+    terms: Terms<R>,
+}
+
+impl<R: LaneReal> Cull<R> {
+    /// The terms of the objects the rays of the `w` x `h` tile at `origin` may hit: `all`
+    /// itself when the scene has no hierarchy.
+    pub fn terms<'a>(
+        &'a mut self,
+        scene: &Compiled<R>,
+        all: &'a Terms<R>,
+        (x0, y0): (usize, usize),
+        (w, h): (usize, usize),
+    ) -> &'a Terms<R> {
+        let (x1, y1) = (x0 + w.max(1) - 1, y0 + h.max(1) - 1);
+        let corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)].map(|(x, y)| scene.primary_dir(x, y));
+        if scene.objects.in_frustum(scene.eye, corners, &mut self.list).is_none() {
+            return all;
+        }
+        self.keep.clear();
+        self.keep.resize(scene.objects.len(), false);
+        for &o in &self.list {
+            self.keep[o as usize] = true;
+        }
+        all.subset_into(&self.keep, &mut self.terms);
+        &self.terms
+    }
+}
+
+/// [`primary_tile`] with the tile's objects culled first ([`Cull::terms`]).
+///
+/// # Errors
+/// When the tile is empty.
+pub fn primary_tile_culled<R: LaneReal>(
+    scene: &Compiled<R>,
+    terms: &Terms<R>,
+    cull: &mut Cull<R>,
+    origin: (usize, usize),
+    size: (usize, usize),
+) -> Result<Multi<i32>, SpaceError> {
+    let t = cull.terms(scene, terms, origin, size);
+    primary_tile(scene, t, origin, size)
+}
+
+/// [`primary`] tile by tile on rayon's pool: [`CULL_SIDE`] tiles, each over its culled objects
+/// ([`primary_tile_culled`]), then the live map of `tile` x `tile` tiles from the ids.
+///
+/// # Errors
+/// When the image is too large for a space.
+pub fn primary_culled<R: LaneReal>(scene: &Compiled<R>, terms: &Terms<R>, tile: usize) -> Result<Primary, SpaceError> {
+    let space = Space::new_2d(scene.width, scene.height)?;
+    let cells = Tiles::new(scene.width, scene.height, CULL_SIDE);
+    let parts: Vec<Multi<i32>> = (0..cells.count())
+        .into_par_iter()
+        .map_init(Cull::default, |cull, i| {
+            let r = cells.rect(i);
+            primary_tile_culled(scene, terms, cull, (r.x0, r.y0), (r.w, r.h))
+        })
+        .collect::<Result<_, _>>()?;
+    let w = scene.width;
+    let mut all = vec![-1i32; w * scene.height];
+    for (i, part) in parts.iter().enumerate() {
+        let r = cells.rect(i);
+        for (row, src) in part.as_slice().chunks(r.w).enumerate() {
+            let start = (r.y0 + row) * w + r.x0;
+            all[start..start + r.w].copy_from_slice(src);
+        }
+    }
+    let tiles = Tiles::new(scene.width, scene.height, tile);
+    let live = (0..tiles.count())
+        .map(|i| tiles.rect(i).pixels().any(|(x, y)| all[y * w + x] != -1))
+        .collect();
+    let ids = Multi::from_slice(&space, &all).expect("the ids have the image's size");
+    Ok(Primary { ids, live, tiles: (tiles.across(), tiles.down()) })
 }

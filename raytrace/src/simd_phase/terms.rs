@@ -190,6 +190,8 @@ pub struct BoundTerms<R: LaneReal> {
     pub lo: R::V,
     /// Highest corner minus the eye.
     pub hi: R::V,
+    /// Object index.
+    pub id: i32,
 }
 
 /// A scene's objects as the kernels read them.
@@ -228,5 +230,29 @@ impl<R: LaneReal> Terms<R> {
     /// Whether the scene has only plain spheres (the spheres-only kernel's case).
     pub fn spheres_only(&self) -> bool {
         self.planes.is_empty() && self.polygons.is_empty() && self.solids.is_empty() && self.bounds.is_empty()
+    }
+
+    /// Into `out`, these terms with only the spheres, polygons, solids and bounds whose object
+    /// `keep` holds (planes are unbounded and always kept); the shared tables (edges, leaves,
+    /// CSG programs) are copied only when `out` does not have them yet, so `out` is best kept
+    /// from tile to tile. The kernels give a subset's ids exactly as the whole's for every ray
+    /// that can only hit kept objects.
+    pub fn subset_into(&self, keep: &[bool], out: &mut Terms<R>) {
+        let k = |id: i32| keep[id as usize];
+        if out.edges.len() != self.edges.len()
+            || out.leaves.len() != self.leaves.len()
+            || out.ops.len() != self.ops.len()
+            || out.planes.len() != self.planes.len()
+        {
+            *out = Terms { spheres: Vec::new(), polygons: Vec::new(), solids: Vec::new(), bounds: Vec::new(), ..self.clone() };
+        }
+        out.spheres.clear();
+        out.spheres.extend(self.spheres.iter().filter(|s| k(s.id)));
+        out.polygons.clear();
+        out.polygons.extend(self.polygons.iter().filter(|s| k(s.id)));
+        out.solids.clear();
+        out.solids.extend(self.solids.iter().filter(|s| k(s.id)));
+        out.bounds.clear();
+        out.bounds.extend(self.bounds.iter().filter(|s| k(s.id)));
     }
 }
