@@ -269,3 +269,46 @@ fn tiles_larger_than_the_image_cost_only_the_image() {
     let (f, _) = render(&s, &Options { technique: Technique::Reference, ..Options::default() }).unwrap();
     assert_eq!(f.rgb.len(), 30_000);
 }
+
+/// The hierarchy changes no pixel: on random spheres (the paper's counts and more), the SPD
+/// sphereflake with its floor, the built-in scene (planes, CSG, placed primitives) and the NFF
+/// sample, every technique in both precisions gives with `Accel::Bvh` (the scalar tracer over
+/// the hierarchy, the SIMD phase culled by it) exhaustive search's image bit for bit: ids,
+/// depths, colours and ray counts.
+#[test]
+fn the_hierarchy_changes_no_pixel() {
+    use raytrace::aggregate::Accel;
+    use raytrace::render::Precision;
+    let mut scenes = Vec::new();
+    for (count, occupancy, seed) in [(12, 0.4, 1), (50, 0.6, 2), (300, 0.5, 3)] {
+        scenes.push(raytrace::scene::random::spheres(count, occupancy, 96, seed).unwrap().0);
+    }
+    let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(2).unwrap()).unwrap();
+    balls.camera.width = 128;
+    balls.camera.height = 96;
+    scenes.push(balls);
+    scenes.push(small());
+    let mut nff = raytrace::io::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    nff.camera.width = 96;
+    nff.camera.height = 72;
+    scenes.push(nff);
+    let bits = |f: &Frame| {
+        let d: Vec<u32> = f.depth.iter().map(|d| d.to_bits()).collect();
+        let c: Vec<u32> = f.rgb.iter().flatten().map(|c| c.to_bits()).collect();
+        (f.ids.clone(), d, c)
+    };
+    for (i, scene) in scenes.iter().enumerate() {
+        for precision in [Precision::F32, Precision::F64] {
+            for technique in
+                [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
+            {
+                let opts = |accel| Options { technique, precision, accel, tile: 16, ..Options::default() };
+                let (a, sa) = render(scene, &opts(Accel::Exhaustive)).unwrap();
+                let (b, sb) = render(scene, &opts(Accel::Bvh)).unwrap();
+                let what = format!("scene {i}, {technique}, {precision}");
+                assert!(bits(&a) == bits(&b), "{what}: the images differ");
+                assert_eq!(sa.rays, sb.rays, "{what}");
+            }
+        }
+    }
+}

@@ -47,7 +47,8 @@ macro_rules! phase_kernels {
                     select(df != 0.0 && abs(f) < far, t - f / df, t)
                 }
 
-                /// Per pixel, the index of the nearest sphere hit by the primary ray (-1 for none), into
+                /// Per pixel, the object index (`id`) of the nearest sphere hit by the primary ray (-1 for none;
+                /// the first in list order on ties, so a list in scene order breaks them by index), into
                 /// `ids`; per `tile` x `tile` tile, whether any ray hits.
                 pub fn nearest_sphere(
                     spheres: uni &[SphereTerms<$f>], forward: uni $v, right: uni $v, up: uni $v,
@@ -75,7 +76,7 @@ macro_rules! phase_kernels {
                             let t = select(near_ok, t0, t1);
                             if q != 0.0 && (near_ok || (t1 > 0.0 && t1 < far)) && t < best {
                                 best = t;
-                                id = k as i32;
+                                id = s.id;
                             }
                         }
                     }
