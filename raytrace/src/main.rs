@@ -512,7 +512,7 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     println!(
-        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{} -> {}",
+        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
         stats.technique,
         stats.precision,
         frame.width,
@@ -541,6 +541,14 @@ fn render_one(
         } else {
             String::new()
         },
+        stats.bvh.map_or(String::new(), |b| format!(
+            "; BVH over {} objects ({} unbounded beside it): {} nodes, {:.1} KiB, built in {:.1} ms",
+            b.objects,
+            b.unbounded,
+            b.nodes,
+            b.bytes as f64 / 1024.0,
+            b.build_seconds * 1e3
+        )),
         out.display()
     );
     Ok((stats.time_total_ms, stats.time_primary_ms, stats.time_secondary_ms))

@@ -56,7 +56,7 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             "\"tiles_total\":{},\"tiles_degenerate\":{},\"threads\":{},\"isa\":\"{}\",\"lanes\":{},",
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
             "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
-            "\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{}}}\n"
+            "\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{},{}}}\n"
         ),
         s.technique,
         s.precision,
@@ -78,6 +78,17 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         s.rays.deferred,
         s.handoff_bytes_per_pixel,
         crate::render::PAPER_HANDOFF_BYTES,
+        match s.bvh {
+            Some(b) => format!(
+                "\"accel\":\"bvh\",\"bvh_nodes\":{},\"bvh_objects\":{},\"bvh_unbounded\":{},\"bvh_bytes\":{},\"bvh_build_ms\":{:.3}",
+                b.nodes,
+                b.objects,
+                b.unbounded,
+                b.bytes,
+                b.build_seconds * 1e3
+            ),
+            None => "\"accel\":\"exhaustive\"".to_string(),
+        },
     )
 }
 

@@ -49,5 +49,6 @@ pub(super) fn render<R: LaneReal>(
         tiles_degenerate: degenerate,
         primary_ms: ms(t0, t1),
         secondary_ms: ms(t1, Instant::now()),
+        bvh: tracer.scene.objects.bvh_info(),
     })
 }

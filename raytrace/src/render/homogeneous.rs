@@ -31,5 +31,5 @@ pub(super) fn render<R: Real>(
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals))
+    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()))
 }

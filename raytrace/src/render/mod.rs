@@ -18,7 +18,7 @@ pub use crate::scene::{Rect, Tiles};
 pub use film::{Frame, TileView};
 pub use stats::{PAPER_HANDOFF_BYTES, Stats};
 
-use crate::aggregate::Accel;
+use crate::aggregate::{Accel, BvhInfo};
 use crate::scene::Scene;
 use crate::trace::{Limits, RayCount};
 
@@ -145,7 +145,7 @@ pub fn render_with_progress(
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
     let threads = pool.current_num_threads();
-    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms } =
+    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh } =
         pool.install(|| match (opts.technique, opts.precision) {
             (Technique::Homogeneous, Precision::F32) => homogeneous::render::<f32>(scene, opts, progress),
             (Technique::Homogeneous, Precision::F64) => homogeneous::render::<f64>(scene, opts, progress),
@@ -176,6 +176,7 @@ pub fn render_with_progress(
         tiles_degenerate,
         time_total_ms: start.elapsed().as_secs_f64() * 1e3,
         rays,
+        bvh,
         handoff_bytes_per_pixel: if opts.technique == Technique::Heterogeneous {
             size_of::<crate::scene::ObjectId>()
         } else {
@@ -197,6 +198,8 @@ struct Rendered {
     primary_ms: f64,
     /// Time of the secondary phase, ms, likewise.
     secondary_ms: f64,
+    /// The hierarchy the objects were reached through, if any.
+    bvh: Option<BvhInfo>,
 }
 
 impl Rendered {
@@ -209,6 +212,11 @@ impl Rendered {
             tiles_degenerate: totals.degenerate,
             primary_ms: totals.primary_ms,
             secondary_ms: totals.secondary_ms,
+            bvh: None,
         }
+    }
+
+    fn with_bvh(self, bvh: Option<BvhInfo>) -> Rendered {
+        Rendered { bvh, ..self }
     }
 }

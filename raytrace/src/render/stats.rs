@@ -1,6 +1,7 @@
 //! What a render measured.
 
 use super::{Precision, Technique};
+use crate::aggregate::BvhInfo;
 use crate::trace::RayCount;
 
 /// What a render measured.
@@ -31,6 +32,9 @@ pub struct Stats {
     pub time_secondary_ms: f64,
     /// Rays traced.
     pub rays: RayCount,
+    /// The bounding volume hierarchy rays reached the objects through (its build is part of the
+    /// total time), or `None` for exhaustive search.
+    pub bvh: Option<BvhInfo>,
     /// Bytes per pixel the primary phase hands to the secondary phase through memory: 4 for
     /// the heterogeneous technique (an object id; the direction follows from the pixel and the
     /// hit is recomputed for that one object), where the paper stored direction, id and t
