@@ -108,6 +108,9 @@ enum WhichArg {
     /// Speed against error: every technique against the f64 reference on the built-in,
     /// random-sphere and hard-case scenes, and sweeps of the ray tree's limits (not in `all`).
     Accuracy,
+    /// Time against the object count (10 to 100,000 spheres): exhaustive search against the
+    /// bounding volume hierarchy, for the SIMD phase and the scalar tracer (not in `all`).
+    Scaling,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -308,6 +311,45 @@ fn show(bar: &indicatif::ProgressBar, done: usize, total: usize, msg: &str) {
     bar.set_message(msg.to_string());
 }
 
+fn run_scaling(a: &ExperimentArgs) -> Result<(), String> {
+    use raytrace::study::scaling;
+    let mut plan = if a.quick { scaling::Plan::quick() } else { scaling::Plan::full() };
+    if let Some(r) = a.reps {
+        plan.reps = r;
+    }
+    check_threads(a)?;
+    plan.threads = a.threads;
+    plan.seed = a.seed;
+    plan.check()?;
+    make_out_dir(a)?;
+    let info = multic::isa();
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    println!("lanes: {info}; {threads} threads");
+    let bar = renders_bar();
+    let outcome = scaling::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
+    bar.finish_and_clear();
+    let file = |name: &str| a.out.join(name);
+    write_atomic(&file("scaling.csv"), scaling::csv(&outcome).as_bytes())?;
+    let chart = scaling::chart(&outcome);
+    let (name, note) = match chart.png() {
+        Ok(png) => {
+            write_atomic(&file("scaling.png"), &png)?;
+            write_atomic(&file("scaling.svg"), chart.svg()?.as_bytes())?;
+            (Some("scaling.png"), None)
+        }
+        Err(e) => (None, Some(format!("no chart: {e}"))),
+    };
+    let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);
+    let report = scaling::markdown(&outcome, &machine, name);
+    write_atomic(&file("SCALING.md"), report.as_bytes())?;
+    println!("{report}");
+    if let Some(n) = note {
+        println!("note: {n}");
+    }
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
 fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
     use raytrace::study::accuracy;
     let mut plan = if a.quick { accuracy::Plan::quick() } else { accuracy::Plan::full() };
@@ -355,6 +397,7 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
     use raytrace::study::experiment::{self, Which};
     let which: Vec<Which> = match a.which {
         WhichArg::Accuracy => return run_accuracy(a),
+        WhichArg::Scaling => return run_scaling(a),
         WhichArg::Objects => vec![Which::Objects],
         WhichArg::Occupancy => vec![Which::Occupancy],
         WhichArg::Size => vec![Which::Size],
@@ -440,7 +483,12 @@ fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
     }
     let text = raytrace::io::spd::balls(a.level)?;
     write_atomic(&a.output, text.as_bytes())?;
-    println!("{}: SPD balls level {}, {} spheres", a.output.display(), a.level, (9u64.pow(a.level + 1) - 1) / 8);
+    println!(
+        "{}: SPD balls level {}, {} spheres",
+        a.output.display(),
+        a.level,
+        (9u64.pow(a.level + 1) - 1) / 8
+    );
     Ok(())
 }
 

@@ -3,8 +3,8 @@
 //! depth and by Hall & Greenberg's adaptive test (a ray whose contribution to the pixel falls
 //! below a threshold is not traced).
 
-pub use crate::aggregate::Hit;
 use crate::aggregate::Accel;
+pub use crate::aggregate::Hit;
 use crate::geom::{Ray, offset_origin, surface_error};
 use crate::math::{Real, V3};
 use crate::scene::{Compiled, Scene};

@@ -104,7 +104,9 @@ fn targets(rng: &mut Rng, solids: &[Csg<f64>], eye: V3<f64>) -> Vec<V3<f64>> {
 
 /// Bits of a hit, for exact comparison.
 fn bits<R: Real>(h: Option<raytrace::aggregate::Hit<R>>) -> Option<(u64, usize, [u64; 3])> {
-    h.map(|h| (h.t.f64().to_bits(), h.object, [h.normal.x, h.normal.y, h.normal.z].map(|v| v.f64().to_bits())))
+    h.map(|h| {
+        (h.t.f64().to_bits(), h.object, [h.normal.x, h.normal.y, h.normal.z].map(|v| v.f64().to_bits()))
+    })
 }
 
 /// Rays from `eyes` at every target, and secondary rays leaving each hit; returns how many rays
@@ -123,6 +125,27 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
             let ray = Ray { o: eye.cast::<R>(), d: d.normalize().cast::<R>() };
             let (a, b) = (flat.nearest(&ray, R::ZERO), bvh.nearest(&ray, R::ZERO));
             assert_eq!(bits(a), bits(b), "primary ray {ray:?}");
+            // Clipping hits to the objects' boxes drops only hits far outside them: against
+            // unclipped exhaustive search, written out here, any other answer is a spurious root.
+            let mut raw: Option<(R, usize)> = None;
+            for (i, s) in flat.solids().iter().enumerate() {
+                if let Some((t, _)) = s.first_hit(&ray, R::ZERO)
+                    && raw.is_none_or(|r| t < r.0)
+                {
+                    raw = Some((t, i));
+                }
+            }
+            if raw.map(|r| r.1) != a.map(|h| h.object) {
+                let (t, i) = raw.expect("clipping adds no hit");
+                let p = ray.o + ray.d * t;
+                let (lo, hi) = raytrace::geom::bounds::bounding_box(&solids[i])
+                    .expect("unbounded objects are not clipped");
+                let size = (hi - lo).max_abs() + eye.max_abs();
+                let outside = (0..3).any(|k| {
+                    p.get(k).f64() < lo.get(k) - 1e-3 * size || p.get(k).f64() > hi.get(k) + 1e-3 * size
+                });
+                assert!(outside, "a hit at {p:?} on object {i}, inside its box {lo:?}..{hi:?}, was clipped");
+            }
             rays += 1;
             let Some(h) = a else {
                 assert!(!bvh.occluded(&ray, R::ZERO, R::INFINITY));
@@ -131,7 +154,11 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
             hits += 1;
             // Occlusion up to the hit itself, just beyond it, and unbounded.
             for tmax in [h.t, h.t * R::of(1.0 + 1e-6), R::INFINITY] {
-                assert_eq!(flat.occluded(&ray, R::ZERO, tmax), bvh.occluded(&ray, R::ZERO, tmax), "{ray:?} to {tmax:?}");
+                assert_eq!(
+                    flat.occluded(&ray, R::ZERO, tmax),
+                    bvh.occluded(&ray, R::ZERO, tmax),
+                    "{ray:?} to {tmax:?}"
+                );
             }
             // A secondary ray off the surface, as the tracer starts one.
             let p = ray.o + ray.d * h.t;

@@ -379,3 +379,31 @@ fn total_internal_reflection_has_no_nan() {
         (h.t, h.normal)
     }
 }
+
+/// A placed cone seen from 4,500 units away: its quadratic, solved in the cone's own frame where
+/// the ray's origin is 9,000 radii out, reports boundaries hundreds of units from the solid
+/// (measured: 16 of 4,096 pixels of this view in f32). Hits are clipped to the object's padded
+/// box (`Aggregate::clip_box`), so the scalar tracer reports none of them, and the SIMD phase's
+/// kernel, which clips the same way, agrees pixel for pixel.
+#[test]
+fn far_spurious_hits_of_a_placed_cone_are_clipped() {
+    let src = "camera { eye -4570.541 0.30871764 -228.9233 look_at -4571.53973936 0.30887352105 -228.973496826 \
+               up 0 1 0 fov 0.12 resolution 64 64 }\n\
+               light { position 0 10 0 colour 1 1 1 }\nmaterial m { colour 1 1 1 diffuse 1 }\n\
+               object m { cone { base -2.9 0 1.6  apex -2.9 1.4 1.6  radius 0.5 } }\n";
+    let scene = raytrace::io::scene_lang::parse(src).unwrap();
+    let c = raytrace::scene::Compiled::<f32>::new(&scene);
+    let solid = &c.objects.solids()[0];
+    let (mut raw, mut clipped) = (0, 0);
+    for y in 0..64 {
+        for x in 0..64 {
+            let ray = Ray { o: c.eye, d: c.primary_dir(x, y) };
+            raw += usize::from(solid.first_hit(&ray, 0.0).is_some());
+            clipped += usize::from(c.objects.nearest(&ray, 0.0).is_some());
+        }
+    }
+    assert!(raw > 0, "the view no longer shows the cone's spurious roots");
+    assert_eq!(clipped, 0);
+    let ids = raytrace::simd_phase::primary(&c, Some(1), 8).unwrap();
+    assert!(ids.ids.to_vec().iter().all(|&i| i == -1), "the kernel reports a spurious hit");
+}

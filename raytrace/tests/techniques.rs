@@ -271,8 +271,9 @@ fn tiles_larger_than_the_image_cost_only_the_image() {
 }
 
 /// The hierarchy changes no pixel: on random spheres (the paper's counts and more), the SPD
-/// sphereflake with its floor, the built-in scene (planes, CSG, placed primitives) and the NFF
-/// sample, every technique in both precisions gives with `Accel::Bvh` (the scalar tracer over
+/// sphereflake with its floor, the built-in scene (planes, CSG, placed primitives), the NFF
+/// sample, and a crowd of built-in scenes with deferred trees (culled by the SIMD phase), every
+/// technique in both precisions gives with `Accel::Bvh` (the scalar tracer over
 /// the hierarchy, the SIMD phase culled by it) exhaustive search's image bit for bit: ids,
 /// depths, colours and ray counts.
 #[test]
@@ -292,6 +293,28 @@ fn the_hierarchy_changes_no_pixel() {
     nff.camera.width = 96;
     nff.camera.height = 72;
     scenes.push(nff);
+    // Enough objects of every kind for the SIMD phase to cull them: the built-in scene (a plane,
+    // CSG, placed primitives) and a tree too large for the lanes (deferred), in four copies side
+    // by side and behind.
+    let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
+    for i in 1..=raytrace::simd_phase::MAX_LEAVES {
+        chain =
+            format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
+    }
+    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::io::DEFAULT_SCENE);
+    let mut crowd = raytrace::io::scene_lang::parse(&src).unwrap();
+    let originals = crowd.objects.clone();
+    for k in 1..4 {
+        let shift =
+            raytrace::math::Affine::translate(V3::new(0.9 * k as f64 - 1.8, 0.1 * k as f64, -1.2 * k as f64));
+        crowd.objects.extend(
+            originals.iter().map(|o| raytrace::scene::Object { solid: o.solid.moved(&shift), ..o.clone() }),
+        );
+    }
+    crowd.camera.width = 120;
+    crowd.camera.height = 90;
+    assert!(crowd.objects.len() >= raytrace::simd_phase::CULL_MIN_OBJECTS);
+    scenes.push(crowd);
     let bits = |f: &Frame| {
         let d: Vec<u32> = f.depth.iter().map(|d| d.to_bits()).collect();
         let c: Vec<u32> = f.rgb.iter().flatten().map(|c| c.to_bits()).collect();

@@ -22,6 +22,7 @@ use crate::geom::bounds::bounding_box;
 use crate::geom::csg::Csg;
 use crate::math::{Real, V3};
 use build::{Bounds, Item};
+pub use wide::RayBoxes;
 use wide::Wide;
 
 /// How rays reach the objects.
@@ -48,8 +49,9 @@ impl Accel {
     }
 }
 
-/// The most bounded objects [`Accel::Auto`] searches exhaustively: the measured crossover of the
-/// scalar tracer (BENCHMARKS.md, "Exhaustive against the hierarchy").
+/// The most bounded objects [`Accel::Auto`] searches exhaustively: one node's worth. The scalar
+/// tracer's measured crossover is below 10 spheres (9.2 ms exhaustive against 7.9 over the
+/// hierarchy for the primary rays at 10 spheres, 384 x 384; docs/scaling/SCALING.md).
 pub const EXHAUSTIVE_MAX: usize = 8;
 
 /// What a built hierarchy holds and cost.
@@ -93,6 +95,8 @@ pub struct Aggregate<R> {
     /// Per object, the magnitude of its parameters (`Csg::error_scale`), for secondary rays'
     /// offsets.
     scales: Vec<R>,
+    /// Per object, the padded box its hits are clipped to ([`Aggregate::clip_box`]).
+    clips: Vec<Option<([R; 3], [R; 3])>>,
     bvh: Option<Hierarchy<R>>,
 }
 
@@ -106,13 +110,20 @@ impl<R: Real> Aggregate<R> {
         let start = std::time::Instant::now();
         let mut items = Vec::new();
         let mut unbounded = Vec::new();
+        let mut clips = Vec::with_capacity(exact.len());
         for (i, c) in exact.iter().enumerate() {
             match bounding_box(c).filter(|_| !c.is_degenerate()) {
                 Some((lo, hi)) => {
-                    let b = Bounds { lo: lo.to_f64(), hi: hi.to_f64() };
-                    items.push(Item { bounds: wide::padded::<R>(b, c.error_scale()), object: i as u32 });
+                    let b = wide::padded::<R>(Bounds { lo: lo.to_f64(), hi: hi.to_f64() }, c.error_scale());
+                    items.push(Item { bounds: b, object: i as u32 });
+                    let robust =
+                        matches!(c, Csg::Prim(crate::geom::Prim::Sphere { .. }) | Csg::Polygon { .. });
+                    clips.push((!robust).then(|| (b.lo.map(R::of), b.hi.map(R::of))));
                 }
-                None => unbounded.push(i as u32),
+                None => {
+                    unbounded.push(i as u32);
+                    clips.push(None);
+                }
             }
         }
         let use_bvh = match accel {
@@ -132,7 +143,36 @@ impl<R: Real> Aggregate<R> {
             };
             Hierarchy { wide, unbounded, info }
         });
-        Aggregate { solids, scales, bvh }
+        Aggregate { solids, scales, clips, bvh }
+    }
+
+    /// The box object `object`'s hits are clipped to, if any: its padded bounding box (as the
+    /// hierarchy holds it) for every bounded object but plain spheres and polygons, whose
+    /// computed hits always lie within rounding error of their surfaces. A placed quadric or a
+    /// CSG tree seen from far away can report a boundary far from the solid (its equation solved
+    /// where it has lost its bits); clipping drops those, and makes the hierarchy's answers
+    /// exhaustive search's by construction (a box holding the object's gets an interval holding
+    /// its interval: see `wide.rs`). The SIMD phase's kernels clip the same way.
+    pub fn clip_box(&self, object: usize) -> Option<([R; 3], [R; 3])> {
+        self.clips[object]
+    }
+
+    /// Object `object`'s first hit beyond `tmin`, clipped to its box: the first boundary beyond
+    /// the later of `tmin` and the box's entry, and not beyond its exit.
+    #[inline]
+    fn clipped_hit(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<(R, V3<R>)> {
+        let solid = &self.solids[object];
+        match self.clips[object] {
+            None => solid.first_hit(ray, tmin),
+            Some((lo, hi)) => {
+                let (near, far) = rb.interval(lo, hi);
+                let from = if near > tmin { near } else { tmin };
+                if !(from <= far) {
+                    return None;
+                }
+                solid.first_hit(ray, from).filter(|h| h.0 <= far)
+            }
+        }
     }
 
     /// What the hierarchy holds, when there is one.
@@ -163,21 +203,22 @@ impl<R: Real> Aggregate<R> {
 
     /// The nearest hit beyond `tmin`; on equal distances, the object first in scene order.
     pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
+        let rb = RayBoxes::new(ray);
         if let Some(h) = &self.bvh {
             let mut best: Option<(R, u32, V3<R>)> = None;
             for &object in &h.unbounded {
-                if let Some((t, n)) = self.solids[object as usize].first_hit(ray, tmin)
+                if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, tmin)
                     && best.is_none_or(|b| t < b.0)
                 {
                     best = Some((t, object, n));
                 }
             }
-            let best = h.wide.nearest(ray, tmin, best, |o| self.solids[o as usize].first_hit(ray, tmin));
+            let best = h.wide.nearest(&rb, tmin, best, |o| self.clipped_hit(o as usize, ray, &rb, tmin));
             return best.map(|(t, object, normal)| Hit { t, object: object as usize, normal });
         }
         let mut best: Option<Hit<R>> = None;
-        for (object, solid) in self.solids.iter().enumerate() {
-            if let Some((t, normal)) = solid.first_hit(ray, tmin)
+        for object in 0..self.solids.len() {
+            if let Some((t, normal)) = self.clipped_hit(object, ray, &rb, tmin)
                 && best.is_none_or(|b| t < b.t)
             {
                 best = Some(Hit { t, object, normal });
@@ -188,11 +229,12 @@ impl<R: Real> Aggregate<R> {
 
     /// Whether anything lies on the ray between `tmin` and `tmax`.
     pub fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
-        let blocks = |o: u32| self.solids[o as usize].first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax);
+        let rb = RayBoxes::new(ray);
+        let blocks = |o: u32| self.clipped_hit(o as usize, ray, &rb, tmin).is_some_and(|(t, _)| t < tmax);
         if let Some(h) = &self.bvh {
-            return h.unbounded.iter().any(|&o| blocks(o)) || h.wide.any(ray, tmin, tmax, blocks);
+            return h.unbounded.iter().any(|&o| blocks(o)) || h.wide.any(&rb, tmin, tmax, blocks);
         }
-        self.solids.iter().any(|s| s.first_hit(ray, tmin).is_some_and(|(t, _)| t < tmax))
+        (0..self.solids.len() as u32).any(blocks)
     }
 
     /// The objects a ray from `eye` with a direction inside the pyramid spanned by `corners` (in
@@ -233,7 +275,7 @@ impl<R: Real> Aggregate<R> {
     /// The first hit beyond `tmin` on object `object` alone (what [`Aggregate::nearest`] would
     /// report when that object is the nearest).
     pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
-        let (t, normal) = self.solids[object].first_hit(ray, tmin)?;
+        let (t, normal) = self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin)?;
         Some(Hit { t, object, normal })
     }
 }

@@ -90,8 +90,10 @@ impl<R: Real> Stack<R> {
     }
 }
 
-/// What one ray brings to every node test.
-struct RayBoxes<R> {
+/// What one ray brings to every box test: its origin, reciprocal direction, near planes and
+/// widening.
+#[derive(Clone, Copy, Debug)]
+pub struct RayBoxes<R> {
     o: [R; 3],
     inv: [R; 3],
     /// Per axis, whether the near plane is the low one (direction not negative).
@@ -103,10 +105,11 @@ struct RayBoxes<R> {
 }
 
 impl<R: Real> RayBoxes<R> {
-    fn new(ray: &Ray<R>) -> Self {
+    /// The ray's terms.
+    pub fn new(ray: &Ray<R>) -> Self {
         // A zero component becomes a huge finite reciprocal: the slab test stays free of
         // 0 * inf, and a ray parallel to a slab is inside it or not by its origin, as it should.
-        let huge = R::of(if R::EPSILON.f64() < 1e-10 { 1e300 } else { 1e30 });
+        let huge = Self::huge();
         let rcp = |d: R| if d == R::ZERO { huge } else { R::ONE / d };
         let c = R::of(WIDEN_ULPS) * R::EPSILON;
         RayBoxes {
@@ -117,6 +120,38 @@ impl<R: Real> RayBoxes<R> {
             grow: R::ONE + c,
             slack: c * ray.o.max_abs(),
         }
+    }
+
+    /// The widening's terms `(1 - c, 1 + c, c |o|)`, which depend only on the origin (the SIMD
+    /// phase's clip of rays from the eye repeats them).
+    pub fn widening(&self) -> (R, R, R) {
+        (self.shrink, self.grow, self.slack)
+    }
+
+    /// What stands in for the reciprocal of a zero direction component.
+    pub fn huge() -> R {
+        R::of(if R::EPSILON.f64() < 1e-10 { 1e300 } else { 1e30 })
+    }
+
+    /// The widened interval `(near, far)` of the ray inside the box `lo..hi`: the same
+    /// arithmetic, operation for operation, as [`RayBoxes::test`]'s for one child, so that a box
+    /// holding another gets an interval holding the other's.
+    #[inline]
+    pub fn interval(&self, lo: [R; 3], hi: [R; 3]) -> (R, R) {
+        let (mut near, mut far) = (R::ZERO, R::ZERO);
+        for k in 0..3 {
+            let (np, fp) = if self.lo_near[k] { (lo[k], hi[k]) } else { (hi[k], lo[k]) };
+            let a = (np - self.o[k]) * self.inv[k];
+            let b = (fp - self.o[k]) * self.inv[k];
+            if k == 0 {
+                near = a;
+                far = b;
+            } else {
+                near = if a > near { a } else { near };
+                far = if b < far { b } else { far };
+            }
+        }
+        (near * self.shrink - self.slack, far * self.grow + self.slack)
     }
 
     /// The widened entry distance into each child's box, and a mask of the children whose
@@ -206,8 +241,13 @@ impl<R: Real> Wide<R> {
     /// `tmin..=best`, `best` being the distance to beat (with its object, for ties: on equal
     /// distances the lower index wins, as in scene order). Returns the improved best.
     #[inline]
-    pub fn nearest<H>(&self, ray: &Ray<R>, tmin: R, mut best: Option<(R, u32, H)>, mut hit: impl FnMut(u32) -> Option<(R, H)>) -> Option<(R, u32, H)> {
-        let rb = RayBoxes::new(ray);
+    pub fn nearest<H>(
+        &self,
+        rb: &RayBoxes<R>,
+        tmin: R,
+        mut best: Option<(R, u32, H)>,
+        mut hit: impl FnMut(u32) -> Option<(R, H)>,
+    ) -> Option<(R, u32, H)> {
         let mut stack = Stack::new();
         stack.push(Entry { near: tmin, link: 0, count: 0 });
         while let Some(e) = stack.pop() {
@@ -273,8 +313,7 @@ impl<R: Real> Wide<R> {
 
     /// Whether `hit(object)` holds for an object whose box the ray meets within `tmin..=tmax`.
     #[inline]
-    pub fn any(&self, ray: &Ray<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> bool {
-        let rb = RayBoxes::new(ray);
+    pub fn any(&self, rb: &RayBoxes<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> bool {
         let mut stack = Stack::new();
         stack.push(Entry { near: tmin, link: 0, count: 0 });
         while let Some(e) = stack.pop() {

@@ -22,8 +22,9 @@ pub(super) fn render<R: LaneReal>(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let tiles = Tiles::new(w, h, opts.tile);
     let t0 = Instant::now();
-    // Over the hierarchy's culled objects where the scene has one, else the whole image at once.
-    let simd = if tracer.scene.objects.bvh_info().is_some() {
+    // Tile by tile over the hierarchy's culled objects where that pays, else the whole image at
+    // once over every object.
+    let simd = if simd_phase::culls(&tracer.scene) {
         simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
     } else {
         simd_phase::primary(&tracer.scene, None, tiles.side)

@@ -145,8 +145,8 @@ pub fn render_with_progress(
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
     let threads = pool.current_num_threads();
-    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh } =
-        pool.install(|| match (opts.technique, opts.precision) {
+    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh } = pool
+        .install(|| match (opts.technique, opts.precision) {
             (Technique::Homogeneous, Precision::F32) => homogeneous::render::<f32>(scene, opts, progress),
             (Technique::Homogeneous, Precision::F64) => homogeneous::render::<f64>(scene, opts, progress),
             (Technique::Heterogeneous, Precision::F32) => heterogeneous::render::<f32>(scene, opts, progress),

@@ -17,16 +17,21 @@ pub(super) fn render<R: LaneReal>(
 ) -> Result<Rendered, String> {
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let terms = simd_phase::terms(&tracer.scene);
+    let culls = simd_phase::culls(&tracer.scene);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
         let mut count = RayCount::default();
         let r = view.rect;
         let t0 = Instant::now();
-        // Each tile's kernel over the objects its rays may hit (all of them without a hierarchy).
-        let mut cull = simd_phase::Cull::default();
-        let ids = simd_phase::primary_tile_culled(&tracer.scene, &terms, &mut cull, (r.x0, r.y0), (r.w, r.h))
-            .map_err(|e| format!("SIMD phase: {e}"))?;
+        // Each tile's kernel over the objects its rays may hit, where culling pays.
+        let ids = if culls {
+            let mut cull = simd_phase::Cull::default();
+            simd_phase::primary_tile_culled(&tracer.scene, &terms, &mut cull, (r.x0, r.y0), (r.w, r.h))
+        } else {
+            simd_phase::primary_tile(&tracer.scene, &terms, (r.x0, r.y0), (r.w, r.h))
+        }
+        .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();
         shade_from_ids(

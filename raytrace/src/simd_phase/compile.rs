@@ -4,6 +4,7 @@
 
 use super::LaneReal;
 use super::terms::*;
+use crate::aggregate::RayBoxes;
 use crate::geom::Prim;
 use crate::geom::bounds::bounding_box;
 use crate::geom::csg::Csg;
@@ -14,6 +15,10 @@ use crate::scene::Compiled;
 pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
     let eye = scene.eye;
     let mut t = Terms::default();
+    // The clip's terms for rays from the eye, from the aggregate's own arithmetic.
+    let rb = RayBoxes::new(&crate::geom::Ray { o: eye, d: scene.forward });
+    let (shrink, grow, slack) = rb.widening();
+    t.clip = ClipTerms { shrink, grow, slack, huge: RayBoxes::<R>::huge() };
     for (i, solid) in scene.objects.solids().iter().enumerate() {
         let id = i as i32;
         match solid.as_prim() {
@@ -54,6 +59,18 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
             _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {
                 let (first_leaf, first_op) = (t.leaves.len(), t.ops.len());
                 program(solid, eye, &mut t, first_leaf, 0);
+                t.solid_clips.push(match scene.objects.clip_box(i) {
+                    Some((lo, hi)) => BoundTerms {
+                        lo: R::v3(V3::new(lo[0], lo[1], lo[2]) - eye),
+                        hi: R::v3(V3::new(hi[0], hi[1], hi[2]) - eye),
+                        id,
+                    },
+                    None => BoundTerms {
+                        lo: R::v3(V3::splat(-R::INFINITY)),
+                        hi: R::v3(V3::splat(R::INFINITY)),
+                        id,
+                    },
+                });
                 t.solids.push(SolidTerms {
                     first_leaf,
                     end_leaf: t.leaves.len(),
@@ -72,7 +89,9 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
                     let pad = V3::splat(R::of(1e-4) * scale + R::of(1e-6));
                     BoundTerms { lo: R::v3(lo - pad - eye), hi: R::v3(hi + pad - eye), id }
                 }
-                None => BoundTerms { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id },
+                None => {
+                    BoundTerms { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id }
+                }
             }),
         }
     }

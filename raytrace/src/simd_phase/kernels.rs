@@ -242,7 +242,8 @@ macro_rules! phase_kernels {
                 /// distance, then by index, so the order of the lists does not matter.
                 pub fn nearest_object(
                     spheres: uni &[SphereTerms<$f>], planes: uni &[PlaneTerms<$f>], polygons: uni &[PolygonTerms<$f>],
-                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], leaves: uni &[LeafTerms<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[BoundTerms<$f>],
+                    shrink: uni $f, grow: uni $f, slack: uni $f, huge: uni $f, leaves: uni &[LeafTerms<$f>],
                     leaf_spheres: uni &[SphereTerms<$f>], leaf_planes: uni &[PlaneTerms<$f>], leaf_boxes: uni &[BoxTerms<$f>],
                     leaf_cylinders: uni &[CylinderTerms<$f>], leaf_cones: uni &[ConeTerms<$f>], ops: uni &[CsgOp],
                     bounds: uni &[BoundTerms<$f>], eye: uni $v, forward: uni $v,
@@ -288,10 +289,32 @@ macro_rules! phase_kernels {
                     let iy = 1.0 / d.y;
                     let iz = 1.0 / d.z;
                     let defer = false;
+                    // The clip boxes' reciprocal direction: `aggregate::RayBoxes`' (a zero component
+                    // becomes a huge finite value).
+                    let jx = select(d.x == 0.0, huge, 1.0 / d.x);
+                    let jy = select(d.y == 0.0, huge, 1.0 / d.y);
+                    let jz = select(d.z == 0.0, huge, 1.0 / d.z);
                     for k in 0..solids.len() {
                         // Boxes, placed primitives and CSG trees: every primitive's span, then the nearest
-                        // boundary beyond 0 (see `SolidTerms`).
+                        // boundary within the solid's clip box (see `SolidTerms`, `Aggregate::clip_box`).
                         let so = solids[k];
+                        let cb = solid_clips[k];
+                        // `RayBoxes::interval`, operation for operation.
+                        let ax = select(d.x >= 0.0, cb.lo.x * jx, cb.hi.x * jx);
+                        let bx = select(d.x >= 0.0, cb.hi.x * jx, cb.lo.x * jx);
+                        let ay = select(d.y >= 0.0, cb.lo.y * jy, cb.hi.y * jy);
+                        let by = select(d.y >= 0.0, cb.hi.y * jy, cb.lo.y * jy);
+                        let az = select(d.z >= 0.0, cb.lo.z * jz, cb.hi.z * jz);
+                        let bz = select(d.z >= 0.0, cb.hi.z * jz, cb.lo.z * jz);
+                        let cn = ax;
+                        cn = select(ay > cn, ay, cn);
+                        cn = select(az > cn, az, cn);
+                        let cf = bx;
+                        cf = select(by < cf, by, cf);
+                        cf = select(bz < cf, bz, cf);
+                        let cnear = cn * shrink - slack;
+                        let cfar = cf * grow + slack;
+                        let from = select(cnear > 0.0, cnear, 0.0 as $f);
                         let los = [0.0 as $f; MAX_LEAVES];
                         let his = [0.0 as $f; MAX_LEAVES];
                         let bad = false;
@@ -305,10 +328,10 @@ macro_rules! phase_kernels {
                         }
                         let t = far;
                         if so.single {
-                            // `csg::first_boundary` beyond 0.
+                            // `csg::first_boundary` beyond the clip box's entry.
                             let t0 = los[0];
                             let t1 = his[0];
-                            t = select(t0 > 0.0 && t0 < far, t0, select(t1 > 0.0 && t1 < far, t1, far));
+                            t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
                         } else if live {
                             // `csg::combine`'s sweep, pointwise: the tree's boundaries are some of its
                             // primitives', and one at distance v is where the tree's inside-ness just before
@@ -342,10 +365,10 @@ macro_rules! phase_kernels {
                                     }
                                 }
                                 let edge = after[0] != before[0];
-                                t = select(edge && v > 0.0 && v < t, v, t);
+                                t = select(edge && v > from && v < t, v, t);
                             }
                         }
-                        if !bad && t < far && (t < best || (t == best && so.id < id)) {
+                        if !bad && t < far && from <= cfar && t <= cfar && (t < best || (t == best && so.id < id)) {
                             best = t;
                             id = so.id;
                         }
@@ -417,6 +440,11 @@ macro_rules! phase_kernels {
                         &t.polygons,
                         &t.edges,
                         &t.solids,
+                        &t.solid_clips,
+                        t.clip.shrink,
+                        t.clip.grow,
+                        t.clip.slack,
+                        t.clip.huge,
                         &t.leaves,
                         &t.leaf_spheres,
                         &t.leaf_planes,

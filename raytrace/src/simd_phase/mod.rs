@@ -15,7 +15,8 @@
 //! rule), so every id they give is [`crate::trace::Tracer::primary`]'s; the tests check it pixel
 //! by pixel.
 //!
-//! **Culling by the hierarchy** (scenes with an [`crate::aggregate::Accel`] hierarchy): the
+//! **Culling by the hierarchy** (scenes with an [`crate::aggregate::Accel`] hierarchy and at least
+//! [`CULL_MIN_OBJECTS`] objects, the measured crossover): the
 //! kernels are exhaustive over the objects they are given, which is fastest for the paper's
 //! tens of objects and hopeless for thousands; so for a large scene the phase runs tile by tile
 //! ([`primary_culled`], [`primary_tile_culled`]), each tile's kernel over only the objects whose
@@ -133,6 +134,17 @@ pub fn primary_tile<R: LaneReal>(
     Ok(ids)
 }
 
+/// The fewest objects for which the SIMD phase culls by the hierarchy ([`culls`]): below, the
+/// exhaustive kernel over the whole image is faster (measured: 0.74 against 1.76 ms at 10
+/// spheres, 0.95 against 0.80 at 20, 384 x 384 on AVX2; docs/scaling/SCALING.md).
+pub const CULL_MIN_OBJECTS: usize = 20;
+
+/// Whether the SIMD phase culls this scene's objects by its hierarchy: it has one, and at least
+/// [`CULL_MIN_OBJECTS`] objects.
+pub fn culls<R: Real>(scene: &Compiled<R>) -> bool {
+    scene.objects.bvh_info().is_some() && scene.objects.len() >= CULL_MIN_OBJECTS
+}
+
 /// Side of the tiles [`primary_culled`] culls by: small enough that a tile's pyramid meets few
 /// objects, large enough that a tile fills the lanes many times over (BENCHMARKS.md, "The SIMD
 /// phase over the hierarchy").
@@ -171,7 +183,8 @@ impl<R: LaneReal> Cull<R> {
     }
 }
 
-/// [`primary_tile`] with the tile's objects culled first ([`Cull::terms`]).
+/// [`primary_tile`] with the tile's objects culled first ([`Cull::terms`]; callers cull where
+/// the scene [`culls`]).
 ///
 /// # Errors
 /// When the tile is empty.
@@ -191,7 +204,11 @@ pub fn primary_tile_culled<R: LaneReal>(
 ///
 /// # Errors
 /// When the image is too large for a space.
-pub fn primary_culled<R: LaneReal>(scene: &Compiled<R>, terms: &Terms<R>, tile: usize) -> Result<Primary, SpaceError> {
+pub fn primary_culled<R: LaneReal>(
+    scene: &Compiled<R>,
+    terms: &Terms<R>,
+    tile: usize,
+) -> Result<Primary, SpaceError> {
     let space = Space::new_2d(scene.width, scene.height)?;
     let cells = Tiles::new(scene.width, scene.height, CULL_SIDE);
     let parts: Vec<Multi<i32>> = (0..cells.count())
@@ -211,9 +228,8 @@ pub fn primary_culled<R: LaneReal>(scene: &Compiled<R>, terms: &Terms<R>, tile: 
         }
     }
     let tiles = Tiles::new(scene.width, scene.height, tile);
-    let live = (0..tiles.count())
-        .map(|i| tiles.rect(i).pixels().any(|(x, y)| all[y * w + x] != -1))
-        .collect();
+    let live =
+        (0..tiles.count()).map(|i| tiles.rect(i).pixels().any(|(x, y)| all[y * w + x] != -1)).collect();
     let ids = Multi::from_slice(&space, &all).expect("the ids have the image's size");
     Ok(Primary { ids, live, tiles: (tiles.across(), tiles.down()) })
 }

@@ -194,6 +194,20 @@ pub struct BoundTerms<R: LaneReal> {
     pub id: i32,
 }
 
+/// What the kernels clip solids' hits with, as `aggregate::RayBoxes` computes it for rays from
+/// the eye: the widening's factors and slack, and the stand-in for the reciprocal of zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ClipTerms<R: LaneReal> {
+    /// `1 - c`.
+    pub shrink: R,
+    /// `1 + c`.
+    pub grow: R,
+    /// `c` times the eye's largest coordinate magnitude.
+    pub slack: R,
+    /// The reciprocal of a zero direction component.
+    pub huge: R,
+}
+
 /// A scene's objects as the kernels read them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Terms<R: LaneReal> {
@@ -207,6 +221,11 @@ pub struct Terms<R: LaneReal> {
     pub edges: Vec<EdgeTerms<R>>,
     /// Boxes, placed primitives and CSG trees.
     pub solids: Vec<SolidTerms>,
+    /// Per solid (in step with `solids`), its clip box relative to the eye (infinite when the
+    /// solid is unbounded).
+    pub solid_clips: Vec<BoundTerms<R>>,
+    /// The clip's per-frame terms.
+    pub clip: ClipTerms<R>,
     /// The solids' primitives.
     pub leaves: Vec<LeafTerms<R>>,
     /// Spheres among the solids' primitives (the eye in their frames).
@@ -244,14 +263,27 @@ impl<R: LaneReal> Terms<R> {
             || out.ops.len() != self.ops.len()
             || out.planes.len() != self.planes.len()
         {
-            *out = Terms { spheres: Vec::new(), polygons: Vec::new(), solids: Vec::new(), bounds: Vec::new(), ..self.clone() };
+            *out = Terms {
+                spheres: Vec::new(),
+                polygons: Vec::new(),
+                solids: Vec::new(),
+                solid_clips: Vec::new(),
+                bounds: Vec::new(),
+                ..self.clone()
+            };
         }
         out.spheres.clear();
         out.spheres.extend(self.spheres.iter().filter(|s| k(s.id)));
         out.polygons.clear();
         out.polygons.extend(self.polygons.iter().filter(|s| k(s.id)));
         out.solids.clear();
-        out.solids.extend(self.solids.iter().filter(|s| k(s.id)));
+        out.solid_clips.clear();
+        for (s, c) in self.solids.iter().zip(&self.solid_clips) {
+            if k(s.id) {
+                out.solids.push(*s);
+                out.solid_clips.push(*c);
+            }
+        }
         out.bounds.clear();
         out.bounds.extend(self.bounds.iter().filter(|s| k(s.id)));
     }

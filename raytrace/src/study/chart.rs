@@ -209,7 +209,7 @@ fn panel<DB: DrawingBackend>(
 }
 
 /// A scatter chart on log axes: groups of points (one colour each) and a Pareto front drawn
-/// through its points. Zero values are drawn at the bottom of the axis (a log axis has no zero).
+/// through its points (none when empty). Zero values are drawn at the bottom of the axis (a log axis has no zero).
 #[derive(Clone, Debug)]
 pub struct Scatter {
     /// Title.
@@ -275,12 +275,14 @@ impl Scatter {
             .map_err(err)?;
         let front: Vec<(f64, f64)> = self.front.iter().map(|&p| clamp(p)).collect();
         let grey = ShapeStyle { color: RGBColor(120, 120, 120).to_rgba(), filled: false, stroke_width: 2 };
-        chart
-            .draw_series(DashedLineSeries::new(front.clone(), 8, 5, grey))
-            .map_err(err)?
-            .label("Pareto front")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
-        chart.draw_series(front.iter().map(|&p| Circle::new(p, 9, grey))).map_err(err)?;
+        if !front.is_empty() {
+            chart
+                .draw_series(DashedLineSeries::new(front.clone(), 8, 5, grey))
+                .map_err(err)?
+                .label("Pareto front")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+            chart.draw_series(front.iter().map(|&p| Circle::new(p, 9, grey))).map_err(err)?;
+        }
         for (i, (name, pts)) in self.groups.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
             let pts: Vec<(f64, f64)> = pts.iter().map(|&p| clamp(p)).collect();

@@ -1,10 +1,12 @@
 //! Studies of the tracer: the paper's experiments reproduced ([`experiment`]), speed against
-//! error ([`accuracy`]), and their charts (`chart`, with the `charts` feature).
+//! error ([`accuracy`]), time against the object count ([`scaling`]), and their charts (`chart`,
+//! with the `charts` feature).
 
 pub mod accuracy;
 #[cfg(feature = "charts")]
 pub mod chart;
 pub mod experiment;
+pub mod scaling;
 
 /// The median of some values (the mean of the middle two for an even count).
 pub fn median(xs: &[f64]) -> f64 {
