@@ -496,8 +496,8 @@ fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
 fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let parse = match ext.as_str() {
-        "csg" => raytrace::io::scene_lang::parse,
-        "nff" => raytrace::io::nff::parse,
+        "csg" => |s: &str| raytrace::io::scene_lang::parse(s).map(|scene| (scene, Vec::new())),
+        "nff" => raytrace::io::nff::parse_with_warnings,
         _ => {
             return Err(format!(
                 "{}: unknown scene extension {ext:?}; expected .csg or .nff",
@@ -506,8 +506,12 @@ fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
         }
     };
     let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse(&src)
-        .map_err(|errs| errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n"))
+    let (scene, warnings) = parse(&src)
+        .map_err(|errs| errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n"))?;
+    for w in warnings {
+        eprintln!("{}:{}:{}: warning: {}", path.display(), w.line, w.col, w.message);
+    }
+    Ok(scene)
 }
 
 /// `dir/name.png` -> `dir/name-<tag>.png`.

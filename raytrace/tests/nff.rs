@@ -63,10 +63,6 @@ fn bad_nff_gives_located_errors() {
         ("f 1 1 1 1 0 0 0 1\ns 0 0 nan 1", &["3:7: expected a finite number for the centre, found 'nan'"]),
         ("f 1 1 1 1 0 0 0 1\nq 1 2 3", &["3:1: unknown keyword 'q'"]),
         ("f 1 1 1 1 0 0 0 1\np 3 0 0 0 1 1 1", &["3:16: expected a number for a vertex, found end of file"]),
-        (
-            "f 1 1 1 1 0 0 0 1\np 3 0 0 0 1 1 1 2 2 2",
-            &["3:1: expected a polygon whose vertices are not all in a line"],
-        ),
     ];
     for (body, want) in cases {
         let errs = parse(&format!("{head}{body}")).expect_err(body);
@@ -78,4 +74,29 @@ fn bad_nff_gives_located_errors() {
         }
     }
     assert!(parse("f 1 1 1 1 0 0 0 1").unwrap_err()[0].message.contains("no viewpoint"));
+}
+
+/// Polygons of zero area (collinear vertices; one point repeated, as the SPD teapot's poles are)
+/// are skipped, not refused: one warning counts them and points at the first.
+#[test]
+fn degenerate_polygons_are_skipped_with_one_warning() {
+    let head = "v from 0 0 5 at 0 0 0 up 0 1 0 angle 40 hither 1 resolution 10 10\nf 1 1 1 1 0 0 0 1\n";
+    let cases: &[(&str, usize, Option<&str>)] = &[
+        ("p 3 0 0 0 1 1 1 2 2 2", 0, Some("3:1: skipped 1 degenerate polygon ")),
+        (
+            "p 3 0 0 0 1 0 0 0 1 0\n  pp 3 1 1 1 0 0 1 1 1 1 0 0 1 1 1 1 0 0 1\np 4 0 0 0 1 0 0 2 0 0 3 0 0",
+            1,
+            Some("4:3: skipped 2 degenerate polygons "),
+        ),
+        ("p 3 0 0 0 1 0 0 0 1 0", 1, None),
+    ];
+    for &(body, objects, want) in cases {
+        let (scene, warnings) = raytrace::io::nff::parse_with_warnings(&format!("{head}{body}")).expect(body);
+        assert_eq!(scene.objects.len(), objects, "{body}");
+        let got: Vec<String> = warnings.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
+        match want {
+            Some(w) => assert!(got.len() == 1 && got[0].starts_with(w), "{body}: {got:?}"),
+            None => assert!(got.is_empty(), "{body}: {got:?}"),
+        }
+    }
 }

@@ -20,7 +20,7 @@ pub const PAD_ULPS: f64 = 64.0;
 pub const WIDEN_ULPS: f64 = 64.0;
 /// Slots of a traversal stack kept in the stack frame; deeper entries spill to the heap (only
 /// for trees far deeper than a balanced tree of the object count).
-const INLINE_STACK: usize = 96;
+const INLINE_STACK: usize = 40;
 
 /// The padded box of an object in precision `R`: `b` is its exact (f64) box and `scale` the
 /// magnitude of its parameters.

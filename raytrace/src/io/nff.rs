@@ -11,6 +11,10 @@
 //!   mirror reflection, as in the SPD renderers.
 //! - `s`: sphere; `c`: cylinder or (truncated) cone, rendered capped (as a solid); `p`: polygon;
 //!   `pp`: polygon patch, rendered flat (its vertex normals are read and not used).
+//! - A polygon whose vertices are all in one line (or all one point: zero area, as the SPD
+//!   generators emit at a patch's pole) is skipped, and [`parse_with_warnings`] reports one
+//!   warning that counts them and points at the first; real data has them and renderers skip
+//!   them.
 
 use crate::geom::Prim;
 use crate::geom::csg::Csg;
@@ -144,12 +148,22 @@ fn cone_between(b: V3<f64>, rb: f64, a: V3<f64>, ra: f64) -> Option<Csg<f64>> {
     Some(Csg::Intersection(Box::new(cone), Box::new(slab)))
 }
 
-/// Parses an NFF scene.
+/// Parses an NFF scene (dropping [`parse_with_warnings`]' warnings).
 ///
 /// # Errors
 /// Every problem found, with line and column, in file order.
 pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
+    parse_with_warnings(src).map(|(scene, _)| scene)
+}
+
+/// Parses an NFF scene, with what was read but left out: at most one warning, for the polygons
+/// skipped as degenerate (their count, at the first one's position).
+///
+/// # Errors
+/// Every problem found, with line and column, in file order.
+pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Diagnostic>> {
     let mut r = Reader::new(src);
+    let mut degenerate: (usize, Option<(usize, usize)>) = (0, None);
     let mut camera: Option<Camera> = None;
     let mut lights: Vec<(Light, bool)> = Vec::new();
     let mut background = V3::splat(0.0);
@@ -272,11 +286,10 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                                 }
                             }
                             let Some(normal) = newell_normal(&verts) else {
-                                let end = r.pos;
-                                r.pos = start;
-                                r.err("expected a polygon whose vertices are not all in a line".into());
-                                r.pos = end;
-                                return None;
+                                // Zero area: nothing to hit. Counted, reported once, skipped.
+                                let at = (r.toks[start].line, r.toks[start].col);
+                                degenerate = (degenerate.0 + 1, degenerate.1.or(Some(at)));
+                                return Some(());
                             };
                             Csg::Polygon { verts, n: normal }
                         }
@@ -328,7 +341,18 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
         r.errs.extend(more);
     }
     if r.errs.is_empty() {
-        Ok(scene)
+        let warnings = match degenerate {
+            (n, Some((line, col))) => vec![Diagnostic {
+                line,
+                col,
+                message: format!(
+                    "skipped {n} degenerate polygon{} (vertices all in a line: zero area), the first here",
+                    if n == 1 { "" } else { "s" }
+                ),
+            }],
+            _ => Vec::new(),
+        };
+        Ok((scene, warnings))
     } else {
         r.errs.sort_by_key(|d| (d.line, d.col));
         Err(r.errs)
