@@ -177,7 +177,10 @@ fn povray(dir: &Path, scene: &Scene, threads: usize) -> Result<f64, String> {
         .output()
         .map_err(|e| format!("povray: {e} (apt-get install povray)"))?;
     let text = String::from_utf8_lossy(&out.stderr);
-    let line = text.lines().find(|l| l.contains("Trace Time")).ok_or_else(|| format!("no Trace Time in:\n{text}"))?;
+    let line = text
+        .lines()
+        .find(|l| l.contains("Trace Time"))
+        .ok_or_else(|| format!("no Trace Time in:\n{text}"))?;
     let secs = line.rsplit('(').next().and_then(|r| r.split_whitespace().next()).and_then(|v| v.parse().ok());
     secs.ok_or_else(|| format!("unreadable: {line}"))
 }
@@ -191,7 +194,10 @@ fn main() {
     println!("lanes: {info}; {threads} threads\n");
     let cases: Vec<(String, Scene)> = if bench {
         vec![
-            ("random spheres (the paper's), 50, 384 x 384".into(), raytrace::scene::random::spheres(50, 0.5, 384, 1).unwrap().0),
+            (
+                "random spheres (the paper's), 50, 384 x 384".into(),
+                raytrace::scene::random::spheres(50, 0.5, 384, 1).unwrap().0,
+            ),
             ("SPD balls 3: 820 spheres, 512 x 512".into(), balls(3, 512)),
             ("SPD balls 4: 7381 spheres, 512 x 512".into(), balls(4, 512)),
         ]
@@ -203,7 +209,9 @@ fn main() {
     match embree_harness(&dir) {
         Err(e) => println!("Embree: skipped: {e}\n"),
         Ok(exe) => {
-            println!("| primary rays, nearest sphere | ours: SIMD phase (ms) | Embree packet16 (ms) | Embree single rays (ms) | Embree build (ms) | ours / packet16 | hits (ours, Embree) |");
+            println!(
+                "| primary rays, nearest sphere | ours: SIMD phase (ms) | Embree packet16 (ms) | Embree single rays (ms) | Embree build (ms) | ours / packet16 | hits (ours, Embree) |"
+            );
             println!("|---|---:|---:|---:|---:|---:|---|");
             for (name, scene) in &cases {
                 let only = spheres_only(scene);
@@ -250,7 +258,9 @@ fn main() {
         println!("POV-Ray: skipped: povray is not installed (apt-get install povray)");
         return;
     }
-    println!("| whole Whitted render (depth 5, threshold 1e-3) | ours: heterogeneous (ms) | ours: homogeneous (ms) | POV-Ray trace time (ms) | POV-Ray / ours (heterogeneous) |");
+    println!(
+        "| whole Whitted render (depth 5, threshold 1e-3) | ours: heterogeneous (ms) | ours: homogeneous (ms) | POV-Ray trace time (ms) | POV-Ray / ours (heterogeneous) |"
+    );
     println!("|---|---:|---:|---:|---:|");
     for (name, scene) in cases.iter().filter(|(n, _)| !n.starts_with("random")) {
         let (mut het, mut hom, mut pr) = (Vec::new(), Vec::new(), Vec::new());

@@ -506,8 +506,9 @@ fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
         }
     };
     let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (scene, warnings) = parse(&src)
-        .map_err(|errs| errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n"))?;
+    let (scene, warnings) = parse(&src).map_err(|errs| {
+        errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n")
+    })?;
     for w in warnings {
         eprintln!("{}:{}:{}: warning: {}", path.display(), w.line, w.col, w.message);
     }

@@ -59,6 +59,42 @@ struct Mat<R> {
     ior: R,
 }
 
+/// A polygon's vertex normals, for shading: its vertices and normals in `R`, and the two axes
+/// its plane is projected on.
+#[derive(Clone, Debug)]
+struct Smooth<R> {
+    verts: Vec<V3<R>>,
+    normals: Vec<V3<R>>,
+    axes: (usize, usize),
+}
+
+impl<R: Real> Smooth<R> {
+    /// The normal at `p` on the polygon: barycentric interpolation in the fan triangle
+    /// `(v0, vi, vi+1)` that holds `p` (the last one when rounding puts `p` just outside all).
+    fn at(&self, p: V3<R>) -> V3<R> {
+        let (a, b) = self.axes;
+        let q = |v: V3<R>| (v.get(a), v.get(b));
+        let (px, py) = q(p);
+        let (x0, y0) = q(self.verts[0]);
+        let mut out = self.normals[0];
+        for i in 1..self.verts.len() - 1 {
+            let ((x1, y1), (x2, y2)) = (q(self.verts[i]), q(self.verts[i + 1]));
+            let det = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+            if det == R::ZERO {
+                continue;
+            }
+            let u = ((px - x0) * (y2 - y0) - (x2 - x0) * (py - y0)) / det;
+            let v = ((x1 - x0) * (py - y0) - (px - x0) * (y1 - y0)) / det;
+            out = self.normals[0] * (R::ONE - u - v) + self.normals[i] * u + self.normals[i + 1] * v;
+            if u >= R::ZERO && v >= R::ZERO && u + v <= R::ONE {
+                break;
+            }
+        }
+        let len = out.length();
+        if len > R::ZERO && len.is_finite() { out * (R::ONE / len) } else { self.normals[0] }
+    }
+}
+
 /// The scene ready to trace in precision `R`.
 #[derive(Clone, Debug)]
 pub struct Tracer<R> {
@@ -66,6 +102,8 @@ pub struct Tracer<R> {
     pub scene: Compiled<R>,
     mats: Vec<Mat<R>>,
     obj_mat: Vec<usize>,
+    /// Per object, its vertex normals when it has them.
+    smooth: Vec<Option<Smooth<R>>>,
     lights: Vec<(V3<R>, V3<R>)>,
     ambient: V3<R>,
     background: V3<R>,
@@ -97,6 +135,18 @@ impl<R: Real> Tracer<R> {
                 })
                 .collect(),
             obj_mat: scene.objects.iter().map(|o| o.material).collect(),
+            smooth: scene
+                .objects
+                .iter()
+                .map(|o| match &o.solid {
+                    crate::geom::csg::Csg::Polygon { verts, n } if !o.normals.is_empty() => Some(Smooth {
+                        verts: verts.iter().map(|v| v.cast()).collect(),
+                        normals: o.normals.iter().map(|v| v.cast()).collect(),
+                        axes: crate::geom::polygon::projection_axes(*n),
+                    }),
+                    _ => None,
+                })
+                .collect(),
             lights: scene.lights.iter().map(|l| (v(l.pos), v(l.colour))).collect(),
             ambient: v(scene.ambient),
             background: v(scene.background),
@@ -140,6 +190,16 @@ impl<R: Real> Tracer<R> {
         // quadratic formula (the cone) can report a root within rounding error of their own
         // surface for rays that leave it at a grazing angle.
         let tmin = err;
+        // The shading normal: the flat one, or a patch's interpolated vertex normals turned to
+        // the side the ray comes from (offsets keep the flat one, `ng`).
+        let ng = nf;
+        let nf = match &self.smooth[hit.object] {
+            Some(s) => {
+                let ns = s.at(p);
+                if ns.dot(nf) < R::ZERO { -ns } else { ns }
+            }
+            None => nf,
+        };
         let mut c = self.ambient.mul_elem(m.colour) * m.diffuse.max(R::of(0.2));
         for &(lp, lc) in &self.lights {
             let to_l = lp - above;
@@ -178,7 +238,7 @@ impl<R: Real> Tracer<R> {
                 kr += m.transmission;
             } else if weight * m.transmission >= threshold {
                 let dir = (ray.d * eta + nf * (eta * cosi - k.sqrt())).normalize();
-                let below = offset_origin(p, -nf, err);
+                let below = offset_origin(p, -ng, err);
                 c += self.trace(&Ray { o: below, d: dir }, tmin, depth + 1, weight * m.transmission, count)
                     * m.transmission;
             }
@@ -202,5 +262,37 @@ impl<R: Real> Tracer<R> {
             Some(h) => self.shade(ray, &h, depth, weight, count),
             None => self.background,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Interpolated normals: each vertex's own at the vertex, the barycentric mix (renormalised)
+    /// inside, and in a quad the fan triangle that holds the point.
+    #[test]
+    fn vertex_normals_interpolate_over_the_fan() {
+        let n = |x: f64, y: f64, z: f64| V3::<f64>::new(x, y, z).normalize();
+        let quad = Smooth {
+            verts: vec![
+                V3::new(0.0, 0.0, 0.0),
+                V3::new(2.0, 0.0, 0.0),
+                V3::new(2.0, 2.0, 0.0),
+                V3::new(0.0, 2.0, 0.0),
+            ],
+            normals: vec![n(0.0, 0.0, 1.0), n(1.0, 0.0, 1.0), n(1.0, 1.0, 1.0), n(0.0, 1.0, 1.0)],
+            axes: (0, 1),
+        };
+        for (i, v) in quad.verts.iter().enumerate() {
+            let got = quad.at(*v);
+            assert!((got - quad.normals[i]).length() < 1e-15, "vertex {i}: {got:?}");
+        }
+        // (1, 0.5) is in the first fan triangle (v0, v1, v2), weights (0.5, 0.25, 0.25).
+        let want = (quad.normals[0] * 0.5 + quad.normals[1] * 0.25 + quad.normals[2] * 0.25).normalize();
+        assert!((quad.at(V3::new(1.0, 0.5, 0.0)) - want).length() < 1e-15);
+        // (0.5, 1.5) is in the second one (v0, v2, v3): weights (0.25, 0.25, 0.5).
+        let want = (quad.normals[0] * 0.25 + quad.normals[2] * 0.25 + quad.normals[3] * 0.5).normalize();
+        assert!((quad.at(V3::new(0.5, 1.5, 0.0)) - want).length() < 1e-15);
     }
 }

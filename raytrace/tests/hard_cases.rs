@@ -334,7 +334,7 @@ fn total_internal_reflection_has_no_nan() {
         ambient: V3::splat(0.1),
         background: V3::splat(0.2),
         materials: vec![glass],
-        objects: vec![Object { solid: Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), material: 0 }],
+        objects: vec![Object::new(Csg::Prim(Prim::Sphere { c: V3::of([0.0; 3]), r: 1.0 }), 0)],
     };
     let tr = Tracer::<f32>::new(&scene, Limits { max_depth: 8, threshold: 0.0 });
     let mut mirror_scene = scene.clone();

@@ -93,10 +93,71 @@ fn degenerate_polygons_are_skipped_with_one_warning() {
     for &(body, objects, want) in cases {
         let (scene, warnings) = raytrace::io::nff::parse_with_warnings(&format!("{head}{body}")).expect(body);
         assert_eq!(scene.objects.len(), objects, "{body}");
-        let got: Vec<String> = warnings.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
+        let got: Vec<String> =
+            warnings.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
         match want {
             Some(w) => assert!(got.len() == 1 && got[0].starts_with(w), "{body}: {got:?}"),
             None => assert!(got.is_empty(), "{body}: {got:?}"),
         }
     }
+}
+
+/// `pp` patches are shaded with their vertex normals interpolated: normals equal to the flat one
+/// give the flat polygon's image (within an ulp's worth of colour: the interpolated normal is
+/// renormalised), tilted ones change the shading but no object id, and the SIMD techniques still
+/// give the homogeneous image bit for bit.
+#[test]
+fn polygon_patches_are_shaded_with_interpolated_normals() {
+    use raytrace::render::{Options, Technique, render};
+    let head = "v from 0 0 5 at 0 0 0 up 0 1 0 angle 40 hither 1 resolution 48 48\nl 2 3 6\nf 0.8 0.6 0.4 0.9 0.2 10 0 1\n";
+    let tri = |n: [[f64; 3]; 3]| {
+        let v = [[-1.5, -1.0, 0.0], [1.5, -1.2, 0.0], [0.0, 1.4, 0.0]];
+        let mut s = format!("{head}pp 3\n");
+        for i in 0..3 {
+            s += &format!("{} {} {} {} {} {}\n", v[i][0], v[i][1], v[i][2], n[i][0], n[i][1], n[i][2]);
+        }
+        s
+    };
+    let flat = parse(
+        &tri([[0.0, 0.0, 1.0]; 3])
+            .replace("pp 3", "p 3")
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split_whitespace().collect();
+                if f.len() == 6 && f[0].parse::<f64>().is_ok() { f[..3].join(" ") } else { l.to_string() }
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
+    .unwrap();
+    let same = parse(&tri([[0.0, 0.0, 1.0]; 3])).unwrap();
+    let tilted = parse(&tri([[0.6, 0.0, 0.8], [-0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])).unwrap();
+    assert_eq!(tilted.objects[0].normals.len(), 3);
+    let frame = |s: &raytrace::scene::Scene, technique| {
+        render(s, &Options { technique, ..Options::default() }).unwrap().0
+    };
+    let (f, s, t) = (
+        frame(&flat, Technique::Homogeneous),
+        frame(&same, Technique::Homogeneous),
+        frame(&tilted, Technique::Homogeneous),
+    );
+    assert_eq!(f.ids, s.ids);
+    assert_eq!(f.ids, t.ids, "vertex normals change no id");
+    let diff = |a: &raytrace::render::Frame, b: &raytrace::render::Frame| {
+        a.rgb
+            .iter()
+            .zip(&b.rgb)
+            .map(|(x, y)| (0..3).map(|k| (x[k] - y[k]).abs()).fold(0.0f32, f32::max))
+            .fold(0.0f32, f32::max)
+    };
+    assert!(diff(&f, &s) <= 1e-6, "equal normals shade as flat: {}", diff(&f, &s));
+    assert!(diff(&f, &t) > 0.05, "tilted normals change the shading: {}", diff(&f, &t));
+    for technique in [Technique::Heterogeneous, Technique::TiledSimd] {
+        let x = frame(&tilted, technique);
+        assert_eq!(x.ids, t.ids);
+        assert!(x.rgb == t.rgb, "{technique}");
+    }
+    // Written back as NFF, the patch keeps its normals.
+    let again = parse(&raytrace::io::nff::write(&tilted).unwrap()).unwrap();
+    assert_eq!(again.objects[0].normals, tilted.objects[0].normals);
 }

@@ -10,7 +10,8 @@
 //! - `f r g b Kd Ks Shine T ior`: the material of the primitives that follow; `Ks` is also the
 //!   mirror reflection, as in the SPD renderers.
 //! - `s`: sphere; `c`: cylinder or (truncated) cone, rendered capped (as a solid); `p`: polygon;
-//!   `pp`: polygon patch, rendered flat (its vertex normals are read and not used).
+//!   `pp`: polygon patch, its vertex normals interpolated over it for shading (the hit, the
+//!   object id and the secondary rays' offsets keep the flat normal).
 //! - A polygon whose vertices are all in one line (or all one point: zero area, as the SPD
 //!   generators emit at a patch's pole) is skipped, and [`parse_with_warnings`] reports one
 //!   warning that counts them and points at the first; real data has them and renderers skip
@@ -243,6 +244,7 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                     });
                 }
                 "s" | "c" | "p" | "pp" => {
+                    let mut normals = Vec::new();
                     let solid = match kw {
                         "s" => {
                             let c = r.vec3("the centre")?;
@@ -282,7 +284,16 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                             for _ in 0..n {
                                 verts.push(r.vec3("a vertex")?);
                                 if kw == "pp" {
-                                    r.vec3("a vertex normal")?;
+                                    let at = r.pos;
+                                    let nv = r.vec3("a vertex normal")?;
+                                    if !(nv.length() > 0.0) {
+                                        let end = r.pos;
+                                        r.pos = at;
+                                        r.err("expected a vertex normal of non-zero length".into());
+                                        r.pos = end;
+                                        return None;
+                                    }
+                                    normals.push(nv.normalize());
                                 }
                             }
                             let Some(normal) = newell_normal(&verts) else {
@@ -300,7 +311,7 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                         r.pos = start + 1;
                         return None;
                     }
-                    objects.push(Object { solid, material: materials.len() - 1 });
+                    objects.push(Object { solid, material: materials.len() - 1, normals });
                 }
                 other => {
                     r.pos = start;
@@ -412,6 +423,12 @@ pub fn write(scene: &Scene) -> Result<String, String> {
         match &o.solid {
             Csg::Prim(Prim::Sphere { c, r }) => {
                 let _ = writeln!(s, "s {} {} {} {}", c.x, c.y, c.z, r);
+            }
+            Csg::Polygon { verts, .. } if !o.normals.is_empty() => {
+                let _ = writeln!(s, "pp {}", verts.len());
+                for (p, n) in verts.iter().zip(&o.normals) {
+                    let _ = writeln!(s, "{} {} {} {} {} {}", p.x, p.y, p.z, n.x, n.y, n.z);
+                }
             }
             Csg::Polygon { verts, .. } => {
                 let _ = writeln!(s, "p {}", verts.len());

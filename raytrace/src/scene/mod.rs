@@ -70,6 +70,17 @@ pub struct Object {
     pub solid: Csg<f64>,
     /// Index into [`Scene::materials`].
     pub material: usize,
+    /// Shading normals at a polygon's vertices, in order (NFF's `pp` patches), interpolated over
+    /// it for shading only (hits, ids and ray offsets keep the flat normal); empty for flat
+    /// shading and for every other solid.
+    pub normals: Vec<V3<f64>>,
+}
+
+impl Object {
+    /// A flat-shaded object.
+    pub fn new(solid: Csg<f64>, material: usize) -> Object {
+        Object { solid, material, normals: Vec::new() }
+    }
 }
 
 /// A whole scene.
@@ -129,6 +140,16 @@ impl Scene {
         for (i, o) in self.objects.iter().enumerate() {
             if o.material >= self.materials.len() {
                 errs.push(format!("object {i} names material {} of {}", o.material, self.materials.len()));
+            }
+            if !o.normals.is_empty() {
+                let fits = matches!(&o.solid, Csg::Polygon { verts, .. } if verts.len() == o.normals.len());
+                if !fits {
+                    errs.push(format!(
+                        "object {i} has vertex normals but is not a polygon with one per vertex"
+                    ));
+                } else if !o.normals.iter().all(|n| n.length() > 0.0 && n.length().is_finite()) {
+                    errs.push(format!("object {i} has a vertex normal of zero or non-finite length"));
+                }
             }
         }
         errs

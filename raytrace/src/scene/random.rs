@@ -91,10 +91,7 @@ pub fn spheres(count: usize, target: f64, size: usize, seed: u64) -> Result<(Sce
         materials: materials.clone(),
         objects: base
             .iter()
-            .map(|&(c, r, m)| Object {
-                solid: Csg::Prim(Prim::Sphere { c: V3::of(c), r: r * k }),
-                material: m,
-            })
+            .map(|&(c, r, m)| Object::new(Csg::Prim(Prim::Sphere { c: V3::of(c), r: r * k }), m))
             .collect(),
     };
     // Occupancy grows with the radii: bisect on their common scale.

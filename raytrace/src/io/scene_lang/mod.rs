@@ -209,7 +209,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
                         ));
                     }
                     match mat_index.get(&name) {
-                        Some(&material) => objects.push(Object { solid: s, material }),
+                        Some(&material) => objects.push(Object::new(s, material)),
                         None => {
                             return Err(p.error_at(
                                 &nt,

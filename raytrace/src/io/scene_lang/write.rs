@@ -105,6 +105,10 @@ pub fn write(scene: &Scene) -> String {
         }
     }
     for o in &scene.objects {
+        if !o.normals.is_empty() {
+            // The language has no vertex normals: the polygon is written flat.
+            s.push_str("# (this polygon's vertex normals are not expressible here: drawn flat)\n");
+        }
         let _ = write!(s, "object {} {{ ", scene.materials[o.material].name);
         solid(&o.solid, &mut s);
         s.push_str(" }\n");
