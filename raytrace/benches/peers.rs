@@ -7,7 +7,10 @@
 //!   "Trace Time" (its parse and start-up excluded) against our whole render.
 //!
 //! Each peer is skipped with a message when it is missing. Rounds alternate ours and theirs;
-//! medians. Prints Markdown tables.
+//! medians. Prints Markdown tables; with Embree, also the SIMD phase against Embree's packets
+//! over random-sphere scenes of 10 to 100,000 spheres (384 x 384, the scaling report's scenes),
+//! as `peers_scaling.csv` and a log-log chart `peers_scaling.png` in `PEERS_OUT` (default: the
+//! bench's scratch directory).
 //!
 //! `cargo bench -p raytrace --bench peers` (about a minute with both peers). Under `cargo test`
 //! (no `--bench`) it runs one tiny case of each, to check the harness.
@@ -253,6 +256,14 @@ fn main() {
         }
     }
 
+    // The SIMD phase against Embree over the object count.
+    if bench && let Ok(exe) = embree_harness(&dir) {
+        let out = std::env::var("PEERS_OUT").map_or(dir.clone(), PathBuf::from);
+        if let Err(e) = scaling(&exe, &dir, &out, threads) {
+            println!("scaling against Embree failed: {e}");
+        }
+    }
+
     // Whole renders against POV-Ray.
     if Command::new("povray").arg("--version").output().is_err() {
         println!("POV-Ray: skipped: povray is not installed (apt-get install povray)");
@@ -280,4 +291,52 @@ fn main() {
         let (a, b, p) = (median(&het), median(&hom), median(&pr));
         println!("| {name} | {a:.1} | {b:.1} | {p:.1} | {:.1}x |", p / a);
     }
+}
+
+/// The SIMD phase and Embree's packets and single rays over 10 to 100,000 random spheres.
+fn scaling(exe: &Path, dir: &Path, out: &Path, threads: usize) -> Result<(), String> {
+    let counts = [10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000, 20_000, 50_000, 100_000];
+    let mut csv = String::from(
+        "spheres,ours_simd_ms,embree_packet16_ms,embree_single_ms,embree_build_ms,ours_hits,embree_hits\n",
+    );
+    let mut rows = Vec::new();
+    println!(
+        "| spheres (384 x 384) | ours: SIMD phase (ms) | Embree packet16 (ms) | Embree single (ms) | ours / packet16 |"
+    );
+    println!("|---:|---:|---:|---:|---:|");
+    for (i, &n) in counts.iter().enumerate() {
+        let (scene, _) = raytrace::scene::random::spheres(n, 0.5, 384, 1 + i as u64)?;
+        let c = Compiled::<f32>::new(&scene);
+        let mut ours = Vec::new();
+        let mut hits = 0;
+        for _ in 0..6 {
+            let (ms, h) = ours_simd(&c);
+            ours.push(ms);
+            hits = h;
+        }
+        let o = median(&ours[1..]);
+        let e = embree(exe, dir, &scene, 5, threads)?;
+        println!("| {n} | {o:.2} | {:.2} | {:.2} | {:.2}x |", e[1], e[2], o / e[1]);
+        let _ = writeln!(csv, "{n},{o:.4},{:.4},{:.4},{:.4},{hits},{}", e[1], e[2], e[0], e[3]);
+        rows.push((n as f64, o, e[1], e[2]));
+    }
+    std::fs::create_dir_all(out).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("peers_scaling.csv"), csv).map_err(|e| e.to_string())?;
+    let chart = raytrace::study::chart::Scatter {
+        title: "Primary rays against the object count: the SIMD phase and Embree 3, 384 x 384".into(),
+        x_label: "spheres".into(),
+        y_label: "time (ms, median)".into(),
+        groups: vec![
+            ("ours: SIMD phase".into(), rows.iter().map(|r| (r.0, r.1)).collect()),
+            ("Embree 3, 16-ray packets".into(), rows.iter().map(|r| (r.0, r.2)).collect()),
+            ("Embree 3, single rays".into(), rows.iter().map(|r| (r.0, r.3)).collect()),
+        ],
+        front: Vec::new(),
+    };
+    match chart.png() {
+        Ok(png) => std::fs::write(out.join("peers_scaling.png"), png).map_err(|e| e.to_string())?,
+        Err(e) => println!("no chart: {e}"),
+    }
+    println!("\nwrote {}", out.display());
+    Ok(())
 }

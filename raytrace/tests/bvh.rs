@@ -45,7 +45,7 @@ fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
         let c = centre + rng.point(size);
         let r = size * 0.02 * (1.0 + 4.0 * rng.next());
         let solid = match out.len() % 9 {
-            0 | 1 | 2 => sphere(c, r),
+            0..=2 => sphere(c, r),
             3 => {
                 let e = V3::new(rng.range(0.1, 1.0), rng.range(0.1, 1.0), rng.range(0.1, 1.0)) * r;
                 Csg::Prim(Prim::Cuboid { lo: c - e, hi: c + e })
@@ -174,7 +174,10 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
     (rays, hits)
 }
 
-fn scenes(seed: u64) -> Vec<(Vec<Csg<f64>>, Vec<V3<f64>>)> {
+/// A scene's solids and the eyes its rays start from.
+type Case = (Vec<Csg<f64>>, Vec<V3<f64>>);
+
+fn scenes(seed: u64) -> Vec<Case> {
     let mut rng = Rng(seed);
     let mut out = Vec::new();
     for (n, centre, size) in [

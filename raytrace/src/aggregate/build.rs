@@ -48,7 +48,7 @@ impl Bounds {
     /// Half the surface area (0 for an empty box).
     pub fn half_area(&self) -> f64 {
         let e = [self.hi[0] - self.lo[0], self.hi[1] - self.lo[1], self.hi[2] - self.lo[2]];
-        if e.iter().any(|&x| !(x >= 0.0)) {
+        if e.iter().any(|&x| x.is_nan() || x < 0.0) {
             return 0.0;
         }
         e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
@@ -151,7 +151,7 @@ fn binary(items: &mut [Item], offset: usize, depth: usize) -> Bin {
         })
         .unwrap_or(0);
     let extent = centroids.hi[axis] - centroids.lo[axis];
-    let mid = if !(extent > 0.0) || depth >= MEDIAN_DEPTH {
+    let mid = if extent.is_nan() || extent <= 0.0 || depth >= MEDIAN_DEPTH {
         // All centroids in one place, or deep enough that balance matters more than cost.
         if n <= MAX_LEAF {
             return leaf;

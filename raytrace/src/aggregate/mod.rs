@@ -167,7 +167,11 @@ impl<R: Real> Aggregate<R> {
             Some((lo, hi)) => {
                 let (near, far) = rb.interval(lo, hi);
                 let from = if near > tmin { near } else { tmin };
-                if !(from <= far) {
+                // No overlap (or a NaN interval): no hit.
+                if !matches!(
+                    from.partial_cmp(&far),
+                    Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+                ) {
                     return None;
                 }
                 solid.first_hit(ray, from).filter(|h| h.0 <= far)

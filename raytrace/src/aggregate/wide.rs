@@ -134,7 +134,7 @@ impl<R: Real> RayBoxes<R> {
     }
 
     /// The widened interval `(near, far)` of the ray inside the box `lo..hi`: the same
-    /// arithmetic, operation for operation, as [`RayBoxes::test`]'s for one child, so that a box
+    /// arithmetic, operation for operation, as the node test's for one child, so that a box
     /// holding another gets an interval holding the other's.
     #[inline]
     pub fn interval(&self, lo: [R; 3], hi: [R; 3]) -> (R, R) {
@@ -298,7 +298,8 @@ impl<R: Real> Wide<R> {
             for i in 0..WIDTH {
                 let lo = [node.lo[0][i], node.lo[1][i], node.lo[2][i]];
                 let hi = [node.hi[0][i], node.hi[1][i], node.hi[2][i]];
-                if !(lo[0] <= hi[0]) || !keep(lo, hi) {
+                // An empty slot's box is inside out.
+                if lo[0] > hi[0] || !keep(lo, hi) {
                     continue;
                 }
                 let (link, count) = (node.link[i], node.count[i]);

@@ -286,7 +286,7 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                                 if kw == "pp" {
                                     let at = r.pos;
                                     let nv = r.vec3("a vertex normal")?;
-                                    if !(nv.length() > 0.0) {
+                                    if nv.length().is_nan() || nv.length() <= 0.0 {
                                         let end = r.pos;
                                         r.pos = at;
                                         r.err("expected a vertex normal of non-zero length".into());
