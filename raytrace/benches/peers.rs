@@ -9,8 +9,8 @@
 //! Each peer is skipped with a message when it is missing. Rounds alternate ours and theirs;
 //! medians. Prints Markdown tables; with Embree, also the SIMD phase against Embree's packets
 //! over random-sphere scenes of 10 to 100,000 spheres (384 x 384, the scaling report's scenes),
-//! as `peers_scaling.csv` and a log-log chart `peers_scaling.png` in `PEERS_OUT` (default: the
-//! bench's scratch directory).
+//! as `peers_scaling.csv` and a log-log chart `peers_scaling.png` in `PEERS_OUT` (an absolute
+//! path: benches run in `raytrace/`; default: the bench's scratch directory).
 //!
 //! `cargo bench -p raytrace --bench peers` (about a minute with both peers). Under `cargo test`
 //! (no `--bench`) it runs one tiny case of each, to check the harness.

@@ -6,7 +6,8 @@
  * Input (text): "W H REPS THREADS", then the eye, forward, right and up vectors (3 floats each,
  * as raytrace's Compiled<f32> holds them), then "N" and N lines "x y z r".
  * Output: "build_ms P packet16_ms P single_ms P hits H" (medians over REPS after a warm-up; H
- * the pixels whose ray hits a sphere, the same count raytrace's search must find). */
+ * the pixels whose ray hits a sphere, the same count raytrace's search must find). The times
+ * include making each ray (as raytrace's SIMD phase's include its directions). */
 #include <embree3/rtcore.h>
 #include <math.h>
 #include <omp.h>
@@ -124,9 +125,10 @@ int main(int argc, char **argv) {
         return 2;
     }
     omp_set_num_threads(threads);
-    char config[64];
-    snprintf(config, sizeof config, "threads=%d", threads);
-    RTCDevice dev = rtcNewDevice(config);
+    /* Embree's own (TBB) threads only build; left at THREADS they spin beside the OpenMP threads
+     * that trace and slow them (measured: packets 6.6 ms against 4.8 at 10 spheres), so the
+     * device builds on one thread and the build is timed apart. */
+    RTCDevice dev = rtcNewDevice("threads=1");
     if (!dev) {
         fprintf(stderr, "embree_primary: no Embree device\n");
         return 1;
