@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use raytrace::aggregate::Accel;
-use raytrace::io::output::{depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
+use raytrace::io::output::{check_outputs, depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
 use raytrace::render::{Options, Technique, render_with_progress};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
@@ -182,6 +182,21 @@ struct RenderArgs {
     depth: Option<PathBuf>,
 }
 
+/// Set when an output of this run is standard output: the run's own messages then go to
+/// standard error, so that `-o -` (or `-o /dev/stdout`) pipes a clean PNG.
+static STDOUT_IS_OUTPUT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// `println!` for the run's messages: to standard error when standard output carries an output.
+macro_rules! say {
+    ($($t:tt)*) => {
+        if STDOUT_IS_OUTPUT.load(std::sync::atomic::Ordering::Relaxed) {
+            eprintln!($($t)*)
+        } else {
+            println!($($t)*)
+        }
+    };
+}
+
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("expected WxH, found {s:?}"))?;
     let p = |v: &str| v.trim().parse::<usize>().map_err(|e| format!("{v:?} in {s:?}: {e}"));
@@ -232,8 +247,40 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
         }
     };
+    // Every output this run will write, checked before any work. `-` is standard output.
+    let tagged = |p: &std::path::Path, t: Technique| {
+        // A special file (a FIFO, a device) is written as it is named, never suffixed.
+        let special = std::fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
+        if p == std::path::Path::new("-") {
+            PathBuf::from("/dev/stdout")
+        } else if a.technique == Tech::All && !special {
+            suffixed(p, t.name())
+        } else {
+            p.to_path_buf()
+        }
+    };
+    let mut outputs: Vec<(PathBuf, &str)> = Vec::new();
+    for &t in &techniques {
+        outputs.push((tagged(&a.output, t), "-o"));
+        for (p, what) in [(&a.stats, "--stats"), (&a.ids, "--ids"), (&a.depth, "--depth")] {
+            if let Some(p) = p {
+                outputs.push((tagged(p, t), what));
+            }
+        }
+    }
+    let outs: Vec<(&std::path::Path, &str)> = outputs.iter().map(|(p, w)| (p.as_path(), *w)).collect();
+    let inputs: Vec<&std::path::Path> = a.scene.iter().map(|p| p.as_path()).collect();
+    check_outputs(&outs, &inputs)?;
+    let stdout = std::fs::canonicalize("/dev/stdout").ok();
+    let to_stdout = |p: &std::path::Path| {
+        p == std::path::Path::new("/dev/stdout")
+            || (stdout.is_some() && std::fs::canonicalize(p).ok() == stdout)
+    };
+    if outs.iter().any(|(p, _)| to_stdout(p)) {
+        STDOUT_IS_OUTPUT.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
     let info = multic::isa();
-    println!("lanes: {info}");
+    say!("lanes: {info}");
     let mut times = Vec::new();
     for &technique in &techniques {
         let opts = Options {
@@ -251,25 +298,21 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
                 AccelArg::Bvh => Accel::Bvh,
             },
         };
-        let out =
-            if a.technique == Tech::All { suffixed(&a.output, technique.name()) } else { a.output.clone() };
-        let tag = |p: &Option<PathBuf>| {
-            p.as_ref()
-                .map(|p| if a.technique == Tech::All { suffixed(p, technique.name()) } else { p.clone() })
-        };
+        let out = tagged(&a.output, technique);
+        let tag = |p: &Option<PathBuf>| p.as_ref().map(|p| tagged(p, technique));
         let extra = Extra { stats: tag(&a.stats), ids: tag(&a.ids), depth: tag(&a.depth) };
         let ms = render_one(&scene, &opts, &out, &extra, &info)?;
         times.push((technique.name(), ms));
     }
     if times.len() > 1 {
-        println!(
+        say!(
             "\n| technique | total (ms) | primary (ms) | secondary (ms) | speed vs homogeneous | speed vs reference |"
         );
-        println!("|---|---:|---:|---:|---:|---:|");
+        say!("|---|---:|---:|---:|---:|---:|");
         let of = |name: &str| times.iter().find(|t| t.0 == name).map_or(f64::NAN, |t| t.1.0);
         let (homogeneous, reference) = (of("homogeneous"), of("reference"));
         for (name, (ms, p, s)) in &times {
-            println!(
+            say!(
                 "| {name} | {ms:.1} | {p:.1} | {s:.1} | {:.2}x | {:.2}x |",
                 homogeneous / ms,
                 reference / ms
@@ -564,7 +607,7 @@ fn render_one(
     if let Some(p) = &extra.depth {
         write_atomic(p, &depth_npy(&frame))?;
     }
-    println!(
+    say!(
         "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
         stats.technique,
         stats.precision,

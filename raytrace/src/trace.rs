@@ -19,6 +19,12 @@ pub struct Limits {
     pub threshold: f64,
 }
 
+impl Limits {
+    /// The deepest ray tree a render accepts (POV-Ray's `max_trace_level` stops at 256 too):
+    /// the recursion must fit a worker's stack.
+    pub const MAX_DEPTH: u32 = 256;
+}
+
 impl Default for Limits {
     fn default() -> Limits {
         Limits { max_depth: 5, threshold: 1e-3 }

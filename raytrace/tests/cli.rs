@@ -240,3 +240,85 @@ fn experiment_refuses_bad_arguments_before_work() {
         assert!(!d.join("out").exists(), "{args:?} created the output directory");
     }
 }
+
+/// Impossible limits and outputs that would clobber something are refused before any work, and
+/// nothing is written: a ray tree deeper than 256, more than 256 threads, one path named for two
+/// outputs, the input scene as an output, an output in a directory that does not exist.
+#[test]
+fn clobbering_or_impossible_runs_are_refused_before_work() {
+    let d = tmpdir("refused");
+    let scene = d.join("scene.csg");
+    std::fs::write(&scene, raytrace::io::DEFAULT_SCENE).unwrap();
+    let p = |name: &str| d.join(name).display().to_string();
+    let missing = d.join("no-such-dir").join("ids.npy").display().to_string();
+    let s = scene.display().to_string();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["--max-depth".into(), "257".into(), "-o".into(), p("a.png")], "maximum depth 257 is above 256"),
+        (
+            vec!["--threads".into(), "10000".into(), "-o".into(), p("a.png")],
+            "10000 worker threads is above 256",
+        ),
+        (vec!["-o".into(), p("x.png"), "--ids".into(), p("x.png")], "named for two outputs (-o and --ids)"),
+        (vec!["-o".into(), p("a.png"), "--stats".into(), s.clone()], "is the input scene"),
+        (vec!["-o".into(), p("a.png"), "--ids".into(), missing], "cannot write in"),
+    ];
+    for (args, expect) in cases {
+        let out = bin()
+            .args(["render", &s, "--technique", "homogeneous", "--size", "32x24"])
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(expect), "{args:?}: {err}");
+        let files: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(files, vec![std::ffi::OsString::from("scene.csg")], "{args:?} wrote something");
+        assert_eq!(std::fs::read_to_string(&scene).unwrap(), raytrace::io::DEFAULT_SCENE);
+    }
+}
+
+/// Special outputs: `-o -` pipes the PNG alone on standard output (the messages go to standard
+/// error); a symbolic link keeps being a link and the file it names gets the image; a ray tree
+/// 256 deep inside a mirror sphere (the deepest accepted: 192 pixels x 256 bounces) renders
+/// without exhausting the stack.
+#[test]
+fn outputs_to_pipes_links_and_deep_trees() {
+    let d = tmpdir("special");
+    let out =
+        bin().args(["render", "--technique", "homogeneous", "--size", "32x24", "-o", "-"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(&out.stdout[..8], b"\x89PNG\r\n\x1a\n", "standard output is the PNG alone");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("homogeneous (f32)"));
+    let real = d.join("real.png");
+    std::fs::write(&real, b"old").unwrap();
+    let link = d.join("link.png");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let out = bin()
+        .args(["render", "--technique", "homogeneous", "--size", "32x24", "-o"])
+        .arg(&link)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link was replaced");
+    assert_eq!(&std::fs::read(&real).unwrap()[..4], b"\x89PNG");
+    let mirror = d.join("mirror.csg");
+    std::fs::write(
+        &mirror,
+        "camera { eye 0 0 0 look_at 0 0 -1 up 0 1 0 fov 45 resolution 16 12 }\n\
+         light { position 0 0.5 0 colour 1 1 1 }\nmaterial m { colour 1 1 1 diffuse 0.1 reflection 1 }\n\
+         object m { sphere { centre 0 0 0 radius 1 } }\n",
+    )
+    .unwrap();
+    let out = bin()
+        .arg("render")
+        .arg(&mirror)
+        .args(["--technique", "reference", "--max-depth", "256", "--threshold", "0", "-o"])
+        .arg(d.join("deep.png"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains(" 49152 secondary"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}

@@ -7,11 +7,29 @@ use std::path::Path;
 
 use crate::render::{Frame, Stats};
 
-/// Writes `bytes` to `path` atomically (temporary file, then rename).
+/// Writes `bytes` to `path` atomically (temporary file, then rename). A symbolic link is
+/// followed (the file it names is replaced, the link kept), and an existing file that is not a
+/// regular one (a FIFO, `/dev/stdout`, `/dev/null`) is written to directly, never replaced.
 ///
 /// # Errors
 /// Any I/O error, with the path; the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    if let Ok(meta) = fs::metadata(path) {
+        if !meta.is_file() {
+            if meta.is_dir() {
+                return Err(format!("{}: is a directory", path.display()));
+            }
+            let mut f = fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            return f.write_all(bytes).map_err(|e| format!("{}: {e}", path.display()));
+        }
+        if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            let target = fs::canonicalize(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            return write_atomic(&target, bytes);
+        }
+    }
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
     let tmp = path.with_file_name(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     let result = (|| {
@@ -24,6 +42,58 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
         let _ = fs::remove_file(&tmp);
         format!("{}: {e}", path.display())
     })
+}
+
+/// Checks, before any work, that `outputs` (each with the option that names it) can be written
+/// and that none would overwrite another or one of `inputs`: distinct paths, none an input, each
+/// in an existing directory where a file can be created (a probe file is made and removed), or
+/// an existing special file (a FIFO, a device), which is written to directly.
+///
+/// # Errors
+/// The first problem, naming the path and the options.
+pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<(), String> {
+    // Paths compared as the files they would replace: the directory resolved, the name kept.
+    let resolve = |p: &Path| -> std::path::PathBuf {
+        if let Ok(c) = fs::canonicalize(p) {
+            return c;
+        }
+        let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        match (fs::canonicalize(dir), p.file_name()) {
+            (Ok(d), Some(n)) => d.join(n),
+            _ => p.to_path_buf(),
+        }
+    };
+    let special = |p: &Path| fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    let inputs: Vec<_> = inputs.iter().map(|p| resolve(p)).collect();
+    let mut seen: Vec<(std::path::PathBuf, &str)> = Vec::new();
+    for &(p, what) in outputs {
+        let r = resolve(p);
+        if inputs.contains(&r) {
+            return Err(format!("{} ({what}): is the input scene; name another output", p.display()));
+        }
+        // Two outputs into one file, or one stream, would leave only the last whole (or a
+        // stream of several images); only a sink may take several.
+        if r != Path::new("/dev/null")
+            && let Some((_, other)) = seen.iter().find(|(q, _)| *q == r)
+        {
+            return Err(format!("{}: named for two outputs ({other} and {what})", p.display()));
+        }
+        seen.push((r, what));
+        if special(p) {
+            // Not opened here: opening a FIFO would take its reader's end-of-file.
+            continue;
+        }
+        if fs::metadata(p).is_ok_and(|m| m.is_dir()) {
+            return Err(format!("{} ({what}): is a directory", p.display()));
+        }
+        let target = resolve(p);
+        let dir = target.parent().unwrap_or(Path::new("."));
+        let probe = dir.join(format!(".raytrace-probe{}", std::process::id()));
+        fs::File::create(&probe)
+            .map_err(|e| format!("{} ({what}): cannot write in {}: {e}", p.display(), dir.display()))?;
+        let _ = fs::remove_file(&probe);
+    }
+    Ok(())
 }
 
 /// Linear to sRGB, 8 bits, clamped.

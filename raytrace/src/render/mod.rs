@@ -78,6 +78,9 @@ impl Precision {
     }
 }
 
+/// The most worker threads a render accepts.
+pub const MAX_THREADS: usize = 256;
+
 /// Render settings.
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
@@ -134,6 +137,15 @@ pub fn render_with_progress(
 ) -> Result<(Frame, Stats), String> {
     if opts.tile == 0 {
         return Err("tile size must be at least 1".into());
+    }
+    if opts.limits.max_depth > Limits::MAX_DEPTH {
+        return Err(format!("maximum depth {} is above {}", opts.limits.max_depth, Limits::MAX_DEPTH));
+    }
+    if opts.threads.is_some_and(|t| t > MAX_THREADS) {
+        return Err(format!(
+            "{} worker threads is above {MAX_THREADS} (more threads than cores only adds overhead)",
+            opts.threads.unwrap_or(0)
+        ));
     }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = opts.threads {
