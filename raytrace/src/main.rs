@@ -165,7 +165,7 @@ struct RenderArgs {
     #[arg(long, default_value_t = 5)]
     max_depth: u32,
     /// Adaptive depth threshold (Hall & Greenberg); 0 disables it.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     threshold: f64,
     /// How rays reach the objects: a bounding volume hierarchy, every object, or the hierarchy
     /// only past a handful of bounded objects (the same image either way).
@@ -499,6 +499,13 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
 }
 
 fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
+    let ext = a.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if ext.as_deref() != Some("csg") {
+        return Err(format!(
+            "{}: random-sphere scenes are written in the scene language (they have ambient light, which NFF cannot say); name the file .csg",
+            a.output.display()
+        ));
+    }
     let (scene, achieved) = raytrace::scene::random::spheres(a.count, a.occupancy, a.size, a.seed)?;
     let text = format!(
         "# {} random spheres, seed {}, target occupancy {}, achieved {:.4}\n{}",
@@ -548,7 +555,8 @@ fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
             ));
         }
     };
-    let src = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let src = raytrace::io::text::decode(&bytes).map_err(|d| format!("{}:{d}", path.display()))?;
     let (scene, warnings) = parse(&src).map_err(|errs| {
         errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n")
     })?;

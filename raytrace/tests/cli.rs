@@ -322,3 +322,57 @@ fn outputs_to_pipes_links_and_deep_trees() {
         String::from_utf8_lossy(&out.stdout)
     );
 }
+
+/// Scene text as editors leave it: a byte-order mark and old Mac line ends (a lone CR) read as
+/// the plain file does; a Latin-1 byte is reported at its line and column; a long bad token is
+/// cut short in the message; a negative threshold is a value, refused as one; `gen spheres`
+/// refuses to write NFF it could not express.
+#[test]
+fn scene_text_quirks_and_argument_edges() {
+    let d = tmpdir("quirks");
+    let plain = raytrace::io::DEFAULT_SCENE;
+    let render = |file: &std::path::Path| {
+        bin()
+            .arg("render")
+            .arg(file)
+            .args(["--technique", "homogeneous", "--size", "16x12", "-o"])
+            .arg(d.join("x.png"))
+            .output()
+            .unwrap()
+    };
+    for (name, bytes) in [
+        ("bom.csg", [b"\xef\xbb\xbf".as_slice(), plain.as_bytes()].concat()),
+        ("cr.csg", plain.replace('\n', "\r").into_bytes()),
+    ] {
+        std::fs::write(d.join(name), bytes).unwrap();
+        let out = render(&d.join(name));
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let cases: [(&str, Vec<u8>, &str); 2] = [
+        (
+            "latin1.csg",
+            [b"# caf\xe9\n".as_slice(), plain.as_bytes()].concat(),
+            "latin1.csg:1:6: error: byte 0xe9 is not UTF-8",
+        ),
+        ("long.csg", format!("{plain}\n{}\n", "z".repeat(100_000)).into_bytes(), "more bytes)"),
+    ];
+    for (name, bytes, expect) in cases {
+        std::fs::write(d.join(name), bytes).unwrap();
+        let out = render(&d.join(name));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(expect) && err.len() < 2000,
+            "{name}: {}",
+            &err[..err.len().min(500)]
+        );
+    }
+    let out = bin().args(["render", "--threshold", "-1", "-o"]).arg(d.join("t.png")).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--threshold -1 must be a finite number >= 0"));
+    let out = bin()
+        .args(["gen", "spheres", "--count", "5", "--occupancy", "0.3", "--size", "32", "-o"])
+        .arg(d.join("s.nff"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("name the file .csg"));
+    assert!(!d.join("s.nff").exists() && !d.join("t.png").exists());
+}

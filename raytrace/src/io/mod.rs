@@ -8,6 +8,7 @@ pub mod nff;
 pub mod output;
 pub mod scene_lang;
 pub mod spd;
+pub mod text;
 
 pub use builtin::DEFAULT_SCENE;
 pub use diagnostic::Diagnostic;

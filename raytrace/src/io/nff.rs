@@ -163,7 +163,8 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
 /// # Errors
 /// Every problem found, with line and column, in file order.
 pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let mut r = Reader::new(src);
+    let src = crate::io::text::normalize(src);
+    let mut r = Reader::new(&src);
     let mut degenerate: (usize, Option<(usize, usize)>) = (0, None);
     let mut camera: Option<Camera> = None;
     let mut lights: Vec<(Light, bool)> = Vec::new();

@@ -25,8 +25,9 @@ use tokens::{P, Parser, STATEMENTS, Tok, tokenize};
 /// # Errors
 /// The diagnostics, one per problem.
 pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
+    let src = crate::io::text::normalize(src);
     let mut errs = Vec::new();
-    let toks = tokenize(src, &mut errs);
+    let toks = tokenize(&src, &mut errs);
     let mut p = Parser { toks, pos: 0, errs };
     let mut camera: Option<Camera> = None;
     let mut saw_camera = false;
