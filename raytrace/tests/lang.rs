@@ -239,3 +239,21 @@ fn random_spheres_reach_their_occupancy() {
         assert!(err.starts_with(names), "{count} {target} {size}: {err}");
     }
 }
+
+/// A plane normal so large that its length overflows is scaled before it is normalised: it is
+/// the unit normal of its direction, not zero (a plane never hit).
+#[test]
+fn huge_plane_normals_keep_their_direction() {
+    let src = format!(
+        "{}\nobject floor {{ plane {{ normal 1e300 1e300 0  offset 0 }} }}\n",
+        raytrace::io::DEFAULT_SCENE
+    );
+    let scene = raytrace::io::scene_lang::parse(&src).unwrap();
+    match scene.objects.last().map(|o| &o.solid) {
+        Some(raytrace::geom::csg::Csg::Prim(raytrace::geom::Prim::Plane { n, .. })) => {
+            let h = std::f64::consts::FRAC_1_SQRT_2;
+            assert!((n.x - h).abs() < 1e-15 && (n.y - h).abs() < 1e-15 && n.z == 0.0, "{n:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

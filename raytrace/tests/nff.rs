@@ -63,6 +63,8 @@ fn bad_nff_gives_located_errors() {
         ("f 1 1 1 1 0 0 0 1\ns 0 0 nan 1", &["3:7: expected a finite number for the centre, found 'nan'"]),
         ("f 1 1 1 1 0 0 0 1\nq 1 2 3", &["3:1: unknown keyword 'q'"]),
         ("f 1 1 1 1 0 0 0 1\np 3 0 0 0 1 1 1", &["3:16: expected a number for a vertex, found end of file"]),
+        ("v from 0 0 9 at 0 0 0 up 0 1 0 angle 30 hither 1 resolution 4 4", &["2:1: a second viewpoint"]),
+        ("f 1 1 1 1 0 0 0.5 0", &["2:19: expected an index of refraction > 0 for a transparent material"]),
     ];
     for (body, want) in cases {
         let errs = parse(&format!("{head}{body}")).expect_err(body);
@@ -89,6 +91,11 @@ fn degenerate_polygons_are_skipped_with_one_warning() {
             Some("4:3: skipped 2 degenerate polygons "),
         ),
         ("p 3 0 0 0 1 0 0 0 1 0", 1, None),
+        // Tiny and huge triangles are not degenerate; a bow-tie whose halves cancel is.
+        ("p 3 0 0 0 1e-200 0 0 0 1e-200 0\np 3 0 0 0 1e200 0 0 0 1e200 0", 2, None),
+        ("p 4 0 0 0 1 1 0 1 0 0 0 1 0", 0, Some("3:1: skipped 1 degenerate polygon ")),
+        // An opaque material's index of refraction is not used: 0 is accepted.
+        ("f 1 1 1 1 0 0 0 0\ns 0 0 0 1", 1, None),
     ];
     for &(body, objects, want) in cases {
         let (scene, warnings) = raytrace::io::nff::parse_with_warnings(&format!("{head}{body}")).expect(body);

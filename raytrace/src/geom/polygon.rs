@@ -41,14 +41,25 @@ pub fn projection_axes<R: Real>(n: V3<R>) -> (usize, usize) {
     }
 }
 /// A polygon's unit normal by Newell's method (robust for any simple polygon), or `None` when
-/// it has fewer than 3 vertices or they are collinear.
+/// it has fewer than 3 vertices or zero area (collinear vertices; a bow-tie whose halves
+/// cancel). Computed on the vertices taken relative to the first and scaled to at most 1, so a
+/// polygon 1e-200 or 1e200 across gets its normal as one of size 1 does.
 pub fn newell_normal(v: &[V3<f64>]) -> Option<V3<f64>> {
     if v.len() < 3 {
         return None;
     }
+    let o = v[0];
+    let size = v.iter().fold(0.0_f64, |m, p| {
+        let d = (*p - o).max_abs();
+        if d > m { d } else { m }
+    });
+    if !(size > 0.0 && size.is_finite()) {
+        return None;
+    }
+    let w: Vec<V3<f64>> = v.iter().map(|p| (*p - o) * (1.0 / size)).collect();
     let mut n = V3::splat(0.0);
-    for i in 0..v.len() {
-        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+    for i in 0..w.len() {
+        let (a, b) = (w[i], w[(i + 1) % w.len()]);
         n.x += (a.y - b.y) * (a.z + b.z);
         n.y += (a.z - b.z) * (a.x + b.x);
         n.z += (a.x - b.x) * (a.y + b.y);

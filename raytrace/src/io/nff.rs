@@ -178,6 +178,12 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
         let ok: Option<()> = (|| {
             match kw {
                 "v" => {
+                    if camera.is_some() {
+                        r.pos = start;
+                        r.err("a second viewpoint ('v'): an NFF file has one".into());
+                        r.pos = start + 1;
+                        return None;
+                    }
                     r.keyword("from")?;
                     let from = r.vec3("from")?;
                     r.keyword("at")?;
@@ -233,6 +239,12 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                         r.num("T")?,
                         r.num("the index of refraction")?,
                     );
+                    if t > 0.0 && (ior.is_nan() || ior <= 0.0) {
+                        r.pos -= 1;
+                        r.err(format!("expected an index of refraction > 0 for a transparent material (T = {t}), found '{ior}'"));
+                        r.pos += 1;
+                        return None;
+                    }
                     materials.push(Material {
                         name: format!("f{}", materials.len()),
                         colour,
@@ -241,6 +253,7 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                         shininess: shine.clamp(0.0, 1e4),
                         reflection: ks.clamp(0.0, 1.0),
                         transmission: t.clamp(0.0, 1.0),
+                        // Opaque materials often carry 0 here; it is never used for them.
                         ior: if ior > 0.0 { ior } else { 1.0 },
                     });
                 }
@@ -358,7 +371,7 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
                 line,
                 col,
                 message: format!(
-                    "skipped {n} degenerate polygon{} (vertices all in a line: zero area), the first here",
+                    "skipped {n} degenerate polygon{} (zero area: vertices in one line, or a bow-tie whose halves cancel), the first here",
                     if n == 1 { "" } else { "s" }
                 ),
             }],

@@ -153,7 +153,8 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
                     _ => return Err(missing(p, "radius")),
                 },
                 "plane" => match normal {
-                    Some(n) => Prim::Plane { n: n.normalize(), k: offset.unwrap_or(0.0) },
+                    // Scaled first, so that a normal like 1e300 1e300 0 does not overflow to zero.
+                    Some(n) => Prim::Plane { n: (n * (1.0 / n.max_abs())).normalize(), k: offset.unwrap_or(0.0) },
                     None => return Err(missing(p, "normal")),
                 },
                 _ => match (lo, hi) {
