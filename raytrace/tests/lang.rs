@@ -257,3 +257,45 @@ fn huge_plane_normals_keep_their_direction() {
         other => panic!("{other:?}"),
     }
 }
+
+/// CSG nested too deep is refused with its position (not a stack overflow), and thousands of
+/// solids side by side in one block become a shallow tree: 8,000 spheres in one union render,
+/// covering exactly the pixels the same spheres do as separate objects.
+#[test]
+fn deep_nesting_is_refused_and_wide_unions_render() {
+    use raytrace::render::{Options, Technique, render};
+    let head = "camera { eye 0 0 30 look_at 0 0 0 up 0 1 0 fov 40 resolution 40 30 }\n\
+                light { position 5 5 30 colour 1 1 1 }\nmaterial m { colour 1 1 1 diffuse 1 }\n";
+    let mut deep = String::from("sphere { centre 0 0 0 radius 1 }");
+    for _ in 0..300 {
+        deep = format!("union {{ {deep} sphere {{ centre 1 0 0 radius 1 }} }}");
+    }
+    let errs = raytrace::io::scene_lang::parse(&format!("{head}object m {{ {deep} }}\n")).unwrap_err();
+    assert_eq!(errs.len(), 1, "{errs:?}");
+    assert!(errs[0].message.contains("nested deeper than 200 levels") && errs[0].line == 4, "{:?}", errs[0]);
+    let spheres: Vec<String> = (0..8000)
+        .map(|i| {
+            format!(
+                "sphere {{ centre {} {} 0 radius 0.09 }}",
+                (i % 100) as f64 * 0.2 - 10.0,
+                (i / 100) as f64 * 0.2 - 8.0
+            )
+        })
+        .collect();
+    let one =
+        raytrace::io::scene_lang::parse(&format!("{head}object m {{ union {{ {} }} }}\n", spheres.join(" ")))
+            .unwrap();
+    let many = raytrace::io::scene_lang::parse(&format!(
+        "{head}{}",
+        spheres.iter().map(|s| format!("object m {{ {s} }}\n")).collect::<String>()
+    ))
+    .unwrap();
+    assert_eq!((one.objects.len(), many.objects.len()), (1, 8000));
+    for technique in [Technique::Homogeneous, Technique::Heterogeneous] {
+        let (a, _) = render(&one, &Options { technique, ..Options::default() }).unwrap();
+        let (b, _) = render(&many, &Options { technique, ..Options::default() }).unwrap();
+        let hit = |f: &raytrace::render::Frame| f.ids.iter().map(|i| i.index().is_some()).collect::<Vec<_>>();
+        assert_eq!(hit(&a), hit(&b), "{technique}");
+        assert!(hit(&a).iter().any(|&h| h));
+    }
+}

@@ -28,7 +28,7 @@ pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
     let src = crate::io::text::normalize(src);
     let mut errs = Vec::new();
     let toks = tokenize(&src, &mut errs);
-    let mut p = Parser { toks, pos: 0, errs };
+    let mut p = Parser { toks, pos: 0, errs, depth: 0 };
     let mut camera: Option<Camera> = None;
     let mut saw_camera = false;
     let mut lights = Vec::new();

@@ -1,10 +1,27 @@
 //! Solids: primitives, polygons, CSG combinations and the transforms written in their blocks.
 
-use super::tokens::{P, Parser, Tok};
+use super::tokens::{Failed, P, Parser, Tok};
 use crate::geom::Prim;
 use crate::geom::csg::Csg;
 use crate::geom::polygon::newell_normal;
 use crate::math::{Affine, V3};
+/// The deepest nesting of CSG blocks accepted: every level is a recursion in the parser and in
+/// each ray's span combination. Many solids side by side go in one block instead, which becomes
+/// a balanced tree (depth log2 of their number).
+pub const MAX_NESTING: usize = 200;
+
+/// A binary CSG node's constructor (`Csg::Union`, `Csg::Intersection`).
+type Combine = fn(Box<Csg<f64>>, Box<Csg<f64>>) -> Csg<f64>;
+
+/// `parts` combined by `op` (union or intersection, associative) as a balanced tree, in order.
+fn balanced(mut parts: Vec<Csg<f64>>, op: Combine) -> Csg<f64> {
+    if parts.len() == 1 {
+        return parts.pop().expect("one part");
+    }
+    let right = parts.split_off(parts.len() / 2);
+    op(Box::new(balanced(parts, op)), Box::new(balanced(right, op)))
+}
+
 /// A solid with its position in the file, for messages.
 pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
     let (kind, t) =
@@ -12,44 +29,54 @@ pub(super) fn solid(p: &mut Parser) -> P<Csg<f64>> {
     let boxed = |c: Csg<f64>| Box::new(c);
     match kind.as_str() {
         "union" | "intersection" | "difference" => {
-            p.expect_open(&kind)?;
-            let mut parts = Vec::new();
-            let mut transform = Affine::<f64>::identity();
-            loop {
-                match p.peek().tok.clone() {
-                    Tok::Close => {
-                        p.next();
-                        break;
-                    }
-                    Tok::Eof => {
-                        let e = p.peek().clone();
-                        return Err(
-                            p.error_at(&e, format!("expected '}}' to close {kind}, found end of file"))
-                        );
-                    }
-                    Tok::Word(w) if TRANSFORMS.contains(&w.as_str()) => {
-                        p.next();
-                        transform_field(p, &w, &mut transform)?;
-                    }
-                    _ => {
-                        if let Ok(s) = solid(p) {
-                            parts.push(s);
+            if p.depth >= MAX_NESTING {
+                let e = p.error_at(
+                    &t,
+                    format!("{kind} nested deeper than {MAX_NESTING} levels; put the solids side by side in one block"),
+                );
+                // The whole block goes with it (one error, not one per level below).
+                let mut open = 0usize;
+                loop {
+                    match p.peek().tok {
+                        Tok::Open => open += 1,
+                        Tok::Close if open <= 1 => {
+                            p.next();
+                            break;
                         }
+                        Tok::Close => open -= 1,
+                        Tok::Eof => break,
+                        _ => {}
                     }
+                    p.next();
                 }
+                return Err(e);
+            }
+            p.expect_open(&kind)?;
+            p.depth += 1;
+            let parts = combination_parts(p, &kind);
+            p.depth -= 1;
+            let (parts, transform, failed) = parts?;
+            if failed {
+                // A part's error is reported already; the count would follow from it.
+                return Err(Failed);
             }
             if parts.len() < 2 {
                 return Err(
                     p.error_at(&t, format!("{kind} needs at least two solids, found {}", parts.len()))
                 );
             }
-            let mut it = parts.into_iter();
-            let first = it.next().expect("two parts");
-            let node = it.fold(first, |a, b| match kind.as_str() {
-                "union" => Csg::Union(boxed(a), boxed(b)),
-                "intersection" => Csg::Intersection(boxed(a), boxed(b)),
-                _ => Csg::Difference(boxed(a), boxed(b)),
-            });
+            // Balanced, so that thousands of solids in one block cost a shallow tree; a
+            // difference takes away the union of everything after its first solid.
+            let node = match kind.as_str() {
+                "union" => balanced(parts, Csg::Union),
+                "intersection" => balanced(parts, Csg::Intersection),
+                _ => {
+                    let mut parts = parts;
+                    let rest = parts.split_off(1);
+                    let first = parts.pop().expect("two parts");
+                    Csg::Difference(boxed(first), boxed(balanced(rest, Csg::Union)))
+                }
+            };
             Ok(node.moved(&transform))
         }
         "polygon" => {
@@ -223,4 +250,32 @@ pub(super) fn transform_field(p: &mut Parser, key: &str, acc: &mut Affine<f64>) 
     }
     *acc = composed;
     Ok(())
+}
+
+/// The solids and transforms of a combination's block, up to its closing brace.
+fn combination_parts(p: &mut Parser, kind: &str) -> P<(Vec<Csg<f64>>, Affine<f64>, bool)> {
+    let mut parts = Vec::new();
+    let mut failed = false;
+    let mut transform = Affine::<f64>::identity();
+    loop {
+        match p.peek().tok.clone() {
+            Tok::Close => {
+                p.next();
+                break;
+            }
+            Tok::Eof => {
+                let e = p.peek().clone();
+                return Err(p.error_at(&e, format!("expected '}}' to close {kind}, found end of file")));
+            }
+            Tok::Word(w) if TRANSFORMS.contains(&w.as_str()) => {
+                p.next();
+                transform_field(p, &w, &mut transform)?;
+            }
+            _ => match solid(p) {
+                Ok(s) => parts.push(s),
+                Err(_) => failed = true,
+            },
+        }
+    }
+    Ok((parts, transform, failed))
 }

@@ -82,6 +82,8 @@ pub(super) struct Parser {
     pub(super) toks: Vec<Token>,
     pub(super) pos: usize,
     pub(super) errs: Vec<Diagnostic>,
+    /// How many CSG blocks enclose the current position.
+    pub(super) depth: usize,
 }
 
 /// A parse step failed; the error is recorded and the parser resynchronises.
