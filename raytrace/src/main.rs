@@ -371,26 +371,15 @@ fn run_scaling(a: &ExperimentArgs) -> Result<(), String> {
     let bar = renders_bar();
     let outcome = scaling::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
     bar.finish_and_clear();
-    let file = |name: &str| a.out.join(name);
-    write_atomic(&file("scaling.csv"), scaling::csv(&outcome).as_bytes())?;
-    let chart = scaling::chart(&outcome);
-    let (name, note) = match chart.png() {
-        Ok(png) => {
-            write_atomic(&file("scaling.png"), &png)?;
-            write_atomic(&file("scaling.svg"), chart.svg()?.as_bytes())?;
-            (Some("scaling.png"), None)
-        }
-        Err(e) => (None, Some(format!("no chart: {e}"))),
-    };
     let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);
-    let report = scaling::markdown(&outcome, &machine, name);
-    write_atomic(&file("SCALING.md"), report.as_bytes())?;
-    println!("{report}");
-    if let Some(n) = note {
-        println!("note: {n}");
-    }
-    println!("wrote {}", a.out.display());
-    Ok(())
+    write_study(
+        &a.out,
+        "scaling",
+        &scaling::csv(&outcome),
+        &scaling::chart(&outcome),
+        "SCALING.md",
+        |chart| scaling::markdown(&outcome, &machine, chart),
+    )
 }
 
 fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
@@ -410,29 +399,45 @@ fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
     let bar = renders_bar();
     let outcome = accuracy::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
     bar.finish_and_clear();
-    let file = |name: &str| a.out.join(name);
-    write_atomic(&file("accuracy.csv"), accuracy::csv(&outcome).as_bytes())?;
-    let chart = accuracy::chart(&outcome);
-    let mut note = None;
-    let name = match chart.png() {
-        Ok(png) => {
-            write_atomic(&file("accuracy.png"), &png)?;
-            write_atomic(&file("accuracy.svg"), chart.svg()?.as_bytes())?;
-            Some("accuracy.png")
-        }
-        Err(e) => {
-            note = Some(format!("no chart: {e}"));
-            None
-        }
-    };
     let machine = format!("{} ({} lanes of f32), {threads} threads", info.isa, info.lanes);
-    let report = accuracy::markdown(&outcome, &machine, name);
-    write_atomic(&file("ACCURACY.md"), report.as_bytes())?;
+    write_study(
+        &a.out,
+        "accuracy",
+        &accuracy::csv(&outcome),
+        &accuracy::chart(&outcome),
+        "ACCURACY.md",
+        |chart| accuracy::markdown(&outcome, &machine, chart),
+    )
+}
+
+/// Writes a study's outputs into `out`: `STEM.csv`, its chart as `STEM.png` and `STEM.svg` (or a
+/// note saying why there is none), and the report `md_name` that `markdown` makes given the
+/// chart's file name; prints the report.
+fn write_study(
+    out: &std::path::Path,
+    stem: &str,
+    csv: &str,
+    chart: &raytrace::study::chart::Scatter,
+    md_name: &str,
+    markdown: impl FnOnce(Option<&str>) -> String,
+) -> Result<(), String> {
+    write_atomic(&out.join(format!("{stem}.csv")), csv.as_bytes())?;
+    let png_name = format!("{stem}.png");
+    let (name, note) = match chart.png() {
+        Ok(png) => {
+            write_atomic(&out.join(&png_name), &png)?;
+            write_atomic(&out.join(format!("{stem}.svg")), chart.svg()?.as_bytes())?;
+            (Some(png_name.as_str()), None)
+        }
+        Err(e) => (None, Some(format!("no chart: {e}"))),
+    };
+    let report = markdown(name);
+    write_atomic(&out.join(md_name), report.as_bytes())?;
     println!("{report}");
     if let Some(n) = note {
         println!("note: {n}");
     }
-    println!("wrote {}", a.out.display());
+    println!("wrote {}", out.display());
     Ok(())
 }
 
@@ -499,13 +504,11 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
 }
 
 fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
-    let ext = a.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-    if ext.as_deref() != Some("csg") {
-        return Err(format!(
-            "{}: random-sphere scenes are written in the scene language (they have ambient light, which NFF cannot say); name the file .csg",
-            a.output.display()
-        ));
-    }
+    require_extension(
+        &a.output,
+        "csg",
+        "random-sphere scenes are written in the scene language (they have ambient light, which NFF cannot say)",
+    )?;
     let (scene, achieved) = raytrace::scene::random::spheres(a.count, a.occupancy, a.size, a.seed)?;
     let text = format!(
         "# {} random spheres, seed {}, target occupancy {}, achieved {:.4}\n{}",
@@ -526,11 +529,18 @@ fn run_gen_spheres(a: &SpheresArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
-    let ext = a.output.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-    if ext.as_deref() != Some("nff") {
-        return Err(format!("{}: balls are written as NFF; name the file .nff", a.output.display()));
+/// Refuses an output whose extension is not `ext`, saying `why`.
+fn require_extension(path: &std::path::Path, ext: &str, why: &str) -> Result<(), String> {
+    let got = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if got.as_deref() == Some(ext) {
+        Ok(())
+    } else {
+        Err(format!("{}: {why}; name the file .{ext}", path.display()))
     }
+}
+
+fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
+    require_extension(&a.output, "nff", "balls are written as NFF")?;
     let text = raytrace::io::spd::balls(a.level)?;
     write_atomic(&a.output, text.as_bytes())?;
     println!(

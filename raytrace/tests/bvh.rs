@@ -195,27 +195,26 @@ fn scenes(seed: u64) -> Vec<Case> {
     out
 }
 
-#[test]
-fn the_hierarchy_changes_no_hit_in_f32() {
-    let mut rng = Rng(17);
+/// Every scene's rays in precision `R`, checked not vacuous: about half the aimed rays hit
+/// something (measured 47%).
+fn every_scene<R: Real>(scene_seed: u64, ray_seed: u64) {
+    let mut rng = Rng(ray_seed);
     let (mut rays, mut hits) = (0, 0);
-    for (solids, eyes) in scenes(5) {
-        let (r, h) = compare::<f32>(&solids, &eyes, &mut rng);
+    for (solids, eyes) in scenes(scene_seed) {
+        let (r, h) = compare::<R>(&solids, &eyes, &mut rng);
         (rays, hits) = (rays + r, hits + h);
     }
-    // The comparison is not vacuous: about half the aimed rays hit something (measured 47%).
     assert!(rays > 5000 && hits * 3 > rays, "{hits} hits of {rays} rays");
 }
 
 #[test]
+fn the_hierarchy_changes_no_hit_in_f32() {
+    every_scene::<f32>(5, 17);
+}
+
+#[test]
 fn the_hierarchy_changes_no_hit_in_f64() {
-    let mut rng = Rng(23);
-    let (mut rays, mut hits) = (0, 0);
-    for (solids, eyes) in scenes(9) {
-        let (r, h) = compare::<f64>(&solids, &eyes, &mut rng);
-        (rays, hits) = (rays + r, hits + h);
-    }
-    assert!(rays > 5000 && hits * 3 > rays, "{hits} hits of {rays} rays");
+    every_scene::<f64>(9, 23);
 }
 
 #[test]

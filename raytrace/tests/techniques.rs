@@ -160,18 +160,24 @@ fn every_experiment_scene_gives_the_same_image_with_every_technique() {
     assert!(mismatches.is_empty(), "{mismatches:?}");
 }
 
-/// A tree too large for the kernel in lanes (more than `simd::MAX_LEAVES` primitives) is
-/// bounded, and the pixels whose rays may meet it are deferred: the MIMD phase traces them in
-/// full, so the image is still the homogeneous one bit for bit.
-#[test]
-fn deferred_pixels_are_traced_in_full() {
+/// The built-in scene and a chain of unions one primitive longer than the lanes take
+/// (`simd::MAX_LEAVES`), which the SIMD phase bounds and defers.
+fn with_deferred_tree() -> Scene {
     let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
     for i in 1..=raytrace::simd_phase::MAX_LEAVES {
         chain =
             format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
     }
     let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::io::DEFAULT_SCENE);
-    let mut scene = raytrace::io::scene_lang::parse(&src).unwrap();
+    raytrace::io::scene_lang::parse(&src).unwrap()
+}
+
+/// A tree too large for the kernel in lanes (more than `simd::MAX_LEAVES` primitives) is
+/// bounded, and the pixels whose rays may meet it are deferred: the MIMD phase traces them in
+/// full, so the image is still the homogeneous one bit for bit.
+#[test]
+fn deferred_pixels_are_traced_in_full() {
+    let mut scene = with_deferred_tree();
     scene.camera.width = 120;
     scene.camera.height = 90;
     let opts = |technique| Options { technique, tile: 16, threads: Some(2), ..Options::default() };
@@ -296,13 +302,7 @@ fn the_hierarchy_changes_no_pixel() {
     // Enough objects of every kind for the SIMD phase to cull them: the built-in scene (a plane,
     // CSG, placed primitives) and a tree too large for the lanes (deferred), in four copies side
     // by side and behind.
-    let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
-    for i in 1..=raytrace::simd_phase::MAX_LEAVES {
-        chain =
-            format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
-    }
-    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::io::DEFAULT_SCENE);
-    let mut crowd = raytrace::io::scene_lang::parse(&src).unwrap();
+    let mut crowd = with_deferred_tree();
     let originals = crowd.objects.clone();
     for k in 1..4 {
         let shift =

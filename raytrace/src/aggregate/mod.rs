@@ -38,17 +38,6 @@ pub enum Accel {
     Bvh,
 }
 
-impl Accel {
-    /// The name the CLI and the stats use.
-    pub fn name(self) -> &'static str {
-        match self {
-            Accel::Auto => "auto",
-            Accel::Exhaustive => "exhaustive",
-            Accel::Bvh => "bvh",
-        }
-    }
-}
-
 /// The most bounded objects [`Accel::Auto`] searches exhaustively: one node's worth. The scalar
 /// tracer's measured crossover is below 10 spheres (9.2 ms exhaustive against 7.9 over the
 /// hierarchy for the primary rays at 10 spheres, 384 x 384; docs/scaling/SCALING.md).

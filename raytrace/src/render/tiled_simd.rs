@@ -18,6 +18,9 @@ pub(super) fn render<R: LaneReal>(
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let terms = simd_phase::terms(&tracer.scene);
     let culls = simd_phase::culls(&tracer.scene);
+    // One culling scratch per pool thread, kept from tile to tile (uncontended locks).
+    let scratch: Vec<std::sync::Mutex<simd_phase::Cull<R>>> =
+        (0..rayon::current_num_threads().max(1)).map(|_| std::sync::Mutex::default()).collect();
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
@@ -26,7 +29,8 @@ pub(super) fn render<R: LaneReal>(
         let t0 = Instant::now();
         // Each tile's kernel over the objects its rays may hit, where culling pays.
         let ids = if culls {
-            let mut cull = simd_phase::Cull::default();
+            let slot = &scratch[rayon::current_thread_index().unwrap_or(0) % scratch.len()];
+            let mut cull = slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
             simd_phase::primary_tile_culled(&tracer.scene, &terms, &mut cull, (r.x0, r.y0), (r.w, r.h))
         } else {
             simd_phase::primary_tile(&tracer.scene, &terms, (r.x0, r.y0), (r.w, r.h))

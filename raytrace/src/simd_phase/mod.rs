@@ -173,12 +173,15 @@ impl<R: LaneReal> Cull<R> {
         if scene.objects.in_frustum(scene.eye, corners, &mut self.list).is_none() {
             return all;
         }
-        self.keep.clear();
+        // All false between tiles: only this tile's entries are set, and reset after.
         self.keep.resize(scene.objects.len(), false);
         for &o in &self.list {
             self.keep[o as usize] = true;
         }
         all.subset_into(&self.keep, &mut self.terms);
+        for &o in &self.list {
+            self.keep[o as usize] = false;
+        }
         &self.terms
     }
 }
