@@ -29,3 +29,4 @@ pub mod scene;
 pub mod simd_phase;
 pub mod study;
 pub mod trace;
+pub mod waves;

@@ -121,6 +121,12 @@ enum AccelArg {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SecondaryArg {
+    Lanes,
+    Scalar,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Prec {
     F32,
     F64,
@@ -171,6 +177,11 @@ struct RenderArgs {
     /// only past a handful of bounded objects (the same image either way).
     #[arg(long, value_enum, default_value = "auto")]
     accel: AccelArg,
+    /// How the secondary rays (shadows, reflections, refractions) are traced: breadth first in
+    /// queues the ray kernel traces in lanes, or depth first one at a time as the paper's MIMD
+    /// nodes did (the same image either way).
+    #[arg(long, value_enum, default_value = "lanes")]
+    secondary: SecondaryArg,
     /// Write render statistics as JSON here.
     #[arg(long)]
     stats: Option<PathBuf>,
@@ -296,6 +307,10 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
                 AccelArg::Auto => Accel::Auto,
                 AccelArg::Exhaustive => Accel::Exhaustive,
                 AccelArg::Bvh => Accel::Bvh,
+            },
+            secondary: match a.secondary {
+                SecondaryArg::Lanes => raytrace::render::Secondary::Lanes,
+                SecondaryArg::Scalar => raytrace::render::Secondary::Scalar,
             },
         };
         let out = tagged(&a.output, technique);
@@ -626,7 +641,7 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     say!(
-        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays; occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
+        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays ({}); occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
         stats.technique,
         stats.precision,
         frame.width,
@@ -643,6 +658,10 @@ fn render_one(
         },
         stats.rays.secondary,
         stats.rays.shadow,
+        match stats.lanes {
+            Some(l) => format!("in lanes, {:.1}% full", l.occupancy() * 100.0),
+            None => stats.secondary.name().to_string(),
+        },
         stats.occupancy * 100.0,
         stats.tiles_degenerate,
         stats.tiles_total,

@@ -40,6 +40,8 @@ pub struct RayCount {
     pub secondary: u64,
     /// Shadow rays.
     pub shadow: u64,
+    /// Refraction rays (counted in `secondary` too).
+    pub refraction: u64,
     /// Primary rays a SIMD phase deferred to the MIMD phase (traced there in full; counted in
     /// `primary` too).
     pub deferred: u64,
@@ -51,6 +53,7 @@ impl core::ops::AddAssign for RayCount {
         self.secondary += o.secondary;
         self.shadow += o.shadow;
         self.deferred += o.deferred;
+        self.refraction += o.refraction;
     }
 }
 
@@ -99,6 +102,38 @@ impl<R: Real> Smooth<R> {
         let len = out.length();
         if len > R::ZERO && len.is_finite() { out * (R::ONE / len) } else { self.normals[0] }
     }
+}
+
+/// A hit's shading frame: what its local shading, shadow rays and secondary rays read.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Surface<R> {
+    m: Mat<R>,
+    /// The hit point.
+    p: V3<R>,
+    /// Whether the ray enters the solid there.
+    entering: bool,
+    /// The shading normal, facing the ray.
+    nf: V3<R>,
+    /// The flat normal, facing the ray.
+    ng: V3<R>,
+    /// The hit point moved off the surface to the ray's side: where shadow rays and
+    /// reflections start.
+    pub above: V3<R>,
+    /// The hit's rounding error bound.
+    err: R,
+    /// The distance below which a ray leaving the surface ignores hits.
+    pub tmin: R,
+}
+
+/// A secondary ray a surface spawns, its weight on the pixel, and the coefficient its colour is
+/// added with.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Branch<R> {
+    pub ray: Ray<R>,
+    pub weight: R,
+    pub k: R,
+    /// Refraction (else reflection).
+    pub refraction: bool,
 }
 
 /// The scene ready to trace in precision `R`.
@@ -183,8 +218,47 @@ impl<R: Real> Tracer<R> {
         }
     }
 
-    /// The colour of a hit (the shading the MIMD phase shares with every technique).
+    /// The colour of a hit (the shading the MIMD phase shares with every technique), depth
+    /// first: each shadow ray, reflection and refraction traced as it arises.
+    /// [`crate::waves`] computes the same colour breadth first, from the same parts.
     pub fn shade(&self, ray: &Ray<R>, hit: &Hit<R>, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
+        let s = self.surface(ray, hit);
+        let mut c = self.ambient_of(&s);
+        for light in 0..self.lights.len() {
+            let Some((l, dist, ndl)) = self.towards(&s, light) else { continue };
+            count.shadow += 1;
+            if self.scene.objects.occluded(&Ray { o: s.above, d: l }, s.tmin, dist) {
+                continue;
+            }
+            self.lit(&s, &mut c, ray.d, light, l, ndl);
+        }
+        if depth >= self.limits.max_depth {
+            return c;
+        }
+        for b in self.branches(&s, ray, weight).into_iter().flatten() {
+            count.refraction += u64::from(b.refraction);
+            c += self.trace(&b.ray, s.tmin, depth + 1, b.weight, count) * b.k;
+        }
+        c
+    }
+
+    /// How many lights there are.
+    pub(crate) fn light_count(&self) -> usize {
+        self.lights.len()
+    }
+
+    /// The background colour (what a ray that hits nothing sees).
+    pub fn background(&self) -> V3<R> {
+        self.background
+    }
+
+    /// The ray-tree limits.
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// A hit's shading frame.
+    pub(crate) fn surface(&self, ray: &Ray<R>, hit: &Hit<R>) -> Surface<R> {
         let m = self.mats[self.obj_mat[hit.object]];
         let p = ray.o + ray.d * hit.t;
         // The normal facing the incoming ray, and whether the ray is entering the solid.
@@ -192,10 +266,6 @@ impl<R: Real> Tracer<R> {
         let nf = if entering { hit.normal } else { -hit.normal };
         let err = surface_error(p, self.scene.objects.error_scale(hit.object));
         let above = offset_origin(p, nf, err);
-        // Secondary rays also ignore hits closer than the offset: quadrics solved by the
-        // quadratic formula (the cone) can report a root within rounding error of their own
-        // surface for rays that leave it at a grazing angle.
-        let tmin = err;
         // The shading normal: the flat one, or a patch's interpolated vertex normals turned to
         // the side the ray comes from (offsets keep the flat one, `ng`).
         let ng = nf;
@@ -206,59 +276,81 @@ impl<R: Real> Tracer<R> {
             }
             None => nf,
         };
-        let mut c = self.ambient.mul_elem(m.colour) * m.diffuse.max(R::of(0.2));
-        for &(lp, lc) in &self.lights {
-            let to_l = lp - above;
-            let dist = to_l.length();
-            let l = to_l * (R::ONE / dist);
-            let ndl = nf.dot(l);
-            if ndl <= R::ZERO {
-                continue;
-            }
-            count.shadow += 1;
-            if self.scene.objects.occluded(&Ray { o: above, d: l }, tmin, dist) {
-                continue;
-            }
-            c += m.colour.mul_elem(lc) * (m.diffuse * ndl);
-            if m.specular > R::ZERO {
-                // Phong: the light's mirror direction against the view direction.
-                let r = nf * (R::of(2.0) * ndl) - l;
-                let rv = -r.dot(ray.d);
-                if rv > R::ZERO {
-                    c += lc * (m.specular * rv.powf(m.shininess));
-                }
+        // Secondary rays also ignore hits closer than the offset: quadrics solved by the
+        // quadratic formula (the cone) can report a root within rounding error of their own
+        // surface for rays that leave it at a grazing angle.
+        Surface { m, p, entering, nf, ng, above, err, tmin: err }
+    }
+
+    /// The ambient term of a surface's colour.
+    pub(crate) fn ambient_of(&self, s: &Surface<R>) -> V3<R> {
+        self.ambient.mul_elem(s.m.colour) * s.m.diffuse.max(R::of(0.2))
+    }
+
+    /// The unit direction to light `light` from the surface, its distance, and the cosine at
+    /// the surface, when the surface faces it: then a shadow ray `above + l t`, `tmin < t < dist`,
+    /// decides whether it is lit.
+    pub(crate) fn towards(&self, s: &Surface<R>, light: usize) -> Option<(V3<R>, R, R)> {
+        let to_l = self.lights[light].0 - s.above;
+        let dist = to_l.length();
+        let l = to_l * (R::ONE / dist);
+        let ndl = s.nf.dot(l);
+        // Not `ndl > 0`: a NaN cosine traces its shadow ray, as it always has.
+        match ndl.partial_cmp(&R::ZERO) {
+            Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal) => None,
+            _ => Some((l, dist, ndl)),
+        }
+    }
+
+    /// Adds light `light`'s diffuse and specular (Phong) terms to `c`, for a ray of direction `d`
+    /// that sees the surface lit along `l` with cosine `ndl`.
+    pub(crate) fn lit(&self, s: &Surface<R>, c: &mut V3<R>, d: V3<R>, light: usize, l: V3<R>, ndl: R) {
+        let (m, lc) = (&s.m, self.lights[light].1);
+        *c += m.colour.mul_elem(lc) * (m.diffuse * ndl);
+        if m.specular > R::ZERO {
+            // Phong: the light's mirror direction against the view direction.
+            let r = s.nf * (R::of(2.0) * ndl) - l;
+            let rv = -r.dot(d);
+            if rv > R::ZERO {
+                *c += lc * (m.specular * rv.powf(m.shininess));
             }
         }
-        if depth >= self.limits.max_depth {
-            return c;
-        }
+    }
+
+    /// The refraction and the reflection a surface spawns (in the order their colours are
+    /// added), each when its weight on the pixel reaches the threshold; for a ray of weight
+    /// `weight` below the maximum depth.
+    pub(crate) fn branches(&self, s: &Surface<R>, ray: &Ray<R>, weight: R) -> [Option<Branch<R>>; 2] {
+        let (m, nf) = (&s.m, s.nf);
         let threshold = R::of(self.limits.threshold);
         let cosi = -nf.dot(ray.d);
         let reflect_dir = ray.d + nf * (R::of(2.0) * cosi);
         let mut kr = m.reflection;
+        let mut refraction = None;
         if m.transmission > R::ZERO {
-            let eta = if entering { R::ONE / m.ior } else { m.ior };
+            let eta = if s.entering { R::ONE / m.ior } else { m.ior };
             let k = R::ONE - eta * eta * (R::ONE - cosi * cosi);
             if k < R::ZERO {
                 // Total internal reflection: the transmitted part is reflected instead.
                 kr += m.transmission;
             } else if weight * m.transmission >= threshold {
                 let dir = (ray.d * eta + nf * (eta * cosi - k.sqrt())).normalize();
-                let below = offset_origin(p, -ng, err);
-                c += self.trace(&Ray { o: below, d: dir }, tmin, depth + 1, weight * m.transmission, count)
-                    * m.transmission;
+                let below = offset_origin(s.p, -s.ng, s.err);
+                refraction = Some(Branch {
+                    ray: Ray { o: below, d: dir },
+                    weight: weight * m.transmission,
+                    k: m.transmission,
+                    refraction: true,
+                });
             }
         }
-        if kr > R::ZERO && weight * kr >= threshold {
-            c += self.trace(
-                &Ray { o: above, d: reflect_dir.normalize() },
-                tmin,
-                depth + 1,
-                weight * kr,
-                count,
-            ) * kr;
-        }
-        c
+        let reflection = (kr > R::ZERO && weight * kr >= threshold).then(|| Branch {
+            ray: Ray { o: s.above, d: reflect_dir.normalize() },
+            weight: weight * kr,
+            k: kr,
+            refraction: false,
+        });
+        [refraction, reflection]
     }
 
     /// The colour seen along a secondary ray.

@@ -111,7 +111,7 @@ impl<R: Real> RayBoxes<R> {
         // 0 * inf, and a ray parallel to a slab is inside it or not by its origin, as it should.
         let huge = Self::huge();
         let rcp = |d: R| if d == R::ZERO { huge } else { R::ONE / d };
-        let c = R::of(WIDEN_ULPS) * R::EPSILON;
+        let c = Self::widen();
         RayBoxes {
             o: [ray.o.x, ray.o.y, ray.o.z],
             inv: [rcp(ray.d.x), rcp(ray.d.y), rcp(ray.d.z)],
@@ -126,6 +126,11 @@ impl<R: Real> RayBoxes<R> {
     /// phase's clip of rays from the eye repeats them).
     pub fn widening(&self) -> (R, R, R) {
         (self.shrink, self.grow, self.slack)
+    }
+
+    /// The widening `c` of every ray's intervals: [`WIDEN_ULPS`] ulps.
+    pub fn widen() -> R {
+        R::of(WIDEN_ULPS) * R::EPSILON
     }
 
     /// What stands in for the reciprocal of a zero direction component.

@@ -126,7 +126,8 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             "\"tiles_total\":{},\"tiles_degenerate\":{},\"threads\":{},\"isa\":\"{}\",\"lanes\":{},",
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
             "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
-            "\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{},{}}}\n"
+            "\"rays_refraction\":{},\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{},",
+            "\"secondary\":\"{}\",{}{}}}\n"
         ),
         s.technique,
         s.precision,
@@ -146,8 +147,20 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
         s.rays.secondary,
         s.rays.shadow,
         s.rays.deferred,
+        s.rays.refraction,
         s.handoff_bytes_per_pixel,
         crate::render::PAPER_HANDOFF_BYTES,
+        s.secondary.name(),
+        match s.lanes {
+            Some(l) => format!(
+                "\"secondary_lane_rays\":{},\"secondary_lane_occupancy\":{:.4},\"secondary_kernel_calls\":{},\"secondary_deferred\":{},",
+                l.rays,
+                l.occupancy(),
+                l.calls,
+                l.deferred
+            ),
+            None => String::new(),
+        },
         match s.bvh {
             Some(b) => format!(
                 "\"accel\":\"bvh\",\"bvh_nodes\":{},\"bvh_objects\":{},\"bvh_unbounded\":{},\"bvh_bytes\":{},\"bvh_build_ms\":{:.3}",

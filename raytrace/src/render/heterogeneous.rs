@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use super::mimd::{TileDone, ms, over_tiles, shade_from_ids};
+use super::mimd::{Shader, TileDone, ms, over_tiles};
 use super::{Frame, Options, Rendered, Tiles};
 use crate::scene::{ObjectId, Scene};
 use crate::simd_phase::{self, LaneReal};
@@ -32,13 +32,14 @@ pub(super) fn render<R: LaneReal>(
     .map_err(|e| format!("SIMD phase: {e}"))?;
     let ids = simd.ids.as_slice();
     let t1 = Instant::now();
+    let shader = Shader::new(&tracer, opts.secondary);
     let mut frame = Frame::background(scene);
     let live: Vec<_> =
         frame.tile_views(&tiles).into_iter().zip(&simd.live).filter_map(|(v, &l)| l.then_some(v)).collect();
     let degenerate = tiles.count() - live.len();
     let totals = over_tiles(live, progress, |view| {
         let mut count = RayCount::default();
-        shade_from_ids(&tracer, view, |x, y| ObjectId::from_lane(ids[y * w + x]), &mut count);
+        shader.shade_from_ids(view, |x, y| ObjectId::from_lane(ids[y * w + x]), &mut count);
         Ok(TileDone { rays: count, degenerate: false, primary_ms: 0.0, secondary_ms: 0.0 })
     })?;
     let mut rays = totals.rays;
@@ -51,5 +52,6 @@ pub(super) fn render<R: LaneReal>(
         primary_ms: ms(t0, t1),
         secondary_ms: ms(t1, Instant::now()),
         bvh: tracer.scene.objects.bvh_info(),
+        lanes: shader.lanes(),
     })
 }

@@ -4,19 +4,20 @@
 
 use std::time::Instant;
 
-use super::mimd::{TileDone, ms, over_tiles};
+use super::mimd::{Shader, TileDone, ms, over_tiles};
 use super::{Frame, Options, Rendered, Tiles};
-use crate::math::Real;
 use crate::scene::Scene;
+use crate::simd_phase::LaneReal;
 use crate::trace::{RayCount, Tracer};
 
 /// Renders on the current pool.
-pub(super) fn render<R: Real>(
+pub(super) fn render<R: LaneReal>(
     scene: &Scene,
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
+    let shader = Shader::new(&tracer, opts.secondary);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
@@ -24,12 +25,9 @@ pub(super) fn render<R: Real>(
         let t0 = Instant::now();
         let prim: Vec<_> = view.rect.pixels().map(|(x, y)| tracer.primary(x, y, &mut count)).collect();
         let t1 = Instant::now();
-        for ((x, y), (ray, hit)) in view.rect.pixels().zip(&prim) {
-            let c = tracer.shade_primary(ray, hit.as_ref(), &mut count);
-            view.set((x, y), c, hit.map(|h| (h.object, h.t)));
-        }
+        shader.shade(view, &prim, &mut count);
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()))
+    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()).with_lanes(shader.lanes()))
 }

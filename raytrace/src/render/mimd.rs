@@ -6,11 +6,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use std::sync::{Mutex, PoisonError};
+
 use super::TileView;
 use crate::geom::Ray;
-use crate::math::Real;
 use crate::scene::ObjectId;
-use crate::trace::{RayCount, Tracer};
+use crate::simd_phase::LaneReal;
+use crate::trace::{Hit, RayCount, Tracer};
+use crate::waves::{LaneUse, Scratch, Secondary, Waves};
 
 /// What a worker reports for one tile.
 pub(super) struct TileDone {
@@ -59,27 +62,73 @@ pub(super) fn over_tiles(
     Ok(t)
 }
 
-/// Shades a tile given each pixel's nearest object from a SIMD phase: the hit on that one
-/// object, exactly as the scalar tracer computes it (the whole primary ray, for a pixel the SIMD
-/// phase deferred), and the shading every technique shares.
-pub(super) fn shade_from_ids<R: Real>(
-    tracer: &Tracer<R>,
-    view: &mut TileView<'_>,
-    id_at: impl Fn(usize, usize) -> ObjectId,
-    count: &mut RayCount,
-) {
-    for (x, y) in view.rect.pixels() {
-        let id = id_at(x, y);
-        let (ray, hit) = if id.is_deferred() {
-            count.deferred += 1;
-            tracer.primary(x, y, count)
-        } else {
-            let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-            let hit = id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
-            (ray, hit)
+/// The MIMD phase's shading of tiles: depth first one ray at a time, or breadth first with the
+/// secondary rays in lanes ([`Secondary`]), with one worker's queues per pool thread.
+pub(super) struct Shader<'a, R: LaneReal> {
+    pub tracer: &'a Tracer<R>,
+    /// `None`: depth first.
+    waves: Option<Waves<R>>,
+    scratch: Vec<Mutex<Scratch<R>>>,
+}
+
+impl<'a, R: LaneReal> Shader<'a, R> {
+    /// Shading as `secondary` says, on the current pool.
+    pub fn new(tracer: &'a Tracer<R>, secondary: Secondary) -> Self {
+        let waves = (secondary == Secondary::Lanes).then(|| Waves::new(tracer));
+        let threads = if waves.is_some() { rayon::current_num_threads().max(1) } else { 0 };
+        Shader { tracer, waves, scratch: (0..threads).map(|_| Mutex::default()).collect() }
+    }
+
+    /// Shades the tile's pixels from their primary rays and hits (in `view.rect.pixels()`
+    /// order), writing colour, id and depth.
+    pub fn shade(&self, view: &mut TileView<'_>, prims: &[(Ray<R>, Option<Hit<R>>)], count: &mut RayCount) {
+        let Some(waves) = &self.waves else {
+            for ((x, y), (ray, hit)) in view.rect.pixels().zip(prims) {
+                let c = self.tracer.shade_primary(ray, hit.as_ref(), count);
+                view.set((x, y), c, hit.map(|h| (h.object, h.t)));
+            }
+            return;
         };
-        let c = tracer.shade_primary(&ray, hit.as_ref(), count);
-        view.set((x, y), c, hit.map(|h| (h.object, h.t)));
+        let slot = &self.scratch[rayon::current_thread_index().unwrap_or(0) % self.scratch.len()];
+        let mut scratch = slot.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut colours = Vec::with_capacity(prims.len());
+        scratch.shade(self.tracer, waves, prims, &mut colours, count);
+        for (((x, y), (_, hit)), c) in view.rect.pixels().zip(prims).zip(colours) {
+            view.set((x, y), c, hit.map(|h| (h.object, h.t)));
+        }
+    }
+
+    /// How full the ray kernel's lanes were, over every tile so far (`None` when depth first).
+    pub fn lanes(&self) -> Option<LaneUse> {
+        self.waves.as_ref()?;
+        let mut all = LaneUse::default();
+        for s in &self.scratch {
+            all += s.lock().unwrap_or_else(PoisonError::into_inner).lanes;
+        }
+        Some(all)
+    }
+
+    /// Shades a tile given each pixel's nearest object from a SIMD phase: the hit on that one
+    /// object, exactly as the scalar tracer computes it (the whole primary ray, for a pixel the
+    /// SIMD phase deferred), and the shading every technique shares.
+    pub fn shade_from_ids(&self, view: &mut TileView<'_>, id_at: impl Fn(usize, usize) -> ObjectId, count: &mut RayCount) {
+        let tracer = self.tracer;
+        let prims: Vec<_> = view
+            .rect
+            .pixels()
+            .map(|(x, y)| {
+                let id = id_at(x, y);
+                if id.is_deferred() {
+                    count.deferred += 1;
+                    tracer.primary(x, y, count)
+                } else {
+                    let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
+                    let hit = id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
+                    (ray, hit)
+                }
+            })
+            .collect();
+        self.shade(view, &prims, count);
     }
 }
 

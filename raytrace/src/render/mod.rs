@@ -21,6 +21,8 @@ pub use stats::{PAPER_HANDOFF_BYTES, Stats};
 use crate::aggregate::{Accel, BvhInfo};
 use crate::scene::Scene;
 use crate::trace::{Limits, RayCount};
+use crate::waves::LaneUse;
+pub use crate::waves::Secondary;
 
 /// How to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,6 +99,9 @@ pub struct Options {
     /// How rays reach the objects (every technique, the reference included: the hierarchy
     /// changes no hit).
     pub accel: Accel,
+    /// How the secondary rays are traced (every technique, the reference included: the image
+    /// is the same either way).
+    pub secondary: Secondary,
 }
 
 impl Default for Options {
@@ -108,6 +113,7 @@ impl Default for Options {
             threads: None,
             limits: Limits::default(),
             accel: Accel::Auto,
+            secondary: Secondary::Lanes,
         }
     }
 }
@@ -157,7 +163,7 @@ pub fn render_with_progress(
     let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
     let start = Instant::now();
     let threads = pool.current_num_threads();
-    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh } = pool
+    let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh, lanes } = pool
         .install(|| match (opts.technique, opts.precision) {
             (Technique::Homogeneous, Precision::F32) => homogeneous::render::<f32>(scene, opts, progress),
             (Technique::Homogeneous, Precision::F64) => homogeneous::render::<f64>(scene, opts, progress),
@@ -189,6 +195,8 @@ pub fn render_with_progress(
         time_total_ms: start.elapsed().as_secs_f64() * 1e3,
         rays,
         bvh,
+        secondary: opts.secondary,
+        lanes,
         handoff_bytes_per_pixel: if opts.technique == Technique::Heterogeneous {
             size_of::<crate::scene::ObjectId>()
         } else {
@@ -212,6 +220,8 @@ struct Rendered {
     secondary_ms: f64,
     /// The hierarchy the objects were reached through, if any.
     bvh: Option<BvhInfo>,
+    /// How full the secondary rays' lanes were (`None`: depth first).
+    lanes: Option<LaneUse>,
 }
 
 impl Rendered {
@@ -225,10 +235,15 @@ impl Rendered {
             primary_ms: totals.primary_ms,
             secondary_ms: totals.secondary_ms,
             bvh: None,
+            lanes: None,
         }
     }
 
     fn with_bvh(self, bvh: Option<BvhInfo>) -> Rendered {
         Rendered { bvh, ..self }
+    }
+
+    fn with_lanes(self, lanes: Option<LaneUse>) -> Rendered {
+        Rendered { lanes, ..self }
     }
 }

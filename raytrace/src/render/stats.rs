@@ -3,6 +3,7 @@
 use super::{Precision, Technique};
 use crate::aggregate::BvhInfo;
 use crate::trace::RayCount;
+use crate::waves::{LaneUse, Secondary};
 
 /// What a render measured.
 #[derive(Clone, Debug)]
@@ -35,6 +36,11 @@ pub struct Stats {
     /// The bounding volume hierarchy rays reached the objects through (its build is part of the
     /// total time), or `None` for exhaustive search.
     pub bvh: Option<BvhInfo>,
+    /// How the secondary rays were traced.
+    pub secondary: Secondary,
+    /// With [`Secondary::Lanes`] over a scene without a hierarchy, how full the ray kernel's
+    /// lanes were; `None` when no kernel traced secondary rays.
+    pub lanes: Option<LaneUse>,
     /// Bytes per pixel the primary phase hands to the secondary phase through memory: 4 for
     /// the heterogeneous technique (an object id; the direction follows from the pixel and the
     /// hit is recomputed for that one object), where the paper stored direction, id and t

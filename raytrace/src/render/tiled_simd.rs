@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::mimd::{TileDone, ms, over_tiles, shade_from_ids};
+use super::mimd::{Shader, TileDone, ms, over_tiles};
 use super::{Frame, Options, Rendered, Tiles};
 use crate::scene::{ObjectId, Scene};
 use crate::simd_phase::{self, LaneReal};
@@ -21,6 +21,7 @@ pub(super) fn render<R: LaneReal>(
     // One culling scratch per pool thread, kept from tile to tile (uncontended locks).
     let scratch: Vec<std::sync::Mutex<simd_phase::Cull<R>>> =
         (0..rayon::current_num_threads().max(1)).map(|_| std::sync::Mutex::default()).collect();
+    let shader = Shader::new(&tracer, opts.secondary);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
@@ -38,8 +39,7 @@ pub(super) fn render<R: LaneReal>(
         .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();
-        shade_from_ids(
-            &tracer,
+        shader.shade_from_ids(
             view,
             |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]),
             &mut count,
@@ -48,5 +48,5 @@ pub(super) fn render<R: LaneReal>(
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()))
+    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()).with_lanes(shader.lanes()))
 }

@@ -4,7 +4,7 @@
 
 use super::LaneReal;
 use super::terms::*;
-use crate::aggregate::RayBoxes;
+use crate::aggregate::{Aggregate, RayBoxes};
 use crate::geom::Prim;
 use crate::geom::bounds::bounding_box;
 use crate::geom::csg::Csg;
@@ -29,27 +29,13 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
             _ if let Csg::Polygon { verts, n } = solid => {
                 // One with fewer than three vertices is never hit: no terms at all.
                 if verts.len() >= 3 {
-                    let (ax, ay) = crate::geom::polygon::projection_axes(*n);
-                    let unit = |a: usize| {
-                        let e = |k: usize| if a == k { R::ONE } else { R::ZERO };
-                        R::v3(V3::new(e(0), e(1), e(2)))
-                    };
                     let first = t.edges.len();
-                    for i in 0..verts.len() {
-                        let j = if i == 0 { verts.len() - 1 } else { i - 1 };
-                        let (vi, vj) = (verts[i], verts[j]);
-                        t.edges.push(EdgeTerms {
-                            xi: vi.get(ax),
-                            yi: vi.get(ay),
-                            xj: vj.get(ax),
-                            yj: vj.get(ay),
-                        });
-                    }
+                    let (ex, ey) = polygon_edges(verts, *n, &mut t.edges);
                     t.polygons.push(PolygonTerms {
                         n: R::v3(*n),
                         num: n.dot(verts[0] - eye),
-                        ex: unit(ax),
-                        ey: unit(ay),
+                        ex,
+                        ey,
                         first,
                         end: t.edges.len(),
                         id,
@@ -96,6 +82,22 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
         }
     }
     t
+}
+
+/// A polygon's edges projected on its two axes (the normal's largest one dropped), each from
+/// vertex `j` to vertex `i`, appended to `edges`; the two axes as unit vectors.
+fn polygon_edges<R: LaneReal>(verts: &[V3<R>], n: V3<R>, edges: &mut Vec<EdgeTerms<R>>) -> (R::V, R::V) {
+    let (ax, ay) = crate::geom::polygon::projection_axes(n);
+    let unit = |a: usize| {
+        let e = |k: usize| if a == k { R::ONE } else { R::ZERO };
+        R::v3(V3::new(e(0), e(1), e(2)))
+    };
+    for i in 0..verts.len() {
+        let j = if i == 0 { verts.len() - 1 } else { i - 1 };
+        let (vi, vj) = (verts[i], verts[j]);
+        edges.push(EdgeTerms { xi: vi.get(ax), yi: vi.get(ay), xj: vj.get(ax), yj: vj.get(ay) });
+    }
+    (unit(ax), unit(ay))
 }
 
 /// A sphere's terms for rays from `o` (`geom::sphere_roots`' per-ray values that depend on the
@@ -198,4 +200,84 @@ fn program<R: LaneReal>(c: &Csg<R>, eye: V3<R>, t: &mut Terms<R>, first_leaf: us
 pub fn sphere_terms<R: LaneReal>(scene: &Compiled<R>) -> Option<Vec<SphereTerms<R>>> {
     let t = terms(scene);
     t.spheres_only().then_some(t.spheres)
+}
+
+/// A scene's objects as the ray kernel reads them (rays from any origin): each object's own
+/// parameters, in the lists [`terms`] makes for rays from the eye; every object it cannot take
+/// is bounded by its clip box ([`crate::aggregate::Aggregate::clip_box`]), which holds all its
+/// hits, or, unbounded, defers every ray.
+pub fn ray_terms<R: LaneReal>(objects: &Aggregate<R>) -> RayTerms<R> {
+    let mut t = RayTerms { widen: RayBoxes::<R>::widen(), huge: RayBoxes::<R>::huge(), ..RayTerms::default() };
+    let infinite = |id: i32| RayBox { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id };
+    let clip = |i: usize| match objects.clip_box(i) {
+        Some((lo, hi)) => {
+            RayBox { lo: R::v3(V3::new(lo[0], lo[1], lo[2])), hi: R::v3(V3::new(hi[0], hi[1], hi[2])), id: i as i32 }
+        }
+        None => infinite(i as i32),
+    };
+    for (i, solid) in objects.solids().iter().enumerate() {
+        let id = i as i32;
+        match solid.as_prim() {
+            Some(&Prim::Sphere { c, r }) => t.spheres.push(RaySphere { c: R::v3(c), r, r2: r * r, id }),
+            Some(&Prim::Plane { n, k }) => t.planes.push(RayPlane { n: R::v3(n), k, id }),
+            _ if let Csg::Polygon { verts, n } = solid => {
+                if verts.len() >= 3 {
+                    let first = t.edges.len();
+                    let (ex, ey) = polygon_edges(verts, *n, &mut t.edges);
+                    let (n, v0) = (R::v3(*n), R::v3(verts[0]));
+                    t.polygons.push(RayPolygon { n, v0, ex, ey, first, end: t.edges.len(), id });
+                }
+            }
+            _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {
+                let (first_leaf, first_op) = (t.leaves.len(), t.ops.len());
+                ray_program(solid, &mut t, first_leaf, 0);
+                t.solid_clips.push(clip(i));
+                let end_leaf = t.leaves.len();
+                let single = end_leaf - first_leaf == 1;
+                t.solids.push(SolidTerms { first_leaf, end_leaf, first_op, end_op: t.ops.len(), single, id });
+            }
+            _ => t.bounds.push(clip(i)),
+        }
+    }
+    t
+}
+
+/// [`program`] for the ray kernel: the primitives' own parameters and frames.
+fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, slot: usize) {
+    let combine = |t: &mut RayTerms<R>, a: &Csg<R>, b: &Csg<R>, kind: i32| {
+        ray_program(a, t, first_leaf, slot);
+        ray_program(b, t, first_leaf, slot + 1);
+        t.ops.push(CsgOp { kind, leaf: 0, slot });
+    };
+    let (prim, to_local) = match c {
+        Csg::Union(a, b) => return combine(t, a, b, OP_UNION),
+        Csg::Intersection(a, b) => return combine(t, a, b, OP_INTERSECTION),
+        Csg::Difference(a, b) => return combine(t, a, b, OP_DIFFERENCE),
+        Csg::Prim(p) => (Some(*p), None),
+        Csg::Transform { solid, to_local, .. } => (solid.as_prim().copied(), Some(*to_local)),
+        Csg::Polygon { .. } => (None, None),
+    };
+    let (kind, index) = match prim {
+        Some(Prim::Sphere { c, r }) => {
+            t.leaf_spheres.push(RaySphere { c: R::v3(c), r, r2: r * r, id: -1 });
+            (LEAF_SPHERE, t.leaf_spheres.len() - 1)
+        }
+        Some(Prim::Plane { n, k }) => {
+            t.leaf_planes.push(RayPlane { n: R::v3(n), k, id: -1 });
+            (LEAF_PLANE, t.leaf_planes.len() - 1)
+        }
+        Some(Prim::Cuboid { lo, hi }) => {
+            t.leaf_boxes.push(RayBox { lo: R::v3(lo), hi: R::v3(hi), id: -1 });
+            (LEAF_BOX, t.leaf_boxes.len() - 1)
+        }
+        Some(Prim::Cylinder) => (LEAF_CYLINDER, 0),
+        Some(Prim::Cone) => (LEAF_CONE, 0),
+        None => (LEAF_EMPTY, 0),
+    };
+    let row =
+        |i: usize| to_local.map_or(R::V::default(), |m| R::v3(V3::new(m.m[i][0], m.m[i][1], m.m[i][2])));
+    let tr = to_local.map_or(R::V::default(), |m| R::v3(m.t));
+    let leaf = t.leaves.len() - first_leaf;
+    t.leaves.push(RayLeaf { kind, index, placed: to_local.is_some(), r0: row(0), r1: row(1), r2: row(2), t: tr });
+    t.ops.push(CsgOp { kind: OP_LEAF, leaf, slot });
 }

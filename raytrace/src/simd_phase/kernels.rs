@@ -38,7 +38,7 @@ macro_rules! phase_kernels {
 
                 /// One Newton step of `geom::cone_span` on the cone's implicit function at distance `t`
                 /// along the local ray `o + d t`.
-                fn cone_polish(o: uni $v, d: multi $v, t: multi $f, far: uni $f) -> multi $f {
+                fn cone_polish(o: multi $v, d: multi $v, t: multi $f, far: uni $f) -> multi $f {
                     let px = o.x + d.x * t;
                     let py = o.y + d.y * t;
                     let pz = o.z + d.z * t;
@@ -84,10 +84,161 @@ macro_rules! phase_kernels {
                     (|= id >= 0 per tile, tile)
                 }
 
+                /// `geom::sphere_roots` of a ray (unit direction `ld`) whose origin is `f` from the centre,
+                /// with `cc` the product of the roots, as `(|f| - r)(|f| + r)`: `(t0, t1, 0)` by the
+                /// geometric discriminant and the stable root pair (both 0 for a ray tangent at its origin),
+                /// `(far, far, 0)` where the line misses.
+                fn sphere_core(f: multi $v, r2: uni $f, cc: multi $f, ld: multi $v, far: uni $f) -> multi $v {
+                    let b = -dot(ld, f);
+                    let g = f + ld * b;
+                    let disc = r2 - dot(g, g);
+                    let sq = sqrt(disc);
+                    let q = select(b < 0.0, b - sq, b + sq);
+                    let a = cc / q;
+                    let t0 = select(q == 0.0, 0.0, select(a <= q, a, q));
+                    let t1 = select(q == 0.0, 0.0, select(a <= q, q, a));
+                    vec3(select(disc >= 0.0, t0, far), select(disc >= 0.0, t1, far), 0.0)
+                }
+
+                /// `geom::plane_span` of the half-space with normal `n`, `dist` = `k - n . o` (positive with
+                /// the origin inside): entered or left at one crossing, as [`sphere_core`] reports spans.
+                fn plane_core(n: uni $v, dist: multi $f, ld: multi $v, far: uni $f) -> multi $v {
+                    let dn = dot(ld, n);
+                    let t = dist / dn;
+                    let hit = dn != 0.0 || dist >= 0.0;
+                    vec3(select(hit, select(dn < 0.0, t, -far), far), select(hit, select(dn > 0.0, t, far), far), 0.0)
+                }
+
+                /// `geom::box_span` of the box `lo..hi` taken relative to the ray's origin, `out_*` saying
+                /// whether the origin lies outside each slab: the slabs in x, y, z order, each skipped when
+                /// the ray is parallel to it (and missed when the origin is outside it).
+                fn box_core(
+                    lo: multi $v, hi: multi $v, out_x: multi bool, out_y: multi bool, out_z: multi bool,
+                    ld: multi $v, far: uni $f,
+                ) -> multi $v {
+                    let near = -far;
+                    let away = far;
+                    let px = ld.x == 0.0;
+                    let ix = 1.0 / ld.x;
+                    let nx = lo.x * ix;
+                    let fx = hi.x * ix;
+                    let sx = nx > fx;
+                    let ax = select(sx, fx, nx);
+                    let bx1 = select(sx, nx, fx);
+                    near = select(!px && ax > near, ax, near);
+                    away = select(!px && bx1 < away, bx1, away);
+                    let py = ld.y == 0.0;
+                    let iy = 1.0 / ld.y;
+                    let ny = lo.y * iy;
+                    let fy = hi.y * iy;
+                    let sy = ny > fy;
+                    let ay = select(sy, fy, ny);
+                    let by = select(sy, ny, fy);
+                    near = select(!py && ay > near, ay, near);
+                    away = select(!py && by < away, by, away);
+                    let pz = ld.z == 0.0;
+                    let iz = 1.0 / ld.z;
+                    let nz = lo.z * iz;
+                    let fz = hi.z * iz;
+                    let sz = nz > fz;
+                    let az = select(sz, fz, nz);
+                    let bz = select(sz, nz, fz);
+                    near = select(!pz && az > near, az, near);
+                    away = select(!pz && bz < away, bz, away);
+                    let hit = !((px && out_x) || (py && out_y) || (pz && out_z) || near > away);
+                    vec3(select(hit, near, far), select(hit, away, far), 0.0)
+                }
+
+                /// `geom::cylinder_span` of the canonical capped cylinder from the local origin `o`
+                /// (`neg_oy` = `-o.y`, `one_oy` = `1 - o.y`, `c` the side's root product, `out_slab` /
+                /// `out_side`: the origin outside the cap slab / the tube): the cap slab, then the side
+                /// circle in the xz-plane by the geometric discriminant and the stable root pair.
+                fn cylinder_core(
+                    o: multi $v, neg_oy: multi $f, one_oy: multi $f, c: multi $f, out_slab: multi bool,
+                    out_side: multi bool, ld: multi $v, far: uni $f,
+                ) -> multi $v {
+                    let flat = ld.y == 0.0;
+                    let sa = neg_oy / ld.y;
+                    let sb = one_oy / ld.y;
+                    let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+                    let s1 = select(flat, far, select(sa <= sb, sb, sa));
+                    let len2 = sqrt(ld.x * ld.x + ld.z * ld.z);
+                    let axial = len2 == 0.0;
+                    let ux = ld.x / len2;
+                    let uz = ld.z / len2;
+                    let b = -(o.x * ux + o.z * uz);
+                    let gx = o.x + ux * b;
+                    let gz = o.z + uz * b;
+                    let disc = 1.0 - (gx * gx + gz * gz);
+                    let sq = sqrt(disc);
+                    let q = select(b < 0.0, b - sq, b + sq);
+                    let qa = select(q == 0.0, 0.0, c / q);
+                    let qz = select(q == 0.0, 0.0, q);
+                    let sw = qa > qz;
+                    let a1 = select(sw, qz, qa) / len2;
+                    let z1 = select(sw, qa, qz) / len2;
+                    let t0 = select(!axial && a1 > s0, a1, s0);
+                    let t1 = select(!axial && z1 < s1, z1, s1);
+                    let hit = !((flat && out_slab) || (axial && out_side) || (!axial && disc < 0.0) || !(t0 <= t1));
+                    vec3(select(hit, t0, far), select(hit, t1, far), 0.0)
+                }
+
+                /// `geom::cone_span` of the canonical capped cone from the local origin `o` (terms as
+                /// [`cylinder_core`]'s; `c` the quadratic's constant term, `c_pos` = `!(c <= 0)`): the
+                /// quadratic x^2 + z^2 - (1 - y)^2 along the ray, its linear and no-crossing cases, the
+                /// stable roots polished by a Newton step, the lower nappe, then the cap slab.
+                fn cone_core(
+                    o: multi $v, neg_oy: multi $f, one_oy: multi $f, c: multi $f, out_slab: multi bool,
+                    c_pos: multi bool, ld: multi $v, far: uni $f,
+                ) -> multi $v {
+                    let flat = ld.y == 0.0;
+                    let sa = neg_oy / ld.y;
+                    let sb = one_oy / ld.y;
+                    let s0 = select(flat, -far, select(sa <= sb, sa, sb));
+                    let s1 = select(flat, far, select(sa <= sb, sb, sa));
+                    let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
+                    let b = 2.0 * (o.x * ld.x + o.z * ld.z + one_oy * ld.y);
+                    let lin = a == 0.0;
+                    let tl = -c / b;
+                    let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
+                    let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
+                    let lin_none = b == 0.0 && c_pos;
+                    let disc = b * b - 4.0 * a * c;
+                    let neg = disc < 0.0;
+                    let sq = sqrt(disc);
+                    let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
+                    let ra = cone_polish(o, ld, q / a, far);
+                    let rb = cone_polish(o, ld, select(q == 0.0, 0.0, c / q), far);
+                    let r0 = select(ra > rb, rb, ra);
+                    let r1 = select(ra > rb, ra, rb);
+                    let mid_low = o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
+                    let low0 = o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
+                    let low1 = o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
+                    let one = a > 0.0;
+                    let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
+                    let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
+                    let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
+                    let i0 = select(lin, lin0, q0);
+                    let i1 = select(lin, lin1, q1);
+                    let t0 = select(i0 > s0, i0, s0);
+                    let t1 = select(i1 < s1, i1, s1);
+                    let hit = !((flat && out_slab) || (lin && lin_none) || (!lin && quad_none) || !(t0 <= t1));
+                    vec3(select(hit, t0, far), select(hit, t1, far), 0.0)
+                }
+
+                /// A primitive's span in its own frame brought back to world distances: divided by the
+                /// local direction's length `len`, none for a degenerate direction (`csg::Csg::spans` of a
+                /// transform).
+                fn placed_span(sp: multi $v, len: multi $f, far: uni $f) -> multi $v {
+                    let ok = len != 0.0 && len < far;
+                    vec3(select(ok, sp.x / len, far), select(ok, sp.y / len, far), 0.0)
+                }
+
                 /// The span of the primary ray (direction `d` from the eye) inside one primitive of a
                 /// solid: `(t0, t1, 0)` in world distances, `(far, far, 0)` where the ray's line misses it,
                 /// repeating `geom::Prim::span` (and `csg::Csg::spans` of a transform) operation for
-                /// operation. `lf` says which primitive, in which of the lists, and its frame.
+                /// operation, from the eye's terms. `lf` says which primitive, in which of the lists, and
+                /// its frame.
                 fn leaf_span(
                     lf: uni LeafTerms<$f>, spheres: uni &[SphereTerms<$f>], planes: uni &[PlaneTerms<$f>], boxes: uni &[BoxTerms<$f>],
                     cylinders: uni &[CylinderTerms<$f>], cones: uni &[ConeTerms<$f>], d: multi $v, far: uni $f,
@@ -101,138 +252,74 @@ macro_rules! phase_kernels {
                         len = length(l);
                         ld = l * (1.0 / len);
                     }
-                    let t0 = far;
-                    let t1 = far;
-                    let hit = false;
+                    let sp = vec3(far, far, 0.0);
                     if lf.kind == LEAF_SPHERE {
-                        // `geom::sphere_roots`: the geometric discriminant, the stable root pair, both
-                        // roots 0 for a ray tangent at its origin.
                         let s = spheres[lf.index];
-                        let b = -dot(ld, s.f);
-                        let g = s.f + ld * b;
-                        let disc = s.r2 - dot(g, g);
-                        let sq = sqrt(disc);
-                        let q = select(b < 0.0, b - sq, b + sq);
-                        let a = s.cc / q;
-                        t0 = select(q == 0.0, 0.0, select(a <= q, a, q));
-                        t1 = select(q == 0.0, 0.0, select(a <= q, q, a));
-                        hit = disc >= 0.0;
+                        sp = sphere_core(s.f, s.r2, s.cc, ld, far);
                     } else if lf.kind == LEAF_PLANE {
-                        // `geom::plane_span`: a half-space, entered or left at one crossing.
                         let p = planes[lf.index];
-                        let dn = dot(ld, p.n);
-                        let t = p.dist / dn;
-                        t0 = select(dn < 0.0, t, -far);
-                        t1 = select(dn > 0.0, t, far);
-                        hit = dn != 0.0 || p.dist >= 0.0;
+                        sp = plane_core(p.n, p.dist, ld, far);
                     } else if lf.kind == LEAF_BOX {
-                        // `geom::box_span`: the slabs in x, y, z order, each skipped when the ray is
-                        // parallel to it (and missed when the eye is outside it).
                         let bx = boxes[lf.index];
-                        let lo = -far;
-                        let hi = far;
-                        let px = ld.x == 0.0;
-                        let ix = 1.0 / ld.x;
-                        let nx = bx.lo.x * ix;
-                        let fx = bx.hi.x * ix;
-                        let sx = nx > fx;
-                        let ax = select(sx, fx, nx);
-                        let bx1 = select(sx, nx, fx);
-                        lo = select(!px && ax > lo, ax, lo);
-                        hi = select(!px && bx1 < hi, bx1, hi);
-                        let py = ld.y == 0.0;
-                        let iy = 1.0 / ld.y;
-                        let ny = bx.lo.y * iy;
-                        let fy = bx.hi.y * iy;
-                        let sy = ny > fy;
-                        let ay = select(sy, fy, ny);
-                        let by = select(sy, ny, fy);
-                        lo = select(!py && ay > lo, ay, lo);
-                        hi = select(!py && by < hi, by, hi);
-                        let pz = ld.z == 0.0;
-                        let iz = 1.0 / ld.z;
-                        let nz = bx.lo.z * iz;
-                        let fz = bx.hi.z * iz;
-                        let sz = nz > fz;
-                        let az = select(sz, fz, nz);
-                        let bz = select(sz, nz, fz);
-                        lo = select(!pz && az > lo, az, lo);
-                        hi = select(!pz && bz < hi, bz, hi);
-                        t0 = lo;
-                        t1 = hi;
-                        hit = !((px && bx.out_x) || (py && bx.out_y) || (pz && bx.out_z) || lo > hi);
+                        sp = box_core(bx.lo, bx.hi, bx.out_x, bx.out_y, bx.out_z, ld, far);
                     } else if lf.kind == LEAF_CYLINDER {
-                        // `geom::cylinder_span`: the cap slab, then the side circle in the xz-plane by the
-                        // geometric discriminant and the stable root pair.
                         let cy = cylinders[lf.index];
-                        let flat = ld.y == 0.0;
-                        let sa = cy.neg_oy / ld.y;
-                        let sb = cy.one_oy / ld.y;
-                        let s0 = select(flat, -far, select(sa <= sb, sa, sb));
-                        let s1 = select(flat, far, select(sa <= sb, sb, sa));
-                        let len2 = sqrt(ld.x * ld.x + ld.z * ld.z);
-                        let axial = len2 == 0.0;
-                        let ux = ld.x / len2;
-                        let uz = ld.z / len2;
-                        let b = -(cy.o.x * ux + cy.o.z * uz);
-                        let gx = cy.o.x + ux * b;
-                        let gz = cy.o.z + uz * b;
-                        let disc = 1.0 - (gx * gx + gz * gz);
-                        let sq = sqrt(disc);
-                        let q = select(b < 0.0, b - sq, b + sq);
-                        let qa = select(q == 0.0, 0.0, cy.c / q);
-                        let qz = select(q == 0.0, 0.0, q);
-                        let sw = qa > qz;
-                        let a1 = select(sw, qz, qa) / len2;
-                        let z1 = select(sw, qa, qz) / len2;
-                        t0 = select(!axial && a1 > s0, a1, s0);
-                        t1 = select(!axial && z1 < s1, z1, s1);
-                        hit = !((flat && cy.out_slab) || (axial && cy.out_side) || (!axial && disc < 0.0) || !(t0 <= t1));
+                        sp = cylinder_core(cy.o, cy.neg_oy, cy.one_oy, cy.c, cy.out_slab, cy.out_side, ld, far);
                     } else if lf.kind == LEAF_CONE {
-                        // `geom::cone_span`: the quadratic x^2 + z^2 - (1 - y)^2 along the ray, its linear
-                        // and no-crossing cases, the stable roots polished by a Newton step, the lower
-                        // nappe, then the cap slab.
                         let co = cones[lf.index];
-                        let flat = ld.y == 0.0;
-                        let sa = co.neg_oy / ld.y;
-                        let sb = co.one_oy / ld.y;
-                        let s0 = select(flat, -far, select(sa <= sb, sa, sb));
-                        let s1 = select(flat, far, select(sa <= sb, sb, sa));
-                        let a = ld.x * ld.x + ld.z * ld.z - ld.y * ld.y;
-                        let b = 2.0 * (co.o.x * ld.x + co.o.z * ld.z + co.one_oy * ld.y);
-                        let lin = a == 0.0;
-                        let tl = -co.c / b;
-                        let lin0 = select(b == 0.0 || b > 0.0, -far, tl);
-                        let lin1 = select(b == 0.0, far, select(b > 0.0, tl, far));
-                        let lin_none = b == 0.0 && co.c_pos;
-                        let disc = b * b - 4.0 * a * co.c;
-                        let neg = disc < 0.0;
-                        let sq = sqrt(disc);
-                        let q = select(b < 0.0, (-(b - sq)) * 0.5, (-(b + sq)) * 0.5);
-                        let ra = cone_polish(co.o, ld, q / a, far);
-                        let rb = cone_polish(co.o, ld, select(q == 0.0, 0.0, co.c / q), far);
-                        let r0 = select(ra > rb, rb, ra);
-                        let r1 = select(ra > rb, ra, rb);
-                        let mid_low = co.o.y + ld.y * (0.5 * (r0 + r1)) <= 1.0;
-                        let low0 = co.o.y + ld.y * (r0 - max(abs(r0), 1.0)) <= 1.0;
-                        let low1 = co.o.y + ld.y * (r1 + max(abs(r1), 1.0)) <= 1.0;
-                        let one = a > 0.0;
-                        let q0 = select(neg, -far, select(one, r0, select(low0, -far, r1)));
-                        let q1 = select(neg, far, select(one, r1, select(low0, r0, far)));
-                        let quad_none = (neg && one) || (!neg && one && !mid_low) || (!neg && !one && !low0 && !low1);
-                        let i0 = select(lin, lin0, q0);
-                        let i1 = select(lin, lin1, q1);
-                        t0 = select(i0 > s0, i0, s0);
-                        t1 = select(i1 < s1, i1, s1);
-                        hit = !((flat && co.out_slab) || (lin && lin_none) || (!lin && quad_none) || !(t0 <= t1));
+                        sp = cone_core(co.o, co.neg_oy, co.one_oy, co.c, co.out_slab, co.c_pos, ld, far);
                     }
                     if lf.placed {
-                        // `csg::Csg::spans` of a transform: no spans for a degenerate direction.
-                        t0 = t0 / len;
-                        t1 = t1 / len;
-                        hit = hit && len != 0.0 && len < far;
+                        sp = placed_span(sp, len, far);
                     }
-                    vec3(select(hit, t0, far), select(hit, t1, far), 0.0)
+                    sp
+                }
+
+                /// [`leaf_span`] for a ray from any origin `o`: the origin's terms computed per lane from
+                /// the primitive's own parameters, as `compile::terms` computes the eye's.
+                fn leaf_span_at(
+                    lf: uni RayLeaf<$f>, spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], boxes: uni &[RayBox<$f>],
+                    o: multi $v, d: multi $v, far: uni $f,
+                ) -> multi $v {
+                    let ld = d;
+                    let lo = o;
+                    let len: multi $f = 1.0;
+                    if lf.placed {
+                        let l = row_map(lf.r0, lf.r1, lf.r2, d);
+                        len = length(l);
+                        ld = l * (1.0 / len);
+                        lo = row_map(lf.r0, lf.r1, lf.r2, o) + lf.t;
+                    }
+                    let sp = vec3(far, far, 0.0);
+                    if lf.kind == LEAF_SPHERE {
+                        let s = spheres[lf.index];
+                        let f = lo - s.c;
+                        let fl = length(f);
+                        sp = sphere_core(f, s.r2, (fl - s.r) * (fl + s.r), ld, far);
+                    } else if lf.kind == LEAF_PLANE {
+                        let p = planes[lf.index];
+                        sp = plane_core(p.n, p.k - dot(p.n, lo), ld, far);
+                    } else if lf.kind == LEAF_BOX {
+                        let bx = boxes[lf.index];
+                        let out_x = lo.x < bx.lo.x || lo.x > bx.hi.x;
+                        let out_y = lo.y < bx.lo.y || lo.y > bx.hi.y;
+                        let out_z = lo.z < bx.lo.z || lo.z > bx.hi.z;
+                        sp = box_core(bx.lo - lo, bx.hi - lo, out_x, out_y, out_z, ld, far);
+                    } else if lf.kind == LEAF_CYLINDER {
+                        let rr = lo.x * lo.x + lo.z * lo.z;
+                        let fl = sqrt(rr);
+                        let out_slab = !(lo.y >= 0.0 && lo.y <= 1.0);
+                        sp = cylinder_core(lo, -lo.y, 1.0 - lo.y, (fl - 1.0) * (fl + 1.0), out_slab, rr > 1.0, ld, far);
+                    } else if lf.kind == LEAF_CONE {
+                        let w = 1.0 - lo.y;
+                        let c = lo.x * lo.x + lo.z * lo.z - w * w;
+                        let out_slab = !(lo.y >= 0.0 && lo.y <= 1.0);
+                        sp = cone_core(lo, -lo.y, w, c, out_slab, !(c <= 0.0), ld, far);
+                    }
+                    if lf.placed {
+                        sp = placed_span(sp, len, far);
+                    }
+                    sp
                 }
 
                 /// Per pixel, the nearest object among the spheres, planes, polygons and solids (boxes,
@@ -411,9 +498,215 @@ macro_rules! phase_kernels {
                     ids = select(defer, DEFER, id);
                     (|= (defer || id >= 0) per tile, tile)
                 }
+
+                /// Per ray (origin `o`, unit direction `d`), the nearest object hit beyond `tmin` and before
+                /// `tmax` (-1 for none), or [`DEFER`] where the ray may meet, no farther than that, an
+                /// object without terms in lanes: [`crate::aggregate::Aggregate::nearest`] of a ray from
+                /// anywhere, operation for operation (a shadow ray passes the light's distance as `tmax`:
+                /// any id but -1 means blocked). Objects are compared by distance, then by index.
+                pub fn nearest_ray(
+                    spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
+                    widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
+                    leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
+                    bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
+                    far: uni $f, ids: mut multi i32,
+                ) {
+                    let best = tmax;
+                    let id = -1;
+                    for k in 0..spheres.len() {
+                        // `geom::sphere_roots` from this origin, then `csg::first_boundary` beyond `tmin`.
+                        let s = spheres[k];
+                        let f = o - s.c;
+                        let b = -dot(d, f);
+                        let g = f + d * b;
+                        let disc = s.r2 - dot(g, g);
+                        if disc >= 0.0 {
+                            let fl = length(f);
+                            let cc = (fl - s.r) * (fl + s.r);
+                            let sq = sqrt(disc);
+                            let q = select(b < 0.0, b - sq, b + sq);
+                            let a = cc / q;
+                            let t0 = select(a <= q, a, q);
+                            let t1 = select(a <= q, q, a);
+                            let near_ok = t0 > tmin && t0 < far;
+                            let t = select(near_ok, t0, t1);
+                            if q != 0.0 && (near_ok || (t1 > tmin && t1 < far)) && (t < best || (t == best && s.id < id)) {
+                                best = t;
+                                id = s.id;
+                            }
+                        }
+                    }
+                    for k in 0..planes.len() {
+                        // `geom::plane_span`, then its one finite crossing beyond `tmin`.
+                        let p = planes[k];
+                        let dn = dot(d, p.n);
+                        let t = (p.k - dot(p.n, o)) / dn;
+                        if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) {
+                            best = t;
+                            id = p.id;
+                        }
+                    }
+                    // `aggregate::RayBoxes` of this ray: the reciprocal direction (a zero component
+                    // becomes a huge finite value) and the widening's slack.
+                    let jx = select(d.x == 0.0, huge, 1.0 / d.x);
+                    let jy = select(d.y == 0.0, huge, 1.0 / d.y);
+                    let jz = select(d.z == 0.0, huge, 1.0 / d.z);
+                    let shrink = 1.0 - widen;
+                    let grow = 1.0 + widen;
+                    let slack = widen * max(max(abs(o.x), abs(o.y)), abs(o.z));
+                    let defer = false;
+                    for k in 0..solids.len() {
+                        // As in `nearest_object`: every primitive's span from this origin, then the nearest
+                        // boundary within the solid's clip box beyond `tmin`.
+                        let so = solids[k];
+                        let cb = solid_clips[k];
+                        let ax = select(d.x >= 0.0, (cb.lo.x - o.x) * jx, (cb.hi.x - o.x) * jx);
+                        let bx = select(d.x >= 0.0, (cb.hi.x - o.x) * jx, (cb.lo.x - o.x) * jx);
+                        let ay = select(d.y >= 0.0, (cb.lo.y - o.y) * jy, (cb.hi.y - o.y) * jy);
+                        let by = select(d.y >= 0.0, (cb.hi.y - o.y) * jy, (cb.lo.y - o.y) * jy);
+                        let az = select(d.z >= 0.0, (cb.lo.z - o.z) * jz, (cb.hi.z - o.z) * jz);
+                        let bz = select(d.z >= 0.0, (cb.hi.z - o.z) * jz, (cb.lo.z - o.z) * jz);
+                        let cn = ax;
+                        cn = select(ay > cn, ay, cn);
+                        cn = select(az > cn, az, cn);
+                        let cf = bx;
+                        cf = select(by < cf, by, cf);
+                        cf = select(bz < cf, bz, cf);
+                        let cnear = cn * shrink - slack;
+                        let cfar = cf * grow + slack;
+                        let from = select(cnear > tmin, cnear, tmin);
+                        if from <= cfar && from < best {
+                            let los = [0.0 as $f; MAX_LEAVES];
+                            let his = [0.0 as $f; MAX_LEAVES];
+                            let bad = false;
+                            let live = false;
+                            for l in so.first_leaf..so.end_leaf {
+                                let sp = leaf_span_at(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, o, d, far);
+                                los[l - so.first_leaf] = sp.x;
+                                his[l - so.first_leaf] = sp.y;
+                                bad = bad || sp.x != sp.x || sp.y != sp.y;
+                                live = live || sp.x < far;
+                            }
+                            let t = far;
+                            if so.single {
+                                let t0 = los[0];
+                                let t1 = his[0];
+                                t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
+                            } else if live {
+                                // `csg::combine`'s sweep, pointwise, as in `nearest_object`.
+                                let after = [false; MAX_LEAVES];
+                                let before = [false; MAX_LEAVES];
+                                for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                    let v = los[c / 2];
+                                    if c % 2 == 1 {
+                                        v = his[c / 2];
+                                    }
+                                    for p in so.first_op..so.end_op {
+                                        let op = ops[p];
+                                        let st = op.slot;
+                                        if op.kind == OP_LEAF {
+                                            let a = los[op.leaf];
+                                            let b = his[op.leaf];
+                                            after[st] = a <= v && v < b;
+                                            before[st] = a < v && v <= b;
+                                        } else if op.kind == OP_UNION {
+                                            after[st] = after[st] || after[st + 1];
+                                            before[st] = before[st] || before[st + 1];
+                                        } else if op.kind == OP_INTERSECTION {
+                                            after[st] = after[st] && after[st + 1];
+                                            before[st] = before[st] && before[st + 1];
+                                        } else {
+                                            after[st] = after[st] && !after[st + 1];
+                                            before[st] = before[st] && !before[st + 1];
+                                        }
+                                    }
+                                    let edge = after[0] != before[0];
+                                    t = select(edge && v > from && v < t, v, t);
+                                }
+                            }
+                            if !bad && t < far && t <= cfar && (t < best || (t == best && so.id < id)) {
+                                best = t;
+                                id = so.id;
+                            }
+                            defer = defer || bad;
+                        }
+                    }
+                    for k in 0..polygons.len() {
+                        // `csg::polygon_hit` from this origin.
+                        let pg = polygons[k];
+                        let dn = dot(pg.n, d);
+                        let t = dot(pg.n, pg.v0 - o) / dn;
+                        let p = o + d * t;
+                        let px = dot(p, pg.ex);
+                        let py = dot(p, pg.ey);
+                        let inside = false;
+                        for e in pg.first..pg.end {
+                            let ed = edges[e];
+                            let above_i = ed.yi > py;
+                            let above_j = ed.yj > py;
+                            if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
+                                inside = !inside;
+                            }
+                        }
+                        if inside && dn != 0.0 && abs(t) < far && t > tmin && (t < best || (t == best && pg.id < id)) {
+                            best = t;
+                            id = pg.id;
+                        }
+                    }
+                    for k in 0..bounds.len() {
+                        // An object without terms: its hits lie inside its clip box's widened interval
+                        // (`Aggregate::clip_box`), so the ray is deferred where that interval meets
+                        // `tmin..=best`.
+                        let bb = bounds[k];
+                        let ax = select(d.x >= 0.0, (bb.lo.x - o.x) * jx, (bb.hi.x - o.x) * jx);
+                        let bx = select(d.x >= 0.0, (bb.hi.x - o.x) * jx, (bb.lo.x - o.x) * jx);
+                        let ay = select(d.y >= 0.0, (bb.lo.y - o.y) * jy, (bb.hi.y - o.y) * jy);
+                        let by = select(d.y >= 0.0, (bb.hi.y - o.y) * jy, (bb.lo.y - o.y) * jy);
+                        let az = select(d.z >= 0.0, (bb.lo.z - o.z) * jz, (bb.hi.z - o.z) * jz);
+                        let bz = select(d.z >= 0.0, (bb.hi.z - o.z) * jz, (bb.lo.z - o.z) * jz);
+                        let cnear = max(max(ax, ay), az) * shrink - slack;
+                        let cfar = min(min(bx, by), bz) * grow + slack;
+                        if !(cnear > cfar) && !(cfar < tmin) && !(cnear > best) {
+                            defer = true;
+                        }
+                    }
+                    ids = select(defer, DEFER, id);
+                }
             }
 
         impl LaneReal for $f {
+            fn run_rays(
+                t: &RayTerms<$f>,
+                space: &Space,
+                (o, d): (&Multi<glam::$v>, &Multi<glam::$v>),
+                (tmin, tmax): (&Multi<$f>, &Multi<$f>),
+                ids: &mut Multi<i32>,
+            ) {
+                nearest_ray(
+                    space,
+                    &t.spheres,
+                    &t.planes,
+                    &t.polygons,
+                    &t.edges,
+                    &t.solids,
+                    &t.solid_clips,
+                    t.widen,
+                    t.huge,
+                    &t.leaves,
+                    &t.leaf_spheres,
+                    &t.leaf_planes,
+                    &t.leaf_boxes,
+                    &t.ops,
+                    &t.bounds,
+                    o,
+                    d,
+                    tmin,
+                    tmax,
+                    <$f>::INFINITY,
+                    ids,
+                )
+            }
             type V = glam::$v;
             fn v3(v: V3<$f>) -> glam::$v {
                 glam::$v::new(v.x, v.y, v.z)

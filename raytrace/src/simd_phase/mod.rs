@@ -32,7 +32,7 @@ mod compile;
 mod kernels;
 mod terms;
 
-pub use compile::{sphere_terms, terms};
+pub use compile::{ray_terms, sphere_terms, terms};
 pub use kernels::{lanes32, lanes64};
 pub use terms::*;
 
@@ -48,9 +48,9 @@ pub const DEFER: i32 = ObjectId::DEFERRED.lane();
 
 /// A precision the SIMD phase runs in: f32 lanes (16 per AVX-512 register) or f64 (8), with the
 /// scalar tracer's arithmetic of the same precision repeated operation for operation.
-pub trait LaneReal: Real + Default {
+pub trait LaneReal: Real + Default + multic::Elem {
     /// glam's vector of this precision (`Vec3`, `DVec3`).
-    type V: Copy + core::fmt::Debug + PartialEq + Default + Send + Sync;
+    type V: Copy + core::fmt::Debug + PartialEq + Default + Send + Sync + multic::Elem;
     /// The vector as glam's.
     fn v3(v: V3<Self>) -> Self::V;
     /// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`.
@@ -63,6 +63,17 @@ pub trait LaneReal: Real + Default {
         tile: usize,
         ids: &mut Multi<i32>,
     ) -> Vec<bool>;
+    /// The ray kernel (`nearest_ray`) over the rays `o + d t`, `tmin < t < tmax`, on `space`:
+    /// per ray its nearest object, -1 for none, [`DEFER`] for the scalar tracer to find, into
+    /// `ids`.
+    #[doc(hidden)]
+    fn run_rays(
+        t: &RayTerms<Self>,
+        space: &Space,
+        rays: (&Multi<Self::V>, &Multi<Self::V>),
+        span: (&Multi<Self>, &Multi<Self>),
+        ids: &mut Multi<i32>,
+    );
 }
 
 /// What the SIMD phase hands over to the MIMD phase.

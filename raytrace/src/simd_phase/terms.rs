@@ -288,3 +288,117 @@ impl<R: LaneReal> Terms<R> {
         out.bounds.extend(self.bounds.iter().filter(|s| k(s.id)));
     }
 }
+
+/// A sphere as the ray kernel reads it: its own parameters (a ray's origin-dependent terms are
+/// computed per lane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RaySphere<R: LaneReal> {
+    /// Centre.
+    pub c: R::V,
+    /// Radius.
+    pub r: R,
+    /// Squared radius.
+    pub r2: R,
+    /// Object index (-1 inside a solid).
+    pub id: i32,
+}
+
+/// A half-space `n . p <= k` as the ray kernel reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayPlane<R: LaneReal> {
+    /// Outward unit normal.
+    pub n: R::V,
+    /// The offset `k`.
+    pub k: R,
+    /// Object index (-1 inside a solid).
+    pub id: i32,
+}
+
+/// A flat polygon as the ray kernel reads it: [`PolygonTerms`] with its first vertex in place of
+/// the eye's distance to its plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayPolygon<R: LaneReal> {
+    /// Unit normal.
+    pub n: R::V,
+    /// The first vertex.
+    pub v0: R::V,
+    /// The first projection axis, as a unit vector.
+    pub ex: R::V,
+    /// The second projection axis.
+    pub ey: R::V,
+    /// First edge.
+    pub first: usize,
+    /// One past the last edge.
+    pub end: usize,
+    /// Object index.
+    pub id: i32,
+}
+
+/// One primitive of a solid as the ray kernel reads it: [`LeafTerms`] with the world-to-local
+/// translation too (the ray's origin is mapped per lane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayLeaf<R: LaneReal> {
+    /// Sphere, plane, box, cylinder, cone, or nothing (a polygon inside a tree).
+    pub kind: i32,
+    /// Index into [`RayTerms::leaf_spheres`], [`RayTerms::leaf_planes`] or
+    /// [`RayTerms::leaf_boxes`] (the cylinder and cone are canonical: no parameters).
+    pub index: usize,
+    /// Under a transform: the ray is taken into the primitive's frame.
+    pub placed: bool,
+    /// Row 0 of the world-to-local linear part.
+    pub r0: R::V,
+    /// Row 1.
+    pub r1: R::V,
+    /// Row 2.
+    pub r2: R::V,
+    /// The world-to-local translation.
+    pub t: R::V,
+}
+
+/// An axis-aligned box in world (or a primitive's) coordinates: a box primitive, a solid's clip
+/// box, or the clip box of an object without terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayBox<R: LaneReal> {
+    /// Lowest corner.
+    pub lo: R::V,
+    /// Highest corner.
+    pub hi: R::V,
+    /// Object index (-1 for a primitive).
+    pub id: i32,
+}
+
+/// A scene's objects as the ray kernel (`nearest_ray`, rays from any origin: the secondary and
+/// shadow rays) reads them: the lists of [`Terms`] with each object's own parameters in place
+/// of the eye's terms.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RayTerms<R: LaneReal> {
+    /// Plain spheres.
+    pub spheres: Vec<RaySphere<R>>,
+    /// Plain half-spaces.
+    pub planes: Vec<RayPlane<R>>,
+    /// Polygons (of three or more vertices).
+    pub polygons: Vec<RayPolygon<R>>,
+    /// The polygons' edges.
+    pub edges: Vec<EdgeTerms<R>>,
+    /// Boxes, placed primitives and CSG trees.
+    pub solids: Vec<SolidTerms>,
+    /// Per solid, its clip box (infinite when it has none).
+    pub solid_clips: Vec<RayBox<R>>,
+    /// The slab intervals' widening `c` (`aggregate::RayBoxes`).
+    pub widen: R,
+    /// The reciprocal of a zero direction component.
+    pub huge: R,
+    /// The solids' primitives.
+    pub leaves: Vec<RayLeaf<R>>,
+    /// Spheres among them.
+    pub leaf_spheres: Vec<RaySphere<R>>,
+    /// Half-spaces among them.
+    pub leaf_planes: Vec<RayPlane<R>>,
+    /// Boxes among them.
+    pub leaf_boxes: Vec<RayBox<R>>,
+    /// The solids' programs.
+    pub ops: Vec<CsgOp>,
+    /// The clip boxes of the objects without terms (infinite for an unbounded one): a ray that
+    /// may meet one is deferred.
+    pub bounds: Vec<RayBox<R>>,
+}

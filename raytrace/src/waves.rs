@@ -1,0 +1,337 @@
+//! Secondary rays in lanes: a tile's shading breadth first.
+//!
+//! The scalar tracer shades depth first ([`Tracer::shade`]): each shadow ray, reflection and
+//! refraction is traced the moment it arises, one at a time. Here a tile's hits are shaded in
+//! waves instead. A wave's hits emit their shadow rays into one queue, which the ray kernel
+//! (`nearest_ray`, in the kernel language) traces in lanes; the unblocked lights' terms are added
+//! in light order; then the hits' refractions and reflections form the next wave's queue, traced
+//! by the same kernel for their nearest hits, until the maximum depth or Hall & Greenberg's
+//! threshold leaves the queue empty. Every ray's node in the tile's ray tree keeps its local
+//! colour and its two children; the tree is folded bottom-up at the end, each node adding its
+//! refraction's colour, then its reflection's, exactly as the recursion adds them.
+//!
+//! **The same image**: every step is [`Tracer`]'s own code (the same surface frame, light
+//! terms, branches and offsets), the kernel repeats the aggregate's arithmetic operation for
+//! operation (ids only: the hit on the object it names is recomputed by
+//! [`crate::aggregate::Aggregate::hit_on`]), colours are added in the same order, so each pixel
+//! is the depth-first one bit for bit (tested). A ray that may meet an object without terms in
+//! lanes is deferred to the scalar tracer, as the SIMD phase defers pixels.
+//!
+//! Where the aggregate has a hierarchy, the kernel's exhaustive search over every object loses
+//! (it is the primary phase's crossover again): the queues are then traced one ray at a time
+//! through the hierarchy's wide nodes, whose eight children's boxes are one vector test
+//! ([`crate::aggregate`]), still breadth first.
+
+use multic::{Multi, Space};
+
+use crate::aggregate::Hit;
+use crate::geom::Ray;
+use crate::math::V3;
+use crate::simd_phase::{DEFER, LaneReal, RayTerms, ray_terms};
+use crate::trace::{RayCount, Surface, Tracer};
+
+/// How the secondary rays (shadows, reflections, refractions) are traced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Secondary {
+    /// Breadth first, in queues traced by the ray kernel in lanes (this module).
+    #[default]
+    Lanes,
+    /// Depth first, one ray at a time ([`Tracer::shade`]), as the paper's MIMD nodes did.
+    Scalar,
+}
+
+impl Secondary {
+    /// The name the CLI and the stats use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Secondary::Lanes => "lanes",
+            Secondary::Scalar => "scalar",
+        }
+    }
+}
+
+/// How full the ray kernel's lanes were.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LaneUse {
+    /// Rays the kernel traced.
+    pub rays: u64,
+    /// Lanes its calls ran (rays rounded up to whole registers, per call).
+    pub slots: u64,
+    /// Kernel calls.
+    pub calls: u64,
+    /// Rays it deferred to the scalar tracer.
+    pub deferred: u64,
+}
+
+impl core::ops::AddAssign for LaneUse {
+    fn add_assign(&mut self, o: LaneUse) {
+        self.rays += o.rays;
+        self.slots += o.slots;
+        self.calls += o.calls;
+        self.deferred += o.deferred;
+    }
+}
+
+impl LaneUse {
+    /// The share of the lanes that carried a ray (1 when nothing ran).
+    pub fn occupancy(&self) -> f64 {
+        if self.slots == 0 { 1.0 } else { self.rays as f64 / self.slots as f64 }
+    }
+}
+
+/// What breadth-first shading needs of a scene, made once per render.
+#[derive(Debug)]
+pub struct Waves<R: LaneReal> {
+    /// The ray kernel's terms, or `None` where the queues are traced through the hierarchy.
+    terms: Option<RayTerms<R>>,
+}
+
+impl<R: LaneReal> Waves<R> {
+    /// The kernel's terms of the tracer's objects, unless they sit under a hierarchy.
+    pub fn new(tracer: &Tracer<R>) -> Waves<R> {
+        let objects = &tracer.scene.objects;
+        Waves { terms: objects.bvh_info().is_none().then(|| ray_terms(objects)) }
+    }
+
+    /// Whether the queues are traced by the ray kernel in lanes.
+    pub fn in_lanes(&self) -> bool {
+        self.terms.is_some()
+    }
+}
+
+/// A queued ray: origin, direction, and the open interval of distances searched.
+#[derive(Clone, Copy, Debug)]
+struct Queued<R> {
+    ray: Ray<R>,
+    tmin: R,
+    tmax: R,
+}
+
+/// A node of a tile's ray tree: its colour (local until the fold, then whole), and its
+/// refraction and reflection with their coefficients.
+#[derive(Clone, Copy, Debug)]
+struct Node<R> {
+    colour: V3<R>,
+    child: [u32; 2],
+    k: [R; 2],
+}
+
+const NONE: u32 = u32::MAX;
+
+/// A hit waiting to be shaded: its node, the ray and hit, depth and weight.
+#[derive(Clone, Copy, Debug)]
+struct Pending<R> {
+    node: u32,
+    ray: Ray<R>,
+    hit: Hit<R>,
+    depth: u32,
+    weight: R,
+}
+
+/// A traced branch waiting for its hit: the parent node, which child, depth and weight.
+#[derive(Clone, Copy, Debug)]
+struct Spawned<R> {
+    parent: u32,
+    slot: usize,
+    depth: u32,
+    weight: R,
+}
+
+/// A shadow ray's purpose: whose light, and what lighting it would add.
+#[derive(Clone, Copy, Debug)]
+struct Shadow<R> {
+    owner: u32,
+    light: usize,
+    l: V3<R>,
+    ndl: R,
+}
+
+/// One worker's queues and tree, kept from tile to tile.
+#[derive(Debug, Default)]
+pub struct Scratch<R: LaneReal> {
+    nodes: Vec<Node<R>>,
+    pending: Vec<Pending<R>>,
+    next: Vec<Pending<R>>,
+    surfaces: Vec<Surface<R>>,
+    shadows: Vec<Shadow<R>>,
+    spawned: Vec<Spawned<R>>,
+    queue: Vec<Queued<R>>,
+    ids: Vec<i32>,
+    blocked: Vec<bool>,
+    hits: Vec<Option<Hit<R>>>,
+    /// The lanes' use so far.
+    pub lanes: LaneUse,
+}
+
+impl<R: LaneReal> Scratch<R> {
+    /// Per queued ray, its nearest object's id by the ray kernel, -1 for none, [`DEFER`] for
+    /// the scalar tracer to find, into `self.ids`: `None` where the queue is traced through
+    /// the hierarchy instead.
+    fn run_kernel(&mut self, waves: &Waves<R>) -> Option<()> {
+        let terms = waves.terms.as_ref()?;
+        self.ids.clear();
+        let n = self.queue.len();
+        if n == 0 {
+            return Some(());
+        }
+        let space = Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a tile's queue fits a space");
+        let q = &self.queue;
+        let (o, d) = (Multi::from_fn(&space, |i| R::v3(q[i].ray.o)), Multi::from_fn(&space, |i| R::v3(q[i].ray.d)));
+        let (tmin, tmax) = (Multi::from_fn(&space, |i| q[i].tmin), Multi::from_fn(&space, |i| q[i].tmax));
+        let mut ids = Multi::splat(&space, -1);
+        R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), &mut ids);
+        let lanes = multic::LANES as u64;
+        self.lanes.rays += n as u64;
+        self.lanes.slots += (n as u64).div_ceil(lanes) * lanes;
+        self.lanes.calls += 1;
+        self.ids.extend_from_slice(ids.as_slice());
+        Some(())
+    }
+
+    /// Per queued shadow ray, whether it is blocked, into `self.blocked`.
+    fn trace_shadows(&mut self, tracer: &Tracer<R>, waves: &Waves<R>) {
+        let objects = &tracer.scene.objects;
+        let scalar = |q: &Queued<R>| objects.occluded(&q.ray, q.tmin, q.tmax);
+        self.blocked.clear();
+        if self.run_kernel(waves).is_none() {
+            self.blocked.extend(self.queue.iter().map(scalar));
+            return;
+        }
+        for (&id, q) in self.ids.iter().zip(&self.queue) {
+            self.blocked.push(match id {
+                DEFER => {
+                    self.lanes.deferred += 1;
+                    scalar(q)
+                }
+                id => id != -1,
+            });
+        }
+    }
+
+    /// Per queued ray, its nearest hit, into `self.hits`.
+    fn trace_nearest(&mut self, tracer: &Tracer<R>, waves: &Waves<R>) {
+        let objects = &tracer.scene.objects;
+        self.hits.clear();
+        if self.run_kernel(waves).is_none() {
+            self.hits.extend(self.queue.iter().map(|q| objects.nearest(&q.ray, q.tmin)));
+            return;
+        }
+        for (&id, q) in self.ids.iter().zip(&self.queue) {
+            self.hits.push(match id {
+                DEFER => {
+                    self.lanes.deferred += 1;
+                    objects.nearest(&q.ray, q.tmin)
+                }
+                // The hit on the object the kernel names, as the scalar tracer computes it.
+                id => usize::try_from(id).ok().and_then(|o| objects.hit_on(o, &q.ray, q.tmin)),
+            });
+        }
+    }
+
+    /// Shades the primary hits `prims` (ray and nearest hit, or none) breadth first: each one's
+    /// colour into `out`, exactly [`Tracer::shade_primary`]'s.
+    pub fn shade(
+        &mut self,
+        tracer: &Tracer<R>,
+        waves: &Waves<R>,
+        prims: &[(Ray<R>, Option<Hit<R>>)],
+        out: &mut Vec<V3<R>>,
+        count: &mut RayCount,
+    ) {
+        self.nodes.clear();
+        self.pending.clear();
+        out.clear();
+        for (ray, hit) in prims {
+            out.push(tracer.background());
+            if let Some(hit) = hit {
+                let node = self.push_node(tracer.background());
+                self.pending.push(Pending { node, ray: *ray, hit: *hit, depth: 0, weight: R::ONE });
+            }
+        }
+        let roots: Vec<u32> = self.pending.iter().map(|p| p.node).collect();
+        while !self.pending.is_empty() {
+            self.wave(tracer, waves, count);
+        }
+        // The fold: children were made after their parents, so they are whole by then.
+        for i in (0..self.nodes.len()).rev() {
+            let n = self.nodes[i];
+            let mut c = n.colour;
+            for slot in 0..2 {
+                if n.child[slot] != NONE {
+                    c += self.nodes[n.child[slot] as usize].colour * n.k[slot];
+                }
+            }
+            self.nodes[i].colour = c;
+        }
+        let mut root = roots.iter();
+        for (px, (_, hit)) in out.iter_mut().zip(prims) {
+            if hit.is_some() {
+                *px = self.nodes[*root.next().expect("a root per hit") as usize].colour;
+            }
+        }
+    }
+
+    fn push_node(&mut self, colour: V3<R>) -> u32 {
+        self.nodes.push(Node { colour, child: [NONE; 2], k: [R::ZERO; 2] });
+        (self.nodes.len() - 1) as u32
+    }
+
+    /// One wave: the pending hits' shadow rays, their local colours, their branches traced to
+    /// the next wave's hits.
+    fn wave(&mut self, tracer: &Tracer<R>, waves: &Waves<R>, count: &mut RayCount) {
+        let max_depth = tracer.limits().max_depth;
+        self.surfaces.clear();
+        self.shadows.clear();
+        self.queue.clear();
+        for (i, p) in self.pending.iter().enumerate() {
+            let s = tracer.surface(&p.ray, &p.hit);
+            for light in 0..tracer.light_count() {
+                if let Some((l, dist, ndl)) = tracer.towards(&s, light) {
+                    count.shadow += 1;
+                    self.shadows.push(Shadow { owner: i as u32, light, l, ndl });
+                    self.queue.push(Queued { ray: Ray { o: s.above, d: l }, tmin: s.tmin, tmax: dist });
+                }
+            }
+            self.surfaces.push(s);
+        }
+        self.trace_shadows(tracer, waves);
+        for (i, p) in self.pending.iter().enumerate() {
+            self.nodes[p.node as usize].colour = tracer.ambient_of(&self.surfaces[i]);
+        }
+        for (sh, &blocked) in self.shadows.iter().zip(&self.blocked) {
+            if !blocked {
+                let p = &self.pending[sh.owner as usize];
+                let c = &mut self.nodes[p.node as usize].colour;
+                tracer.lit(&self.surfaces[sh.owner as usize], c, p.ray.d, sh.light, sh.l, sh.ndl);
+            }
+        }
+        // The branches, traced for their nearest hits.
+        self.queue.clear();
+        self.spawned.clear();
+        for (i, p) in self.pending.iter().enumerate() {
+            if p.depth >= max_depth {
+                continue;
+            }
+            let s = &self.surfaces[i];
+            for (slot, b) in tracer.branches(s, &p.ray, p.weight).into_iter().enumerate() {
+                let Some(b) = b else { continue };
+                count.secondary += 1;
+                count.refraction += u64::from(b.refraction);
+                self.nodes[p.node as usize].k[slot] = b.k;
+                self.spawned.push(Spawned { parent: p.node, slot, depth: p.depth + 1, weight: b.weight });
+                self.queue.push(Queued { ray: b.ray, tmin: s.tmin, tmax: R::INFINITY });
+            }
+        }
+        self.trace_nearest(tracer, waves);
+        self.next.clear();
+        for k in 0..self.spawned.len() {
+            let (sp, q, hit) = (self.spawned[k], self.queue[k], self.hits[k]);
+            let node = self.push_node(tracer.background());
+            self.nodes[sp.parent as usize].child[sp.slot] = node;
+            if let Some(hit) = hit {
+                self.next.push(Pending { node, ray: q.ray, hit, depth: sp.depth, weight: sp.weight });
+            }
+        }
+        core::mem::swap(&mut self.pending, &mut self.next);
+    }
+}
