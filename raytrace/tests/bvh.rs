@@ -1,13 +1,16 @@
 //! The hierarchy changes no hit: for every ray, `Accel::Bvh` gives exhaustive search's nearest
 //! hit bit for bit (distance, object, normal; ties to the lower index) and the same occlusion,
 //! in f32 and f64, over soups of every kind of object at awkward scales, with rays aimed at
-//! silhouettes and edges (where a box test that rounds the wrong way would drop a hit).
+//! silhouettes and edges (where a box test that rounds the wrong way would drop a hit). The
+//! same rays go through the secondary rays' kernel in lanes (`nearest_ray`), which must name
+//! exhaustive search's nearest object and occlusion for every ray it does not defer.
 
 use raytrace::aggregate::{Accel, Aggregate};
 use raytrace::geom::csg::Csg;
 use raytrace::geom::polygon::newell_normal;
 use raytrace::geom::{Prim, Ray, surface_error};
 use raytrace::math::{Affine, Real, V3};
+use raytrace::simd_phase::{DEFER, LaneReal};
 
 /// xorshift64*: a small, seeded, reproducible stream.
 struct Rng(u64);
@@ -109,13 +112,43 @@ fn bits<R: Real>(h: Option<raytrace::aggregate::Hit<R>>) -> Option<(u64, usize, 
     })
 }
 
+/// A ray and the interval searched, for the ray kernel.
+type Probe<R> = (Ray<R>, R, R);
+
+/// The ray kernel's answers for `probes` over `flat`'s objects, each checked against exhaustive
+/// search: the nearest object (unbounded `tmax`) or whether anything blocks (finite `tmax`).
+/// Returns how many rays it deferred.
+fn kernel_agrees<R: LaneReal>(flat: &Aggregate<R>, probes: &[Probe<R>]) -> usize {
+    let space = multic::Space::new_1d(probes.len()).unwrap();
+    let terms = raytrace::simd_phase::ray_terms(flat);
+    let o = multic::Multi::from_fn(&space, |i| R::v3(probes[i].0.o));
+    let d = multic::Multi::from_fn(&space, |i| R::v3(probes[i].0.d));
+    let tmin = multic::Multi::from_fn(&space, |i| probes[i].1);
+    let tmax = multic::Multi::from_fn(&space, |i| probes[i].2);
+    let mut ids = multic::Multi::splat(&space, -1);
+    R::run_rays(&terms, &space, (&o, &d), (&tmin, &tmax), &mut ids);
+    let mut deferred = 0;
+    for (&(ray, tmin, tmax), &id) in probes.iter().zip(ids.as_slice()) {
+        if id == DEFER {
+            deferred += 1;
+        } else if tmax < R::INFINITY {
+            assert_eq!(id != -1, flat.occluded(&ray, tmin, tmax), "shadow ray {ray:?} {tmin:?}..{tmax:?}");
+        } else {
+            let want = flat.nearest(&ray, tmin).map_or(-1, |h| h.object as i32);
+            assert_eq!(id, want, "ray {ray:?} beyond {tmin:?}");
+        }
+    }
+    deferred
+}
+
 /// Rays from `eyes` at every target, and secondary rays leaving each hit; returns how many rays
 /// were compared and how many hit.
-fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (usize, usize) {
+fn compare<R: LaneReal>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (usize, usize) {
     let bvh = Aggregate::<R>::new(solids, Accel::Bvh);
     let flat = Aggregate::<R>::new(solids, Accel::Exhaustive);
     assert!(bvh.bvh_info().is_some() && flat.bvh_info().is_none());
     let (mut rays, mut hits) = (0, 0);
+    let mut probes: Vec<Probe<R>> = Vec::new();
     for &eye in eyes {
         for target in targets(rng, solids, eye) {
             let d = target - eye;
@@ -125,6 +158,7 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
             let ray = Ray { o: eye.cast::<R>(), d: d.normalize().cast::<R>() };
             let (a, b) = (flat.nearest(&ray, R::ZERO), bvh.nearest(&ray, R::ZERO));
             assert_eq!(bits(a), bits(b), "primary ray {ray:?}");
+            probes.push((ray, R::ZERO, R::INFINITY));
             // Clipping hits to the objects' boxes drops only hits far outside them: against
             // unclipped exhaustive search, written out here, any other answer is a spurious root.
             let mut raw: Option<(R, usize)> = None;
@@ -154,6 +188,7 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
             hits += 1;
             // Occlusion up to the hit itself, just beyond it, and unbounded.
             for tmax in [h.t, h.t * R::of(1.0 + 1e-6), R::INFINITY] {
+                probes.push((ray, R::ZERO, tmax));
                 assert_eq!(
                     flat.occluded(&ray, R::ZERO, tmax),
                     bvh.occluded(&ray, R::ZERO, tmax),
@@ -168,9 +203,18 @@ fn compare<R: Real>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (us
             let sec = Ray { o: p + nf * err, d: dir };
             assert_eq!(bits(flat.nearest(&sec, err)), bits(bvh.nearest(&sec, err)), "secondary ray {sec:?}");
             assert_eq!(flat.occluded(&sec, err, R::of(1e3)), bvh.occluded(&sec, err, R::of(1e3)));
+            probes.extend([(sec, err, R::INFINITY), (sec, err, R::of(1e3))]);
+            // And from the hit point itself, into the object and out: its own surface is within
+            // `err`, which only `tmin` keeps from counting.
+            for d in [dir, -dir] {
+                probes.extend([(Ray { o: p, d }, err, R::INFINITY), (Ray { o: p, d }, err, R::of(1e3))]);
+            }
             rays += 1;
         }
     }
+    // The kernel decides nearly every ray itself (the soups' trees fit its lanes).
+    let deferred = kernel_agrees(&flat, &probes);
+    assert!(deferred * 20 <= probes.len(), "{deferred} of {} rays deferred", probes.len());
     (rays, hits)
 }
 
@@ -197,7 +241,7 @@ fn scenes(seed: u64) -> Vec<Case> {
 
 /// Every scene's rays in precision `R`, checked not vacuous: about half the aimed rays hit
 /// something (measured 47%).
-fn every_scene<R: Real>(scene_seed: u64, ray_seed: u64) {
+fn every_scene<R: LaneReal>(scene_seed: u64, ray_seed: u64) {
     let mut rng = Rng(ray_seed);
     let (mut rays, mut hits) = (0, 0);
     for (solids, eyes) in scenes(scene_seed) {

@@ -62,6 +62,9 @@ pub(super) fn over_tiles(
     Ok(t)
 }
 
+/// The most pixels shaded breadth first together (a 32 x 32 tile's).
+const WAVE_PIXELS: usize = 1024;
+
 /// The MIMD phase's shading of tiles: depth first one ray at a time, or breadth first with the
 /// secondary rays in lanes ([`Secondary`]), with one worker's queues per pool thread.
 pub(super) struct Shader<'a, R: LaneReal> {
@@ -91,10 +94,16 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         };
         let slot = &self.scratch[rayon::current_thread_index().unwrap_or(0) % self.scratch.len()];
         let mut scratch = slot.lock().unwrap_or_else(PoisonError::into_inner);
-        let mut colours = Vec::with_capacity(prims.len());
-        scratch.shade(self.tracer, waves, prims, &mut colours, count);
-        for (((x, y), (_, hit)), c) in view.rect.pixels().zip(prims).zip(colours) {
-            view.set((x, y), c, hit.map(|h| (h.object, h.t)));
+        // At most a default tile's pixels at a time, so that one large tile (the reference's
+        // whole image) keeps its queues in cache.
+        let mut colours = Vec::with_capacity(prims.len().min(WAVE_PIXELS));
+        let mut pixels = view.rect.pixels();
+        for part in prims.chunks(WAVE_PIXELS) {
+            scratch.shade(self.tracer, waves, part, &mut colours, count);
+            // The part first: `zip` then stops without taking a pixel past it.
+            for (((_, hit), &c), xy) in part.iter().zip(&colours).zip(pixels.by_ref()) {
+                view.set(xy, c, hit.map(|h| (h.object, h.t)));
+            }
         }
     }
 
