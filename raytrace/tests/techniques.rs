@@ -5,6 +5,9 @@ use raytrace::math::V3;
 use raytrace::render::{Frame, Options, Technique, render};
 use raytrace::scene::Scene;
 
+mod common;
+use common::with_deferred_tree;
+
 fn small() -> Scene {
     let mut s = Scene::default_scene();
     s.camera.width = 160;
@@ -160,17 +163,6 @@ fn every_experiment_scene_gives_the_same_image_with_every_technique() {
     assert!(mismatches.is_empty(), "{mismatches:?}");
 }
 
-/// The built-in scene and a chain of unions one primitive longer than the lanes take
-/// (`simd::MAX_LEAVES`), which the SIMD phase bounds and defers.
-fn with_deferred_tree() -> Scene {
-    let mut chain = String::from("sphere { centre -1.5 0.4 0.5 radius 0.35 }");
-    for i in 1..=raytrace::simd_phase::MAX_LEAVES {
-        chain =
-            format!("union {{ {chain} sphere {{ centre {} 0.4 0.5 radius 0.35 }} }}", -1.5 + 0.2 * i as f64);
-    }
-    let src = format!("{}\nobject gold {{ {chain} }}\n", raytrace::io::DEFAULT_SCENE);
-    raytrace::io::scene_lang::parse(&src).unwrap()
-}
 
 /// A tree too large for the kernel in lanes (more than `simd::MAX_LEAVES` primitives) is
 /// bounded, and the pixels whose rays may meet it are deferred: the MIMD phase traces them in

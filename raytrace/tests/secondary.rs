@@ -1,0 +1,108 @@
+//! Secondary rays in lanes give the depth-first tracer's image: `Secondary::Lanes` (each tile
+//! shaded breadth first, its queues traced by the ray kernel) against `Secondary::Scalar` (one
+//! ray at a time), bit for bit (ids, depths, colours) with the same ray counts, for every
+//! technique in both precisions, over scenes that exercise every path: spheres only (the
+//! paper's), planes, CSG and placed primitives, a tree too large for the lanes (deferred to the
+//! scalar tracer), polygons, scenes scaled and moved to where offsets matter, a mirror sphere
+//! around the eye (deep ray trees), and a scene under a hierarchy (traced ray by ray, still
+//! breadth first).
+
+use raytrace::math::V3;
+use raytrace::render::{Frame, Options, Precision, Secondary, Technique, render};
+use raytrace::scene::Scene;
+use raytrace::trace::Limits;
+
+mod common;
+
+fn sized(mut s: Scene, w: usize, h: usize) -> Scene {
+    s.camera.width = w;
+    s.camera.height = h;
+    s
+}
+
+/// The scenes, each with whether its queues go through the ray kernel (no hierarchy) and
+/// whether some of its rays must be deferred.
+fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
+    let small = || sized(Scene::default_scene(), 96, 72);
+    let spheres = |n, seed| raytrace::scene::random::spheres(n, 0.5, 72, seed).unwrap().0;
+    let nff = raytrace::io::nff::parse(include_str!("../scenes/sample.nff")).unwrap();
+    let mirror = raytrace::io::scene_lang::parse(
+        "camera { eye 0 0 0 look_at 0 0 -1 up 0 1 0 fov 60 resolution 48 36 }\n\
+         light { position 0.3 0.4 0.2 colour 1 1 1 }\n\
+         material m { colour 0.9 0.9 0.9 diffuse 0.2 specular 0.5 shininess 30 reflection 0.9 }\n\
+         material g { colour 1 1 1 diffuse 0.1 reflection 0.1 transmission 0.8 ior 1.3 }\n\
+         object m { sphere { centre 0 0 0 radius 3 } }\n\
+         object g { sphere { centre 0.5 -0.2 -1.5 radius 0.6 } }\n",
+    )
+    .unwrap();
+    let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(2).unwrap()).unwrap();
+    balls = sized(balls, 64, 48);
+    vec![
+        ("built-in", small(), true, false),
+        ("built-in x 1e-3", small().transformed(1e-3, V3::splat(0.0)), true, false),
+        ("built-in moved 1e4", small().transformed(1.0, V3::splat(1e4)), true, false),
+        ("12 spheres (hierarchy)", spheres(12, 4), false, false),
+        ("50 spheres (exhaustive)", spheres(50, 5), true, false),
+        ("NFF sample", sized(nff, 72, 54), true, false),
+        ("deferred tree", sized(common::with_deferred_tree(), 96, 72), true, true),
+        ("mirror around the eye", mirror, true, false),
+        ("balls 2 (hierarchy)", balls, false, false),
+    ]
+}
+
+fn bits(f: &Frame) -> (Vec<raytrace::scene::ObjectId>, Vec<u32>, Vec<u32>) {
+    let d = f.depth.iter().map(|d| d.to_bits()).collect();
+    let c = f.rgb.iter().flatten().map(|c| c.to_bits()).collect();
+    (f.ids.clone(), d, c)
+}
+
+#[test]
+fn lanes_and_scalar_secondary_rays_give_the_same_image() {
+    let limits = [
+        Limits::default(),
+        Limits { max_depth: 0, threshold: 1e-3 },
+        Limits { max_depth: 12, threshold: 0.0 },
+    ];
+    for (name, scene, kernel, defers) in scenes() {
+        let mut accel = raytrace::aggregate::Accel::Auto;
+        if name.contains("exhaustive") {
+            // Many spheres without the hierarchy: the kernel over all fifty.
+            accel = raytrace::aggregate::Accel::Exhaustive;
+        }
+        let mut traced = 0;
+        let mut deferred = 0;
+        for limits in limits {
+            for precision in [Precision::F32, Precision::F64] {
+                for technique in
+                    [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
+                {
+                    let opts = |secondary| Options {
+                        technique,
+                        precision,
+                        limits,
+                        accel,
+                        secondary,
+                        tile: 16,
+                        ..Options::default()
+                    };
+                    let (a, sa) = render(&scene, &opts(Secondary::Scalar)).unwrap();
+                    let (b, sb) = render(&scene, &opts(Secondary::Lanes)).unwrap();
+                    let what = format!("{name}, {technique}, {precision}, {limits:?}");
+                    assert!(bits(&a) == bits(&b), "{what}: the images differ");
+                    assert_eq!(sa.rays, sb.rays, "{what}");
+                    assert_eq!((sa.secondary, sb.secondary), (Secondary::Scalar, Secondary::Lanes));
+                    assert!(sa.lanes.is_none(), "{what}");
+                    let lanes = sb.lanes.expect("the lanes' use is reported");
+                    // Every shadow and secondary ray went through the kernel, or none did.
+                    let all = sb.rays.shadow + sb.rays.secondary;
+                    assert_eq!(lanes.rays, if kernel { all } else { 0 }, "{what}");
+                    assert!(lanes.occupancy() > 0.0 && lanes.occupancy() <= 1.0, "{what}");
+                    traced += all;
+                    deferred += lanes.deferred;
+                }
+            }
+        }
+        assert!(traced > 1000, "{name}: {traced} secondary and shadow rays");
+        assert_eq!(deferred > 0, defers, "{name}: {deferred} rays deferred");
+    }
+}
