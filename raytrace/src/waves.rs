@@ -17,10 +17,10 @@
 //! is the depth-first one bit for bit (tested). A ray that may meet an object without terms in
 //! lanes is deferred to the scalar tracer, as the SIMD phase defers pixels.
 //!
-//! Where the aggregate has a hierarchy, the kernel's exhaustive search over every object loses
-//! (it is the primary phase's crossover again): the queues are then traced one ray at a time
-//! through the hierarchy's wide nodes, whose eight children's boxes are one vector test
-//! ([`crate::aggregate`]), still breadth first.
+//! Past [`RAY_KERNEL_MAX`] objects under a hierarchy, the kernel's exhaustive search over every
+//! object loses: the queues are then traced one ray at a time through the hierarchy's wide
+//! nodes, whose eight children's boxes are one vector test ([`crate::aggregate`]), still
+//! breadth first.
 
 use multic::{Multi, Space};
 
@@ -49,6 +49,13 @@ impl Secondary {
         }
     }
 }
+
+/// The most objects the ray kernel searches exhaustively where the scene has a hierarchy (with
+/// more, each ray goes through the hierarchy). Measured (AVX-512, 16 f32 lanes; the paper's
+/// random spheres at 384 x 384, the heterogeneous technique's secondary phase, medians of 3-5
+/// runs): kernel against the hierarchy ray by ray 11.5 against 17.6 ms at 32 spheres, 15.5 / 21.1
+/// at 128, 17.7 / 22.6 at 256, 23.7 / 25.9 at 512, 33.4 / 29.5 at 1,024 (BENCHMARKS.md).
+pub const RAY_KERNEL_MAX: usize = 256;
 
 /// How full the ray kernel's lanes were.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,10 +94,12 @@ pub struct Waves<R: LaneReal> {
 }
 
 impl<R: LaneReal> Waves<R> {
-    /// The kernel's terms of the tracer's objects, unless they sit under a hierarchy.
+    /// The kernel's terms of the tracer's objects, unless there are more than
+    /// [`RAY_KERNEL_MAX`] under a hierarchy.
     pub fn new(tracer: &Tracer<R>) -> Waves<R> {
         let objects = &tracer.scene.objects;
-        Waves { terms: objects.bvh_info().is_none().then(|| ray_terms(objects)) }
+        let kernel = objects.bvh_info().is_none() || objects.len() <= RAY_KERNEL_MAX;
+        Waves { terms: kernel.then(|| ray_terms(objects)) }
     }
 
     /// Whether the queues are traced by the ray kernel in lanes.

@@ -35,18 +35,19 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
          object g { sphere { centre 0.5 -0.2 -1.5 radius 0.6 } }\n",
     )
     .unwrap();
-    let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(2).unwrap()).unwrap();
+    let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(3).unwrap()).unwrap();
+    assert!(balls.objects.len() > raytrace::waves::RAY_KERNEL_MAX);
     balls = sized(balls, 64, 48);
     vec![
         ("built-in", small(), true, false),
         ("built-in x 1e-3", small().transformed(1e-3, V3::splat(0.0)), true, false),
         ("built-in moved 1e4", small().transformed(1.0, V3::splat(1e4)), true, false),
-        ("12 spheres (hierarchy)", spheres(12, 4), false, false),
-        ("50 spheres (exhaustive)", spheres(50, 5), true, false),
+        ("12 spheres", spheres(12, 4), true, false),
+        ("50 spheres, exhaustive", spheres(50, 5), true, false),
         ("NFF sample", sized(nff, 72, 54), true, false),
         ("deferred tree", sized(common::with_deferred_tree(), 96, 72), true, true),
         ("mirror around the eye", mirror, true, false),
-        ("balls 2 (hierarchy)", balls, false, false),
+        ("balls 3 (hierarchy)", balls, false, false),
     ]
 }
 
