@@ -185,7 +185,8 @@ impl<R: LaneReal> Scratch<R> {
         }
         let space = Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a tile's queue fits a space");
         let q = &self.queue;
-        let (o, d) = (Multi::from_fn(&space, |i| R::v3(q[i].ray.o)), Multi::from_fn(&space, |i| R::v3(q[i].ray.d)));
+        let (o, d) =
+            (Multi::from_fn(&space, |i| R::v3(q[i].ray.o)), Multi::from_fn(&space, |i| R::v3(q[i].ray.d)));
         let (tmin, tmax) = (Multi::from_fn(&space, |i| q[i].tmin), Multi::from_fn(&space, |i| q[i].tmax));
         let mut ids = Multi::splat(&space, -1);
         R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), &mut ids);

@@ -74,9 +74,12 @@ fn lanes_and_scalar_secondary_rays_give_the_same_image() {
         let mut deferred = 0;
         for limits in limits {
             for precision in [Precision::F32, Precision::F64] {
-                for technique in
-                    [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
-                {
+                for technique in [
+                    Technique::Homogeneous,
+                    Technique::Heterogeneous,
+                    Technique::TiledSimd,
+                    Technique::Reference,
+                ] {
                     let opts = |secondary| Options {
                         technique,
                         precision,

@@ -163,7 +163,6 @@ fn every_experiment_scene_gives_the_same_image_with_every_technique() {
     assert!(mismatches.is_empty(), "{mismatches:?}");
 }
 
-
 /// A tree too large for the kernel in lanes (more than `simd::MAX_LEAVES` primitives) is
 /// bounded, and the pixels whose rays may meet it are deferred: the MIMD phase traces them in
 /// full, so the image is still the homogeneous one bit for bit.

@@ -29,5 +29,7 @@ pub(super) fn render<R: LaneReal>(
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()).with_lanes(shader.lanes()))
+    Ok(Rendered::of_tiles(frame, &tiles, totals)
+        .with_bvh(tracer.scene.objects.bvh_info())
+        .with_lanes(shader.lanes()))
 }

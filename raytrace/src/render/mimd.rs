@@ -120,7 +120,12 @@ impl<'a, R: LaneReal> Shader<'a, R> {
     /// Shades a tile given each pixel's nearest object from a SIMD phase: the hit on that one
     /// object, exactly as the scalar tracer computes it (the whole primary ray, for a pixel the
     /// SIMD phase deferred), and the shading every technique shares.
-    pub fn shade_from_ids(&self, view: &mut TileView<'_>, id_at: impl Fn(usize, usize) -> ObjectId, count: &mut RayCount) {
+    pub fn shade_from_ids(
+        &self,
+        view: &mut TileView<'_>,
+        id_at: impl Fn(usize, usize) -> ObjectId,
+        count: &mut RayCount,
+    ) {
         let tracer = self.tracer;
         let prims: Vec<_> = view
             .rect
@@ -132,7 +137,8 @@ impl<'a, R: LaneReal> Shader<'a, R> {
                     tracer.primary(x, y, count)
                 } else {
                     let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-                    let hit = id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
+                    let hit =
+                        id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
                     (ray, hit)
                 }
             })

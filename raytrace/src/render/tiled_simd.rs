@@ -39,14 +39,12 @@ pub(super) fn render<R: LaneReal>(
         .map_err(|e| format!("SIMD phase: {e}"))?;
         let ids = ids.as_slice();
         let t1 = Instant::now();
-        shader.shade_from_ids(
-            view,
-            |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]),
-            &mut count,
-        );
+        shader.shade_from_ids(view, |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]), &mut count);
         count.primary = (r.w * r.h) as u64;
         let degenerate = view.degenerate();
         Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
     })?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals).with_bvh(tracer.scene.objects.bvh_info()).with_lanes(shader.lanes()))
+    Ok(Rendered::of_tiles(frame, &tiles, totals)
+        .with_bvh(tracer.scene.objects.bvh_info())
+        .with_lanes(shader.lanes()))
 }

@@ -207,12 +207,16 @@ pub fn sphere_terms<R: LaneReal>(scene: &Compiled<R>) -> Option<Vec<SphereTerms<
 /// is bounded by its clip box ([`crate::aggregate::Aggregate::clip_box`]), which holds all its
 /// hits, or, unbounded, defers every ray.
 pub fn ray_terms<R: LaneReal>(objects: &Aggregate<R>) -> RayTerms<R> {
-    let mut t = RayTerms { widen: RayBoxes::<R>::widen(), huge: RayBoxes::<R>::huge(), ..RayTerms::default() };
-    let infinite = |id: i32| RayBox { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id };
+    let mut t =
+        RayTerms { widen: RayBoxes::<R>::widen(), huge: RayBoxes::<R>::huge(), ..RayTerms::default() };
+    let infinite =
+        |id: i32| RayBox { lo: R::v3(V3::splat(-R::INFINITY)), hi: R::v3(V3::splat(R::INFINITY)), id };
     let clip = |i: usize| match objects.clip_box(i) {
-        Some((lo, hi)) => {
-            RayBox { lo: R::v3(V3::new(lo[0], lo[1], lo[2])), hi: R::v3(V3::new(hi[0], hi[1], hi[2])), id: i as i32 }
-        }
+        Some((lo, hi)) => RayBox {
+            lo: R::v3(V3::new(lo[0], lo[1], lo[2])),
+            hi: R::v3(V3::new(hi[0], hi[1], hi[2])),
+            id: i as i32,
+        },
         None => infinite(i as i32),
     };
     for (i, solid) in objects.solids().iter().enumerate() {
@@ -278,6 +282,14 @@ fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, 
         |i: usize| to_local.map_or(R::V::default(), |m| R::v3(V3::new(m.m[i][0], m.m[i][1], m.m[i][2])));
     let tr = to_local.map_or(R::V::default(), |m| R::v3(m.t));
     let leaf = t.leaves.len() - first_leaf;
-    t.leaves.push(RayLeaf { kind, index, placed: to_local.is_some(), r0: row(0), r1: row(1), r2: row(2), t: tr });
+    t.leaves.push(RayLeaf {
+        kind,
+        index,
+        placed: to_local.is_some(),
+        r0: row(0),
+        r1: row(1),
+        r2: row(2),
+        t: tr,
+    });
     t.ops.push(CsgOp { kind: OP_LEAF, leaf, slot });
 }

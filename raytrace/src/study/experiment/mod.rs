@@ -319,11 +319,13 @@ fn run_rounds(plan: &Plan, which: &[Which], reps: usize, progress: Progress<'_>)
             )?);
         }
     }
+    // The paper's setting: scalar MIMD nodes, secondary rays depth first one at a time.
     let opts = |c: &Config, technique| Options {
         technique,
         tile: c.tile,
         threads: plan.threads,
         limits: plan.limits,
+        secondary: crate::render::Secondary::Scalar,
         ..Options::default()
     };
     let label = |c: &Config, occupancy: f64, round: &str| {
