@@ -96,12 +96,16 @@ fn lanes_and_scalar_secondary_rays_give_the_same_image() {
                     assert_eq!(sa.rays, sb.rays, "{what}");
                     assert_eq!((sa.secondary, sb.secondary), (Secondary::Scalar, Secondary::Lanes));
                     assert!(sa.lanes.is_none(), "{what}");
-                    let lanes = sb.lanes.expect("the lanes' use is reported");
                     // Every shadow and secondary ray went through the kernel, or none did.
                     let all = sb.rays.shadow + sb.rays.secondary;
-                    assert_eq!(lanes.rays, if kernel { all } else { 0 }, "{what}");
-                    assert!(lanes.occupancy() > 0.0 && lanes.occupancy() <= 1.0, "{what}");
                     traced += all;
+                    if !kernel {
+                        assert!(sb.lanes.is_none(), "{what}");
+                        continue;
+                    }
+                    let lanes = sb.lanes.expect("the lanes' use is reported");
+                    assert_eq!(lanes.rays, all, "{what}");
+                    assert!(lanes.occupancy() > 0.0 && lanes.occupancy() <= 1.0, "{what}");
                     deferred += lanes.deferred;
                 }
             }

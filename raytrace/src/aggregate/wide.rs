@@ -128,7 +128,7 @@ impl<R: Real> RayBoxes<R> {
         (self.shrink, self.grow, self.slack)
     }
 
-    /// The widening `c` of every ray's intervals: [`WIDEN_ULPS`] ulps.
+    /// The widening `c` of every ray's intervals: `WIDEN_ULPS` (64) ulps of the precision.
     pub fn widen() -> R {
         R::of(WIDEN_ULPS) * R::EPSILON
     }

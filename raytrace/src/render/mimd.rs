@@ -107,9 +107,10 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         }
     }
 
-    /// How full the ray kernel's lanes were, over every tile so far (`None` when depth first).
+    /// How full the ray kernel's lanes were, over every tile so far (`None` when depth first or
+    /// when the queues go through the hierarchy ray by ray).
     pub fn lanes(&self) -> Option<LaneUse> {
-        self.waves.as_ref()?;
+        self.waves.as_ref().filter(|w| w.in_lanes())?;
         let mut all = LaneUse::default();
         for s in &self.scratch {
             all += s.lock().unwrap_or_else(PoisonError::into_inner).lanes;
