@@ -258,7 +258,6 @@ impl<R: LaneReal> Scratch<R> {
                 self.pending.push(Pending { node, ray: *ray, hit: *hit, depth: 0, weight: R::ONE });
             }
         }
-        let roots: Vec<u32> = self.pending.iter().map(|p| p.node).collect();
         while !self.pending.is_empty() {
             self.wave(tracer, waves, count);
         }
@@ -273,10 +272,12 @@ impl<R: LaneReal> Scratch<R> {
             }
             self.nodes[i].colour = c;
         }
-        let mut root = roots.iter();
+        // The roots are the first nodes, one per hit in order.
+        let mut root = 0;
         for (px, (_, hit)) in out.iter_mut().zip(prims) {
             if hit.is_some() {
-                *px = self.nodes[*root.next().expect("a root per hit") as usize].colour;
+                *px = self.nodes[root].colour;
+                root += 1;
             }
         }
     }

@@ -120,6 +120,25 @@ fn leaf_count<R: Real>(c: &Csg<R>) -> Option<usize> {
     }
 }
 
+/// One step of a solid's postfix program: a combination of two solids, or a primitive (none for a
+/// polygon inside a tree) with its world-to-local map when placed.
+enum Step<'a, R> {
+    Combine(&'a Csg<R>, &'a Csg<R>, i32),
+    Leaf(Option<Prim<R>>, Option<crate::math::Affine<R>>),
+}
+
+/// The step a solid [`leaf_count`] accepts starts with.
+fn step<R: Real>(c: &Csg<R>) -> Step<'_, R> {
+    match c {
+        Csg::Union(a, b) => Step::Combine(a, b, OP_UNION),
+        Csg::Intersection(a, b) => Step::Combine(a, b, OP_INTERSECTION),
+        Csg::Difference(a, b) => Step::Combine(a, b, OP_DIFFERENCE),
+        Csg::Prim(p) => Step::Leaf(Some(*p), None),
+        Csg::Transform { solid, to_local, .. } => Step::Leaf(solid.as_prim().copied(), Some(*to_local)),
+        Csg::Polygon { .. } => Step::Leaf(None, None),
+    }
+}
+
 /// Appends the solid's primitives to the leaf lists and its postfix program, leaving its value in
 /// `slot` (the stack depth); `first_leaf` is the solid's first primitive. Only for solids
 /// [`leaf_count`] accepts.
@@ -129,13 +148,9 @@ fn program<R: LaneReal>(c: &Csg<R>, eye: V3<R>, t: &mut Terms<R>, first_leaf: us
         program(b, eye, t, first_leaf, slot + 1);
         t.ops.push(CsgOp { kind, leaf: 0, slot });
     };
-    let (prim, to_local) = match c {
-        Csg::Union(a, b) => return combine(t, a, b, OP_UNION),
-        Csg::Intersection(a, b) => return combine(t, a, b, OP_INTERSECTION),
-        Csg::Difference(a, b) => return combine(t, a, b, OP_DIFFERENCE),
-        Csg::Prim(p) => (Some(*p), None),
-        Csg::Transform { solid, to_local, .. } => (solid.as_prim().copied(), Some(*to_local)),
-        Csg::Polygon { .. } => (None, None),
+    let (prim, to_local) = match step(c) {
+        Step::Combine(a, b, kind) => return combine(t, a, b, kind),
+        Step::Leaf(prim, to_local) => (prim, to_local),
     };
     // The eye in the primitive's frame, as `Csg::spans` maps each ray's origin.
     let o = to_local.map_or(eye, |m| m.point(eye));
@@ -253,13 +268,9 @@ fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, 
         ray_program(b, t, first_leaf, slot + 1);
         t.ops.push(CsgOp { kind, leaf: 0, slot });
     };
-    let (prim, to_local) = match c {
-        Csg::Union(a, b) => return combine(t, a, b, OP_UNION),
-        Csg::Intersection(a, b) => return combine(t, a, b, OP_INTERSECTION),
-        Csg::Difference(a, b) => return combine(t, a, b, OP_DIFFERENCE),
-        Csg::Prim(p) => (Some(*p), None),
-        Csg::Transform { solid, to_local, .. } => (solid.as_prim().copied(), Some(*to_local)),
-        Csg::Polygon { .. } => (None, None),
+    let (prim, to_local) = match step(c) {
+        Step::Combine(a, b, kind) => return combine(t, a, b, kind),
+        Step::Leaf(prim, to_local) => (prim, to_local),
     };
     let (kind, index) = match prim {
         Some(Prim::Sphere { c, r }) => {
