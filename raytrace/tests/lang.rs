@@ -138,6 +138,11 @@ const BAD: &[(&str, &[&str])] = &[
         "object m { sphere { centre 0 0 0 radius 1x } }",
         &["3:41: expected a number for the radius, found '1x'"],
     ),
+    // An include would drop the file it names: refused, where a plain comment is not.
+    (
+        "#include \"colors.inc\"\n# include is a word here\n#including this note",
+        &["3:1: '#include' is not supported"],
+    ),
     // Several errors are all reported, in order.
     (
         "object m { sphere { centre 0 0 0 radius -2 } }\nobject m { plane { normal 0 0 0 } }\nobjekt",

@@ -75,7 +75,17 @@ fn bad_nff_gives_located_errors() {
             assert!(g.starts_with(pos) && g.contains(text), "{body}\ngot:  {g}\nwant: {w}");
         }
     }
-    assert!(parse("f 1 1 1 1 0 0 0 1").unwrap_err()[0].message.contains("no viewpoint"));
+    // No viewpoint at all: one error, first; a broken one: its own error only, in file order.
+    let errs = parse("f 1 1 1 1 0 0 0 1\ns 0 0 0 1\nq").unwrap_err();
+    assert_eq!(errs.len(), 2, "{errs:?}");
+    assert!(
+        errs[0].message.contains("no viewpoint") && errs[1].message.contains("unknown keyword"),
+        "{errs:?}"
+    );
+    let broken = "v\nfrom 0 0 x\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 10 10\nf 1 0 0 1 0 0 0 0\ns 0 0 0 1";
+    let errs = parse(broken).unwrap_err();
+    let got: Vec<String> = errs.iter().map(|d| format!("{}:{}: {}", d.line, d.col, d.message)).collect();
+    assert_eq!(got, ["2:10: expected a number for from, found 'x'"]);
 }
 
 /// Polygons of zero area (collinear vertices; one point repeated, as the SPD teapot's poles are)

@@ -167,6 +167,8 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
     let mut r = Reader::new(&src);
     let mut degenerate: (usize, Option<(usize, usize)>) = (0, None);
     let mut camera: Option<Camera> = None;
+    // Whether a `v` was read at all: a broken one has its own error, not also "no viewpoint".
+    let mut viewpoint_seen = false;
     let mut lights: Vec<(Light, bool)> = Vec::new();
     let mut background = V3::splat(0.0);
     let mut materials: Vec<Material> = Vec::new();
@@ -178,12 +180,13 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
         let ok: Option<()> = (|| {
             match kw {
                 "v" => {
-                    if camera.is_some() {
+                    if viewpoint_seen {
                         r.pos = start;
                         r.err("a second viewpoint ('v'): an NFF file has one".into());
                         r.pos = start + 1;
                         return None;
                     }
+                    viewpoint_seen = true;
                     r.keyword("from")?;
                     let from = r.vec3("from")?;
                     r.keyword("at")?;
@@ -346,7 +349,10 @@ pub fn parse_with_warnings(src: &str) -> Result<(Scene, Vec<Diagnostic>), Vec<Di
         }
     }
     let Some(camera) = camera else {
-        r.errs.push(Diagnostic { line: 1, col: 1, message: "the file has no viewpoint ('v')".into() });
+        if !viewpoint_seen {
+            r.errs
+                .insert(0, Diagnostic { line: 1, col: 1, message: "the file has no viewpoint ('v')".into() });
+        }
         return Err(r.errs);
     };
     let uncoloured = (lights.len() as f64).sqrt().max(1.0);

@@ -33,6 +33,19 @@ pub(super) fn tokenize(src: &str, errs: &mut Vec<Diagnostic>) -> Vec<Token> {
         while i < chars.len() {
             let c = chars[i];
             if c == '#' {
+                // A comment, but a C or POV-Ray include would silently drop the file it names.
+                let rest = &chars[i + 1..];
+                if rest.starts_with(&['i', 'n', 'c', 'l', 'u', 'd', 'e'])
+                    && rest.get(7).is_none_or(|&c| c.is_whitespace() || c == '"' || c == '<')
+                {
+                    errs.push(Diagnostic {
+                        line: ln + 1,
+                        col: i + 1,
+                        message: "'#include' is not supported: a scene is one file (paste the included text \
+                                  in; a comment that starts with 'include' needs a space after '#')"
+                            .into(),
+                    });
+                }
                 break;
             }
             if c.is_whitespace() {
