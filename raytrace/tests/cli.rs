@@ -376,3 +376,34 @@ fn scene_text_quirks_and_argument_edges() {
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("name the file .csg"));
     assert!(!d.join("s.nff").exists() && !d.join("t.png").exists());
 }
+
+/// Memory grows by the frame (colour, id and depth: 20 bytes a pixel) and the outputs' encoding,
+/// not by the rays of a tile: each technique's peak resident memory over a 1024 x 1024 render,
+/// less a tiny render's, is under 40 bytes a pixel; the reference, one tile of the whole image,
+/// included (it held every pixel's primary ray and hit, ~115 bytes a pixel, before it went
+/// part by part).
+#[test]
+fn memory_per_pixel_stays_bounded() {
+    let d = tmpdir("memory");
+    let peak = |technique: &str, size: &str| -> Option<f64> {
+        let stats = d.join(format!("{technique}-{size}.json"));
+        let out = bin()
+            .args(["render", "--technique", technique, "--size", size, "--threads", "2", "-o"])
+            .arg(d.join("m.png"))
+            .arg("--stats")
+            .arg(&stats)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let json = std::fs::read_to_string(&stats).unwrap();
+        json.contains("peak_memory_bytes").then(|| json_field(&json, "peak_memory_bytes").parse().unwrap())
+    };
+    for technique in ["reference", "homogeneous", "heterogeneous", "tiled-simd"] {
+        let (Some(small), Some(big)) = (peak(technique, "16x16"), peak(technique, "1024x1024")) else {
+            eprintln!("skipped: this system does not report peak memory");
+            return;
+        };
+        let per_pixel = (big - small) / (1024.0 * 1024.0);
+        assert!(per_pixel < 40.0, "{technique}: {per_pixel:.1} bytes a pixel");
+    }
+}

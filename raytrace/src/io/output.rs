@@ -127,7 +127,7 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
             "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
             "\"rays_refraction\":{},\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{},",
-            "\"secondary\":\"{}\",{}{}}}\n"
+            "\"secondary\":\"{}\",{}{}{}}}\n"
         ),
         s.technique,
         s.precision,
@@ -172,11 +172,22 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             ),
             None => "\"accel\":\"exhaustive\"".to_string(),
         },
+        peak_memory_bytes().map_or_else(String::new, |b| format!(",\"peak_memory_bytes\":{b}")),
     )
 }
 
-/// A 2-D `.npy` array (NumPy format 1.0, little-endian, C order) of `i4` or `f4` values.
-fn npy(descr: &str, shape: (usize, usize), data: &[u8]) -> Vec<u8> {
+/// The process's peak resident memory so far, bytes (Linux's `VmHWM`; `None` where the system
+/// does not say).
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// A 2-D `.npy` array (NumPy format 1.0, little-endian, C order) of `i4` or `f4` values, given
+/// as their bytes (written straight into the file's buffer, no copy of the array on the side).
+fn npy(descr: &str, shape: (usize, usize), data: impl ExactSizeIterator<Item = [u8; 4]>) -> Vec<u8> {
     let mut header =
         format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}), }}", shape.0, shape.1);
     // Magic (6) + version (2) + header length (2) + header, padded with spaces to a multiple of
@@ -184,25 +195,25 @@ fn npy(descr: &str, shape: (usize, usize), data: &[u8]) -> Vec<u8> {
     let total = 10 + header.len() + 1;
     header.push_str(&" ".repeat(total.next_multiple_of(64) - total));
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    let mut out = Vec::with_capacity(10 + header.len() + 4 * data.len());
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
-    out.extend_from_slice(data);
+    for v in data {
+        out.extend_from_slice(&v);
+    }
     out
 }
 
 /// The object ids as an int32 `.npy` of shape (height, width); -1 where nothing is hit.
 pub fn ids_npy(frame: &Frame) -> Vec<u8> {
-    let data: Vec<u8> = frame.ids.iter().flat_map(|v| v.lane().to_le_bytes()).collect();
-    npy("<i4", (frame.height, frame.width), &data)
+    npy("<i4", (frame.height, frame.width), frame.ids.iter().map(|v| v.lane().to_le_bytes()))
 }
 
 /// The primary hit distances as a float32 `.npy` of shape (height, width); +inf where nothing is
 /// hit.
 pub fn depth_npy(frame: &Frame) -> Vec<u8> {
-    let data: Vec<u8> = frame.depth.iter().flat_map(|v| v.to_le_bytes()).collect();
-    npy("<f4", (frame.height, frame.width), &data)
+    npy("<f4", (frame.height, frame.width), frame.depth.iter().map(|v| v.to_le_bytes()))
 }
 
 #[cfg(test)]

@@ -2,9 +2,7 @@
 //! completely by one worker (its primary rays first, then their shading, timed apart). The f64
 //! reference is the same in one tile.
 
-use std::time::Instant;
-
-use super::mimd::{Shader, TileDone, ms, over_tiles};
+use super::mimd::{Shader, TileDone, over_tiles};
 use super::{Frame, Options, Rendered, Tiles};
 use crate::scene::Scene;
 use crate::simd_phase::LaneReal;
@@ -22,12 +20,10 @@ pub(super) fn render<R: LaneReal>(
     let mut frame = Frame::background(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
         let mut count = RayCount::default();
-        let t0 = Instant::now();
-        let prim: Vec<_> = view.rect.pixels().map(|(x, y)| tracer.primary(x, y, &mut count)).collect();
-        let t1 = Instant::now();
-        shader.shade(view, &prim, &mut count);
+        let (primary_ms, secondary_ms) =
+            shader.shade_by_parts(view, &mut count, |x, y, count| tracer.primary(x, y, count));
         let degenerate = view.degenerate();
-        Ok(TileDone { rays: count, degenerate, primary_ms: ms(t0, t1), secondary_ms: ms(t1, Instant::now()) })
+        Ok(TileDone { rays: count, degenerate, primary_ms, secondary_ms })
     })?;
     Ok(Rendered::of_tiles(frame, &tiles, totals)
         .with_bvh(tracer.scene.objects.bvh_info())

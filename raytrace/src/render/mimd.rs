@@ -10,6 +10,7 @@ use std::sync::{Mutex, PoisonError};
 
 use super::TileView;
 use crate::geom::Ray;
+use crate::math::V3;
 use crate::scene::ObjectId;
 use crate::simd_phase::LaneReal;
 use crate::trace::{Hit, RayCount, Tracer};
@@ -82,28 +83,60 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         Shader { tracer, waves, scratch: (0..threads).map(|_| Mutex::default()).collect() }
     }
 
-    /// Shades the tile's pixels from their primary rays and hits (in `view.rect.pixels()`
-    /// order), writing colour, id and depth.
-    pub fn shade(&self, view: &mut TileView<'_>, prims: &[(Ray<R>, Option<Hit<R>>)], count: &mut RayCount) {
+    /// Shades the tile part by part (at most [`WAVE_PIXELS`] pixels at a time, so a tile of
+    /// any size, like the reference's whole image, holds one part's rays and hits, never the
+    /// tile's): `primary(x, y, count)` gives each pixel's primary ray and first hit, then the
+    /// part is shaded, writing colour, id and depth. Returns the time spent in `primary` and in
+    /// the shading, ms.
+    pub fn shade_by_parts(
+        &self,
+        view: &mut TileView<'_>,
+        count: &mut RayCount,
+        mut primary: impl FnMut(usize, usize, &mut RayCount) -> (Ray<R>, Option<Hit<R>>),
+    ) -> (f64, f64) {
+        let rect = view.rect;
+        let part = WAVE_PIXELS.min(rect.w * rect.h);
+        let (mut xy, mut prims) = (Vec::with_capacity(part), Vec::with_capacity(part));
+        let mut colours = Vec::with_capacity(part);
+        let (mut primary_ms, mut shading_ms) = (0.0, 0.0);
+        let mut pixels = rect.pixels();
+        loop {
+            xy.clear();
+            xy.extend(pixels.by_ref().take(WAVE_PIXELS));
+            if xy.is_empty() {
+                return (primary_ms, shading_ms);
+            }
+            let t0 = Instant::now();
+            prims.clear();
+            prims.extend(xy.iter().map(|&(x, y)| primary(x, y, count)));
+            let t1 = Instant::now();
+            self.shade_part(view, &xy, &prims, &mut colours, count);
+            primary_ms += ms(t0, t1);
+            shading_ms += ms(t1, Instant::now());
+        }
+    }
+
+    /// Shades pixels `xy` of the view from their primary rays and hits.
+    fn shade_part(
+        &self,
+        view: &mut TileView<'_>,
+        xy: &[(usize, usize)],
+        prims: &[(Ray<R>, Option<Hit<R>>)],
+        colours: &mut Vec<V3<R>>,
+        count: &mut RayCount,
+    ) {
         let Some(waves) = &self.waves else {
-            for ((x, y), (ray, hit)) in view.rect.pixels().zip(prims) {
+            for (&xy, (ray, hit)) in xy.iter().zip(prims) {
                 let c = self.tracer.shade_primary(ray, hit.as_ref(), count);
-                view.set((x, y), c, hit.map(|h| (h.object, h.t)));
+                view.set(xy, c, hit.map(|h| (h.object, h.t)));
             }
             return;
         };
         let slot = &self.scratch[rayon::current_thread_index().unwrap_or(0) % self.scratch.len()];
         let mut scratch = slot.lock().unwrap_or_else(PoisonError::into_inner);
-        // At most a default tile's pixels at a time, so that one large tile (the reference's
-        // whole image) keeps its queues in cache.
-        let mut colours = Vec::with_capacity(prims.len().min(WAVE_PIXELS));
-        let mut pixels = view.rect.pixels();
-        for part in prims.chunks(WAVE_PIXELS) {
-            scratch.shade(self.tracer, waves, part, &mut colours, count);
-            // The part first: `zip` then stops without taking a pixel past it.
-            for (((_, hit), &c), xy) in part.iter().zip(&colours).zip(pixels.by_ref()) {
-                view.set(xy, c, hit.map(|h| (h.object, h.t)));
-            }
+        scratch.shade(self.tracer, waves, prims, colours, count);
+        for ((&xy, (_, hit)), &c) in xy.iter().zip(prims).zip(colours.iter()) {
+            view.set(xy, c, hit.map(|h| (h.object, h.t)));
         }
     }
 
@@ -128,23 +161,17 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         count: &mut RayCount,
     ) {
         let tracer = self.tracer;
-        let prims: Vec<_> = view
-            .rect
-            .pixels()
-            .map(|(x, y)| {
-                let id = id_at(x, y);
-                if id.is_deferred() {
-                    count.deferred += 1;
-                    tracer.primary(x, y, count)
-                } else {
-                    let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-                    let hit =
-                        id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
-                    (ray, hit)
-                }
-            })
-            .collect();
-        self.shade(view, &prims, count);
+        self.shade_by_parts(view, count, |x, y, count| {
+            let id = id_at(x, y);
+            if id.is_deferred() {
+                count.deferred += 1;
+                tracer.primary(x, y, count)
+            } else {
+                let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
+                let hit = id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
+                (ray, hit)
+            }
+        });
     }
 }
 
