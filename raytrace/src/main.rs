@@ -216,6 +216,7 @@ fn parse_size(s: &str) -> Result<(usize, usize), String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    remove_temporaries_on_signals();
     let result = match cli.cmd {
         Cmd::Render(a) => run_render(&a),
         Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
@@ -231,6 +232,23 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// On SIGINT, SIGTERM or SIGHUP: lets an output being written finish, removes any temporary
+/// file, says so and exits with 128 + the signal's number, as a shell reports a signal.
+fn remove_temporaries_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        // Left to the default action: a write cut short leaves a hidden temporary file.
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let _hold = raytrace::io::output::stop_writing();
+            eprintln!("raytrace: stopped by signal {signal}; no output left half written");
+            std::process::exit(128 + signal);
+        }
+    });
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {

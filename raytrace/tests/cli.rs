@@ -407,3 +407,30 @@ fn memory_per_pixel_stays_bounded() {
         assert!(per_pixel < 40.0, "{technique}: {per_pixel:.1} bytes a pixel");
     }
 }
+
+/// SIGINT or SIGTERM in the middle of a render: the process says so, exits with 128 + the
+/// signal's number, and leaves no file, temporary or not.
+#[test]
+fn signals_stop_a_render_and_leave_nothing() {
+    use std::os::unix::process::ExitStatusExt;
+    for (signal, number) in [("INT", 2), ("TERM", 15)] {
+        let d = tmpdir(&format!("signal-{signal}"));
+        let child = bin()
+            .args(["render", "--technique", "reference", "--size", "4096x4096", "-o"])
+            .arg(d.join("x.png"))
+            .arg("--ids")
+            .arg(d.join("x.npy"))
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(700));
+        let kill = Command::new("kill").args([format!("-{signal}"), child.id().to_string()]).status();
+        assert!(kill.is_ok_and(|s| s.success()), "kill -{signal}");
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(128 + number), "{:?} {stderr}", out.status.signal());
+        assert!(stderr.contains(&format!("stopped by signal {number}")), "{stderr}");
+        let left: Vec<_> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+}

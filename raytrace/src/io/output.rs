@@ -3,9 +3,29 @@
 
 use std::fs;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use crate::render::{Frame, Stats};
+
+/// The temporary files being written now; a write holds the lock from creating its temporary
+/// file to renaming it, so [`stop_writing`] finds each one either not yet made or listed.
+static WRITING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn writing() -> MutexGuard<'static, Vec<PathBuf>> {
+    WRITING.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// For a signal handler about to end the process: waits for a write in progress to finish (so an
+/// output is whole or absent), removes any temporary file left, and returns a guard under which
+/// no further write starts. Exit while holding it.
+pub fn stop_writing() -> impl Drop {
+    let mut guard = writing();
+    for p in guard.drain(..) {
+        let _ = fs::remove_file(p);
+    }
+    guard
+}
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename). A symbolic link is
 /// followed (the file it names is replaced, the link kept), and an existing file that is not a
@@ -32,16 +52,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
     }
     let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
     let tmp = path.with_file_name(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let mut listed = writing();
+    listed.push(tmp.clone());
     let result = (|| {
         let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         fs::rename(&tmp, path)
     })();
-    result.map_err(|e| {
+    if result.is_err() {
         let _ = fs::remove_file(&tmp);
-        format!("{}: {e}", path.display())
-    })
+    }
+    listed.retain(|p| *p != tmp);
+    result.map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Checks, before any work, that `outputs` (each with the option that names it) can be written
@@ -89,9 +112,13 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<(), 
         let target = resolve(p);
         let dir = target.parent().unwrap_or(Path::new("."));
         let probe = dir.join(format!(".raytrace-probe{}", std::process::id()));
-        fs::File::create(&probe)
-            .map_err(|e| format!("{} ({what}): cannot write in {}: {e}", p.display(), dir.display()))?;
+        let mut listed = writing();
+        listed.push(probe.clone());
+        let made = fs::File::create(&probe);
         let _ = fs::remove_file(&probe);
+        listed.retain(|q| *q != probe);
+        drop(listed);
+        made.map_err(|e| format!("{} ({what}): cannot write in {}: {e}", p.display(), dir.display()))?;
     }
     Ok(())
 }
@@ -219,6 +246,18 @@ pub fn depth_npy(frame: &Frame) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A temporary file listed as being written is removed by `stop_writing`, and nothing is
+    /// left listed.
+    #[test]
+    fn stop_writing_removes_the_temporaries() {
+        let tmp = std::env::temp_dir().join(format!(".raytrace-stop-test{}", std::process::id()));
+        fs::write(&tmp, b"partial").unwrap();
+        writing().push(tmp.clone());
+        drop(stop_writing());
+        assert!(!tmp.exists());
+        assert!(writing().is_empty());
+    }
 
     #[test]
     fn npy_header_is_aligned_and_parsable() {
