@@ -276,6 +276,13 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd, Technique::Reference]
         }
     };
+    // The reference is f64 whatever `--precision` says.
+    if a.precision == Prec::F32 && techniques.iter().any(|&t| t != Technique::Reference) {
+        let name = a.scene.as_ref().map_or_else(|| "the built-in scene".into(), |p| p.display().to_string());
+        for w in scene.beyond_f32() {
+            eprintln!("raytrace: {name}: warning: {w}");
+        }
+    }
     // Every output this run will write, checked before any work. `-` is standard output.
     let tagged = |p: &std::path::Path, t: Technique| {
         // A special file (a FIFO, a device) is written as it is named, never suffixed.

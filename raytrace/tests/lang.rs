@@ -304,3 +304,47 @@ fn deep_nesting_is_refused_and_wide_unions_render() {
         assert!(hit(&a).iter().any(|&h| h));
     }
 }
+
+/// Parameters f32 cannot square: each such object or light is named by `beyond_f32` (the
+/// renderer's warning), and the f32 render does lose it where the f64 one keeps it; scenes
+/// within reach get no warning and the same hits in both.
+#[test]
+fn objects_and_lights_beyond_f32_are_named() {
+    use raytrace::render::{Options, Precision, Technique, render};
+    let light = "light { position 0 4 5 colour 1 1 1 }\n";
+    // (body after HEAD, warnings' starts, f32 and f64 render alike)
+    let cases: &[(&str, &[&str], bool)] = &[
+        ("object m { sphere { centre 0 0 0 radius 1 } }", &[], true),
+        ("object m { sphere { centre 0 0 0 radius 1e18 } }", &[], true),
+        ("object m { sphere { centre 0 0 0 radius 1e20 } }", &["object id 0 reaches 1.73e20"], false),
+        (
+            "object m { sphere { centre 0 0 0 radius 1 } }\nobject m { sphere { centre 0 0 -1e30 radius 5e29 } }",
+            &["object id 1 reaches"],
+            false,
+        ),
+        ("object m { plane { normal 0 1 0 offset -1e39 } }", &["object id 0 reaches 1.00e39"], false),
+        ("object m { plane { normal 0 1 0 offset -1e20 } }", &["object id 0 reaches 1.00e20"], false),
+        // Hits on a plane 1e16 below reach at most 1.4e18 here (the lowest row looks 0.42 degrees
+        // down); at 1e18 the rows near the horizon already lose their shadow rays.
+        ("object m { plane { normal 0 1 0 offset -1e16 } }", &[], true),
+        (
+            "object m { sphere { centre 0 0 0 radius 1 } }\nlight { position 0 1e25 0 colour 1 1 1 }",
+            &["light 1 (counting from 0) is 1.00e25"],
+            false,
+        ),
+    ];
+    for &(body, want, alike) in cases {
+        let scene = parse(&format!("{HEAD}{light}{body}")).expect(body);
+        let got = scene.beyond_f32();
+        assert_eq!(got.len(), want.len(), "{body}: {got:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!(g.starts_with(w), "{body}\ngot:  {g}\nwant: {w}");
+        }
+        let run = |precision| {
+            let opts = Options { technique: Technique::Homogeneous, precision, ..Options::default() };
+            let (frame, stats) = render(&scene, &opts).unwrap();
+            (frame.ids.iter().filter(|id| id.is_object()).count(), stats.rays.shadow)
+        };
+        assert_eq!(run(Precision::F32) == run(Precision::F64), alike, "{body}");
+    }
+}

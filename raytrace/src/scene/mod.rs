@@ -10,10 +10,18 @@ pub use compiled::Compiled;
 pub use id::ObjectId;
 pub use tiles::{Rect, Tiles};
 
+use crate::geom::Prim;
+use crate::geom::bounds::bounding_box;
 use crate::geom::csg::Csg;
 use crate::math::{Affine, V3};
 
-/// Most pixels an image may have (8192 x 8192): a frame costs about 20 bytes a pixel.
+/// The farthest an object or light may reach from the eye for f32 arithmetic to square the
+/// distance (`sqrt(f32::MAX)` is 1.84e19, less a margin): past it, the square overflows and a
+/// sphere around the eye or an object that far away vanishes in f32 where f64 shows it.
+pub const F32_REACH: f64 = 1.8e19;
+
+/// Most pixels an image may have (8192 x 8192): a frame costs 20 bytes a pixel, a render with
+/// its outputs' encodings about 29.
 pub const MAX_PIXELS: usize = 1 << 26;
 
 /// A pinhole camera.
@@ -114,6 +122,41 @@ impl Scene {
         let a = Affine::translate(t).after(&Affine::scale(s));
         for o in &mut out.objects {
             o.solid = o.solid.moved(&a);
+        }
+        out
+    }
+
+    /// What f32 arithmetic cannot render of this scene, one line each: objects (their boxes'
+    /// farthest corner, a plane's nearest point) and lights farther than [`F32_REACH`] from the
+    /// eye (a hit that far cannot have its distance to a light squared either). Empty for the scenes f32 renders as f64 does,
+    /// within rounding; the renderer warns, and `--precision f64` renders them.
+    pub fn beyond_f32(&self) -> Vec<String> {
+        let eye = self.camera.eye;
+        let mut out = Vec::new();
+        for (i, o) in self.objects.iter().enumerate() {
+            let reach = match (&o.solid, bounding_box(&o.solid)) {
+                (_, Some((lo, hi))) => {
+                    let far = |a: f64, b: f64, e: f64| (a - e).abs().max((b - e).abs());
+                    V3::new(far(lo.x, hi.x, eye.x), far(lo.y, hi.y, eye.y), far(lo.z, hi.z, eye.z)).length()
+                }
+                (Csg::Prim(Prim::Plane { n, k }), None) => (*k - n.dot(eye)).abs() / n.length(),
+                _ => 0.0,
+            };
+            if reach > F32_REACH {
+                out.push(format!(
+                    "object id {i} reaches {reach:.2e} from the eye, past what f32 can square \
+                     ({F32_REACH:.2e}): it may vanish or go unlit in f32; --precision f64 renders it"
+                ));
+            }
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            let reach = (l.pos - eye).length();
+            if reach > F32_REACH {
+                out.push(format!(
+                    "light {i} (counting from 0) is {reach:.2e} from the eye, past what f32 can square ({F32_REACH:.2e}): \
+                     it may light nothing in f32; --precision f64 uses it"
+                ));
+            }
         }
         out
     }
