@@ -138,6 +138,22 @@ const BAD: &[(&str, &[&str])] = &[
         "object m { sphere { centre 0 0 0 radius 1x } }",
         &["3:41: expected a number for the radius, found '1x'"],
     ),
+    // A missing number is one error: the '}' or keyword it meets still ends the block or
+    // starts the next statement (no errors for every token after it).
+    (
+        "light { position 1 2 }\nobject m { box { min 0 0 0 max 1 1 } sphere { centre 0 0 0 radius 1 } }",
+        &[
+            "3:22: expected a number for position, found '}'",
+            "4:36: expected a number for the highest corner, found '}'",
+        ],
+    ),
+    (
+        "ambient 1 1\nmaterial x { colour 1 1 1 }\nobject x { sphere { centre 0 0 radius 1 } }",
+        &[
+            "4:1: expected a number for ambient, found 'material'",
+            "5:32: expected a number for the centre, found 'radius'",
+        ],
+    ),
     // An include would drop the file it names: refused, where a plain comment is not.
     (
         "#include \"colors.inc\"\n# include is a word here\n#including this note",

@@ -20,10 +20,6 @@ use tokens::{P, Parser, STATEMENTS, Tok, tokenize};
 ///
 /// # Errors
 /// The diagnostics, one per problem.
-/// Parses a scene. On failure, every problem found, in file order.
-///
-/// # Errors
-/// The diagnostics, one per problem.
 pub fn parse(src: &str) -> Result<Scene, Vec<Diagnostic>> {
     let src = crate::io::text::normalize(src);
     let mut errs = Vec::new();

@@ -130,14 +130,23 @@ impl Parser {
             Err(self.error_at(&t, format!("expected '{{' after {what}, found {}", Self::found(&t))))
         }
     }
+    /// A finite number. Anything else but a bad number is left unread, so that a missing number
+    /// does not take the `}` or the keyword after it and the block still ends where it ends.
     pub(super) fn number(&mut self, what: &str) -> P<f64> {
-        let t = self.next();
+        let t = self.peek().clone();
         match t.tok {
-            Tok::Num(v) if v.is_finite() => Ok(v),
+            Tok::Num(v) if v.is_finite() => {
+                self.next();
+                Ok(v)
+            }
             Tok::Num(_) => {
+                self.next();
                 Err(self.error_at(&t, format!("expected a finite number for {what}, found '{}'", t.text)))
             }
-            Tok::Bad => Err(self.error_at(&t, format!("expected a number for {what}, found '{}'", t.text))),
+            Tok::Bad => {
+                self.next();
+                Err(self.error_at(&t, format!("expected a number for {what}, found '{}'", t.text)))
+            }
             _ => Err(self.error_at(&t, format!("expected a number for {what}, found {}", Self::found(&t)))),
         }
     }
