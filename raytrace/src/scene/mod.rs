@@ -169,7 +169,7 @@ impl Scene {
             errs.push(format!("image size {}x{} is outside 1..=32768 per side", c.width, c.height));
         } else if c.width * c.height > MAX_PIXELS {
             errs.push(format!(
-                "image size {}x{} has more than {MAX_PIXELS} pixels (8192 x 8192); the frame would not fit in memory comfortably",
+                "image size {}x{} has more than {MAX_PIXELS} pixels (8192 x 8192); a render takes about 29 bytes a pixel",
                 c.width, c.height
             ));
         }

@@ -1,0 +1,6 @@
+#![no_main]
+//! Scene-language text (any bytes) through decoding, parsing, validation and a tiny render.
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    raytrace_fuzz::scene_lang(data);
+});
