@@ -49,8 +49,8 @@ fn render_tiny(mut scene: Scene, salt: usize) -> Outcome {
             [salt % 4];
     let opts = Options {
         technique,
-        precision: if salt / 4 % 2 == 0 { Precision::F32 } else { Precision::F64 },
-        secondary: if salt / 8 % 2 == 0 { Secondary::Lanes } else { Secondary::Scalar },
+        precision: if salt & 4 == 0 { Precision::F32 } else { Precision::F64 },
+        secondary: if salt & 8 == 0 { Secondary::Lanes } else { Secondary::Scalar },
         tile: 1 + salt / 16 % 4,
         threads: Some(1),
         limits: Limits { max_depth: 3, ..Limits::default() },
