@@ -434,3 +434,43 @@ fn signals_stop_a_render_and_leave_nothing() {
         assert!(left.is_empty(), "left behind: {left:?}");
     }
 }
+
+/// Sizes at the edges that once reserved tile^2 or width x tile entries (a 28.8 GB and a
+/// 44.8 GB allocation, aborting): a tile far larger than the image, and 20000-pixel-wide
+/// images in one tile (the reference) and in every technique, render in a few megabytes.
+#[test]
+fn extreme_tiles_and_sizes_render_in_little_memory() {
+    let d = tmpdir("extreme");
+    let cases: [(&[&str], usize); 3] = [
+        (&["--technique", "homogeneous", "--size", "32x24", "--tile", "20000"], 1),
+        (&["--technique", "reference", "--size", "20000x1"], 1),
+        (&["--technique", "all", "--size", "20000x2"], 4),
+    ];
+    for (args, outputs) in cases {
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let out = bin()
+            .arg("render")
+            .args(args)
+            .arg("-o")
+            .arg(d.join("x.png"))
+            .arg("--stats")
+            .arg(d.join("s.json"))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let stats: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "json"))
+            .collect();
+        assert_eq!(stats.len(), outputs, "{args:?}");
+        for s in stats {
+            let json = std::fs::read_to_string(&s).unwrap();
+            if json.contains("peak_memory_bytes") {
+                let peak: f64 = json_field(&json, "peak_memory_bytes").parse().unwrap();
+                assert!(peak < 200e6, "{args:?}: {} peaked at {:.0} MB", s.display(), peak / 1e6);
+            }
+        }
+    }
+}
