@@ -174,9 +174,17 @@ fn quick_experiment_writes_every_output_and_checks_the_images() {
     for section in ["## Objects", "## Occupied area", "## Image size", "## Tile size"] {
         assert!(report.contains(section), "{section} missing:\n{report}");
     }
-    // One row per render: 10 settings x 3 techniques x 1 repetition.
+    // One row per render: 10 settings x 3 techniques x 2 ways of tracing the secondary rays x 1
+    // repetition, each technique once per setting in each way.
     let runs = std::fs::read_to_string(d.join("runs.csv")).unwrap();
-    assert_eq!(runs.lines().count(), 1 + 10 * 3, "{runs}");
+    assert_eq!(runs.lines().count(), 1 + 10 * 3 * 2, "{runs}");
+    for way in ["scalar", "lanes"] {
+        for t in ["homogeneous", "heterogeneous", "tiled-simd"] {
+            let rows = runs.lines().filter(|l| l.contains(&format!(",{t},{way},"))).count();
+            assert_eq!(rows, 10, "{t} {way}");
+        }
+    }
+    assert!(report.contains("| heterogeneous+lanes |"), "{report}");
     let summary = std::fs::read_to_string(d.join("summary.csv")).unwrap();
     assert!(summary.starts_with("experiment,x,"), "{summary}");
     // Two object counts, two occupancies, two sizes, two tiles.

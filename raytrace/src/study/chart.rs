@@ -38,12 +38,14 @@ pub struct Chart {
 }
 
 const SIZE: (u32, u32) = (1100, 440);
-const COLOURS: [RGBColor; 5] = [
+const COLOURS: [RGBColor; 7] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(0, 0, 0),
     RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
 ];
 
 /// Places a TrueType font usually lives, tried in order after `RAYTRACE_FONT`.

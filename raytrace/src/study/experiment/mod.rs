@@ -13,6 +13,10 @@
 //! The advantage of a technique is `1 - T / T_homogeneous`, the fraction of the homogeneous
 //! technique's time it saves (the paper's percentages); where an experiment averages over
 //! scenes, it averages the median times first and takes the advantage of the averages.
+//!
+//! Each technique runs in the paper's setting (its MIMD side's secondary rays depth first, one
+//! at a time, as the paper's scalar nodes traced them: the baseline and the comparison with the
+//! paper) and with its secondary rays in lanes (today's best, `+lanes`), side by side.
 
 mod report;
 
@@ -20,7 +24,7 @@ pub use report::*;
 
 use std::collections::BTreeMap;
 
-use crate::render::{Frame, Options, Technique, render};
+use crate::render::{Frame, Options, Secondary, Technique, render};
 use crate::scene::Scene;
 use crate::study::{Progress, median};
 use crate::trace::Limits;
@@ -73,6 +77,39 @@ impl Which {
     }
 }
 
+/// A technique as the experiments run it: its secondary rays depth first (the paper's setting)
+/// or in lanes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variant {
+    /// The technique.
+    pub technique: Technique,
+    /// How its MIMD side traces the secondary rays.
+    pub secondary: Secondary,
+}
+
+impl Variant {
+    /// The technique in the paper's setting: secondary rays depth first, one at a time.
+    pub const fn paper(technique: Technique) -> Variant {
+        Variant { technique, secondary: Secondary::Scalar }
+    }
+
+    /// The technique with its secondary rays in lanes.
+    pub const fn lanes(technique: Technique) -> Variant {
+        Variant { technique, secondary: Secondary::Lanes }
+    }
+
+    /// The name the outputs use: the technique's, with `+lanes` for secondary rays in lanes.
+    pub fn name(self) -> &'static str {
+        match (self.technique, self.secondary) {
+            (t, Secondary::Scalar) => t.name(),
+            (Technique::Homogeneous, Secondary::Lanes) => "homogeneous+lanes",
+            (Technique::Heterogeneous, Secondary::Lanes) => "heterogeneous+lanes",
+            (Technique::TiledSimd, Secondary::Lanes) => "tiled-simd+lanes",
+            (Technique::Reference, Secondary::Lanes) => "reference+lanes",
+        }
+    }
+}
+
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct Plan {
@@ -97,15 +134,16 @@ pub struct Plan {
     /// Worker threads (`None`: every core).
     pub threads: Option<usize>,
     /// Techniques to compare; the first is the baseline of the advantages and of the image
-    /// check, and must be the homogeneous one.
-    pub techniques: Vec<Technique>,
+    /// check, and must be the homogeneous one in the paper's setting.
+    pub techniques: Vec<Variant>,
     /// Ray-tree limits.
     pub limits: Limits,
 }
 
 impl Plan {
     /// The paper's parameters: 384 x 384 with 10..50 spheres at 20/50/80%, sides 192..384,
-    /// 32 x 32 tiles; a sweep of 8..128 tiles; eleven repetitions.
+    /// 32 x 32 tiles; a sweep of 8..128 tiles; eleven repetitions; the three techniques in the
+    /// paper's setting, then with their secondary rays in lanes.
     pub fn paper() -> Plan {
         Plan {
             sizes: vec![192, 256, 320, 384],
@@ -118,7 +156,10 @@ impl Plan {
             reps: 11,
             seed: 1,
             threads: None,
-            techniques: vec![Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd],
+            techniques: [Variant::paper, Variant::lanes]
+                .into_iter()
+                .flat_map(|v| [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd].map(v))
+                .collect(),
             limits: Limits::default(),
         }
     }
@@ -177,7 +218,7 @@ impl Plan {
     ///
     /// # Errors
     /// Empty lists, zero sizes or repetitions, occupancies outside (0, 1), or a first technique
-    /// that is not the homogeneous one.
+    /// that is not the homogeneous one in the paper's setting.
     pub fn check(&self) -> Result<(), String> {
         if self.sizes.is_empty() || self.counts.is_empty() || self.occupancies.is_empty() {
             return Err("the plan needs at least one size, object count and occupancy".into());
@@ -194,8 +235,11 @@ impl Plan {
         if let Some(o) = self.occupancies.iter().find(|o| !(**o > 0.0 && **o < 1.0)) {
             return Err(format!("occupancy {o} must be strictly between 0 and 1"));
         }
-        if self.techniques.first() != Some(&Technique::Homogeneous) {
-            return Err("the first technique must be the homogeneous one (the baseline)".into());
+        if self.techniques.first() != Some(&Variant::paper(Technique::Homogeneous)) {
+            return Err(
+                "the first technique must be the homogeneous one with its secondary rays depth first (the baseline)"
+                    .into(),
+            );
         }
         Ok(())
     }
@@ -227,7 +271,7 @@ pub struct Measurement {
     /// The occupancy the scene reached.
     pub occupancy: f64,
     /// The technique.
-    pub technique: Technique,
+    pub technique: Variant,
     /// Repetition number.
     pub rep: usize,
     /// Wall time, ms.
@@ -248,7 +292,7 @@ pub struct Mismatch {
     /// Where.
     pub config: Config,
     /// Which technique.
-    pub technique: Technique,
+    pub technique: Variant,
     /// Pixels whose colour, id or depth differ in any bit.
     pub pixels: usize,
 }
@@ -319,13 +363,12 @@ fn run_rounds(plan: &Plan, which: &[Which], reps: usize, progress: Progress<'_>)
             )?);
         }
     }
-    // The paper's setting: scalar MIMD nodes, secondary rays depth first one at a time.
-    let opts = |c: &Config, technique| Options {
-        technique,
+    let opts = |c: &Config, v: Variant| Options {
+        technique: v.technique,
         tile: c.tile,
         threads: plan.threads,
         limits: plan.limits,
-        secondary: crate::render::Secondary::Scalar,
+        secondary: v.secondary,
         ..Options::default()
     };
     let label = |c: &Config, occupancy: f64, round: &str| {
@@ -566,11 +609,12 @@ mod tests {
     #[test]
     fn bad_plans_are_refused() {
         type Case = (&'static str, fn(&mut Plan));
-        let cases: [Case; 5] = [
+        let cases: [Case; 6] = [
             ("reps", |p| p.reps = 0),
             ("occupancy", |p| p.occupancies = vec![1.0]),
             ("tile", |p| p.tile_sweep = vec![0]),
-            ("first technique", |p| p.techniques = vec![Technique::Heterogeneous]),
+            ("first technique", |p| p.techniques = vec![Variant::paper(Technique::Heterogeneous)]),
+            ("first technique", |p| p.techniques = vec![Variant::lanes(Technique::Homogeneous)]),
             ("at least one", |p| p.counts.clear()),
         ];
         for (what, f) in cases {

@@ -4,26 +4,27 @@ use std::fmt::Write as _;
 
 #[cfg(feature = "charts")]
 use super::Row;
-use super::{Outcome, Which};
+use super::{Outcome, Variant, Which};
 use crate::render::Technique;
 #[cfg(feature = "charts")]
 use crate::study::chart::{Chart, Series};
 /// Every timed render, one per line.
 pub fn runs_csv(o: &Outcome) -> String {
     let mut s = String::from(
-        "size,objects,occupancy_target,occupancy,tile,technique,rep,total_ms,primary_ms,secondary_ms,tiles,degenerate_tiles\n",
+        "size,objects,occupancy_target,occupancy,tile,technique,secondary,rep,total_ms,primary_ms,secondary_ms,tiles,degenerate_tiles\n",
     );
     for m in &o.runs {
         let c = m.config;
         let _ = writeln!(
             s,
-            "{},{},{},{:.4},{},{},{},{:.3},{:.3},{:.3},{},{}",
+            "{},{},{},{:.4},{},{},{},{},{:.3},{:.3},{:.3},{},{}",
             c.size,
             c.count,
             o.plan.occupancies[c.occ],
             m.occupancy,
             c.tile,
-            m.technique.name(),
+            m.technique.technique.name(),
+            m.technique.secondary.name(),
             m.rep,
             m.total_ms,
             m.primary_ms,
@@ -65,14 +66,18 @@ pub fn summary_csv(o: &Outcome) -> String {
 pub fn markdown(o: &Outcome, machine: &str, charts: &[(Which, String)]) -> String {
     let p = &o.plan;
     let names: Vec<&str> = p.techniques.iter().map(|t| t.name()).collect();
-    let hetero = p.techniques.iter().position(|&t| t == Technique::Heterogeneous);
+    // The SIMD phase's time: the heterogeneous technique's primary phase (the paper's setting).
+    let hetero = p.techniques.iter().position(|&t| t == Variant::paper(Technique::Heterogeneous));
     let mut s = String::new();
     let _ = writeln!(s, "# The paper's experiments, reproduced\n");
     let _ = writeln!(
         s,
         "{machine}; {} timed repetitions of every render after a warm-up, medians; times in ms, wall \
          clock of the whole render (primary and secondary phases); advantage = 1 - T / T(homogeneous), \
-         from the times averaged over the settings of each row.\n",
+         from the times averaged over the settings of each row. A technique's name alone is the paper's \
+         setting (its MIMD side traces the secondary rays depth first, one at a time, as the paper's \
+         scalar nodes did); `+lanes`: the same technique with its secondary rays traced breadth first \
+         in lanes (the same image, bit for bit).\n",
         p.reps
     );
     if o.mismatches.is_empty() {
@@ -184,9 +189,12 @@ pub fn chart(o: &Outcome, w: Which) -> Chart {
         points: rows.iter().map(|r| (r.x, f(r))).collect(),
         dashed: false,
     };
-    let times = (0..names.len()).map(|t| line(names[t].to_string(), t, &|r| r.total_ms[t])).collect();
-    let mut adv: Vec<Series> =
-        (1..names.len()).map(|t| line(format!("{}, ours", names[t]), t, &|r| r.advantage(t))).collect();
+    // A technique keeps its colour in both panels; black (3) is the paper's.
+    let colour = |t: usize| if t < 3 { t } else { t + 1 };
+    let times = (0..names.len()).map(|t| line(names[t].to_string(), colour(t), &|r| r.total_ms[t])).collect();
+    let mut adv: Vec<Series> = (1..names.len())
+        .map(|t| line(format!("{}, ours", names[t]), colour(t), &|r| r.advantage(t)))
+        .collect();
     if !w.paper().is_empty() {
         adv.push(Series {
             name: "heterogeneous, paper".into(),
