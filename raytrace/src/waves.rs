@@ -110,10 +110,47 @@ impl<R: LaneReal> Waves<R> {
 
 /// A queued ray: origin, direction, and the open interval of distances searched.
 #[derive(Clone, Copy, Debug)]
-struct Queued<R> {
-    ray: Ray<R>,
-    tmin: R,
-    tmax: R,
+pub struct Queued<R> {
+    /// The ray.
+    pub ray: Ray<R>,
+    /// Hits nearer than this are ignored (the offset off the surface it leaves).
+    pub tmin: R,
+    /// Hits farther than this are ignored (a shadow ray's light; infinity otherwise).
+    pub tmax: R,
+}
+
+/// The first secondary rays of some primary hits, by kind: what a wave queues, for measuring
+/// each kind alone (`benches/ray_kinds.rs`).
+#[derive(Clone, Debug, Default)]
+pub struct Batches<R> {
+    /// Towards each light the hit faces.
+    pub shadow: Vec<Queued<R>>,
+    /// Mirror reflections that reach the threshold.
+    pub reflection: Vec<Queued<R>>,
+    /// Refractions that reach it.
+    pub refraction: Vec<Queued<R>>,
+}
+
+/// The rays the first wave of [`Scratch::shade`] queues for the primary hits `prims`, by kind
+/// (the same surfaces, lights and branches).
+pub fn first_batches<R: LaneReal>(tracer: &Tracer<R>, prims: &[(Ray<R>, Option<Hit<R>>)]) -> Batches<R> {
+    let mut out = Batches { shadow: Vec::new(), reflection: Vec::new(), refraction: Vec::new() };
+    for (ray, hit) in prims {
+        let Some(hit) = hit else { continue };
+        let s = tracer.surface(ray, hit);
+        for light in 0..tracer.light_count() {
+            if let Some((l, dist, _)) = tracer.towards(&s, light) {
+                out.shadow.push(Queued { ray: Ray { o: s.above, d: l }, tmin: s.tmin, tmax: dist });
+            }
+        }
+        if tracer.limits().max_depth > 0 {
+            for b in tracer.branches(&s, ray, R::ONE).into_iter().flatten() {
+                let q = Queued { ray: b.ray, tmin: s.tmin, tmax: R::INFINITY };
+                if b.refraction { out.refraction.push(q) } else { out.reflection.push(q) }
+            }
+        }
+    }
+    out
 }
 
 /// A node of a tile's ray tree: its colour (local until the fold, then whole), and its
@@ -196,6 +233,27 @@ impl<R: LaneReal> Scratch<R> {
         self.lanes.calls += 1;
         self.ids.extend_from_slice(ids.as_slice());
         Some(())
+    }
+
+    /// Traces `rays` as a wave traces its queues, shadow rays (`shadow`: whether each is blocked)
+    /// or nearest-hit rays (each one's hit, recomputed on the object the kernel names); returns
+    /// how many are blocked or hit something. For measuring the kinds apart.
+    pub fn trace_batch(
+        &mut self,
+        tracer: &Tracer<R>,
+        waves: &Waves<R>,
+        rays: &[Queued<R>],
+        shadow: bool,
+    ) -> usize {
+        self.queue.clear();
+        self.queue.extend_from_slice(rays);
+        if shadow {
+            self.trace_shadows(tracer, waves);
+            self.blocked.iter().filter(|&&b| b).count()
+        } else {
+            self.trace_nearest(tracer, waves);
+            self.hits.iter().filter(|h| h.is_some()).count()
+        }
     }
 
     /// Per queued shadow ray, whether it is blocked, into `self.blocked`.
