@@ -83,6 +83,19 @@ multic::kernel! {
         out
     }
 
+    /// Loop variables of literal ranges converted with `as` (they once kept the literal's
+    /// adaptable type and were spliced unconverted), negative bounds included.
+    fn literal_loops(x: multi f32) -> multi f32 {
+        let acc: multi f32 = 0.0;
+        for k in 0..16 {
+            acc = acc + x * (k as f32);
+        }
+        for j in -3..3 {
+            acc = acc - (j as f32) * 0.5 + ((j * 2) as f32);
+        }
+        acc
+    }
+
     /// The stack machine written naturally: a uni stack pointer that the uni loop moves (it
     /// lives in the pass, every chunk computing it alike), and uni code reading it after.
     fn stack_sp(x: multi f32, prog: uni &[Op]) -> (multi f32, multi f32) {
@@ -213,6 +226,29 @@ fn block_locals_match_scalar() {
             })
             .collect();
         assert_same(&got, &want, "block_locals");
+    }
+}
+
+#[test]
+fn literal_range_loops_convert_their_variables() {
+    let mut rng = Rng::new(14);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -2.0, 2.0);
+        let want: Vec<f32> = x
+            .to_vec()
+            .iter()
+            .map(|&x| {
+                let mut acc = 0.0_f32;
+                for k in 0..16 {
+                    acc += x * k as f32;
+                }
+                for j in -3i32..3 {
+                    acc = acc - j as f32 * 0.5 + (j * 2) as f32;
+                }
+                acc
+            })
+            .collect();
+        assert_same(&literal_loops(&s, &x).to_vec(), &want, "literal_loops");
     }
 }
 

@@ -253,8 +253,11 @@ impl Checker<'_> {
             self.err(sp, format!("no conversion from {} to {}", v.ty.describe(), to.name()));
         }
         let var = v.ty.qual;
-        let v = if matches!(v.ty.el, ElemTy::FloatLit | ElemTy::IntLit) {
-            // A literal is written in the target type directly.
+        // A literal (or its negation) is written in the target type directly; another value of
+        // a literal's type (`k` of `for k in 0..16`) is converted like any other.
+        let literal = |e: &IrExpr| matches!(e.k, IrKind::Int(_) | IrKind::Float(_));
+        let is_literal = literal(&v) || matches!(&v.k, IrKind::Un(UnOp::Neg, a) if literal(a));
+        let v = if matches!(v.ty.el, ElemTy::FloatLit | ElemTy::IntLit) && is_literal {
             IrExpr { ty: Ty { qual: var, el: ElemTy::Known(to) }, ..v }
         } else {
             v
