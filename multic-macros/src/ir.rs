@@ -197,6 +197,9 @@ pub enum IrStmt {
     },
     Break,
     Continue,
+    /// `continue` of a uni loop under multi control flow: the lanes that take it sit out the
+    /// rest of the iteration (the loop's body runs under a per-iteration mask).
+    MaskedContinue(SrcRange),
     Eval(IrExpr),
 }
 
@@ -295,7 +298,16 @@ impl IrStmt {
                 hi.walk(fe);
                 body.iter().for_each(|s| s.walk(fs, fe));
             }
-            IrStmt::Break | IrStmt::Continue => {}
+            IrStmt::Break | IrStmt::Continue | IrStmt::MaskedContinue(_) => {}
         }
     }
+}
+
+/// The first masked `continue` of the loop whose body is `body` (not of a loop nested in it).
+pub fn masked_continue(body: &[IrStmt]) -> Option<SrcRange> {
+    body.iter().find_map(|s| match s {
+        IrStmt::MaskedContinue(sp) => Some(*sp),
+        IrStmt::If { then, els, .. } => masked_continue(then).or_else(|| masked_continue(els)),
+        _ => None,
+    })
 }

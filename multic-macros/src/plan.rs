@@ -122,6 +122,7 @@ fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
                 t.escapes = true;
             }
         }
+        IrStmt::MaskedContinue(_) => {}
     }
 }
 
@@ -265,6 +266,11 @@ impl<'k> Planner<'k> {
                         Item::HostIf { stmt: s, then: self.plan(then), els: self.plan(els) }
                     }
                     IrStmt::While { body, .. } | IrStmt::For { body, .. } => {
+                        if let Some(sp) = crate::ir::masked_continue(body) {
+                            self.errors.push(sp.error(
+                                "this `continue` under a multi `if` needs its loop to run inside one pass, but the loop runs on the host: its body reduces, calls a kernel, shifts what it assigns or writes a uni variable the passes read (move that out of the loop, or make the loop a `while` on a multi condition)",
+                            ));
+                        }
                         Item::HostLoop { stmt: s, body: self.plan(body) }
                     }
                     _ => unreachable!(),
@@ -341,7 +347,7 @@ impl<'k> Planner<'k> {
                     body.iter().for_each(|s| self.walk_order(s, assigned, bad));
                 }
             }
-            IrStmt::Break | IrStmt::Continue => {}
+            IrStmt::Break | IrStmt::Continue | IrStmt::MaskedContinue(_) => {}
         }
     }
 }

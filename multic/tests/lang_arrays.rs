@@ -96,6 +96,34 @@ multic::kernel! {
         acc
     }
 
+    /// `continue` under multi `if`s inside uni loops, as in ISPC: the lanes taking it sit out
+    /// the rest of that iteration, then rejoin; uni code after it still runs every iteration.
+    fn masked_continue(x: multi f32, n: uni usize) -> (multi f32, multi i32) {
+        let acc: multi f32 = 0.0;
+        let seen: multi i32 = 0;
+        let iters = 0;
+        for k in 0..n {
+            let v = x * (k as f32);
+            if v > 1.0 {
+                if x > 0.75 {
+                    continue;
+                }
+                acc = acc - 0.25;
+            }
+            acc = acc + v;
+            let j: uni i32 = 0;
+            while j < 2 {
+                j += 1;
+                if acc > 4.0 * (j as f32) {
+                    continue;
+                }
+                seen += 1;
+            }
+            iters += 1;
+        }
+        (acc, seen + iters)
+    }
+
     /// The stack machine written naturally: a uni stack pointer that the uni loop moves (it
     /// lives in the pass, every chunk computing it alike), and uni code reading it after.
     fn stack_sp(x: multi f32, prog: uni &[Op]) -> (multi f32, multi f32) {
@@ -249,6 +277,42 @@ fn literal_range_loops_convert_their_variables() {
             })
             .collect();
         assert_same(&literal_loops(&s, &x).to_vec(), &want, "literal_loops");
+    }
+}
+
+#[test]
+fn masked_continue_in_uni_loops_matches_scalar() {
+    let mut rng = Rng::new(15);
+    for s in spaces() {
+        let x = random_f32(&s, &mut rng, -1.0, 1.5);
+        for n in [0usize, 1, 5] {
+            let (got, got_seen) = masked_continue(&s, &x, n);
+            let (mut want, mut want_seen) = (Vec::new(), Vec::new());
+            for &x in &x.to_vec() {
+                let (mut acc, mut seen, mut iters) = (0.0_f32, 0i32, 0i32);
+                for k in 0..n {
+                    let v = x * k as f32;
+                    iters += 1;
+                    if v > 1.0 {
+                        if x > 0.75 {
+                            continue;
+                        }
+                        acc -= 0.25;
+                    }
+                    acc += v;
+                    for j in 1..=2 {
+                        if acc > 4.0 * j as f32 {
+                            continue;
+                        }
+                        seen += 1;
+                    }
+                }
+                want.push(acc);
+                want_seen.push(seen + iters);
+            }
+            assert_same(&got.to_vec(), &want, "masked_continue acc");
+            assert_eq!(got_seen.to_vec(), want_seen, "masked_continue seen, n = {n}");
+        }
     }
 }
 

@@ -144,8 +144,11 @@ impl Checker<'_> {
                         self.err(*sp, format!("`{word}` outside a loop"));
                         None
                     }
+                    Some(&(false, depth)) if self.multi_depth > depth && word == "continue" => {
+                        Some(IrStmt::MaskedContinue(*sp))
+                    }
                     Some(&(false, depth)) if self.multi_depth > depth => {
-                        self.err(*sp, format!("`{word}` of a uni loop under multi control flow: every VP runs a uni loop's iterations together, so a per-VP `if` cannot leave it (make the loop a `while` on a multi condition)"));
+                        self.err(*sp, "`break` of a uni loop under multi control flow: every VP runs a uni loop's iterations together, so a per-VP `if` cannot leave it (make the loop a `while` on a multi condition; a `continue` there is fine)".to_string());
                         None
                     }
                     Some(_) => Some(if word == "break" { IrStmt::Break } else { IrStmt::Continue }),

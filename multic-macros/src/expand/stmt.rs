@@ -145,20 +145,14 @@ impl Generator<'_> {
                     }});
                 } else {
                     let c = self.expr(cond, cx);
-                    let mut loops = cx.loops.clone();
-                    loops.push(None);
-                    let mut bb = TokenStream::new();
-                    self.stmts(body, &MaskScope { loops, ..cx.clone() }, &mut bb);
+                    let bb = self.uni_loop_body(body, cx);
                     out.extend(quote!(while #c { #bb }));
                 }
             }
             IrStmt::For { var, lo, hi, body } => {
                 let (l, h) = (self.expr(lo, cx), self.expr(hi, cx));
                 let name = self.val(*var);
-                let mut loops = cx.loops.clone();
-                loops.push(None);
-                let mut bb = TokenStream::new();
-                self.stmts(body, &MaskScope { loops, ..cx.clone() }, &mut bb);
+                let bb = self.uni_loop_body(body, cx);
                 out.extend(quote!(for #name in (#l)..(#h) { #bb }));
             }
             IrStmt::Break | IrStmt::Continue => match cx.loops.last() {
@@ -176,6 +170,36 @@ impl Generator<'_> {
                 }
                 _ => out.extend(if matches!(s, IrStmt::Break) { quote!(break;) } else { quote!(continue;) }),
             },
+            IrStmt::MaskedContinue(_) => {
+                // The lanes taking it leave the iteration's mask; the uni loop goes on.
+                let Some(Some((_, body))) = cx.loops.last() else {
+                    // Its loop runs on the host, across passes: the planner has reported it.
+                    return;
+                };
+                let m = &cx.mask;
+                out.extend(quote!(#body = #body.and_not(#m); #m = #r::Vmask::none_set();));
+            }
+        }
+    }
+
+    /// A uni loop's body: as it is, or, where a `continue` under a multi `if` takes lanes out
+    /// of an iteration, under a mask of its own that each iteration starts from the loop's.
+    fn uni_loop_body(&mut self, body: &[IrStmt], cx: &MaskScope) -> TokenStream {
+        let mut loops = cx.loops.clone();
+        let mut bb = TokenStream::new();
+        if crate::ir::masked_continue(body).is_none() {
+            loops.push(None);
+            self.stmts(body, &MaskScope { loops, ..cx.clone() }, &mut bb);
+            return bb;
+        }
+        let bm = self.id("iter");
+        loops.push(Some((bm.clone(), bm.clone())));
+        self.stmts(body, &MaskScope { mask: bm.clone(), full: false, loops }, &mut bb);
+        let (m, r) = (&cx.mask, rt());
+        quote! {
+            #[allow(unused_mut)]
+            let mut #bm: #r::Vmask = #m;
+            #bb
         }
     }
 }
@@ -188,8 +212,14 @@ pub(super) fn worth_skipping(stmts: &[IrStmt]) -> bool {
     for s in stmts {
         s.walk(
             &mut |s| {
-                control |=
-                    matches!(s, IrStmt::While { .. } | IrStmt::For { .. } | IrStmt::Break | IrStmt::Continue)
+                control |= matches!(
+                    s,
+                    IrStmt::While { .. }
+                        | IrStmt::For { .. }
+                        | IrStmt::Break
+                        | IrStmt::Continue
+                        | IrStmt::MaskedContinue(_)
+                )
             },
             &mut |e| {
                 nodes += 1;
@@ -203,7 +233,7 @@ pub(super) fn worth_skipping(stmts: &[IrStmt]) -> bool {
 pub(super) fn escapes(s: &IrStmt) -> bool {
     fn go(s: &IrStmt, depth: usize) -> bool {
         match s {
-            IrStmt::Break | IrStmt::Continue => depth == 0,
+            IrStmt::Break | IrStmt::Continue | IrStmt::MaskedContinue(_) => depth == 0,
             IrStmt::If { then, els, .. } => then.iter().chain(els).any(|s| go(s, depth)),
             IrStmt::While { body, .. } | IrStmt::For { body, .. } => body.iter().any(|s| go(s, depth + 1)),
             _ => false,
