@@ -419,7 +419,8 @@ fn arg_reductions_report_the_lowest_index_of_ties() {
 
 #[test]
 fn vectors_and_if_values_match_scalar() {
-    use glam::Vec3;
+    // The re-export: an embedder needs no glam dependency of its own.
+    use multic::Vec3;
     let mut rng = Rng::new(7);
     let c = Vec3::new(0.3, -0.2, 0.9);
     for s in spaces() {
