@@ -230,6 +230,11 @@ pub(super) fn parse_repeat(input: ParseStream<'_>) -> syn::Result<Expr> {
     let content;
     let br = syn::bracketed!(content in input);
     let sp = SrcRange { lo: br.span.open(), hi: br.span.close() };
+    if content.peek(Token![+]) {
+        return Err(sp.error(
+            "malformed shift: an axis starts with `.`, the VP's own coordinate: write `[.+1]x`, not `[+1]x`",
+        ));
+    }
     let e = parse_expr(&content)?;
     if !content.peek(Token![;]) {
         return Err(sp.error(
@@ -270,12 +275,20 @@ pub(super) fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         content.parse::<Token![.]>()?;
         let (neg, amount) = if content.is_empty() {
             (false, None)
-        } else if content.peek(Token![+]) {
-            content.parse::<Token![+]>()?;
-            (false, Some(parse_expr(&content)?))
-        } else if content.peek(Token![-]) {
-            content.parse::<Token![-]>()?;
-            (true, Some(parse_expr(&content)?))
+        } else if content.peek(Token![+]) || content.peek(Token![-]) {
+            let neg = content.peek(Token![-]);
+            let sign = if neg { '-' } else { '+' };
+            if neg {
+                content.parse::<Token![-]>()?;
+            } else {
+                content.parse::<Token![+]>()?;
+            }
+            if content.is_empty() {
+                return Err(bsp.error(format!(
+                    "malformed shift: `.{sign}` needs an offset, a uni integer: `[.{sign}1]x` (or `[.]` for none)"
+                )));
+            }
+            (neg, Some(parse_expr(&content)?))
         } else {
             return Err(bsp.error("malformed shift: after `.` write `+k`, `-k` or nothing"));
         };

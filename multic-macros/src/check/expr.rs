@@ -7,9 +7,32 @@ impl Checker<'_> {
     pub(super) fn binary(&mut self, op: BinOp, a: IrExpr, b: IrExpr, sp: SrcRange) -> IrExpr {
         let var = combined_qual(&a.ty, &b.ty);
         let bad = |me: &mut Self, a: &IrExpr, b: &IrExpr| {
+            // The usual slips: an integer literal among floats, two integer types side by side.
+            let float = |e: &ElemTy| matches!(e, ElemTy::FloatLit | ElemTy::Known(Elem::F32 | Elem::F64));
+            let int = |e: &ElemTy| matches!(e, ElemTy::Known(x) if x.is_int());
+            let literal = |e: &IrExpr| matches!(e.k, IrKind::Int(_));
+            let hint = if (float(&a.ty.el) && literal(b)) || (float(&b.ty.el) && literal(a)) {
+                let l = if literal(a) { a } else { b };
+                let text = match &l.k {
+                    IrKind::Int(i) => i.base10_digits().to_string(),
+                    _ => "1".into(),
+                };
+                format!(" (write the integer literal as a float: `{text}.0`)")
+            } else if int(&a.ty.el) && int(&b.ty.el) {
+                let name = match a.k {
+                    IrKind::Var(v) => me.vars[v].name.to_string(),
+                    _ => "x".into(),
+                };
+                format!(
+                    " (integer types do not mix: convert one, e.g. `{name} as {}`)",
+                    b.ty.elem().map_or("i32", Elem::name)
+                )
+            } else {
+                String::new()
+            };
             me.err(
                 sp,
-                format!("`{}` cannot combine {} and {}", op.token(), a.ty.describe(), b.ty.describe()),
+                format!("`{}` cannot combine {} and {}{hint}", op.token(), a.ty.describe(), b.ty.describe()),
             );
             IrExpr { k: IrKind::Zero, ty: Ty::err(), sp }
         };
