@@ -205,16 +205,32 @@ fn quick_accuracy_report_writes_every_output() {
     for section in ["## Techniques, every scene", "max depth swept", "threshold swept", "## Pareto front"] {
         assert!(report.contains(section), "{section} missing:\n{report}");
     }
-    // The reference and three techniques in two precisions on 9 scenes (built-in, 2 random, 6
-    // hard), then 2 x (3 depths + 3 thresholds) sweep runs.
+    // The reference and three techniques in two precisions, and two f32 techniques with their
+    // secondary rays depth first, on 9 scenes (built-in, 2 random, 6 hard), then 2 x (3 depths +
+    // 3 thresholds) sweep runs.
     let csv = std::fs::read_to_string(d.join("accuracy.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 9 * 7 + 12, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 9 * 9 + 12, "{csv}");
+    let fields = |line: &str| -> Vec<String> {
+        line.rsplitn(22, ',').collect::<Vec<_>>().into_iter().rev().map(String::from).collect()
+    };
+    // Depth first and in lanes, the same errors (the same images), scene by scene.
+    let rows: Vec<Vec<String>> = csv.lines().skip(1).map(fields).collect();
+    let errors = |r: &[String]| r[13..].to_vec();
+    let mut compared = 0;
+    for r in rows.iter().filter(|r| r[6] == "scalar") {
+        let lanes = rows
+            .iter()
+            .find(|l| l[0] == r[0] && l[4] == r[4] && l[5] == r[5] && l[7] == r[7] && l[6] == "lanes");
+        assert_eq!(lanes.map(|l| errors(l)), Some(errors(r)), "{r:?}");
+        compared += 1;
+    }
+    assert_eq!(compared, 9 * 2);
     // The reference against itself is exact; every f32 run of the random scenes (measured: 113
     // and 118 dB, no differing id) stays above 100 dB with every id the reference's.
     for line in csv.lines().skip(1) {
-        let f: Vec<&str> = line.rsplitn(21, ',').collect::<Vec<_>>().into_iter().rev().collect();
-        let (kind, sweep, precision) = (f[1], f[4], f[6]);
-        let (psnr, ids) = (f[13], f[15]);
+        let f = fields(line);
+        let (kind, sweep, precision) = (f[1].as_str(), f[4].as_str(), f[7].as_str());
+        let (psnr, ids) = (f[14].as_str(), f[16].as_str());
         // Every technique in f64 gives the reference's image exactly.
         if precision == "f64" && sweep == "techniques" {
             assert_eq!(psnr, "inf", "{line}");

@@ -22,7 +22,7 @@ mod report;
 pub use report::*;
 
 use crate::math::V3;
-use crate::render::{Frame, Options, Precision, Technique, render};
+use crate::render::{Frame, Options, Precision, Secondary, Technique, render};
 use crate::scene::{Compiled, ObjectId, Scene};
 use crate::study::{Progress, median};
 use crate::trace::Limits;
@@ -353,6 +353,8 @@ pub struct Run {
     pub technique: Technique,
     /// Its precision (the reference's is f64).
     pub precision: Precision,
+    /// How its secondary rays were traced.
+    pub secondary: Secondary,
     /// Ray-tree limits.
     pub limits: Limits,
     /// Median wall time, ms.
@@ -373,6 +375,14 @@ impl Run {
     pub fn precision(&self) -> &'static str {
         if self.technique == Technique::Reference { "f64" } else { self.precision.name() }
     }
+
+    /// The technique's name, with "depth first" where its secondary rays were not in lanes.
+    pub fn technique_name(&self) -> String {
+        match self.secondary {
+            Secondary::Lanes => self.technique.name().into(),
+            Secondary::Scalar => format!("{}, depth first", self.technique.name()),
+        }
+    }
 }
 
 /// Everything a run measured.
@@ -388,7 +398,7 @@ pub struct Outcome {
 
 /// One run to make: case, sweep, technique and precision, limits, and the limits of the
 /// reference it is compared with.
-type Setting = (usize, Sweep, (Technique, Precision), Limits, Limits);
+type Setting = (usize, Sweep, (Technique, Precision, Secondary), Limits, Limits);
 
 /// Runs the plan.
 ///
@@ -399,12 +409,17 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     let cases = cases(plan)?;
     // Each scene in f64, once, for classifying differing ids.
     let compiled: Vec<Compiled<f64>> = cases.iter().map(|c| Compiled::new(&c.scene)).collect();
-    // The reference, then every other technique in f32 and in f64.
-    let mut techniques = vec![(Technique::Reference, Precision::F64)];
+    // The reference, then every other technique in f32 and in f64, secondary rays in lanes (the
+    // default); then the paper's two techniques in f32 with them depth first, one at a time
+    // (the same images bit for bit, so the same errors: what they show is the time).
+    let mut techniques = vec![(Technique::Reference, Precision::F64, Secondary::Lanes)];
     for p in [Precision::F32, Precision::F64] {
         for t in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
-            techniques.push((t, p));
+            techniques.push((t, p, Secondary::Lanes));
         }
+    }
+    for t in [Technique::Homogeneous, Technique::Heterogeneous] {
+        techniques.push((t, Precision::F32, Secondary::Scalar));
     }
     let default = Limits::default();
     let strict = Limits {
@@ -417,7 +432,10 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
         settings.extend(techniques.iter().map(|&t| (c, Sweep::Techniques, t, default, default)));
     }
     // The sweeps on the built-in scene (case 0): the reference and the heterogeneous technique.
-    for t in [(Technique::Reference, Precision::F64), (Technique::Heterogeneous, Precision::F32)] {
+    for t in [
+        (Technique::Reference, Precision::F64, Secondary::Lanes),
+        (Technique::Heterogeneous, Precision::F32, Secondary::Lanes),
+    ] {
         for &d in &plan.depths {
             settings.push((0, Sweep::Depth, t, Limits { max_depth: d, ..default }, strict));
         }
@@ -428,10 +446,11 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     let mut truths: Vec<(usize, Limits, Frame)> = Vec::new();
     let total = settings.len() * (plan.reps + 1);
     let mut done = 0;
-    let opts = |(technique, precision): (Technique, Precision), limits| Options {
+    let opts = |(technique, precision, secondary): (Technique, Precision, Secondary), limits| Options {
         technique,
         precision,
         limits,
+        secondary,
         threads: plan.threads,
         ..Options::default()
     };
@@ -445,7 +464,8 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
             if let Some(i) = truths.iter().position(|(tc, tl, _)| *tc == c && *tl == limits) {
                 return Ok(i);
             }
-            let (f, _) = render(&case.scene, &opts((Technique::Reference, Precision::F64), limits))?;
+            let (f, _) =
+                render(&case.scene, &opts((Technique::Reference, Precision::F64, Secondary::Lanes), limits))?;
             truths.push((c, limits, f));
             Ok(truths.len() - 1)
         };
@@ -460,6 +480,7 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
             sweep,
             technique: technique.0,
             precision: technique.1,
+            secondary: technique.2,
             limits,
             time_ms: 0.0,
             range_ms: (0.0, 0.0),

@@ -40,16 +40,17 @@ fn limits_text(l: &Limits) -> String {
 /// Every run, one line each.
 pub fn csv(o: &Outcome) -> String {
     let mut s = String::from(
-        "case,kind,width,height,sweep,technique,precision,max_depth,threshold,time_ms,time_min_ms,time_max_ms,rmse,psnr_db,relmse,id_mismatches,silhouette,ties,edge,other,rays\n",
+        "case,kind,width,height,sweep,technique,secondary,precision,max_depth,threshold,time_ms,time_min_ms,time_max_ms,rmse,psnr_db,relmse,id_mismatches,silhouette,ties,edge,other,rays\n",
     );
     for r in &o.runs {
         let (name, kind, w, h) = &o.cases[r.case];
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "\"{name}\",{kind},{w},{h},{},{},{},{},{},{:.3},{:.3},{:.3},{:e},{},{:e},{},{},{},{},{},{}",
+            "\"{name}\",{kind},{w},{h},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:e},{},{:e},{},{},{},{},{},{}",
             r.sweep.name(),
             r.technique.name(),
+            r.secondary.name(),
             r.precision(),
             r.limits.max_depth,
             r.limits.threshold,
@@ -82,7 +83,7 @@ pub fn builtin_points(o: &Outcome) -> (Vec<Point>, Vec<usize>) {
         .filter(|r| r.case == 0)
         .map(|r| {
             let label = match r.sweep {
-                Sweep::Techniques => format!("{} ({})", r.technique.name(), r.precision()),
+                Sweep::Techniques => format!("{} ({})", r.technique_name(), r.precision()),
                 Sweep::Depth => format!("{} depth {}", r.precision(), r.limits.max_depth),
                 Sweep::Threshold => format!("{} threshold {}", r.precision(), r.limits.threshold),
             };
@@ -128,7 +129,9 @@ pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
          Errors in linear colour against the f64 reference: technique rows against the reference at the same limits \
          (default: depth {}, threshold {}), sweep rows against the reference at the sweep's strictest limits. \
          PSNR with peak 1. Differing ids on spheres are classified: silhouette (the f64 ray within {SILHOUETTE:e} \
-         relative discriminant of a sphere's edge), depth tie (hits within {TIE:e} relative), other.\n",
+         relative discriminant of a sphere's edge), depth tie (hits within {TIE:e} relative), other. Secondary rays \
+         in lanes (the default) unless the row says \"depth first\" (one at a time, the paper's setting: the same \
+         image bit for bit, so the same errors; only the time differs).\n",
         o.plan.reps,
         Limits::default().max_depth,
         Limits::default().threshold
@@ -142,7 +145,7 @@ pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
         let _ = writeln!(
             s,
             "| {name} ({w}x{h}) | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            r.technique.name(),
+            r.technique_name(),
             r.precision(),
             r.time_ms,
             fmt_e(e.rmse),
