@@ -95,7 +95,7 @@ multic::kernel! {
         let total = (+= x);
         let neg = (-= x);
         let hi = (>?= x);
-        let lo = 0.0;
+        let lo: uni f32 = 0.0;
         lo <?= x;
         let ib = (&= i) ^ (|= i) ^ (^= i);
         let n = (+= b);

@@ -221,7 +221,19 @@ impl Checker<'_> {
         let new = match op {
             AssignOp::Set => v,
             AssignOp::Op(r) if !tty.is_multi() && v.ty.is_multi() => {
-                // `u op= multi`: the C* reduction assignment.
+                // `u op= multi`: the C* reduction assignment, for a variable declared uni. One
+                // declared without a type could as well be meant per VP: the text says neither.
+                if self.vars[id].inferred_let.is_some() && self.vars[id].param.is_none() {
+                    let t = tty.elem().map_or("f32", Elem::name);
+                    self.err(
+                        sp,
+                        format!(
+                            "`{target} {} ...` with a multi value: a reduction into a uni `{target}` (over every VP), or a per-VP update of a multi `{target}`? `{target}` was declared without a type, which could mean either: declare `let {target}: uni {t} = ...` for the reduction, or `let {target}: multi {t} = ...` for one value per VP",
+                            r.token()
+                        ),
+                    );
+                    return None;
+                }
                 let red = self.reduction(RedKind::Op(r), v, sp);
                 let cur = IrExpr { k: IrKind::Var(id), ty: tty.clone(), sp: tsp };
                 match r {
