@@ -155,9 +155,16 @@ impl<'k> Planner<'k> {
             if self.k.vars[*v].ty.qual != Qualifier::Uni || t.needs_pass || t.reduces || t.host_call {
                 continue;
             }
+            // Not a loop that runs on the host anyway, pass after pass (one that shifts what it
+            // assigns): there the variable is host code's, read by the loop's passes.
             let written_in_pass = stmts[i + 1..].iter().any(|s2| {
                 let t2 = touch(self.k, s2);
-                uni_control(s2) && t2.needs_pass && !t2.reduces && !t2.host_call && t2.assigned.contains(v)
+                uni_control(s2)
+                    && t2.needs_pass
+                    && !t2.reduces
+                    && !t2.host_call
+                    && t2.assigned.contains(v)
+                    && self.shift_after_assign(s2).is_empty()
             });
             if written_in_pass {
                 out.insert(*v);

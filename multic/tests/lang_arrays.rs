@@ -124,6 +124,24 @@ multic::kernel! {
         (acc, seen + iters)
     }
 
+    /// Host loops whose uni counter the loop itself moves, around passes that shift what they
+    /// assign: a Hillis-Steele prefix sum (the offset doubling each round) and Jacobi steps.
+    fn prefix_sum(x: mut multi f32) {
+        let d: uni usize = 1;
+        while d < extent(0) {
+            x = x + [.-d](x else 0.0);
+            d = d * 2;
+        }
+    }
+
+    fn jacobi_steps(t: mut multi f32, steps: uni usize) {
+        let s: uni usize = 0;
+        while s < steps {
+            t = 0.5 * ([.-1](t else 0.0) + [.+1](t else 0.0));
+            s += 1;
+        }
+    }
+
     /// The stack machine written naturally: a uni stack pointer that the uni loop moves (it
     /// lives in the pass, every chunk computing it alike), and uni code reading it after.
     fn stack_sp(x: multi f32, prog: uni &[Op]) -> (multi f32, multi f32) {
@@ -312,6 +330,40 @@ fn masked_continue_in_uni_loops_matches_scalar() {
             }
             assert_same(&got.to_vec(), &want, "masked_continue acc");
             assert_eq!(got_seen.to_vec(), want_seen, "masked_continue seen, n = {n}");
+        }
+    }
+}
+
+#[test]
+fn host_loops_carrying_uni_counters_match_scalar() {
+    let mut rng = Rng::new(16);
+    for n in [1usize, 5, 16, 17, 37, 1000, 4099] {
+        for threads in [1, 2] {
+            let s = multic::Space::new_1d(n).unwrap().with_threads(threads).unwrap();
+            // Small integers: every partial sum is exact, in any order.
+            let v: Vec<f32> = (0..n).map(|_| (rng.unit() * 8.0).floor() as f32).collect();
+            let mut x = Multi::from_slice(&s, &v).unwrap();
+            prefix_sum(&s, &mut x);
+            let want: Vec<f32> = v
+                .iter()
+                .scan(0.0, |acc, &a| {
+                    *acc += a;
+                    Some(*acc)
+                })
+                .collect();
+            assert_eq!(x.to_vec(), want, "prefix sum, n = {n}, {threads} threads");
+            let mut t = Multi::from_slice(&s, &v).unwrap();
+            jacobi_steps(&s, &mut t, 5);
+            let mut w = v.clone();
+            for _ in 0..5 {
+                let o = w.clone();
+                for i in 0..n {
+                    let l = if i > 0 { o[i - 1] } else { 0.0 };
+                    let r = if i + 1 < n { o[i + 1] } else { 0.0 };
+                    w[i] = 0.5 * (l + r);
+                }
+            }
+            assert_same(&t.to_vec(), &w, "jacobi steps");
         }
     }
 }
