@@ -27,9 +27,11 @@
 //!   (relative error `<= n u64`, the usual bound).
 //! - [`Subtract`] is the negated sum and [`Divide`] the reciprocal of the product (MultiC's `-=`
 //!   and `/=` reductions: `u -= multi` is `u + Subtract`, `u /= multi` is `u * Divide`).
-//! - [`Max`] and [`Min`] of floats follow IEEE 754's `maximum` / `minimum`: NaN if any active VP
-//!   holds NaN, and `-0.0 < +0.0`. [`ArgMax`] / [`ArgMin`] skip NaN and report the lowest VP index
-//!   among equal values.
+//! - Every max / min reduction has one rule, IEEE 754's `maximum` / `minimum`: NaN if any active
+//!   VP holds NaN, and `-0.0 < +0.0`. So [`Max`] and [`Min`] of floats are NaN then, and
+//!   [`ArgMax`] / [`ArgMin`] report a NaN and the lowest VP index holding one (as NumPy's
+//!   `argmax` does); otherwise the lowest VP index among equal values (`+0.0` beats `-0.0` for
+//!   the max, `-0.0` wins the min).
 //! - A reduction over no active VP yields the operation's identity: 0 for sums, 1 for products,
 //!   `-inf` / `+inf` (or the integer type's MIN / MAX) for max / min, `true` for and, `false` for
 //!   or and xor, and `None` for arg-reductions.
@@ -555,7 +557,7 @@ fn better(max: bool, a: (i32, i32), b: (i32, i32)) -> (i32, i32) {
 }
 
 macro_rules! arg_reduction {
-    ($name:ident, $t:ty, $l:ident, $max:expr, $key:expr, $unkey:expr, $skip:expr) => {
+    ($name:ident, $t:ty, $l:ident, $max:expr, $key:expr, $unkey:expr, $nan:expr) => {
         impl Reduction for $name<$t> {
             type Input = ($l, Vmask);
             type Acc = ArgLanes;
@@ -567,8 +569,11 @@ macro_rules! arg_reduction {
             }
             #[inline(always)]
             fn accumulate(&self, acc: &mut ArgLanes, _slot: usize, c: &Ctx<'_>, (v, m): ($l, Vmask)) {
-                let m = (m & c.active()).and_not(($skip)(v));
-                let k = ($key)(v);
+                let m = m & c.active();
+                // A NaN outranks every value (the key of a NaN, which unkeys to NaN), so the
+                // lowest index holding one wins.
+                let nan_key = Vi32::splat(if $max { i32::MAX } else { i32::MIN });
+                let k = Vi32::select(($nan)(v), nan_key, ($key)(v));
                 // VPs reach a lane in increasing index, so a strict improvement keeps the
                 // lowest index among equals.
                 let improves = if $max { k.gt(acc.key) } else { k.lt(acc.key) };

@@ -231,14 +231,14 @@ impl<T: Elem> Multi<T> {
     {
         self.reduce(&Min::new())
     }
-    /// Maximum and the lowest VP index holding it (NaN skipped).
+    /// Maximum and the lowest VP index holding it (a NaN, where there is one: see [`crate::reduce`]).
     pub fn argmax(&self) -> Out<ArgMax<T>>
     where
         ArgMax<T>: Reduction<Input = (T::Lanes, Vmask)>,
     {
         self.reduce(&ArgMax::new())
     }
-    /// Minimum and the lowest VP index holding it (NaN skipped).
+    /// Minimum and the lowest VP index holding it (a NaN, where there is one: see [`crate::reduce`]).
     pub fn argmin(&self) -> Out<ArgMin<T>>
     where
         ArgMin<T>: Reduction<Input = (T::Lanes, Vmask)>,

@@ -80,20 +80,24 @@ proptest! {
         let want = ieee_extremum(active(), f32::INFINITY, false, f32::is_nan, f32::is_sign_negative);
         prop_assert!(match want { None => mn.is_nan(), Some(w) => mn.to_bits() == w.to_bits() }, "min {} vs {:?}", mn, want);
 
-        // Arg-reductions skip NaN and take the lowest index among equals (by total order).
+        // Arg-reductions by the same rule as max / min: the first NaN if there is one, else the
+        // lowest index among equals by total order (-0 < +0).
         let key = |x: f32| { let b = x.to_bits() as i32; b ^ ((b >> 31) & i32::MAX) };
         let want_arg = |max: bool| {
             let mut best: Option<(f32, usize)> = None;
             for (i, (&x, &a)) in v.iter().zip(&mask).enumerate() {
-                if !a || x.is_nan() { continue; }
+                if !a { continue; }
+                if x.is_nan() { return Some((f32::NAN, i)); }
                 if best.is_none_or(|(b, _)| if max { key(x) > key(b) } else { key(x) < key(b) }) { best = Some((x, i)); }
             }
             best
         };
+        // NaN compared as NaN (its payload is not kept), every other value bit for bit.
+        let bits = |r: Option<(f32, usize)>| r.map(|(x, i)| (if x.is_nan() { u32::MAX } else { x.to_bits() }, i));
         let am = mv.reduce_where(&ArgMax::<f32>::new(), &mm);
-        prop_assert_eq!(am.map(|(x, i)| (x.to_bits(), i)), want_arg(true).map(|(x, i)| (x.to_bits(), i)));
+        prop_assert_eq!(bits(am), bits(want_arg(true)));
         let an = mv.reduce_where(&ArgMin::<f32>::new(), &mm);
-        prop_assert_eq!(an.map(|(x, i)| (x.to_bits(), i)), want_arg(false).map(|(x, i)| (x.to_bits(), i)));
+        prop_assert_eq!(bits(an), bits(want_arg(false)));
 
         let dv: Vec<f64> = (0..s.len()).map(|_| if specials { r.f64_any() } else { (r.unit() - 0.5) * 1e3 }).collect();
         let md = Multi::from_slice(&s, &dv).unwrap();
@@ -268,7 +272,8 @@ fn empty_active_sets_give_identities() {
     assert_eq!(Multi::splat(&s, true).reduce_where(&Count::new(), &none), 0);
 }
 
-/// Special values: NaN propagates through max / min, infinities through sums.
+/// Special values: NaN propagates through max / min and the arg-reductions, infinities through
+/// sums.
 #[test]
 fn special_values_in_reductions() {
     let s = Space::new_1d(100).unwrap();
@@ -279,7 +284,11 @@ fn special_values_in_reductions() {
     assert!(Multi::from_slice(&s, &v).unwrap().sum().is_nan());
     v[3] = f32::NAN;
     assert!(Multi::from_slice(&s, &v).unwrap().max().is_nan());
-    assert_eq!(Multi::from_slice(&s, &v).unwrap().argmax(), Some((f32::INFINITY, 57)));
+    // The arg-reductions by the same rule: the NaN, and its index, whatever else is there.
+    let (x, i) = Multi::from_slice(&s, &v).unwrap().argmax().unwrap();
+    assert!(x.is_nan() && i == 3);
+    let (x, i) = Multi::from_slice(&s, &v).unwrap().argmin().unwrap();
+    assert!(x.is_nan() && i == 3);
     let z = Multi::from_slice(
         &s,
         &[-0.0f32; 100].iter().enumerate().map(|(i, &x)| if i == 9 { 0.0 } else { x }).collect::<Vec<_>>(),
