@@ -46,7 +46,7 @@ pub fn widen_f32(v: F32) -> (F64H, F64H) {
 }
 #[inline(always)]
 fn lane_mask32(bits: u32) -> I32 {
-    let lane_bit = I32::new(core::array::from_fn(|i| 1_i32 << i));
+    let lane_bit = I32::from(core::array::from_fn(|i| 1_i32 << i));
     !(I32::splat(bits as i32) & lane_bit).simd_eq(I32::splat(0))
 }
 /// Masked loads: lane l from `p + l` where bit l of `bits` is set, else from `fill`.
@@ -81,7 +81,7 @@ pub unsafe fn mask_loadu_u32(p: *const u32, bits: u32, fill: U32) -> U32 {
 /// As [`mask_loadu_f32`], for the `LANES / 2` lanes of a half.
 #[inline(always)]
 pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
-    let lane_bit = I64H::new(core::array::from_fn(|i| 1_i64 << i));
+    let lane_bit = I64H::from(core::array::from_fn(|i| 1_i64 << i));
     let m = !(I64H::splat(i64::from(bits)) & lane_bit).simd_eq(I64H::splat(0));
     // SAFETY: as above.
     let v: F64H = unsafe { _mm256_maskload_pd(p, m.into()) }.into();

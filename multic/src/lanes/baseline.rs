@@ -17,19 +17,19 @@ pub const ISA: &str = "sse2";
 pub const ISA: &str = "scalar";
 #[inline(always)]
 pub fn loadu_f32(s: &[f32; LANES]) -> F32 {
-    F32::new(*s)
+    F32::from(*s)
 }
 #[inline(always)]
 pub fn loadu_i32(s: &[i32; LANES]) -> I32 {
-    I32::new(*s)
+    I32::from(*s)
 }
 #[inline(always)]
 pub fn loadu_u32(s: &[u32; LANES]) -> U32 {
-    U32::new(*s)
+    U32::from(*s)
 }
 #[inline(always)]
 pub fn loadu_f64h(s: &[f64]) -> F64H {
-    F64H::new(core::array::from_fn(|i| s[i]))
+    F64H::from(core::array::from_fn(|i| s[i]))
 }
 macro_rules! mask_load_lanes {
     ($name:ident, $t:ty, $v:ty, $n:expr) => {
@@ -41,7 +41,7 @@ macro_rules! mask_load_lanes {
         pub unsafe fn $name(p: *const $t, bits: u32, fill: $v) -> $v {
             let f = fill.to_array();
             // SAFETY: only selected lanes are read; the caller guarantees they are readable.
-            <$v>::new(core::array::from_fn(|l| {
+            <$v>::from(core::array::from_fn(|l| {
                 if bits & (1 << l) != 0 { unsafe { *p.wrapping_add(l) } } else { f[l] }
             }))
         }
@@ -56,8 +56,8 @@ mask_load_lanes!(mask_loadu_f64h, f64, F64H, LANES / 2);
 pub fn widen_f32(v: F32) -> (F64H, F64H) {
     let a = v.to_array();
     (
-        F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
-        F64H::new(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
+        F64H::from(core::array::from_fn(|i| f64::from(a[i]))),
+        F64H::from(core::array::from_fn(|i| f64::from(a[i + LANES / 2]))),
     )
 }
 /// `wide`'s own instructions, used where the build has them.
@@ -82,7 +82,7 @@ pub fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
         return wide_ops::mul_add_f32(a, b, c);
     }
     let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
-    F32::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    F32::from(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
 }
 
 /// As [`mul_add_f32`], for f64 half registers.
@@ -92,7 +92,7 @@ pub fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
         return wide_ops::mul_add_f64h(a, b, c);
     }
     let (x, y, z) = (a.to_array(), b.to_array(), c.to_array());
-    F64H::new(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
+    F64H::from(core::array::from_fn(|i| x[i].mul_add(y[i], z[i])))
 }
 
 /// Lane-wise `floor`, `ceil`, `trunc` and round-ties-to-even, as the scalar functions: lane by
@@ -109,5 +109,5 @@ pub fn round_f32(v: F32, mode: Round) -> F32 {
         Round::TiesEven => f32::round_ties_even,
     };
     let x = v.to_array();
-    F32::new(core::array::from_fn(|i| f(x[i])))
+    F32::from(core::array::from_fn(|i| f(x[i])))
 }

@@ -113,8 +113,8 @@ impl Vf64 {
     #[must_use]
     pub fn from_array(a: [f64; LANES]) -> Vf64 {
         Vf64 {
-            lo: F64H::new(core::array::from_fn(|i| a[i])),
-            hi: F64H::new(core::array::from_fn(|i| a[i + HALF])),
+            lo: F64H::from(core::array::from_fn(|i| a[i])),
+            hi: F64H::from(core::array::from_fn(|i| a[i + HALF])),
         }
     }
     /// The lanes as an array, lane 0 first.

@@ -78,8 +78,8 @@ impl Vi32 {
     pub fn to_f64(self) -> Vf64 {
         let a = self.to_array();
         Vf64 {
-            lo: F64H::new(core::array::from_fn(|i| f64::from(a[i]))),
-            hi: F64H::new(core::array::from_fn(|i| f64::from(a[i + HALF]))),
+            lo: F64H::from(core::array::from_fn(|i| f64::from(a[i]))),
+            hi: F64H::from(core::array::from_fn(|i| f64::from(a[i + HALF]))),
         }
     }
 }

@@ -84,7 +84,7 @@ macro_rules! lane_common {
             #[inline(always)]
             #[must_use]
             pub fn from_array(a: [$elem; LANES]) -> Self {
-                $ty(<$inner>::new(a))
+                $ty(<$inner>::from(a))
             }
             /// The lanes as an array, lane 0 first.
             #[inline(always)]

@@ -38,7 +38,7 @@ impl Vmask {
     #[inline(always)]
     #[must_use]
     pub fn from_array(a: [bool; LANES]) -> Vmask {
-        Vmask(I32::new(core::array::from_fn(|i| -i32::from(a[i]))))
+        Vmask(I32::from(core::array::from_fn(|i| -i32::from(a[i]))))
     }
     /// The lanes as bools.
     #[inline(always)]
@@ -51,7 +51,7 @@ impl Vmask {
     #[inline(always)]
     #[must_use]
     pub fn from_bitmask(bits: u32) -> Vmask {
-        let lane_bit = I32::new(core::array::from_fn(|i| 1_i32 << i));
+        let lane_bit = I32::from(core::array::from_fn(|i| 1_i32 << i));
         Vmask(!(I32::splat(bits as i32) & lane_bit).simd_eq(I32::splat(0)))
     }
     /// The first `n` lanes set, the rest clear (`n >= LANES` sets all).
@@ -111,7 +111,7 @@ impl Vmask {
     #[inline(always)]
     pub(super) fn halves(self) -> (F64H, F64H) {
         let bits = self.bitmask();
-        let lane_bit = I64H::new(core::array::from_fn(|i| 1_i64 << i));
+        let lane_bit = I64H::from(core::array::from_fn(|i| 1_i64 << i));
         let lo = !(I64H::splat(i64::from(bits & ((1 << HALF) - 1))) & lane_bit).simd_eq(I64H::splat(0));
         let hi = !(I64H::splat(i64::from(bits >> HALF)) & lane_bit).simd_eq(I64H::splat(0));
         (bytemuck::cast(lo), bytemuck::cast(hi))
