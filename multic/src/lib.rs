@@ -61,6 +61,7 @@ pub mod language {}
 pub mod lanes;
 pub mod multi;
 pub mod reduce;
+pub mod router;
 pub mod space;
 pub mod tiles;
 pub mod vec3;
@@ -86,6 +87,7 @@ pub mod __private {
     pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
     pub use crate::reduce;
+    pub use crate::router::{self, Index as _, SendSlot, Sends, Table};
     pub use crate::space::Space;
     pub use crate::tiles::per_tile;
     pub use crate::vec3::{DVec3v, Vec3v};

@@ -24,9 +24,15 @@ pub trait Updates {
     #[doc(hidden)]
     fn share(self, space: &Space) -> Self::Shared;
     /// # Safety
-    /// Each chunk index may be handed out once per pass, to one thread.
+    /// Each chunk index may be handed out once per pass, to one thread; the chunks of one block
+    /// are handed out on one thread, in order, each slot dropped before the next is made.
     #[doc(hidden)]
     unsafe fn slots(shared: &Self::Shared, chunk: usize) -> Self::Slots<'_>;
+    /// Called once after every block of the pass has run (sends reach their slices here).
+    #[doc(hidden)]
+    fn finish(shared: Self::Shared) {
+        let _ = shared;
+    }
 }
 
 /// One updated multi value, shared by the blocks of a pass that touch disjoint chunks.
@@ -73,6 +79,7 @@ macro_rules! tuple_updates {
                 // SAFETY: forwarded contract.
                 unsafe { ($($t::slots(&shared.$i, chunk),)*) }
             }
+            fn finish(shared: Self::Shared) { $($t::finish(shared.$i);)* }
         }
     };
 }
@@ -157,6 +164,7 @@ where
         // SAFETY: `collect_blocks` runs each block once.
         unsafe { run_block::<SPLIT, U, O, R, _>(space, b, &shared, &store, red, f) }
     });
+    U::finish(shared);
     // SAFETY: every block ran, so every chunk was written.
     (unsafe { O::finish(store, space) }, red.combine(&partials))
 }

@@ -88,5 +88,32 @@ pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
     let mf: F64H = bytemuck::cast(m);
     mf.select(v, fill)
 }
+use core::arch::x86_64::{_mm256_mask_i32gather_epi32, _mm256_mask_i32gather_ps};
+/// Gathers: lane l from `p + idx[l]` where bit l of `bits` is set, else from `fill`, as one
+/// `vgatherdps` / `vpgatherdd` (lanes not selected are not read).
+///
+/// # Safety
+/// `p + idx[l]` must be readable for every selected lane.
+#[inline(always)]
+pub unsafe fn gather_f32(p: *const f32, idx: I32, bits: u32, fill: F32) -> F32 {
+    let m: F32 = bytemuck::cast(lane_mask32(bits));
+    // SAFETY: the caller guarantees the selected lanes are readable.
+    unsafe { _mm256_mask_i32gather_ps::<4>(fill.into(), p, idx.into(), m.into()) }.into()
+}
+/// # Safety
+/// As [`gather_f32`].
+#[inline(always)]
+pub unsafe fn gather_i32(p: *const i32, idx: I32, bits: u32, fill: I32) -> I32 {
+    let m = lane_mask32(bits);
+    // SAFETY: as above.
+    unsafe { _mm256_mask_i32gather_epi32::<4>(fill.into(), p, idx.into(), m.into()) }.into()
+}
+/// # Safety
+/// As [`gather_f32`].
+#[inline(always)]
+pub unsafe fn gather_u32(p: *const u32, idx: I32, bits: u32, fill: U32) -> U32 {
+    // SAFETY: as above.
+    bytemuck::cast(unsafe { gather_i32(p.cast::<i32>(), idx, bits, bytemuck::cast(fill)) })
+}
 // x86-64-v3 and AVX-512 builds have FMA and `roundps`: `wide`'s instructions are exact.
 wide_fma_and_rounding!(pub);

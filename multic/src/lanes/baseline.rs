@@ -51,6 +51,25 @@ mask_load_lanes!(mask_loadu_f32, f32, F32, LANES);
 mask_load_lanes!(mask_loadu_i32, i32, I32, LANES);
 mask_load_lanes!(mask_loadu_u32, u32, U32, LANES);
 mask_load_lanes!(mask_loadu_f64h, f64, F64H, LANES / 2);
+macro_rules! gather_lanes {
+    ($name:ident, $t:ty, $v:ty) => {
+        /// Lane by lane: lane l from `p + idx[l]` where bit l of `bits` is set, else `fill`.
+        ///
+        /// # Safety
+        /// `p + idx[l]` must be readable for every selected lane.
+        #[inline(always)]
+        pub unsafe fn $name(p: *const $t, idx: I32, bits: u32, fill: $v) -> $v {
+            let (f, i) = (fill.to_array(), idx.to_array());
+            // SAFETY: only selected lanes are read; the caller guarantees they are readable.
+            <$v>::from(core::array::from_fn(|l| {
+                if bits & (1 << l) != 0 { unsafe { *p.add(i[l] as usize) } } else { f[l] }
+            }))
+        }
+    };
+}
+gather_lanes!(gather_f32, f32, F32);
+gather_lanes!(gather_i32, i32, I32);
+gather_lanes!(gather_u32, u32, U32);
 /// Widens f32 lanes to two halves of f64 lanes, exactly.
 #[inline(always)]
 pub fn widen_f32(v: F32) -> (F64H, F64H) {

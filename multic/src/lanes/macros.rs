@@ -72,7 +72,7 @@ macro_rules! compare_ops {
 }
 
 macro_rules! lane_common {
-    ($ty:ident, $inner:ty, $elem:ty, $loadu:ident, $mloadu:ident) => {
+    ($ty:ident, $inner:ty, $elem:ty, $loadu:ident, $mloadu:ident, $gather:ident) => {
         impl $ty {
             /// All lanes equal to `e`.
             #[inline(always)]
@@ -151,6 +151,11 @@ macro_rules! lane_common {
             unsafe fn load_masked_unchecked(p: *const $elem, bits: u32, fill: Self) -> Self {
                 // SAFETY: forwarded contract.
                 $ty(unsafe { native::$mloadu(p, bits, fill.0) })
+            }
+            #[inline(always)]
+            unsafe fn gather_unchecked(p: *const $elem, idx: Vi32, bits: u32, fill: Self) -> Self {
+                // SAFETY: forwarded contract.
+                $ty(unsafe { native::$gather(p, idx.0, bits, fill.0) })
             }
         }
         impl From<$elem> for $ty {

@@ -3,7 +3,7 @@
 
 use core::fmt;
 
-use super::{LANES, Vmask};
+use super::{LANES, Vi32, Vmask};
 
 /// A chunk of lane values of one element type: the register form of a [`crate::Multi`].
 pub trait Lane: Copy + Send + Sync + Default + fmt::Debug + 'static {
@@ -69,4 +69,22 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
     /// # Safety
     /// `p + l` must be readable for every lane `l` selected by `bits`.
     unsafe fn load_masked_unchecked(p: *const Self::Stored, bits: u32, fill: Self) -> Self;
+    /// Lane `l` from `*p.add(idx[l])` where bit `l` of `bits` is set, and from `fill`
+    /// elsewhere: a gather. Lanes not selected are not read. The 32-bit lane types use the
+    /// build's gather instruction (AVX-512F, AVX2); other types and builds go lane by lane.
+    ///
+    /// # Safety
+    /// `idx[l]` must be non-negative and `p.add(idx[l])` readable for every selected lane `l`.
+    #[inline(always)]
+    unsafe fn gather_unchecked(p: *const Self::Stored, idx: Vi32, bits: u32, fill: Self) -> Self {
+        let (i, f) = (idx.to_array(), fill.to_array());
+        Self::from_fn(|l| {
+            if bits >> l & 1 != 0 {
+                // SAFETY: a selected lane; the caller guarantees its element is readable.
+                Self::load_elem(unsafe { *p.add(i[l] as usize) })
+            } else {
+                f[l]
+            }
+        })
+    }
 }

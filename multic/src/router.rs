@@ -1,0 +1,417 @@
+//! The router: per-VP indices into memory. A **gather** reads, for each active VP, the element
+//! of a slice its own index names ([`Table::gather`]); a **send** writes or combines each active
+//! VP's value into the element its index names ([`Sends`], an [`Updates`] of a pass).
+//!
+//! MultiC and C* had router get and send; ISPC has gathers and scatters. Here both are
+//! bounds-checked: an active VP whose index lies outside the slice panics with the index, the
+//! slice's length and the VP, before anything is read or written; inactive VPs touch nothing.
+//!
+//! # Order of combination
+//! Values that meet at one element combine in a fixed order, whatever the lanes and threads:
+//! within each block of [`crate::BLOCK_VPS`] VPs, in VP order (a VP that sends more than once, in
+//! a loop, in the order it sent); then each block's combined value into the element, blocks in
+//! order: `t[i] = (t[i] op B0) op B1 ...` with `Bk = v1 op v2 op ...` over block k's values.
+//! For integer operations and booleans, which are exact, associative and commutative, the order
+//! cannot show. For floats it makes the result bit-identical on every machine (sums and products
+//! round at each step as a running scalar sum in that order would; max and min follow the
+//! reductions' rule: NaN if any value is NaN, `-0.0 < +0.0`). A plain send ([`Set`]) leaves the
+//! value of the last VP in that order (the highest VP index, its last send).
+
+use core::cell::UnsafeCell;
+use core::marker::PhantomData;
+
+use crate::exec::{Ctx, Updates};
+use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
+use crate::multi::Elem;
+use crate::space::{BLOCK_VPS, Space};
+use crate::vec3::{DVec3v, Vec3v};
+
+/// Reports an active VP's index that lies outside a table.
+#[cold]
+#[inline(never)]
+#[track_caller]
+fn out_of_bounds(what: &str, len: usize, idx: Vi32, bad: Vmask, vp_base: usize) -> ! {
+    let l = bad.bitmask().trailing_zeros() as usize;
+    let i = idx.to_array()[l];
+    panic!("index {i} out of bounds of {what} (length {len}) at VP {}", vp_base + l)
+}
+
+/// The active lanes of `mask` whose index is not in `0..len`.
+#[inline(always)]
+fn outside(idx: Vi32, len: usize, mask: Vmask) -> Vmask {
+    // Negative indices are huge as u32, so one unsigned comparison checks both ends.
+    let len = u32::try_from(len).unwrap_or(u32::MAX);
+    mask & !idx.to_u32_bits().lt(len)
+}
+
+/// An element type a kernel can gather from a slice of: `table[i]` with a multi index.
+pub trait Table: Elem {
+    /// Lane `l` is `table[idx[l]]` where `mask` is set, and the type's default elsewhere.
+    ///
+    /// # Panics
+    /// If an active lane's index is negative or not less than `table.len()`; `what` names the
+    /// table in the message (e.g. "`weights` in kernel `smooth`").
+    #[track_caller]
+    fn gather(table: &[Self], idx: Vi32, mask: Vmask, vp_base: usize, what: &str) -> Self::Lanes;
+}
+
+macro_rules! flat_table {
+    ($($t:ty),*) => {$(
+        impl Table for $t {
+            #[inline(always)]
+            #[track_caller]
+            fn gather(table: &[$t], idx: Vi32, mask: Vmask, vp_base: usize, what: &str) -> Self::Lanes {
+                let bad = outside(idx, table.len(), mask);
+                if bad.any() {
+                    out_of_bounds(what, table.len(), idx, bad, vp_base);
+                }
+                // SAFETY: every selected lane's index is in bounds, as just checked.
+                unsafe {
+                    FlatLane::gather_unchecked(table.as_ptr(), idx, mask.bitmask(), Default::default())
+                }
+            }
+        }
+    )*};
+}
+flat_table!(f32, f64, i32, u32);
+
+macro_rules! vec_table {
+    ($t:ty, $v:ident, $c:ty, $f:ident) => {
+        impl Table for $t {
+            #[inline(always)]
+            #[track_caller]
+            fn gather(table: &[$t], idx: Vi32, mask: Vmask, vp_base: usize, what: &str) -> $v {
+                let bad = outside(idx, table.len(), mask);
+                if bad.any() {
+                    out_of_bounds(what, table.len(), idx, bad, vp_base);
+                }
+                let bits = mask.bitmask();
+                let p = table.as_ptr().cast::<$c>();
+                if table.len() <= (i32::MAX / 3) as usize {
+                    // Components by stride 3: glam's vectors are three packed components.
+                    let at = idx * 3;
+                    // SAFETY: `i < len` for every selected lane, so `3 i + 2 < 3 len` (which fits
+                    // in i32), inside the table's components.
+                    unsafe {
+                        let z = <$f>::default();
+                        $v {
+                            x: FlatLane::gather_unchecked(p, at, bits, z),
+                            y: FlatLane::gather_unchecked(p.add(1), at, bits, z),
+                            z: FlatLane::gather_unchecked(p.add(2), at, bits, z),
+                        }
+                    }
+                } else {
+                    let i = idx.to_array();
+                    let get =
+                        |l: usize| if bits >> l & 1 != 0 { table[i[l] as usize] } else { <$t>::default() };
+                    let a: [$t; LANES] = core::array::from_fn(get);
+                    $v {
+                        x: <$f>::from_fn(|l| a[l].x),
+                        y: <$f>::from_fn(|l| a[l].y),
+                        z: <$f>::from_fn(|l| a[l].z),
+                    }
+                }
+            }
+        }
+    };
+}
+vec_table!(glam::Vec3, Vec3v, f32, Vf32);
+vec_table!(glam::DVec3, DVec3v, f64, Vf64);
+
+/// How a send combines the values that meet at one element (see the module's order).
+pub trait SendOp<T>: Send + Sync + 'static {
+    /// Exact, associative and commutative on `T`: the order of combination cannot show, so
+    /// values may be combined as they come.
+    const EXACT: bool;
+    /// The value that changes nothing.
+    fn identity() -> T;
+    /// `a` then `b`.
+    fn combine(a: T, b: T) -> T;
+}
+
+macro_rules! op_marker {
+    ($($(#[$doc:meta])* $name:ident),*) => {$(
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct $name;
+    )*};
+}
+op_marker!(
+    /// `t[i] += v`: a sum (wrapping for integers).
+    Add,
+    /// `t[i] *= v`: a product (wrapping for integers).
+    Mul,
+    /// `t[i] >?= v`: the largest.
+    Max,
+    /// `t[i] <?= v`: the smallest.
+    Min,
+    /// `t[i] &= v`.
+    And,
+    /// `t[i] |= v`.
+    Or,
+    /// `t[i] ^= v`.
+    Xor,
+    /// `t[i] = v`: the last value in the module's order.
+    Set
+);
+
+macro_rules! int_ops {
+    ($($t:ty),*) => {$(
+        impl SendOp<$t> for Add { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a.wrapping_add(b) } }
+        impl SendOp<$t> for Mul { const EXACT: bool = true; fn identity() -> $t { 1 } fn combine(a: $t, b: $t) -> $t { a.wrapping_mul(b) } }
+        impl SendOp<$t> for Max { const EXACT: bool = true; fn identity() -> $t { <$t>::MIN } fn combine(a: $t, b: $t) -> $t { a.max(b) } }
+        impl SendOp<$t> for Min { const EXACT: bool = true; fn identity() -> $t { <$t>::MAX } fn combine(a: $t, b: $t) -> $t { a.min(b) } }
+        impl SendOp<$t> for And { const EXACT: bool = true; fn identity() -> $t { !0 } fn combine(a: $t, b: $t) -> $t { a & b } }
+        impl SendOp<$t> for Or { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a | b } }
+        impl SendOp<$t> for Xor { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a ^ b } }
+    )*};
+}
+int_ops!(i32, u32);
+
+macro_rules! float_ops {
+    ($($t:ty),*) => {$(
+        // -0.0 is the sum's identity: -0 + x is x for every x, +0 and -0 included.
+        impl SendOp<$t> for Add { const EXACT: bool = false; fn identity() -> $t { -0.0 } fn combine(a: $t, b: $t) -> $t { a + b } }
+        impl SendOp<$t> for Mul { const EXACT: bool = false; fn identity() -> $t { 1.0 } fn combine(a: $t, b: $t) -> $t { a * b } }
+        impl SendOp<$t> for Max {
+            const EXACT: bool = false;
+            fn identity() -> $t { <$t>::NEG_INFINITY }
+            fn combine(a: $t, b: $t) -> $t {
+                if a.is_nan() { a } else if b.is_nan() || b > a || (b == a && a.is_sign_negative()) { b } else { a }
+            }
+        }
+        impl SendOp<$t> for Min {
+            const EXACT: bool = false;
+            fn identity() -> $t { <$t>::INFINITY }
+            fn combine(a: $t, b: $t) -> $t {
+                if a.is_nan() { a } else if b.is_nan() || b < a || (b == a && b.is_sign_negative()) { b } else { a }
+            }
+        }
+    )*};
+}
+float_ops!(f32, f64);
+
+impl SendOp<bool> for And {
+    const EXACT: bool = true;
+    fn identity() -> bool {
+        true
+    }
+    fn combine(a: bool, b: bool) -> bool {
+        a & b
+    }
+}
+impl SendOp<bool> for Or {
+    const EXACT: bool = true;
+    fn identity() -> bool {
+        false
+    }
+    fn combine(a: bool, b: bool) -> bool {
+        a | b
+    }
+}
+impl SendOp<bool> for Xor {
+    const EXACT: bool = true;
+    fn identity() -> bool {
+        false
+    }
+    fn combine(a: bool, b: bool) -> bool {
+        a ^ b
+    }
+}
+impl<T: Copy + Default + Send + Sync + 'static> SendOp<T> for Set {
+    const EXACT: bool = false;
+    fn identity() -> T {
+        T::default()
+    }
+    fn combine(_: T, b: T) -> T {
+        b
+    }
+}
+
+/// Tables of at most this many elements are combined per block in a dense copy (for exact
+/// operations); longer ones, and every inexact operation, keep a log of what each block sent.
+pub const DENSE_MAX: usize = BLOCK_VPS;
+
+/// What one block has sent so far.
+enum BlockAcc<T> {
+    Empty,
+    /// One value per element, the identity where nothing came.
+    Dense(Vec<T>),
+    /// `(element, VP, value)` in the order sent.
+    Log(Vec<(u32, u32, T)>),
+}
+
+/// A slice a pass sends into, with operation `O`: an [`Updates`] whose per-chunk slot is a
+/// [`SendSlot`]. The blocks' values reach the slice when the pass ends, in the module's order.
+pub struct Sends<'a, T, O> {
+    target: &'a mut [T],
+    what: &'static str,
+    _op: PhantomData<O>,
+}
+
+impl<'a, T, O> Sends<'a, T, O> {
+    /// Sends into `target`; `what` names it in a bounds panic (e.g. "`hist` in kernel `count`").
+    pub fn new(target: &'a mut [T], what: &'static str) -> Self {
+        Sends { target, what, _op: PhantomData }
+    }
+}
+
+#[doc(hidden)]
+pub struct SharedSends<'a, T, O> {
+    target: &'a mut [T],
+    what: &'static str,
+    blocks: Vec<UnsafeCell<BlockAcc<T>>>,
+    _op: PhantomData<O>,
+}
+// SAFETY: each block's accumulator is touched only by the thread running that block, one chunk
+// at a time (the contract of `Updates::slots`); the target is touched only by `finish`, after
+// every block has run.
+unsafe impl<T: Send, O> Sync for SharedSends<'_, T, O> {}
+
+/// One block's sends, as a chunk of a pass sees them.
+pub struct SendSlot<'s, T, O> {
+    acc: &'s mut BlockAcc<T>,
+    len: usize,
+    what: &'static str,
+    _op: PhantomData<O>,
+}
+
+impl<T: Elem, O: SendOp<T>> SendSlot<'_, T, O>
+where
+    T::Lanes: Lane<Elem = T>,
+{
+    /// Sends lane `l`'s `value` to element `idx[l]` for every lane `l` set in `mask`.
+    ///
+    /// # Panics
+    /// If an active lane's index is outside the target (nothing is sent then).
+    #[inline(always)]
+    #[track_caller]
+    pub fn send(&mut self, ctx: &Ctx<'_>, idx: Vi32, value: T::Lanes, mask: Vmask) {
+        let bad = outside(idx, self.len, mask);
+        if bad.any() {
+            out_of_bounds(self.what, self.len, idx, bad, ctx.vp_base());
+        }
+        let bits = mask.bitmask();
+        if bits == 0 {
+            return;
+        }
+        let (i, v) = (idx.to_array(), value.to_array());
+        if matches!(self.acc, BlockAcc::Empty) {
+            *self.acc = if O::EXACT && self.len <= DENSE_MAX {
+                BlockAcc::Dense(vec![O::identity(); self.len])
+            } else {
+                BlockAcc::Log(Vec::new())
+            };
+        }
+        match &mut *self.acc {
+            BlockAcc::Dense(t) => {
+                let mut b = bits;
+                while b != 0 {
+                    let l = b.trailing_zeros() as usize;
+                    b &= b - 1;
+                    let e = &mut t[i[l] as usize];
+                    *e = O::combine(*e, v[l]);
+                }
+            }
+            BlockAcc::Log(log) => {
+                let base = ctx.vp_base() as u32;
+                let mut b = bits;
+                while b != 0 {
+                    let l = b.trailing_zeros() as usize;
+                    b &= b - 1;
+                    log.push((i[l] as u32, base + l as u32, v[l]));
+                }
+            }
+            BlockAcc::Empty => unreachable!(),
+        }
+    }
+}
+
+impl<'a, T: Elem, O: SendOp<T>> Updates for Sends<'a, T, O> {
+    type Shared = SharedSends<'a, T, O>;
+    type Slots<'s> = SendSlot<'s, T, O>;
+    fn share(self, space: &Space) -> Self::Shared {
+        let blocks = (0..space.blocks()).map(|_| UnsafeCell::new(BlockAcc::Empty)).collect();
+        SharedSends { target: self.target, what: self.what, blocks, _op: PhantomData }
+    }
+    #[inline(always)]
+    unsafe fn slots(shared: &Self::Shared, chunk: usize) -> SendSlot<'_, T, O> {
+        let cell = &shared.blocks[chunk * LANES / BLOCK_VPS];
+        SendSlot {
+            // SAFETY: the caller runs a block's chunks on one thread, one at a time, and each
+            // slot ends before the next chunk's is made.
+            acc: unsafe { &mut *cell.get() },
+            len: shared.target.len(),
+            what: shared.what,
+            _op: PhantomData,
+        }
+    }
+    fn finish(shared: Self::Shared) {
+        let target = shared.target;
+        for b in shared.blocks {
+            match b.into_inner() {
+                BlockAcc::Empty => {}
+                BlockAcc::Dense(t) => {
+                    for (e, v) in target.iter_mut().zip(t) {
+                        *e = O::combine(*e, v);
+                    }
+                }
+                BlockAcc::Log(log) if O::EXACT => {
+                    for (i, _, v) in log {
+                        let e = &mut target[i as usize];
+                        *e = O::combine(*e, v);
+                    }
+                }
+                BlockAcc::Log(mut log) => {
+                    // By element, then VP; a stable sort keeps each VP's sends in its order.
+                    log.sort_by_key(|&(i, vp, _)| (i, vp));
+                    let mut k = 0;
+                    while k < log.len() {
+                        let (i, _, mut acc) = log[k];
+                        k += 1;
+                        while k < log.len() && log[k].0 == i {
+                            acc = O::combine(acc, log[k].2);
+                            k += 1;
+                        }
+                        let e = &mut target[i as usize];
+                        *e = O::combine(*e, acc);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The lanes of a multi index, as the router takes them.
+pub trait Index: Copy {
+    /// The indices as i32 lanes (u32 lanes reinterpreted: past `i32::MAX` they read as negative,
+    /// which the bounds check refuses as it would the large value).
+    fn lanes(self) -> Vi32;
+}
+impl Index for Vi32 {
+    #[inline(always)]
+    fn lanes(self) -> Vi32 {
+        self
+    }
+}
+impl Index for Vu32 {
+    #[inline(always)]
+    fn lanes(self) -> Vi32 {
+        self.to_i32_bits()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn float_max_min_follow_the_reductions_rule() {
+        let max = <Max as SendOp<f32>>::combine;
+        let min = <Min as SendOp<f32>>::combine;
+        assert!(max(1.0, f32::NAN).is_nan() && max(f32::NAN, 1.0).is_nan());
+        assert!(max(-0.0, 0.0).is_sign_positive() && max(0.0, -0.0).is_sign_positive());
+        assert!(min(-0.0, 0.0).is_sign_negative() && min(0.0, -0.0).is_sign_negative());
+        assert_eq!((max(1.0, 2.0), min(1.0, 2.0)), (2.0, 1.0));
+    }
+}
