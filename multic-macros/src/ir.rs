@@ -152,6 +152,19 @@ pub enum IrKind {
         offsets: Vec<Option<(bool, IrExpr)>>,
         fill: Option<Box<IrExpr>>,
     },
+    /// A router read of another VP's value of `var`, one coordinate per axis of the space.
+    Get {
+        var: usize,
+        axes: Vec<GetAxis>,
+        fill: Option<Box<IrExpr>>,
+    },
+    /// `table[idx]`: a gather from uni slice variable `table` of lane elements `elem` by a multi
+    /// index.
+    Gather {
+        table: usize,
+        idx: Box<IrExpr>,
+        elem: Elem,
+    },
     /// Only ever the whole initialiser of a `Let` of a synthetic uni variable.
     /// With `tiles`, one value per tile of that size (a `Vec`).
     Reduce {
@@ -175,11 +188,59 @@ pub enum IrKind {
     },
 }
 
+/// One axis of a router read.
+pub enum GetAxis {
+    /// The VP's own coordinate.
+    Same,
+    /// The VP's own coordinate moved by an integer (uni or multi; `true`: down).
+    Rel(bool, IrExpr),
+    /// This coordinate (uni or multi).
+    At(IrExpr),
+}
+
+/// How a send combines what meets at one element (the runtime's `router` operations).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum SendKind {
+    Set,
+    Add,
+    Mul,
+    Max,
+    Min,
+    And,
+    Or,
+    Xor,
+}
+
+impl SendKind {
+    /// The runtime's marker type.
+    pub fn marker(self) -> &'static str {
+        match self {
+            SendKind::Set => "Set",
+            SendKind::Add => "Add",
+            SendKind::Mul => "Mul",
+            SendKind::Max => "Max",
+            SendKind::Min => "Min",
+            SendKind::And => "And",
+            SendKind::Or => "Or",
+            SendKind::Xor => "Xor",
+        }
+    }
+}
+
 pub enum IrStmt {
     Let(usize, IrExpr),
     Assign(usize, IrExpr),
     /// `a[index] = value` for a multi array variable `a`.
     SetElem(usize, IrExpr, IrExpr),
+    /// `t[idx] op= value` into uni slice variable `t` from every active VP: a send.
+    Send {
+        target: usize,
+        kind: SendKind,
+        elem: Elem,
+        idx: IrExpr,
+        value: IrExpr,
+        sp: SrcRange,
+    },
     If {
         cond: IrExpr,
         then: Vec<IrStmt>,
@@ -270,6 +331,17 @@ impl IrExpr {
                     e.walk(f);
                 }
             }
+            IrKind::Get { axes, fill, .. } => {
+                for a in axes {
+                    if let GetAxis::Rel(_, e) | GetAxis::At(e) = a {
+                        e.walk(f);
+                    }
+                }
+                if let Some(e) = fill {
+                    e.walk(f);
+                }
+            }
+            IrKind::Gather { idx, .. } => idx.walk(f),
         }
     }
 }
@@ -281,7 +353,7 @@ impl IrStmt {
         fs(self);
         match self {
             IrStmt::Let(_, e) | IrStmt::Assign(_, e) | IrStmt::Eval(e) => e.walk(fe),
-            IrStmt::SetElem(_, i, e) => {
+            IrStmt::SetElem(_, i, e) | IrStmt::Send { idx: i, value: e, .. } => {
                 i.walk(fe);
                 e.walk(fe);
             }

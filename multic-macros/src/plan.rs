@@ -10,8 +10,9 @@
 
 use std::collections::HashSet;
 
+use crate::ast::Elem;
 use crate::ast::SrcRange;
-use crate::ir::{IrKind, IrStmt, Kernel, Qualifier};
+use crate::ir::{IrKind, IrStmt, Kernel, Qualifier, SendKind};
 
 pub enum Item<'k> {
     Host(&'k IrStmt),
@@ -34,6 +35,8 @@ pub struct Touch {
     pub escapes: bool,
     /// A call of a kernel with passes of its own.
     pub host_call: bool,
+    /// Uni slices sent into, and how.
+    pub sends: Vec<(usize, SendKind, Elem)>,
 }
 
 pub fn touch(k: &Kernel, s: &IrStmt) -> Touch {
@@ -59,9 +62,12 @@ fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
                         t.uni_reads.insert(*v);
                     }
                 }
-                IrKind::Shift { var, .. } => {
+                IrKind::Shift { var, .. } | IrKind::Get { var, .. } => {
                     t.shifted.insert(*var);
                     t.needs_pass = true;
+                }
+                IrKind::Gather { table, .. } => {
+                    t.uni_reads.insert(*table);
                 }
                 IrKind::Reduce { .. } => {
                     t.reduces = true;
@@ -100,6 +106,12 @@ fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
             expr(t, i);
             expr(t, e);
             t.assigned.insert(*v);
+            t.needs_pass = true;
+        }
+        IrStmt::Send { target, kind, elem, idx, value, .. } => {
+            expr(t, idx);
+            expr(t, value);
+            t.sends.push((*target, *kind, *elem));
             t.needs_pass = true;
         }
         IrStmt::Eval(e) => expr(t, e),
@@ -290,9 +302,26 @@ impl<'k> Planner<'k> {
                     "`{name}` is shifted after this statement assigns it: a shift needs every VP's value, so assign `{name}` in an earlier statement (outside this `if` / loop) and shift it after"
                 )));
             }
-            if !t.shifted.is_disjoint(&dirty) || !t.uni_reads.is_disjoint(&pending) {
+            // A slice receives a pass's sends when the pass ends: a pass that sends into it does
+            // not read it, and sends into it one way.
+            let open_sends: Vec<(usize, SendKind, Elem)> =
+                cur.iter().flat_map(|c| touch(self.k, c).sends).collect();
+            let send_conflict = t.sends.iter().any(|(v, kind, _)| {
+                uni_reads.contains(v) || open_sends.iter().any(|(w, k2, _)| w == v && k2 != kind)
+            });
+            if !t.shifted.is_disjoint(&dirty) || !t.uni_reads.is_disjoint(&pending) || send_conflict {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
             }
+            for (v, kind, _) in &t.sends {
+                if t.uni_reads.contains(v) || t.sends.iter().any(|(w, k2, _)| w == v && k2 != kind) {
+                    let name = &self.k.vars[*v].name;
+                    let at = send_span(s, *v).unwrap_or(SrcRange::one(name.span()));
+                    self.errors.push(at.error(
+                        format!("`{name}` is sent into and read (or sent into two ways) in one statement: its elements change only when the pass ends; split the statement"),
+                    ));
+                }
+            }
+            pending.extend(t.sends.iter().map(|(v, ..)| *v));
             cur.push(s);
             dirty.extend(t.assigned.iter().copied().filter(|v| self.k.vars[*v].ty.qual == Qualifier::Multi));
             if let IrStmt::Let(v, e) = s
@@ -318,7 +347,7 @@ impl<'k> Planner<'k> {
     fn walk_order(&self, s: &IrStmt, assigned: &mut HashSet<usize>, bad: &mut Vec<(usize, SrcRange)>) {
         let check = |e: &crate::ir::IrExpr, assigned: &HashSet<usize>, bad: &mut Vec<(usize, SrcRange)>| {
             e.walk(&mut |e| {
-                if let IrKind::Shift { var, .. } = e.k
+                if let IrKind::Shift { var, .. } | IrKind::Get { var, .. } = e.k
                     && assigned.contains(&var)
                     && !bad.iter().any(|(v, _)| *v == var)
                 {
@@ -335,6 +364,10 @@ impl<'k> Planner<'k> {
                 check(i, assigned, bad);
                 check(e, assigned, bad);
                 assigned.insert(*v);
+            }
+            IrStmt::Send { idx, value, .. } => {
+                check(idx, assigned, bad);
+                check(value, assigned, bad);
             }
             IrStmt::Eval(e) => check(e, assigned, bad),
             IrStmt::If { cond, then, els } => {
@@ -357,6 +390,23 @@ impl<'k> Planner<'k> {
             IrStmt::Break | IrStmt::Continue | IrStmt::MaskedContinue(_) => {}
         }
     }
+}
+
+/// Where statement `s` (or one nested in it) sends into `v`.
+fn send_span(s: &IrStmt, v: usize) -> Option<SrcRange> {
+    let mut at = None;
+    s.walk(
+        &mut |s| {
+            if let IrStmt::Send { target, sp, .. } = s
+                && *target == v
+                && at.is_none()
+            {
+                at = Some(*sp);
+            }
+        },
+        &mut |_| {},
+    );
+    at
 }
 
 /// The multi variables that live in memory: parameters, results, shifted values and values that

@@ -22,7 +22,7 @@ use core::marker::PhantomData;
 
 use crate::exec::{Ctx, Updates};
 use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
-use crate::multi::Elem;
+use crate::multi::{Elem, Multi};
 use crate::space::{BLOCK_VPS, Space};
 use crate::vec3::{DVec3v, Vec3v};
 
@@ -170,12 +170,14 @@ int_ops!(i32, u32);
 
 macro_rules! float_ops {
     ($($t:ty),*) => {$(
+        // Max and min compare exactly: equal values differ only in the sign of a zero.
         // -0.0 is the sum's identity: -0 + x is x for every x, +0 and -0 included.
         impl SendOp<$t> for Add { const EXACT: bool = false; fn identity() -> $t { -0.0 } fn combine(a: $t, b: $t) -> $t { a + b } }
         impl SendOp<$t> for Mul { const EXACT: bool = false; fn identity() -> $t { 1.0 } fn combine(a: $t, b: $t) -> $t { a * b } }
         impl SendOp<$t> for Max {
             const EXACT: bool = false;
             fn identity() -> $t { <$t>::NEG_INFINITY }
+            #[allow(clippy::float_cmp)]
             fn combine(a: $t, b: $t) -> $t {
                 if a.is_nan() { a } else if b.is_nan() || b > a || (b == a && a.is_sign_negative()) { b } else { a }
             }
@@ -183,6 +185,7 @@ macro_rules! float_ops {
         impl SendOp<$t> for Min {
             const EXACT: bool = false;
             fn identity() -> $t { <$t>::INFINITY }
+            #[allow(clippy::float_cmp)]
             fn combine(a: $t, b: $t) -> $t {
                 if a.is_nan() { a } else if b.is_nan() || b < a || (b == a && b.is_sign_negative()) { b } else { a }
             }
@@ -380,6 +383,60 @@ impl<'a, T: Elem, O: SendOp<T>> Updates for Sends<'a, T, O> {
             }
         }
     }
+}
+
+/// A router read: lane `l` is `m`'s value at the VP whose coordinate along axis `a` is
+/// `axes[a].1[l]` where `axes[a].0` is 0, and the lane's own coordinate plus (1) or minus (-1)
+/// it otherwise. A coordinate outside the space reads `fill`, or wraps around the space (as a
+/// shift's `Edge::Wrap`) without one. Lanes outside `mask` read nothing (the fill, or zero).
+#[inline(always)]
+pub fn get<T: Elem>(
+    ctx: &Ctx<'_>,
+    m: &Multi<T>,
+    axes: [(i8, Vi32); 3],
+    mask: Vmask,
+    fill: Option<T>,
+) -> T::Lanes
+where
+    T::Lanes: FlatLane,
+{
+    let space = ctx.space();
+    let ext = [space.extent(0), space.extent(1), space.extent(2)];
+    let mut c = [Vi32::splat(0); 3];
+    let mut inside = mask;
+    for a in 0..3 {
+        let (sign, v) = axes[a];
+        // Wrapping i32 arithmetic never lands inside the space by mistake: an overflow of a
+        // coordinate (< 2^31) plus or minus an offset comes out negative.
+        c[a] = match sign {
+            0 => v,
+            1 => ctx.pcoord(a) + v,
+            _ => ctx.pcoord(a) - v,
+        };
+        inside &= c[a].to_u32_bits().lt(ext[a] as u32);
+    }
+    let fill_lanes = fill.map_or_else(<T::Lanes>::default, <T::Lanes as Lane>::splat);
+    if fill.is_none() && inside.bitmask() != mask.bitmask() {
+        // Wrap the lanes outside, lane by lane, in exact arithmetic.
+        let own: [[i32; LANES]; 3] = core::array::from_fn(|a| ctx.pcoord(a).to_array());
+        let v: [[i32; LANES]; 3] = core::array::from_fn(|a| axes[a].1.to_array());
+        for a in 0..3 {
+            let sign = i64::from(axes[a].0);
+            c[a] = Vi32::from_fn(|l| {
+                let x = if sign == 0 {
+                    i64::from(v[a][l])
+                } else {
+                    i64::from(own[a][l]) + sign * i64::from(v[a][l])
+                };
+                x.rem_euclid(ext[a] as i64) as i32
+            });
+        }
+        inside = mask;
+    }
+    let lin = c[0] + Vi32::splat(ext[0] as i32) * (c[1] + Vi32::splat(ext[1] as i32) * c[2]);
+    // SAFETY: every selected lane's coordinates lie inside the space, so its linear index is
+    // below `space.len()`, inside `m`'s storage.
+    unsafe { FlatLane::gather_unchecked(m.as_flat().as_ptr(), lin, inside.bitmask(), fill_lanes) }
 }
 
 /// The lanes of a multi index, as the router takes them.

@@ -154,10 +154,14 @@ pub(super) fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
         return Ok(Expr { kind: ExprKind::If(Box::new(i)), sp });
     }
     if input.peek(syn::token::Bracket) {
-        let shift = input
-            .cursor()
-            .group(Delimiter::Bracket)
-            .is_some_and(|(inner, _, _)| inner.punct().is_some_and(|(p, _)| p.as_char() == '.'));
+        // `[e; N]` is an array; `[.±k]` a shift; `[i]` (no top-level `;`) a router read.
+        let shift = input.cursor().group(Delimiter::Bracket).is_some_and(|(inner, _, _)| {
+            inner.punct().is_some_and(|(p, _)| p.as_char() == '.')
+                || !inner
+                    .token_stream()
+                    .into_iter()
+                    .any(|t| matches!(t, TokenTree::Punct(p) if p.as_char() == ';'))
+        });
         if !shift {
             return parse_repeat(input);
         }
@@ -268,9 +272,33 @@ pub(super) fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         let bsp = SrcRange { lo: br.span.open(), hi: br.span.close() };
         sp = Some(sp.map_or(bsp, |s| s.to(bsp)));
         if !content.peek(Token![.]) {
-            return Err(bsp.error(
-                "malformed shift: each axis is `[.]`, `[.+k]` or `[.-k]` (the VP's own coordinate, moved by a uni k)",
-            ));
+            // `[i]`: a router read at coordinate `i` along this axis.
+            if content.is_empty() {
+                return Err(bsp.error(
+                    "malformed shift: each axis is `[.]`, `[.+k]` or `[.-k]` (the VP's own coordinate, moved by k), or `[i]` (coordinate i)",
+                ));
+            }
+            // `[+k]` / `[-k]`: a shift without its `.` (a negative coordinate is never inside).
+            let fork = content.fork();
+            let sign = if fork.parse::<Token![+]>().is_ok() {
+                Some('+')
+            } else if fork.parse::<Token![-]>().is_ok() && fork.peek(syn::LitInt) {
+                Some('-')
+            } else {
+                None
+            };
+            if let Some(c) = sign {
+                let k = fork.parse::<syn::LitInt>().map_or_else(|_| "1".to_string(), |l| l.to_string());
+                return Err(bsp.error(format!(
+                    "malformed shift: an axis starts with `.`, the VP's own coordinate: write `[.{c}{k}]x`, not `[{c}{k}]x` (`[i]x` alone reads the VP at coordinate i)"
+                )));
+            }
+            let at = parse_expr(&content)?;
+            if !content.is_empty() {
+                return Err(bsp.error("malformed router read: unexpected tokens after the coordinate"));
+            }
+            axes.push(ShiftAxis { neg: false, amount: Some(at), at: true });
+            continue;
         }
         content.parse::<Token![.]>()?;
         let (neg, amount) = if content.is_empty() {
@@ -295,7 +323,7 @@ pub(super) fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
         if !content.is_empty() {
             return Err(bsp.error("malformed shift: unexpected tokens after the offset"));
         }
-        axes.push(ShiftAxis { neg, amount });
+        axes.push(ShiftAxis { neg, amount, at: false });
     }
     let sp = sp.unwrap_or_else(|| SrcRange::one(input.span()));
     if axes.len() > 3 {
@@ -311,6 +339,14 @@ pub(super) fn parse_shift(input: ParseStream<'_>) -> syn::Result<Expr> {
             )
         })?;
         let operand = Expr { sp: SrcRange::one(name.span()), kind: ExprKind::Name(name) };
+        if content.is_empty() {
+            // `(x)`: the bare operand, parenthesised.
+            let full = sp.to(SrcRange::one(paren.span.close()));
+            return Ok(Expr {
+                kind: ExprKind::Shift { axes, operand: Box::new(operand), fill: None },
+                sp: full,
+            });
+        }
         if !content.peek(Token![else]) {
             return Err(syn::Error::new(
                 content.span(),

@@ -324,10 +324,13 @@ pub enum UnOp {
     Not,
 }
 
-/// One axis of a shift: `.` (no move) or `.+k` / `.-k` with a uni `k`.
+/// One axis of a shift: `.` (no move) or `.+k` / `.-k` with a uni `k`; or of a router read,
+/// also a multi `k`, or a coordinate `i` written alone (`at`).
 pub struct ShiftAxis {
     pub neg: bool,
     pub amount: Option<Expr>,
+    /// `[i]`: the coordinate itself, not an offset from the VP's own.
+    pub at: bool,
 }
 
 pub struct Expr {

@@ -327,18 +327,52 @@ impl Checker<'_> {
         }
     }
 
-    /// `b[i]` of a uni Rust value.
+    /// `b[i]` of a uni Rust value; with a multi `i`, a gather from a uni slice.
     fn index(&mut self, base: &Expr, idx: &Expr, sp: SrcRange) -> IrExpr {
         let b = self.expr(base);
         let i = self.expr(idx);
-        if b.ty.is_multi() || i.ty.is_multi() {
-            self.err(sp, "indexing is for uni Rust values (a per-VP index into memory is a router operation, which the language does not have)");
+        if b.ty.is_multi() {
+            self.err(sp, format!("indexing is for uni slices and Rust values, found {} (another VP's value is read with the router: `[i](x)`)", b.ty.describe()));
             return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        if i.ty.is_multi() {
+            let table = match (&b.k, &b.ty.el) {
+                (IrKind::Var(v), ElemTy::Opaque(Some(t))) => slice_elem(t).map(|(e, _)| (*v, e)),
+                _ => None,
+            };
+            let Some((table, elem)) = table else {
+                if !matches!(b.ty.el, ElemTy::Err) {
+                    self.err(b.sp, format!("a multi index gathers from a uni slice parameter of lane elements (`t: uni &[f32]`, `&[i32]`, `&[Vec3]`, ...), found {}", b.ty.describe()));
+                }
+                return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+            };
+            let i = self.router_index(i, "a gather's index");
+            return IrExpr { k: IrKind::Gather { table, idx: Box::new(i), elem }, ty: Ty::multi(elem), sp };
         }
         IrExpr {
             k: IrKind::Index(Box::new(b), Box::new(i)),
             ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
             sp,
+        }
+    }
+
+    /// A multi router index or coordinate: i32 or u32 lanes (a literal or uni value is
+    /// broadcast as i32).
+    pub(super) fn router_index(&mut self, i: IrExpr, what: &str) -> IrExpr {
+        match (&i.ty.el, i.ty.is_multi()) {
+            (ElemTy::Known(Elem::I32 | Elem::U32), true) | (ElemTy::Err, _) => i,
+            (ElemTy::IntLit | ElemTy::Known(Elem::I32), false) => {
+                self.conform(i, Qualifier::Multi, Elem::I32)
+            }
+            (ElemTy::Known(Elem::U32 | Elem::Usize | Elem::U64 | Elem::I64) | ElemTy::Opaque(_), false) => {
+                let sp = i.sp;
+                let c = IrExpr { k: IrKind::Cast(Box::new(i), Elem::I32), ty: Ty::uni(Elem::I32), sp };
+                IrExpr { k: IrKind::Splat(Box::new(c)), ty: Ty::multi(Elem::I32), sp }
+            }
+            _ => {
+                self.err(i.sp, format!("{what} is an i32 or u32 integer, found {}", i.ty.describe()));
+                IrExpr { k: IrKind::Zero, ty: Ty::err(), sp: i.sp }
+            }
         }
     }
 
@@ -453,15 +487,24 @@ impl Checker<'_> {
             );
             return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
         }
+        let amounts: Vec<Option<IrExpr>> =
+            axes.iter().map(|a| a.amount.as_ref().map(|e| self.expr(e))).collect();
+        let routed = axes.iter().any(|a| a.at) || amounts.iter().flatten().any(|v| v.ty.is_multi());
         let mut offsets = Vec::new();
-        for a in axes {
-            match &a.amount {
-                None => offsets.push(None),
-                Some(e) => {
-                    let v = self.expr(e);
-                    if v.ty.is_multi() {
-                        self.err(v.sp, "a shift's offset is uni: every VP moves by the same amount");
-                    } else if !matches!(
+        let mut get = Vec::new();
+        for (a, v) in axes.iter().zip(amounts) {
+            match v {
+                None => {
+                    offsets.push(None);
+                    get.push(GetAxis::Same);
+                }
+                Some(v) if routed => {
+                    let what = if a.at { "a router coordinate" } else { "a router offset" };
+                    let v = self.router_index(v, what);
+                    get.push(if a.at { GetAxis::At(v) } else { GetAxis::Rel(a.neg, v) });
+                }
+                Some(v) => {
+                    if !matches!(
                         v.ty.el,
                         ElemTy::IntLit
                             | ElemTy::Known(Elem::I32 | Elem::Usize | Elem::I64 | Elem::U32 | Elem::U64)
@@ -479,6 +522,9 @@ impl Checker<'_> {
             let want = Ty { qual: Qualifier::Uni, el: ty.el.clone() };
             Box::new(self.coerce(v, &want, "used as the fill value"))
         });
+        if routed {
+            return IrExpr { k: IrKind::Get { var: id, axes: get, fill }, ty, sp };
+        }
         IrExpr { k: IrKind::Shift { var: id, offsets, fill }, ty, sp }
     }
 }

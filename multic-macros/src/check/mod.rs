@@ -11,7 +11,9 @@ use syn::Ident;
 use crate::ast::{
     self, AssignOp, BinOp, Block, Elem, Expr, ExprKind, RedOp, SrcRange, Stmt, TyAst, UnOp, UniTy,
 };
-use crate::ir::{ElemTy, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, Ty, VarInfo};
+use crate::ir::{
+    ElemTy, GetAxis, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, SendKind, Ty, VarInfo,
+};
 
 /// What a kernel that is being checked knows of the kernels before it.
 pub struct Sig {
@@ -156,9 +158,10 @@ impl<'a> Checker<'a> {
             }
         }
         let mut elemental = sig_params.iter().all(|(_, k)| *k != ParamKind::InOut);
+        let mut sends = false;
         for s in &body {
-            s.walk(&mut |_| {}, &mut |e| {
-                if matches!(e.k, IrKind::Shift { .. } | IrKind::Reduce { .. }) {
+            s.walk(&mut |s| sends |= matches!(s, IrStmt::Send { .. }), &mut |e| {
+                if matches!(e.k, IrKind::Shift { .. } | IrKind::Get { .. } | IrKind::Reduce { .. }) {
                     elemental = false;
                 }
                 if let IrKind::Call { kernel, .. } = e.k
@@ -168,7 +171,7 @@ impl<'a> Checker<'a> {
                 }
             });
         }
-        if ret.as_ref().is_some_and(|r| r.len() != 1) {
+        if ret.as_ref().is_some_and(|r| r.len() != 1) || sends {
             elemental = false;
         }
         let sig = Sig { name: k.name.to_string(), params: sig_params, ret: ret.clone(), elemental };

@@ -328,6 +328,13 @@ impl Checker<'_> {
         sp: SrcRange,
     ) -> Option<IrStmt> {
         let tsp = SrcRange::one(target.span());
+        if let Some(id) = self.lookup(&target.to_string())
+            && self.vars[id].array.is_none()
+            && let ElemTy::Opaque(Some(t)) = &self.vars[id].ty.el
+            && let Some((elem, mutable)) = slice_elem(t)
+        {
+            return self.send(id, elem, mutable, index, op, value, sp);
+        }
         let id = match self.lookup(&target.to_string()) {
             Some(id) if self.vars[id].array.is_some() => id,
             found => {
@@ -336,7 +343,7 @@ impl Checker<'_> {
                 self.err(
                     tsp,
                     format!(
-                        "`{target}` {what}: only a multi array (`let a = [0.0; 8];`) has elements to assign"
+                        "`{target}` {what}: only a multi array (`let a = [0.0; 8];`) has elements to assign, and a uni slice parameter (`t: uni &mut [f32]`) elements to send to"
                     ),
                 );
                 let _ = (self.expr(index), self.expr(value));
@@ -355,6 +362,74 @@ impl Checker<'_> {
         };
         let new = self.coerce(new, &ty, "assigned");
         Some(IrStmt::SetElem(id, i, new))
+    }
+
+    /// `t[i] op= v` into uni slice `t`: a send from every active VP.
+    #[allow(clippy::too_many_arguments)]
+    fn send(
+        &mut self,
+        id: usize,
+        elem: Elem,
+        mutable: bool,
+        index: &Expr,
+        op: AssignOp,
+        value: &Expr,
+        sp: SrcRange,
+    ) -> Option<IrStmt> {
+        let name = self.vars[id].name.clone();
+        let i = self.expr(index);
+        let v = self.expr(value);
+        if !mutable {
+            self.err(
+                sp,
+                format!(
+                    "`{name}` is not a mutable slice: a kernel sends into a `uni &mut [{}]` parameter",
+                    elem.name()
+                ),
+            );
+            return None;
+        }
+        if self.vars[id].param.is_none() {
+            self.err(sp, format!("a send writes into a uni slice parameter, and `{name}` is not one"));
+            return None;
+        }
+        if !i.ty.is_multi() && !v.ty.is_multi() && self.multi_depth == 0 {
+            self.err(sp, format!("`{name}[i] op= v` with a uni index and value is host code: write it outside the kernel, or send a multi value (every active VP sends its own)"));
+            return None;
+        }
+        let kind = match op {
+            AssignOp::Set => Some(SendKind::Set),
+            AssignOp::Op(RedOp::Add) => Some(SendKind::Add),
+            AssignOp::Op(RedOp::Mul) => Some(SendKind::Mul),
+            AssignOp::Op(RedOp::Max) => Some(SendKind::Max),
+            AssignOp::Op(RedOp::Min) => Some(SendKind::Min),
+            AssignOp::Op(RedOp::And) => Some(SendKind::And),
+            AssignOp::Op(RedOp::Or) => Some(SendKind::Or),
+            AssignOp::Op(RedOp::Xor) => Some(SendKind::Xor),
+            AssignOp::Op(_) => None,
+        };
+        let ok = match (kind, elem) {
+            (None, _) | (_, Elem::Vec3 | Elem::DVec3) => false,
+            (Some(SendKind::Set), _) => true,
+            (Some(SendKind::Add | SendKind::Mul | SendKind::Max | SendKind::Min), e) => e != Elem::Bool,
+            (Some(SendKind::And | SendKind::Or | SendKind::Xor), e) => e.is_int() || e == Elem::Bool,
+        };
+        if !ok {
+            let tok = match op {
+                AssignOp::Set => "=".to_string(),
+                AssignOp::Op(r) => r.token().to_string(),
+            };
+            let hint = match op {
+                AssignOp::Op(RedOp::Sub) => " (send the negated value with `+=`)",
+                AssignOp::Op(RedOp::Div) => " (send the reciprocal with `*=`)",
+                _ => "",
+            };
+            self.err(sp, format!("no send `{tok}` into a slice of {}{hint}: sends are = for every type, += *= >?= <?= for numbers, &= |= ^= for integers and bools", elem.name()));
+            return None;
+        }
+        let i = self.router_index(i, "a send's index");
+        let v = self.coerce(v, &Ty::multi(elem), "sent");
+        Some(IrStmt::Send { target: id, kind: kind.unwrap(), elem, idx: i, value: v, sp })
     }
 
     /// `cur op= v` of a multi (or uni) variable or element: `cur op v`, or `max` / `min`.

@@ -123,3 +123,35 @@ impl Checker<'_> {
         v
     }
 }
+
+/// The lane element of a uni slice type the router reads or sends into (`&[f32]`,
+/// `&mut [u32]`, `&[Vec3; 8]`, `&Vec<i32>`, `Vec<f64>`), and whether it may be written
+/// (`&mut`).
+pub(super) fn slice_elem(t: &TokenStream) -> Option<(Elem, bool)> {
+    let ty: syn::Type = syn::parse2(t.clone()).ok()?;
+    let (inner, mutable) = match ty {
+        syn::Type::Reference(r) => (*r.elem, r.mutability.is_some()),
+        t => (t, false),
+    };
+    let el = match inner {
+        syn::Type::Slice(s) => *s.elem,
+        syn::Type::Array(a) => *a.elem,
+        syn::Type::Path(p) => {
+            let last = p.path.segments.last()?;
+            if last.ident != "Vec" {
+                return None;
+            }
+            match &last.arguments {
+                syn::PathArguments::AngleBracketed(a) => match a.args.first()? {
+                    syn::GenericArgument::Type(t) => t.clone(),
+                    _ => return None,
+                },
+                _ => return None,
+            }
+        }
+        _ => return None,
+    };
+    let syn::Type::Path(p) = el else { return None };
+    let e = Elem::from_ident(&p.path.segments.last()?.ident.to_string())?;
+    e.multi_ok().then_some((e, mutable))
+}

@@ -144,6 +144,38 @@ impl Generator<'_> {
                 let (a, i) = (self.expr(a, cx), self.expr(i, cx));
                 quote!((#a)[#i])
             }
+            IrKind::Gather { table, idx, elem } => {
+                let (t, i, et) = (self.val(*table), self.expr(idx, cx), uni_ty(*elem));
+                let (m, what) = (&cx.mask, self.what(*table));
+                quote!(<#et as #r::Table>::gather(&(#t)[..], #r::router::Index::lanes(#i), #m, __c.vp_base(), #what))
+            }
+            IrKind::Get { var, axes, fill } => {
+                let h = self.home_ref(*var);
+                let mut ax = Vec::new();
+                for a in 0..3 {
+                    ax.push(match axes.get(a) {
+                        Some(GetAxis::Rel(neg, e)) => {
+                            let v = self.expr(e, cx);
+                            let sign = if *neg { quote!(-1i8) } else { quote!(1i8) };
+                            quote!((#sign, #r::router::Index::lanes(#v)))
+                        }
+                        Some(GetAxis::At(e)) => {
+                            let v = self.expr(e, cx);
+                            quote!((0i8, #r::router::Index::lanes(#v)))
+                        }
+                        _ => quote!((1i8, #r::Vi32::splat(0))),
+                    });
+                }
+                let fill = match fill {
+                    Some(f) => {
+                        let f = self.expr(f, cx);
+                        quote!(::core::option::Option::Some(#f))
+                    }
+                    None => quote!(::core::option::Option::None),
+                };
+                let m = &cx.mask;
+                quote!(#r::router::get(__c, #h, [#(#ax),*], #m, #fill))
+            }
             IrKind::Shift { var, offsets, fill } => {
                 let h = self.home_ref(*var);
                 let mut offs = Vec::new();

@@ -8,7 +8,7 @@ use quote::{format_ident, quote};
 use syn::Ident;
 
 use crate::ast::{self, BinOp, Elem, KernelFn, RedOp, UnOp};
-use crate::ir::{ElemTy, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, Ty};
+use crate::ir::{ElemTy, GetAxis, IrExpr, IrKind, IrStmt, Kernel, ParamKind, Qualifier, RedKind, Ty};
 use crate::plan::{self, Item, Planner};
 mod expr;
 mod pass;
@@ -79,6 +79,8 @@ pub struct Generator<'k> {
     elem_ix: Option<Ident>,
     /// The activity mask each multi variable of the current pass was declared under.
     decl_mask: HashMap<usize, Ident>,
+    /// The kernel's name, for run-time messages.
+    kname: String,
 }
 
 impl<'k> Generator<'k> {
@@ -105,6 +107,11 @@ impl<'k> Generator<'k> {
     /// A multi variable's home in memory.
     fn home(&self, v: usize) -> Ident {
         format_ident!("h{}_{}", v, self.k.vars[v].name.to_string().trim_start_matches('_'))
+    }
+
+    /// How a run-time message names uni slice `v`.
+    fn what(&self, v: usize) -> String {
+        format!("`{}` in kernel `{}`", self.k.vars[v].name, self.kname)
     }
 
     /// `&Multi<T>` of a home.
@@ -193,7 +200,15 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
             ));
         }
     }
-    let mut g = Generator { k, names, homes, fresh: 0, elem_ix: None, decl_mask: HashMap::new() };
+    let mut g = Generator {
+        k,
+        names,
+        homes,
+        fresh: 0,
+        elem_ix: None,
+        decl_mask: HashMap::new(),
+        kname: src.name.to_string(),
+    };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;
     let mut params = Vec::new();

@@ -13,8 +13,14 @@ impl Generator<'_> {
         let mut shifted = HashSet::new();
         let mut assigned = HashSet::new();
         let mut reductions = Vec::new();
+        let mut sends: Vec<(usize, crate::ir::SendKind, Elem)> = Vec::new();
         for s in stmts {
             let t = plan::touch(self.k, s);
+            for snd in &t.sends {
+                if !sends.iter().any(|(v, ..)| *v == snd.0) {
+                    sends.push(*snd);
+                }
+            }
             reads.extend(t.multi_reads);
             shifted.extend(t.shifted);
             assigned.extend(t.assigned.iter().copied());
@@ -67,14 +73,29 @@ impl Generator<'_> {
         for s in stmts {
             self.stmt(s, &cx, &mut body);
         }
-        let upd_args: Vec<TokenStream> = updates
+        let mut upd_args: Vec<TokenStream> = updates
             .iter()
             .map(|v| {
                 let h = self.home(*v);
                 if self.k.vars[*v].param.is_some() { quote!(&mut *#h) } else { quote!(&mut #h) }
             })
             .collect();
-        let slots: Vec<Ident> = updates.iter().map(|v| format_ident!("__slot{}", v)).collect();
+        let mut slots: Vec<TokenStream> = updates
+            .iter()
+            .map(|v| {
+                let s = format_ident!("__slot{}", v);
+                quote!(#s)
+            })
+            .collect();
+        // Slices the pass sends into: one `Sends` each, its slot a block's accumulator.
+        for (v, kind, el) in &sends {
+            let (u, what) = (self.val(*v), self.what(*v));
+            let et = uni_ty(*el);
+            let op = format_ident!("{}", kind.marker());
+            upd_args.push(quote!(#r::Sends::<#et, #r::router::#op>::new(&mut (#u)[..], #what)));
+            let s = format_ident!("__send{}", v);
+            slots.push(quote!(mut #s));
+        }
         let stores: Vec<TokenStream> = updates
             .iter()
             .map(|v| {

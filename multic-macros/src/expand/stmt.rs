@@ -48,6 +48,11 @@ impl Generator<'_> {
                     out.extend(quote!(let mut #name: #t = #val;));
                 }
             }
+            IrStmt::Send { target, idx, value, .. } => {
+                let (i, v) = (self.expr(idx, cx), self.expr(value, cx));
+                let (slot, m) = (format_ident!("__send{}", target), &cx.mask);
+                out.extend(quote!(#slot.send(__c, #r::router::Index::lanes(#i), #v, #m);));
+            }
             IrStmt::SetElem(v, i, e) => {
                 let (name, ix) = (self.val(*v), self.id("ix"));
                 let i = self.expr(i, cx);

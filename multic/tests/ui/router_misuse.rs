@@ -1,0 +1,28 @@
+// The router misused: gathers from what is not a slice or by a float, sends into a slice that is
+// not mutable, with an operator that has no combining, from uni values only, or into a slice the
+// same statement reads.
+multic::kernel! {
+    fn not_a_slice(i: multi i32, t: uni f32) -> multi f32 {
+        t[i]
+    }
+    fn float_index(x: multi f32, t: uni &[f32]) -> multi f32 {
+        t[x]
+    }
+    fn read_only(v: multi i32, h: uni &[u32]) {
+        h[v] += 1;
+    }
+    fn minus(v: multi i32, h: uni &mut [f32]) {
+        h[v] -= 1.0;
+    }
+    fn all_uni(v: multi i32, h: uni &mut [u32]) {
+        h[0] += 1;
+    }
+    fn reads_what_it_sends(v: multi i32, h: uni &mut [u32]) {
+        h[v] += h[v];
+    }
+    fn bool_sum(v: multi i32, h: uni &mut [bool]) {
+        h[v] += true;
+    }
+}
+
+fn main() {}
