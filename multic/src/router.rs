@@ -17,8 +17,10 @@
 //! reductions' rule: NaN if any value is NaN, `-0.0 < +0.0`). A plain send ([`Set`]) leaves the
 //! value of the last VP in that order (the highest VP index, its last send).
 
-use core::cell::UnsafeCell;
+use core::cell::{Cell, UnsafeCell};
 use core::marker::PhantomData;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::exec::{Ctx, Updates};
 use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
@@ -119,7 +121,7 @@ vec_table!(glam::Vec3, Vec3v, f32, Vf32);
 vec_table!(glam::DVec3, DVec3v, f64, Vf64);
 
 /// How a send combines the values that meet at one element (see the module's order).
-pub trait SendOp<T>: Send + Sync + 'static {
+pub trait SendOp<T: Elem>: Send + Sync + 'static {
     /// Exact, associative and commutative on `T`: the order of combination cannot show, so
     /// values may be combined as they come.
     const EXACT: bool;
@@ -127,6 +129,12 @@ pub trait SendOp<T>: Send + Sync + 'static {
     fn identity() -> T;
     /// `a` then `b`.
     fn combine(a: T, b: T) -> T;
+    /// [`SendOp::combine`] lane by lane.
+    #[inline(always)]
+    fn combine_lanes(a: T::Lanes, b: T::Lanes) -> T::Lanes {
+        let (x, y) = (a.to_array(), b.to_array());
+        <T::Lanes as Lane>::from_fn(|l| Self::combine(x[l], y[l]))
+    }
 }
 
 macro_rules! op_marker {
@@ -157,7 +165,13 @@ op_marker!(
 
 macro_rules! int_ops {
     ($($t:ty),*) => {$(
-        impl SendOp<$t> for Add { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a.wrapping_add(b) } }
+        impl SendOp<$t> for Add {
+            const EXACT: bool = true;
+            fn identity() -> $t { 0 }
+            fn combine(a: $t, b: $t) -> $t { a.wrapping_add(b) }
+            #[inline(always)]
+            fn combine_lanes(a: <$t as Elem>::Lanes, b: <$t as Elem>::Lanes) -> <$t as Elem>::Lanes { a + b }
+        }
         impl SendOp<$t> for Mul { const EXACT: bool = true; fn identity() -> $t { 1 } fn combine(a: $t, b: $t) -> $t { a.wrapping_mul(b) } }
         impl SendOp<$t> for Max { const EXACT: bool = true; fn identity() -> $t { <$t>::MIN } fn combine(a: $t, b: $t) -> $t { a.max(b) } }
         impl SendOp<$t> for Min { const EXACT: bool = true; fn identity() -> $t { <$t>::MAX } fn combine(a: $t, b: $t) -> $t { a.min(b) } }
@@ -221,7 +235,7 @@ impl SendOp<bool> for Xor {
         a ^ b
     }
 }
-impl<T: Copy + Default + Send + Sync + 'static> SendOp<T> for Set {
+impl<T: Elem> SendOp<T> for Set {
     const EXACT: bool = false;
     fn identity() -> T {
         T::default()
@@ -231,13 +245,64 @@ impl<T: Copy + Default + Send + Sync + 'static> SendOp<T> for Set {
     }
 }
 
+/// An element type a kernel can send into a slice of.
+pub trait SendElem: Elem {
+    /// `p[at[l]] = O::combine(p[at[l]], v[l])` for every lane `l` set in `bits`.
+    ///
+    /// # Safety
+    /// The selected lanes' `at[l]` must be distinct, non-negative and inside the allocation at
+    /// `p`.
+    #[inline(always)]
+    unsafe fn update_distinct<O: SendOp<Self>>(p: *mut Self, at: Vi32, v: Self::Lanes, bits: u32) {
+        let (i, v) = (at.to_array(), v.to_array());
+        for l in 0..LANES {
+            if bits >> l & 1 != 0 {
+                // SAFETY: forwarded contract.
+                unsafe {
+                    let e = p.add(i[l] as usize);
+                    *e = O::combine(*e, v[l]);
+                }
+            }
+        }
+    }
+}
+impl SendElem for bool {}
+macro_rules! flat_send_elem {
+    ($($t:ty),*) => {$(
+        impl SendElem for $t {
+            /// A gather, the combination lane by lane in registers, and a scatter (one
+            /// instruction each with AVX-512F).
+            #[inline(always)]
+            unsafe fn update_distinct<O: SendOp<$t>>(p: *mut $t, at: Vi32, v: Self::Lanes, bits: u32) {
+                // SAFETY: forwarded contract; distinct elements, so the scatter loses nothing.
+                unsafe {
+                    let old = <Self::Lanes as FlatLane>::gather_unchecked(p, at, bits, Default::default());
+                    FlatLane::scatter_unchecked(O::combine_lanes(old, v), p, at, bits);
+                }
+            }
+        }
+    )*};
+}
+flat_send_elem!(f32, f64, i32, u32);
+
 /// Tables of at most this many elements are combined per block in a dense copy (for exact
 /// operations); longer ones, and every inexact operation, keep a log of what each block sent.
 pub const DENSE_MAX: usize = BLOCK_VPS;
 
+/// Tables of at most this many elements get one dense copy per lane in each block (for exact
+/// operations), so that the lanes of a chunk never wait on one another's element.
+pub const LANE_PRIVATE_MAX: usize = 4096 / (LANES * SETS);
+
+/// Sets of lane-private copies a block cycles through, chunk by chunk, so that a chunk's
+/// gather does not wait on the scatter of the chunk before it.
+const SETS: usize = 4;
+
 /// What one block has sent so far.
-enum BlockAcc<T> {
+enum BlockAcc<T: Elem> {
     Empty,
+    /// One value per element and lane (`element * LANES + lane`), the identity where nothing
+    /// came.
+    Lanes(Vec<T>),
     /// One value per element, the identity where nothing came.
     Dense(Vec<T>),
     /// `(element, VP, value)` in the order sent.
@@ -260,26 +325,41 @@ impl<'a, T, O> Sends<'a, T, O> {
 }
 
 #[doc(hidden)]
-pub struct SharedSends<'a, T, O> {
+pub struct SharedSends<'a, T: Elem, O> {
     target: &'a mut [T],
     what: &'static str,
+    /// For inexact operations: one accumulator per block, combined in block order.
     blocks: Vec<UnsafeCell<BlockAcc<T>>>,
+    /// For exact operations: one accumulator per thread (per visit of a thread, see
+    /// [`THREAD_ACC`]), combined in any order. Boxed: a thread keeps a pointer to its own
+    /// while others push theirs.
+    #[allow(clippy::vec_box)]
+    threads: Mutex<Vec<Box<UnsafeCell<BlockAcc<T>>>>>,
+    /// Names this pass's sends in the threads' caches; never reused.
+    id: u64,
     _op: PhantomData<O>,
 }
 // SAFETY: each block's accumulator is touched only by the thread running that block, one chunk
-// at a time (the contract of `Updates::slots`); the target is touched only by `finish`, after
-// every block has run.
-unsafe impl<T: Send, O> Sync for SharedSends<'_, T, O> {}
+// at a time (the contract of `Updates::slots`); each thread's accumulator only by the thread
+// that made it, one chunk at a time; the target only by `finish`, after every block has run.
+unsafe impl<T: Elem, O> Sync for SharedSends<'_, T, O> {}
+
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+thread_local! {
+    /// The accumulator this thread made for the sends it last served: `(pass id, accumulator)`.
+    static THREAD_ACC: Cell<(u64, *mut ())> = const { Cell::new((0, core::ptr::null_mut())) };
+}
 
 /// One block's sends, as a chunk of a pass sees them.
-pub struct SendSlot<'s, T, O> {
+pub struct SendSlot<'s, T: Elem, O> {
     acc: &'s mut BlockAcc<T>,
     len: usize,
     what: &'static str,
     _op: PhantomData<O>,
 }
 
-impl<T: Elem, O: SendOp<T>> SendSlot<'_, T, O>
+impl<T: SendElem, O: SendOp<T>> SendSlot<'_, T, O>
 where
     T::Lanes: Lane<Elem = T>,
 {
@@ -300,13 +380,24 @@ where
         }
         let (i, v) = (idx.to_array(), value.to_array());
         if matches!(self.acc, BlockAcc::Empty) {
-            *self.acc = if O::EXACT && self.len <= DENSE_MAX {
+            *self.acc = if O::EXACT && self.len <= LANE_PRIVATE_MAX {
+                BlockAcc::Lanes(vec![O::identity(); self.len * LANES * SETS])
+            } else if O::EXACT && self.len <= DENSE_MAX {
                 BlockAcc::Dense(vec![O::identity(); self.len])
             } else {
                 BlockAcc::Log(Vec::new())
             };
         }
         match &mut *self.acc {
+            BlockAcc::Lanes(t) => {
+                debug_assert_eq!(t.len(), self.len * LANES * SETS);
+                let set = (ctx.chunk() % SETS * LANES) as i32;
+                let at = idx * ((LANES * SETS) as i32) + (Vi32::iota() + set);
+                // SAFETY: `idx[l] < len` for every selected lane (checked above), so the lanes'
+                // `idx[l] * LANES + l` are distinct and below `len * LANES` (which fits in i32:
+                // `len <= LANE_PRIVATE_MAX`).
+                unsafe { T::update_distinct::<O>(t.as_mut_ptr(), at, value, bits) };
+            }
             BlockAcc::Dense(t) => {
                 let mut b = bits;
                 while b != 0 {
@@ -325,25 +416,41 @@ where
                     log.push((i[l] as u32, base + l as u32, v[l]));
                 }
             }
-            BlockAcc::Empty => unreachable!(),
+            BlockAcc::Empty => unreachable!("allocated above"),
         }
     }
 }
 
-impl<'a, T: Elem, O: SendOp<T>> Updates for Sends<'a, T, O> {
+impl<'a, T: SendElem, O: SendOp<T>> Updates for Sends<'a, T, O> {
     type Shared = SharedSends<'a, T, O>;
     type Slots<'s> = SendSlot<'s, T, O>;
     fn share(self, space: &Space) -> Self::Shared {
-        let blocks = (0..space.blocks()).map(|_| UnsafeCell::new(BlockAcc::Empty)).collect();
-        SharedSends { target: self.target, what: self.what, blocks, _op: PhantomData }
+        let nb = if O::EXACT { 0 } else { space.blocks() };
+        let blocks = (0..nb).map(|_| UnsafeCell::new(BlockAcc::Empty)).collect();
+        let id = NEXT_ID.fetch_add(1, Ordering::Relaxed);
+        SharedSends {
+            target: self.target,
+            what: self.what,
+            blocks,
+            threads: Mutex::default(),
+            id,
+            _op: PhantomData,
+        }
     }
     #[inline(always)]
     unsafe fn slots(shared: &Self::Shared, chunk: usize) -> SendSlot<'_, T, O> {
-        let cell = &shared.blocks[chunk * LANES / BLOCK_VPS];
+        let acc = if O::EXACT {
+            let (id, p) = THREAD_ACC.get();
+            if id == shared.id { p.cast::<BlockAcc<T>>() } else { new_thread_acc(shared) }
+        } else {
+            shared.blocks[chunk * LANES / BLOCK_VPS].get()
+        };
         SendSlot {
-            // SAFETY: the caller runs a block's chunks on one thread, one at a time, and each
-            // slot ends before the next chunk's is made.
-            acc: unsafe { &mut *cell.get() },
+            // SAFETY: a block's accumulator serves its block's chunks, which the caller runs on
+            // one thread, one at a time, each slot ended before the next is made; a thread's
+            // accumulator serves only that thread, which runs one chunk at a time (no kernel
+            // code calls back into the pool inside a chunk).
+            acc: unsafe { &mut *acc },
             len: shared.target.len(),
             what: shared.what,
             _op: PhantomData,
@@ -351,9 +458,19 @@ impl<'a, T: Elem, O: SendOp<T>> Updates for Sends<'a, T, O> {
     }
     fn finish(shared: Self::Shared) {
         let target = shared.target;
-        for b in shared.blocks {
-            match b.into_inner() {
+        let threads = shared.threads.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+        for b in threads
+            .into_iter()
+            .map(|b| b.into_inner())
+            .chain(shared.blocks.into_iter().map(UnsafeCell::into_inner))
+        {
+            match b {
                 BlockAcc::Empty => {}
+                BlockAcc::Lanes(t) => {
+                    for (e, lanes) in target.iter_mut().zip(t.chunks_exact(LANES * SETS)) {
+                        *e = lanes.iter().fold(*e, |a, &b| O::combine(a, b));
+                    }
+                }
                 BlockAcc::Dense(t) => {
                     for (e, v) in target.iter_mut().zip(t) {
                         *e = O::combine(*e, v);
@@ -437,6 +554,17 @@ where
     // SAFETY: every selected lane's coordinates lie inside the space, so its linear index is
     // below `space.len()`, inside `m`'s storage.
     unsafe { FlatLane::gather_unchecked(m.as_flat().as_ptr(), lin, inside.bitmask(), fill_lanes) }
+}
+
+/// Registers a fresh accumulator for the calling thread in `shared` and caches it.
+#[cold]
+#[inline(never)]
+fn new_thread_acc<T: Elem, O>(shared: &SharedSends<'_, T, O>) -> *mut BlockAcc<T> {
+    let b = Box::new(UnsafeCell::new(BlockAcc::Empty));
+    let p = b.get();
+    shared.threads.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(b);
+    THREAD_ACC.set((shared.id, p.cast()));
+    p
 }
 
 /// The lanes of a multi index, as the router takes them.

@@ -118,6 +118,10 @@ macro_rules! vec3_lanes {
             fn select(m: Vmask, t: Self, f: Self) -> Self {
                 $V { x: $F::select(m, t.x, f.x), y: $F::select(m, t.y, f.y), z: $F::select(m, t.z, f.z) }
             }
+            #[inline(always)]
+            fn load_ref(r: &Self) -> Self {
+                $V { x: Lane::load_ref(&r.x), y: Lane::load_ref(&r.y), z: Lane::load_ref(&r.z) }
+            }
         }
 
         impl Add for $V {

@@ -111,7 +111,7 @@ fn an_active_index_out_of_bounds_panics_with_where() {
 
 /// The documented order: per block, each element's values combined in VP order (each VP's
 /// sends in its order), then into the element, blocks in order. `sends[k]` are VP `k`'s sends.
-fn reference<T: Copy, O: SendOp<T>>(init: &[T], sends: &[Vec<(usize, T)>]) -> Vec<T> {
+fn reference<T: multic::Elem, O: SendOp<T>>(init: &[T], sends: &[Vec<(usize, T)>]) -> Vec<T> {
     let mut out = init.to_vec();
     for block in sends.chunks(BLOCK_VPS) {
         let mut partial: Vec<Option<T>> = vec![None; init.len()];
@@ -132,7 +132,7 @@ fn reference<T: Copy, O: SendOp<T>>(init: &[T], sends: &[Vec<(usize, T)>]) -> Ve
 /// Sends `vals[k]` to `idx[k]` from every VP `k` where `mask[k]`, twice when `twice` (the second
 /// time `second[k]` to element `idx[k] / 2`), through the runtime.
 #[allow(clippy::too_many_arguments)]
-fn send_all<T: multic::Elem, O: SendOp<T>>(
+fn send_all<T: router::SendElem, O: SendOp<T>>(
     s: &Space,
     target: &mut [T],
     idx: &[i32],
@@ -159,11 +159,20 @@ fn send_all<T: multic::Elem, O: SendOp<T>>(
 /// lengths either side of [`router::DENSE_MAX`], one and two sends per VP.
 fn check_op<T, O>(rng: &mut Rng, draw: fn(&mut Rng) -> T, same: fn(T, T) -> bool, name: &str)
 where
-    T: multic::Elem,
+    T: router::SendElem,
     O: SendOp<T>,
 {
     for &n in SIZES {
-        for len in [1, 3, 16, router::DENSE_MAX, router::DENSE_MAX + 1, 5000] {
+        for len in [
+            1,
+            3,
+            16,
+            router::LANE_PRIVATE_MAX,
+            router::LANE_PRIVATE_MAX + 1,
+            router::DENSE_MAX,
+            router::DENSE_MAX + 1,
+            5000,
+        ] {
             for twice in [false, true] {
                 let mask = rng.mask(n);
                 // A few hot elements, so values meet.

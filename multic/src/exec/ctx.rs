@@ -103,7 +103,7 @@ impl<'s> Ctx<'s> {
     #[inline(always)]
     #[must_use]
     pub fn load<T: Elem>(&self, m: &Multi<T>) -> T::Lanes {
-        m.chunks()[self.chunk]
+        Lane::load_ref(&m.chunks()[self.chunk])
     }
 
     /// The value of `m` at the VP `offset` away along each axis (`offset[a]` for axis `a`), with

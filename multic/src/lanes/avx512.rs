@@ -78,7 +78,10 @@ pub unsafe fn mask_loadu_f64h(p: *const f64, bits: u32, fill: F64H) -> F64H {
     // SAFETY: as above.
     unsafe { _mm512_mask_loadu_pd(fill.into(), bits as u8, p) }.into()
 }
-use core::arch::x86_64::{_mm512_mask_i32gather_epi32, _mm512_mask_i32gather_ps};
+use core::arch::x86_64::{
+    _mm512_mask_i32gather_epi32, _mm512_mask_i32gather_ps, _mm512_mask_i32scatter_epi32,
+    _mm512_mask_i32scatter_ps,
+};
 /// Gathers: lane l from `p + idx[l]` where bit l of `bits` is set, else from `fill`, as one
 /// `vgatherdps` / `vpgatherdd` (lanes not selected are not read).
 ///
@@ -102,6 +105,30 @@ pub unsafe fn gather_i32(p: *const i32, idx: I32, bits: u32, fill: I32) -> I32 {
 pub unsafe fn gather_u32(p: *const u32, idx: I32, bits: u32, fill: U32) -> U32 {
     // SAFETY: as above.
     bytemuck::cast(unsafe { gather_i32(p.cast::<i32>(), idx, bits, bytemuck::cast(fill)) })
+}
+/// Scatters: `v`'s lane l to `p + idx[l]` where bit l of `bits` is set, as one `vscatterdps` /
+/// `vpscatterdd` (for lanes naming one element, the highest lane's value is left).
+///
+/// # Safety
+/// `p + idx[l]` must be writable for every selected lane.
+#[inline(always)]
+pub unsafe fn scatter_f32(p: *mut f32, idx: I32, bits: u32, v: F32) {
+    // SAFETY: the caller guarantees the selected lanes are writable.
+    unsafe { _mm512_mask_i32scatter_ps::<4>(p, bits as u16, idx.into(), v.into()) }
+}
+/// # Safety
+/// As [`scatter_f32`].
+#[inline(always)]
+pub unsafe fn scatter_i32(p: *mut i32, idx: I32, bits: u32, v: I32) {
+    // SAFETY: as above.
+    unsafe { _mm512_mask_i32scatter_epi32::<4>(p, bits as u16, idx.into(), v.into()) }
+}
+/// # Safety
+/// As [`scatter_f32`].
+#[inline(always)]
+pub unsafe fn scatter_u32(p: *mut u32, idx: I32, bits: u32, v: U32) {
+    // SAFETY: as above.
+    unsafe { scatter_i32(p.cast::<i32>(), idx, bits, bytemuck::cast(v)) }
 }
 // x86-64-v3 and AVX-512 builds have FMA and `roundps`: `wide`'s instructions are exact.
 wide_fma_and_rounding!(pub);

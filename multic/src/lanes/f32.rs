@@ -7,7 +7,7 @@ use super::*;
 #[repr(transparent)]
 pub struct Vf32(pub(super) F32);
 
-lane_common!(Vf32, F32, f32, loadu_f32, mask_loadu_f32, gather_f32);
+lane_common!(Vf32, F32, f32, loadu_f32, mask_loadu_f32, gather_f32, scatter_f32);
 compare_ops!(Vf32, f32);
 forward_binop!(Vf32, f32, Add add AddAssign add_assign, Sub sub SubAssign sub_assign,
     Mul mul MulAssign mul_assign, Div div DivAssign div_assign);

@@ -299,6 +299,11 @@ impl Lane for Vf64 {
         Vf64::to_array(self)
     }
     #[inline(always)]
+    fn load_ref(r: &Self) -> Self {
+        let a: &[f64; LANES] = bytemuck::cast_ref(r);
+        Vf64 { lo: native::loadu_f64h(&a[..HALF]), hi: native::loadu_f64h(&a[HALF..]) }
+    }
+    #[inline(always)]
     fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
         let (ml, mh) = mask.halves();
         Vf64 { lo: ml.select(if_true.lo, if_false.lo), hi: mh.select(if_true.hi, if_false.hi) }

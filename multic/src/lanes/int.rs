@@ -12,8 +12,8 @@ pub struct Vi32(pub(super) I32);
 #[repr(transparent)]
 pub struct Vu32(pub(super) U32);
 
-lane_common!(Vi32, I32, i32, loadu_i32, mask_loadu_i32, gather_i32);
-lane_common!(Vu32, U32, u32, loadu_u32, mask_loadu_u32, gather_u32);
+lane_common!(Vi32, I32, i32, loadu_i32, mask_loadu_i32, gather_i32, scatter_i32);
+lane_common!(Vu32, U32, u32, loadu_u32, mask_loadu_u32, gather_u32, scatter_u32);
 compare_ops!(Vi32, i32);
 compare_ops!(Vu32, u32);
 forward_binop!(Vi32, i32, Add add AddAssign add_assign, Sub sub SubAssign sub_assign,

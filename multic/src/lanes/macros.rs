@@ -72,7 +72,7 @@ macro_rules! compare_ops {
 }
 
 macro_rules! lane_common {
-    ($ty:ident, $inner:ty, $elem:ty, $loadu:ident, $mloadu:ident, $gather:ident) => {
+    ($ty:ident, $inner:ty, $elem:ty, $loadu:ident, $mloadu:ident, $gather:ident, $scatter:ident) => {
         impl $ty {
             /// All lanes equal to `e`.
             #[inline(always)]
@@ -130,6 +130,10 @@ macro_rules! lane_common {
                 let m: $inner = bytemuck::cast(mask.0);
                 $ty(m.select(if_true.0, if_false.0))
             }
+            #[inline(always)]
+            fn load_ref(r: &Self) -> Self {
+                $ty(native::$loadu(bytemuck::cast_ref(r)))
+            }
         }
         // SAFETY: a transparent wrapper over a `wide` vector, which is `[elem; LANES]` in memory.
         unsafe impl FlatLane for $ty {
@@ -156,6 +160,11 @@ macro_rules! lane_common {
             unsafe fn gather_unchecked(p: *const $elem, idx: Vi32, bits: u32, fill: Self) -> Self {
                 // SAFETY: forwarded contract.
                 $ty(unsafe { native::$gather(p, idx.0, bits, fill.0) })
+            }
+            #[inline(always)]
+            unsafe fn scatter_unchecked(self, p: *mut $elem, idx: Vi32, bits: u32) {
+                // SAFETY: forwarded contract.
+                unsafe { native::$scatter(p, idx.0, bits, self.0) }
             }
         }
         impl From<$elem> for $ty {

@@ -137,6 +137,10 @@ impl Lane for Vmask {
         Vmask::to_array(self)
     }
     #[inline(always)]
+    fn load_ref(r: &Self) -> Self {
+        Vmask(native::loadu_i32(bytemuck::cast_ref(r)))
+    }
+    #[inline(always)]
     fn select(mask: Vmask, if_true: Self, if_false: Self) -> Self {
         Vmask(mask.0.select(if_true.0, if_false.0))
     }

@@ -27,6 +27,12 @@ pub trait Lane: Copy + Send + Sync + Default + fmt::Debug + 'static {
     fn from_fn(f: impl FnMut(usize) -> Self::Elem) -> Self {
         Self::from_array(core::array::from_fn(f))
     }
+    /// A copy of the chunk at `r`, as whole-register loads. (A plain copy of `wide`'s 64-byte
+    /// vectors can go through the stack in two halves and stall on the reload.)
+    #[inline(always)]
+    fn load_ref(r: &Self) -> Self {
+        *r
+    }
 }
 
 /// A lane type whose memory layout is exactly `[Elem; LANES]`, so a run of chunks can be viewed as
@@ -86,5 +92,21 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
                 f[l]
             }
         })
+    }
+    /// Stores lane `l` at `*p.add(idx[l])` for every lane `l` set in `bits`: a scatter. Where
+    /// two selected lanes name one element, the higher lane's value is the one left. The 32-bit
+    /// lane types use AVX-512F's scatter instruction; other types and builds go lane by lane.
+    ///
+    /// # Safety
+    /// `idx[l]` must be non-negative and `p.add(idx[l])` writable for every selected lane `l`.
+    #[inline(always)]
+    unsafe fn scatter_unchecked(self, p: *mut Self::Stored, idx: Vi32, bits: u32) {
+        let (i, v) = (idx.to_array(), self.to_array());
+        for l in 0..LANES {
+            if bits >> l & 1 != 0 {
+                // SAFETY: a selected lane; the caller guarantees its element is writable.
+                unsafe { *p.add(i[l] as usize) = Self::store_elem(v[l]) };
+            }
+        }
     }
 }

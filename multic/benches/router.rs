@@ -1,0 +1,161 @@
+//! The router against what a kernel writer would otherwise write: a 16-bin histogram of 1M
+//! values (a plain scalar loop, the same loop with four sub-histograms, 16 `count` reductions
+//! in the kernel language, and the language's send `h[v] += 1`), and a gather of 1M values
+//! from a 256-entry table (a plain indexed loop against the language's `t[i]`). Interleaved
+//! rounds, medians, one thread and both; prints a Markdown table, and checks every variant's
+//! result against the plain loop's.
+//!
+//! `cargo bench -p multic --bench router` (about 10 s).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use multic::{Multi, Space};
+
+const N: usize = 1 << 20;
+const BINS: usize = 16;
+
+multic::kernel! {
+    fn hist_send(v: multi i32, h: uni &mut [u32]) {
+        h[v] += 1;
+    }
+    fn hist_count(v: multi i32, b: uni i32) -> uni u64 {
+        count(v == b)
+    }
+    fn lookup(i: multi i32, t: uni &[f32]) -> multi f32 {
+        t[i]
+    }
+}
+
+fn hist_scalar(v: &[i32], h: &mut [u32; BINS]) {
+    for &x in v {
+        h[x as usize] += 1;
+    }
+}
+
+/// Four sub-histograms, so that runs of one bin do not wait on one counter.
+fn hist_scalar4(v: &[i32], h: &mut [u32; BINS]) {
+    let mut sub = [[0_u32; BINS]; 4];
+    let mut it = v.chunks_exact(4);
+    for c in &mut it {
+        for k in 0..4 {
+            sub[k][c[k] as usize] += 1;
+        }
+    }
+    for &x in it.remainder() {
+        sub[0][x as usize] += 1;
+    }
+    for b in 0..BINS {
+        h[b] += sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
+    }
+}
+
+fn gather_scalar(idx: &[i32], t: &[f32], out: &mut [f32]) {
+    for (o, &i) in out.iter_mut().zip(idx) {
+        *o = t[i as usize];
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let rounds = if std::env::args().any(|a| a == "--bench") { 60 } else { 2 };
+    let mut seed = 7_u64;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 33) as u32
+    };
+    // Uniform bins, and a skewed set (90% in bin 3) where one counter takes most increments.
+    let uniform: Vec<i32> = (0..N).map(|_| (next() % BINS as u32) as i32).collect();
+    let skewed: Vec<i32> =
+        (0..N).map(|_| if next() % 10 == 0 { (next() % BINS as u32) as i32 } else { 3 }).collect();
+    let table: Vec<f32> = (0..256).map(|k| k as f32 * 0.5).collect();
+    let idx: Vec<i32> = (0..N).map(|_| (next() % 256) as i32).collect();
+    let one = Space::new_1d(N).unwrap().with_threads(1).unwrap();
+    let both = Space::new_1d(N).unwrap();
+    println!(
+        "lanes: {}; {N} values, {rounds} interleaved rounds; both = {} threads",
+        multic::isa(),
+        both.threads()
+    );
+    println!("| operation | variant | threads | median | vs plain loop |");
+    println!("|---|---|---:|---:|---:|");
+    for (name, data) in
+        [("histogram, 16 bins, uniform", &uniform), ("histogram, 16 bins, 90% one bin", &skewed)]
+    {
+        let mut want = [0_u32; BINS];
+        hist_scalar(data, &mut want);
+        let m1 = Multi::from_slice(&one, data).unwrap();
+        let m2 = Multi::from_slice(&both, data).unwrap();
+        let variants = [
+            "plain loop",
+            "loop, 4 sub-histograms",
+            "16 count reductions",
+            "send h[v] += 1",
+            "send h[v] += 1",
+        ];
+        let threads = [1, 1, 1, 1, both.threads()];
+        let mut times = vec![Vec::new(); variants.len()];
+        for _ in 0..rounds {
+            for (k, t) in times.iter_mut().enumerate() {
+                let mut h = [0_u32; BINS];
+                let start = Instant::now();
+                match k {
+                    0 => hist_scalar(black_box(data), &mut h),
+                    1 => hist_scalar4(black_box(data), &mut h),
+                    2 => {
+                        for (b, e) in h.iter_mut().enumerate() {
+                            *e = hist_count(&one, black_box(&m1), b as i32) as u32;
+                        }
+                    }
+                    3 => hist_send(&one, black_box(&m1), &mut h),
+                    _ => hist_send(&both, black_box(&m2), &mut h),
+                }
+                t.push(start.elapsed().as_secs_f64() * 1e6);
+                assert_eq!(h, want, "{}", variants[k]);
+            }
+        }
+        let med: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+        for k in 0..variants.len() {
+            println!(
+                "| {name} | {} | {} | {:.0} µs | {:.2}x |",
+                variants[k],
+                threads[k],
+                med[k],
+                med[0] / med[k]
+            );
+        }
+    }
+    let mut want = vec![0.0_f32; N];
+    gather_scalar(&idx, &table, &mut want);
+    let i1 = Multi::from_slice(&one, &idx).unwrap();
+    let i2 = Multi::from_slice(&both, &idx).unwrap();
+    let mut times = vec![Vec::new(); 3];
+    let mut out = vec![0.0_f32; N];
+    for _ in 0..rounds {
+        for (k, t) in times.iter_mut().enumerate() {
+            let start = Instant::now();
+            let got = match k {
+                0 => {
+                    gather_scalar(black_box(&idx), &table, &mut out);
+                    None
+                }
+                1 => Some(lookup(&one, black_box(&i1), &table)),
+                _ => Some(lookup(&both, black_box(&i2), &table)),
+            };
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+            if let Some(g) = got {
+                assert_eq!(g.as_slice(), &want[..]);
+            }
+        }
+    }
+    let med: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+    for (k, (v, th)) in
+        [("plain loop", 1), ("gather t[i]", 1), ("gather t[i]", both.threads())].iter().enumerate()
+    {
+        println!("| gather from 256 f32 | {v} | {th} | {:.0} µs | {:.2}x |", med[k], med[0] / med[k]);
+    }
+}
