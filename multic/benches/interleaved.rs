@@ -3,7 +3,8 @@
 //! medians over many rounds are compared. Prints a Markdown table.
 //!
 //! `cargo bench -p multic --bench interleaved` (about 15 s): the 5-point stencil and shifts on
-//! 1024 x 1024 f32, then the ray/sphere nearest-hit kernel, each against its `wide` loop.
+//! 1024 x 1024 f32 (against the `wide` loop and a plain loop LLVM auto-vectorises), the stencil
+//! on 384 x 384 (in cache), then the ray/sphere nearest-hit kernel against its `wide` loop.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -53,6 +54,7 @@ fn main() {
         "multic shift (+1,+1) wrap",
         "multic shift_into",
         "kernel! stencil",
+        "auto-vectorised loop",
     ];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
     for _ in 0..rounds {
@@ -65,7 +67,8 @@ fn main() {
                 3 => space.map_into(&mut out, |c| stencil_chunk(c, &m)),
                 4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
                 5 => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
-                _ => stencil::dsl(&space, &m, &mut out, ALPHA),
+                6 => stencil::dsl(&space, &m, &mut out, ALPHA),
+                _ => stencil::autovec(&src, &mut dst, W, H, ALPHA),
             }
             black_box((&dst, &out));
             t.push(start.elapsed().as_secs_f64() * 1e6);
@@ -77,6 +80,9 @@ fn main() {
     assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
     stencil::dsl(&space, &m, &mut out, ALPHA);
     assert_eq!(out.as_slice(), dst.as_slice(), "kernel! and wide stencils differ");
+    let mut auto = vec![0f32; W * H];
+    stencil::autovec(&src, &mut auto, W, H, ALPHA);
+    assert_eq!(auto, dst, "the auto-vectorised loop and the wide stencil differ");
 
     let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
     println!("lanes: {}; {} interleaved rounds on one thread, 1024 x 1024 f32", multic::isa(), rounds);
@@ -85,7 +91,42 @@ fn main() {
     for (n, &t) in names.iter().zip(&medians) {
         println!("| {n} | {t:.1} µs | {:.2}x | {:.2}x |", medians[0] / t, medians[1] / t);
     }
+    small_stencil(if rounds == ROUNDS { 1000 } else { 2 });
     raysphere(if rounds == ROUNDS { 150 } else { 2 });
+}
+
+/// The stencil on 384 x 384 (in L2 cache): the kernel language against the auto-vectorised
+/// loop, where per-chunk overheads are not hidden behind memory.
+fn small_stencil(rounds: usize) {
+    const N: usize = 384;
+    let space = Space::new_2d(N, N).unwrap().with_threads(1).unwrap();
+    let src: Vec<f32> = (0..N * N).map(|i| ((i * 7919) % 1000) as f32 / 1000.0).collect();
+    let m = Multi::from_slice(&space, &src).unwrap();
+    let mut out = Multi::splat(&space, 0f32);
+    let mut dst = vec![0f32; N * N];
+    let names = ["auto-vectorised loop", "kernel! stencil"];
+    let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
+    for _ in 0..rounds {
+        for (i, t) in times.iter_mut().enumerate() {
+            let start = Instant::now();
+            if i == 0 {
+                stencil::autovec(&src, &mut dst, N, N, ALPHA);
+            } else {
+                stencil::dsl(&space, &m, &mut out, ALPHA);
+            }
+            black_box((&dst, &out));
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    assert_eq!(out.as_slice(), dst.as_slice(), "kernel! and the auto-vectorised loop differ");
+    let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+    println!();
+    println!("{rounds} interleaved rounds on one thread, 384 x 384 f32");
+    println!("| variant | median | vs auto-vectorised loop |");
+    println!("|---|---:|---:|");
+    for (n, &t) in names.iter().zip(&medians) {
+        println!("| {n} | {t:.1} µs | {:.2}x |", medians[0] / t);
+    }
 }
 
 /// The ray/sphere kernel: `wide`, multic's fused API and the kernel language, interleaved.

@@ -42,6 +42,32 @@ pub fn wide(v: &[f32], dst: &mut [f32], alpha: f32) {
     }
 }
 
+/// The stencil as a Rust programmer would write it without SIMD: a plain, branch-free loop over
+/// each row's interior (equal-length slices, so LLVM drops the bounds checks and vectorises it),
+/// the first and last column apart; any `w x h` grid. The same arithmetic in the same order.
+pub fn autovec(v: &[f32], dst: &mut [f32], w: usize, h: usize, alpha: f32) {
+    assert!(w >= 3 && v.len() == w * h && dst.len() == w * h);
+    let zero = vec![0f32; w];
+    for y in 0..h {
+        let row = &v[y * w..][..w];
+        let up = if y > 0 { &v[(y - 1) * w..][..w] } else { &zero[..] };
+        let down = if y + 1 < h { &v[(y + 1) * w..][..w] } else { &zero[..] };
+        let out = &mut dst[y * w..][..w];
+        let n = w - 2;
+        let (l, c, r, u, d) = (&row[..n], &row[1..=n], &row[2..], &up[1..=n], &down[1..=n]);
+        for (i, o) in out[1..=n].iter_mut().enumerate() {
+            let lap = l[i] + r[i] + u[i] + d[i] - 4.0 * c[i];
+            *o = alpha.mul_add(lap, c[i]);
+        }
+        for x in [0, w - 1] {
+            let at = |s: &[f32], x: isize| if x < 0 || x >= w as isize { 0.0 } else { s[x as usize] };
+            let xi = x as isize;
+            let lap = at(row, xi - 1) + at(row, xi + 1) + up[x] + down[x] - 4.0 * row[x];
+            out[x] = alpha.mul_add(lap, row[x]);
+        }
+    }
+}
+
 multic::kernel! {
     /// The stencil in the kernel language.
     pub fn dsl(t: multi f32, out: mut multi f32, alpha: uni f32) {

@@ -142,7 +142,11 @@ impl<'s> Ctx<'s> {
         };
         if self.in_row && inside(0) && inside(1) && inside(2) {
             let idx = (self.vp_base() as isize + nb.linear) as usize;
-            return T::Lanes::load_unaligned(&nb.flat[idx..idx + LANES]);
+            debug_assert!(idx + LANES <= nb.flat.len());
+            // SAFETY: every lane's neighbour lies inside the space (the margins just checked), so
+            // the last lane's, `idx + LANES - 1`, is below `space.len() <= flat.len()`.
+            let chunk = unsafe { core::slice::from_raw_parts(nb.flat.as_ptr().add(idx), LANES) };
+            return T::Lanes::load_unaligned(chunk);
         }
         self.shifted_edge(nb.flat, nb.offset, &nb.edge)
     }
