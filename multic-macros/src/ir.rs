@@ -101,6 +101,9 @@ pub struct VarInfo {
     pub inferred_let: Option<usize>,
     /// For a multi array (`let a = [e; N];`), its length as written; `ty` is its element's.
     pub array: Option<TokenStream>,
+    /// A `let` without a type whose value was an unsuffixed integer (`let n = 0;`): its integer
+    /// type follows its first use with another one (`n < extent(0)` makes it usize).
+    pub int_lit: bool,
 }
 
 /// The reductions, as the runtime names them.

@@ -607,3 +607,55 @@ fn reductions_per_tile_match_scalar_folds() {
         }
     }
 }
+
+multic::kernel! {
+    /// `let n = 0;` compared with a usize: n is a usize (as Rust would infer).
+    fn steps_to_extent(x: multi f32) -> (multi f32, uni usize) {
+        let n = 0;
+        let y = x;
+        while n < extent(0) {
+            n += 1;
+        }
+        (y, n)
+    }
+    /// The Hillis-Steele prefix sum with an unannotated doubling offset.
+    fn prefix_sum(x: multi i32) -> multi i32 {
+        let y = x;
+        let d = 1;
+        while d < extent(0) {
+            y = y + [.-d](y else 0);
+            d = d * 2;
+        }
+        y
+    }
+    /// An integer `let` meeting a multi u32 becomes u32; one meeting nothing stays i32.
+    fn literal_follows_use(x: multi u32) -> (multi u32, uni i32) {
+        let k = 3;
+        let j = 5;
+        (x + k, j)
+    }
+}
+
+#[test]
+fn integer_lets_take_the_type_of_their_first_use() {
+    for n in [1, 5, 16, 17, 1025] {
+        for t in [1, 2] {
+            let s = Space::new_1d(n).unwrap().with_threads(t).unwrap();
+            let x = Multi::splat(&s, 1.0_f32);
+            assert_eq!(steps_to_extent(&s, &x).1, n);
+            let v: Vec<i32> = (0..n as i32).map(|k| k * 3 - 7).collect();
+            let m = Multi::from_slice(&s, &v).unwrap();
+            let want: Vec<i32> = v
+                .iter()
+                .scan(0, |acc, &e| {
+                    *acc += e;
+                    Some(*acc)
+                })
+                .collect();
+            assert_eq!(prefix_sum(&s, &m).to_vec(), want, "n {n}");
+            let u = Multi::from_fn(&s, |k| k as u32);
+            let (sum, j) = literal_follows_use(&s, &u);
+            assert_eq!((sum.get(n - 1), j), (Some(n as u32 + 2), 5));
+        }
+    }
+}

@@ -77,7 +77,12 @@ impl Checker<'_> {
                 sp,
             };
         }
-        let Some(el) = unify(&a.ty.el, &b.ty.el) else { return bad(self, &a, &b) };
+        let Some(el) = unify(&a.ty.el, &b.ty.el) else {
+            if self.adapt_int(&a, &b.ty) || self.adapt_int(&b, &a.ty) {
+                return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+            }
+            return bad(self, &a, &b);
+        };
         let e = match &el {
             ElemTy::Known(e) => Some(*e),
             _ => None,

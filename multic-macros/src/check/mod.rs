@@ -43,6 +43,10 @@ struct Checker<'a> {
     promote: &'a std::collections::HashSet<usize>,
     /// Unannotated uni `let`s that turned out to need multi: the next round promotes them.
     wants_promotion: Vec<usize>,
+    /// Unannotated `let`s of integer literals (by ordinal) and the integer type their uses give
+    /// them; those met with another integer type this round, for the next.
+    retype: &'a HashMap<usize, Elem>,
+    wants_retype: Vec<(usize, Elem)>,
     /// Every kernel of the invocation, for the "defined later" hint.
     all_names: &'a [String],
 }
@@ -60,6 +64,7 @@ impl<'a> Checker<'a> {
         errors: &'a mut Vec<syn::Error>,
         earlier: &'a [Sig],
         promote: &'a std::collections::HashSet<usize>,
+        retype: &'a HashMap<usize, Elem>,
         all_names: &'a [String],
     ) -> Checker<'a> {
         Checker {
@@ -76,8 +81,30 @@ impl<'a> Checker<'a> {
             lets: 0,
             promote,
             wants_promotion: Vec::new(),
+            retype,
+            wants_retype: Vec::new(),
             all_names,
         }
+    }
+
+    /// `v` is an unannotated integer-literal `let` still at its default (i32) met with integer
+    /// type `other`: asks the next round to give it that type. Returns whether it did.
+    fn adapt_int(&mut self, v: &IrExpr, other: &Ty) -> bool {
+        let IrKind::Var(id) = v.k else { return false };
+        let info = &self.vars[id];
+        let (Some(ord), true, Some(e)) = (info.inferred_let, info.int_lit, other.elem()) else {
+            return false;
+        };
+        if info.ty.elem() != Some(Elem::I32)
+            || e == Elem::I32
+            || !e.is_int()
+            || (info.ty.is_multi() && !e.multi_ok())
+            || self.retype.contains_key(&ord)
+        {
+            return false;
+        }
+        self.wants_retype.push((ord, e));
+        true
     }
 
     fn err(&mut self, sp: SrcRange, msg: impl std::fmt::Display) {
@@ -89,7 +116,7 @@ impl<'a> Checker<'a> {
         if !synthetic {
             self.scopes.last_mut().unwrap().insert(name.to_string(), id);
         }
-        self.vars.push(VarInfo { name, ty, param, inferred_let: None, array: None });
+        self.vars.push(VarInfo { name, ty, param, inferred_let: None, array: None, int_lit: false });
         self.decl_depth.push(self.multi_depth);
         id
     }
@@ -105,7 +132,9 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks one kernel; also returns the `let`s the next round should make multi.
-    fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, Vec<usize>) {
+    /// The checked kernel, its signature, and what the next round should change: `let`s to make
+    /// multi, integer `let`s to retype.
+    fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, (Vec<usize>, Vec<(usize, Elem)>)) {
         let mut params = Vec::new();
         let mut sig_params = Vec::new();
         for p in &k.params {
@@ -175,7 +204,8 @@ impl<'a> Checker<'a> {
             elemental = false;
         }
         let sig = Sig { name: k.name.to_string(), params: sig_params, ret: ret.clone(), elemental };
-        (Kernel { vars: self.vars, params, body, results, ret, elemental }, sig, self.wants_promotion)
+        let wants = (self.wants_promotion, self.wants_retype);
+        (Kernel { vars: self.vars, params, body, results, ret, elemental }, sig, wants)
     }
 }
 
@@ -189,12 +219,18 @@ pub fn check_kernel(
     all_names: &[String],
 ) -> (Kernel, Sig, Vec<syn::Error>) {
     let mut promote = std::collections::HashSet::new();
+    let mut retype = HashMap::new();
     loop {
         let mut errs = Vec::new();
-        let (kern, sig, wants) = Checker::new(&mut errs, earlier, &promote, all_names).kernel(k);
-        let before = promote.len();
+        let (kern, sig, (wants, retypes)) =
+            Checker::new(&mut errs, earlier, &promote, &retype, all_names).kernel(k);
+        let before = (promote.len(), retype.len());
         promote.extend(wants);
-        if promote.len() == before {
+        for (ord, e) in retypes {
+            // The first use decides, so that every round adds and the fix-point ends.
+            retype.entry(ord).or_insert(e);
+        }
+        if (promote.len(), retype.len()) == before {
             return (kern, sig, errs);
         }
     }

@@ -55,6 +55,7 @@ impl Checker<'_> {
             }
             Stmt::Let { name, ty, init, sp } => {
                 let v = self.expr(init);
+                let init_el = v.ty.el.clone();
                 let want = ty.as_ref().map(ty_of);
                 let annotated = want.is_some();
                 let (v, ty) = match want {
@@ -68,12 +69,19 @@ impl Checker<'_> {
                         let v = self.coerce(v, &t, "assigned");
                         (v, t)
                     }
+                    None if matches!(v.ty.el, ElemTy::IntLit) && self.retype.contains_key(&self.lets) => {
+                        // `let n = 0;` whose uses want another integer type (an earlier round saw).
+                        let t = Ty { qual: v.ty.qual, el: ElemTy::Known(self.retype[&self.lets]) };
+                        let v = self.coerce(v, &t, "assigned");
+                        (v, t)
+                    }
                     None => {
                         let t = v.ty.defaulted();
                         (v, t)
                     }
                 };
                 let _ = sp;
+                let int_lit = !annotated && matches!(init_el, ElemTy::IntLit);
                 let ordinal = self.lets;
                 self.lets += 1;
                 let inferred = !annotated && !ty.is_multi();
@@ -84,9 +92,10 @@ impl Checker<'_> {
                     (v, ty)
                 };
                 let id = self.declare(name.clone(), ty, None, false);
-                if inferred {
+                if inferred || int_lit {
                     self.vars[id].inferred_let = Some(ordinal);
                 }
+                self.vars[id].int_lit = int_lit;
                 Some(IrStmt::Let(id, v))
             }
             Stmt::Assign { target, op, value, sp } => self.assign(target, *op, value, *sp),
@@ -203,6 +212,10 @@ impl Checker<'_> {
             self.err(tsp, format!("cannot assign to the multi parameter `{target}`: declare it `{target}: mut multi T` to update it in place"));
         }
         let v = self.expr(value);
+        let cur = IrExpr { k: IrKind::Var(id), ty: tty.clone(), sp: tsp };
+        if self.adapt_int(&cur, &v.ty) {
+            return None;
+        }
         let multi_into_uni = !tty.is_multi() && v.ty.is_multi() && op == AssignOp::Set;
         if let Some(ord) = self.vars[id].inferred_let
             && (multi_into_uni || (!tty.is_multi() && self.multi_depth > self.decl_depth[id]))
