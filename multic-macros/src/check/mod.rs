@@ -23,6 +23,10 @@ pub struct Sig {
     pub elemental: bool,
 }
 
+/// What the next round of a kernel's check changes: `let`s (by ordinal) to make multi, and
+/// integer `let`s to give another integer type.
+type NextRound = (Vec<usize>, Vec<(usize, Elem)>);
+
 struct Checker<'a> {
     errors: &'a mut Vec<syn::Error>,
     earlier: &'a [Sig],
@@ -134,7 +138,7 @@ impl<'a> Checker<'a> {
     /// Checks one kernel; also returns the `let`s the next round should make multi.
     /// The checked kernel, its signature, and what the next round should change: `let`s to make
     /// multi, integer `let`s to retype.
-    fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, (Vec<usize>, Vec<(usize, Elem)>)) {
+    fn kernel(mut self, k: &ast::KernelFn) -> (Kernel, Sig, NextRound) {
         let mut params = Vec::new();
         let mut sig_params = Vec::new();
         for p in &k.params {
