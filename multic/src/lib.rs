@@ -62,6 +62,7 @@ pub mod lanes;
 pub mod multi;
 pub mod reduce;
 pub mod router;
+pub mod scan;
 pub mod space;
 pub mod tiles;
 pub mod vec3;
@@ -88,6 +89,7 @@ pub mod __private {
     pub use crate::multi::{Elem, Multi};
     pub use crate::reduce;
     pub use crate::router::{self, Index as _, SendSlot, Sends, Table};
+    pub use crate::scan::scan_axis;
     pub use crate::space::Space;
     pub use crate::tiles::per_tile;
     pub use crate::vec3::{DVec3v, Vec3v};

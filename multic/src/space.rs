@@ -247,6 +247,17 @@ impl Space {
         &self.exec
     }
 
+    /// Calls `f(i)` for every `i` in `0..n` on the space's threads (at least `min_len` indices
+    /// per task), or in order on the calling thread for a one-thread space.
+    pub(crate) fn for_each_index(&self, n: usize, min_len: usize, f: impl Fn(usize) + Sync + Send) {
+        use rayon::prelude::*;
+        match &self.exec {
+            Exec::Serial => (0..n).for_each(f),
+            Exec::Global => (0..n).into_par_iter().with_min_len(min_len).for_each(f),
+            Exec::Pool(p) => p.install(|| (0..n).into_par_iter().with_min_len(min_len).for_each(f)),
+        }
+    }
+
     /// Runs `f` inside this space's pool (so that rayon calls inside use it).
     pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
         match &self.exec {
