@@ -176,6 +176,16 @@ pub enum IrKind {
         operand: Box<IrExpr>,
         tiles: Option<Box<(IrExpr, IrExpr)>>,
     },
+    /// A scan of multi variable `var` along `axis` with send operation `kind`; only ever the
+    /// whole initialiser of a `Let` of a synthetic multi variable, run on the host between
+    /// passes.
+    Scan {
+        kind: SendKind,
+        elem: Elem,
+        var: Box<IrExpr>,
+        axis: usize,
+        exclusive: bool,
+    },
     /// A call of an elemental kernel defined earlier in the same invocation.
     Call {
         kernel: usize,
@@ -345,6 +355,7 @@ impl IrExpr {
                 }
             }
             IrKind::Gather { idx, .. } => idx.walk(f),
+            IrKind::Scan { var, .. } => var.walk(f),
         }
     }
 }

@@ -74,6 +74,8 @@ fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
                     t.needs_pass = true;
                 }
                 IrKind::Call { .. } | IrKind::PCoord(_) | IrKind::VpIndex => t.needs_pass = true,
+                // A scan runs on the host between passes, over its operand in memory.
+                IrKind::Scan { .. } => t.host_call = true,
                 IrKind::HostCall { args, inout, .. } => {
                     t.host_call = true;
                     for (a, io) in args.iter().zip(inout) {

@@ -1,7 +1,8 @@
-//! The router against what a kernel writer would otherwise write: a 16-bin histogram of 1M
-//! values (a plain scalar loop, the same loop with four sub-histograms, 16 `count` reductions
-//! in the kernel language, and the language's send `h[v] += 1`), and a gather of 1M values
-//! from a 256-entry table (a plain indexed loop against the language's `t[i]`). Interleaved
+//! The router and scans against what a kernel writer would otherwise write: a 16-bin histogram
+//! of 1M values (a plain scalar loop, the same loop with four sub-histograms, 16 `count`
+//! reductions in the kernel language, and the language's send `h[v] += 1`), a gather of 1M
+//! values from a 256-entry table (a plain indexed loop against the language's `t[i]`), and
+//! prefix sums along a row and down columns (running loops against `(+= x scan)`). Interleaved
 //! rounds, medians, one thread and both; prints a Markdown table, and checks every variant's
 //! result against the plain loop's.
 //!
@@ -25,6 +26,38 @@ multic::kernel! {
     fn lookup(i: multi i32, t: uni &[f32]) -> multi f32 {
         t[i]
     }
+    fn prefix(x: multi f32) -> multi f32 {
+        (+= x scan)
+    }
+    fn prefix_down(x: multi f32) -> multi f32 {
+        (+= x scan along 1)
+    }
+}
+
+/// The running sum a Rust programmer writes (one dependent add per element), into a fresh
+/// vector as the kernel's result is.
+fn prefix_scalar(x: &[f32]) -> Vec<f32> {
+    x.iter()
+        .scan(0.0, |acc, &v| {
+            *acc += v;
+            Some(*acc)
+        })
+        .collect()
+}
+
+/// Column sums down a `w`-wide grid: each row adds the previous row's results (LLVM
+/// vectorises the row loop), into a fresh vector.
+fn prefix_down_scalar(x: &[f32], w: usize) -> Vec<f32> {
+    let mut out = vec![0.0_f32; x.len()];
+    out[..w].copy_from_slice(&x[..w]);
+    for y in 1..x.len() / w {
+        let (done, rest) = out.split_at_mut(y * w);
+        let prev = &done[(y - 1) * w..];
+        for ((o, &p), &v) in rest[..w].iter_mut().zip(prev).zip(&x[y * w..(y + 1) * w]) {
+            *o = p + v;
+        }
+    }
+    out
 }
 
 fn hist_scalar(v: &[i32], h: &mut [u32; BINS]) {
@@ -157,5 +190,40 @@ fn main() {
         [("plain loop", 1), ("gather t[i]", 1), ("gather t[i]", both.threads())].iter().enumerate()
     {
         println!("| gather from 256 f32 | {v} | {th} | {:.0} µs | {:.2}x |", med[k], med[0] / med[k]);
+    }
+    scans(rounds);
+}
+
+/// Prefix sums of 1M f32: along a row (1-D) against the running loop, and down the columns of
+/// a 1024 x 1024 grid against the row-by-row loop. Values are the integers 0 to 3, so every
+/// partial sum (below 2^24) is exact in any order and the results must agree bit for bit.
+fn scans(rounds: usize) {
+    let x: Vec<f32> = (0..N).map(|k| ((k * 7919) % 4) as f32).collect();
+    for (name, grid) in [("prefix sum, 1M f32 row", false), ("prefix sum down 1024 columns", true)] {
+        let sp = if grid { Space::new_2d(1024, N / 1024).unwrap() } else { Space::new_1d(N).unwrap() };
+        let one = sp.with_threads(1).unwrap();
+        let (m1, m2) = (Multi::from_slice(&one, &x).unwrap(), Multi::from_slice(&sp, &x).unwrap());
+        let want = if grid { prefix_down_scalar(&x, 1024) } else { prefix_scalar(&x) };
+        let mut times = vec![Vec::new(); 3];
+        for _ in 0..rounds {
+            for (k, t) in times.iter_mut().enumerate() {
+                let start = Instant::now();
+                let (plain, lanes) = match (k, grid) {
+                    (0, false) => (Some(prefix_scalar(black_box(&x))), None),
+                    (0, true) => (Some(prefix_down_scalar(black_box(&x), 1024)), None),
+                    (1, false) => (None, Some(prefix(&one, black_box(&m1)))),
+                    (1, true) => (None, Some(prefix_down(&one, black_box(&m1)))),
+                    (_, false) => (None, Some(prefix(&sp, black_box(&m2)))),
+                    (_, true) => (None, Some(prefix_down(&sp, black_box(&m2)))),
+                };
+                t.push(start.elapsed().as_secs_f64() * 1e6);
+                let got = plain.as_deref().or(lanes.as_ref().map(Multi::as_slice)).unwrap();
+                assert_eq!(got, &want[..], "{name}");
+            }
+        }
+        let med: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+        for (k, (v, th)) in [("plain loop", 1), ("scan", 1), ("scan", sp.threads())].iter().enumerate() {
+            println!("| {name} | {v} | {th} | {:.0} µs | {:.2}x |", med[k], med[0] / med[k]);
+        }
     }
 }

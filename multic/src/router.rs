@@ -186,8 +186,22 @@ macro_rules! float_ops {
     ($($t:ty),*) => {$(
         // Max and min compare exactly: equal values differ only in the sign of a zero.
         // -0.0 is the sum's identity: -0 + x is x for every x, +0 and -0 included.
-        impl SendOp<$t> for Add { const EXACT: bool = false; fn identity() -> $t { -0.0 } fn combine(a: $t, b: $t) -> $t { a + b } }
-        impl SendOp<$t> for Mul { const EXACT: bool = false; fn identity() -> $t { 1.0 } fn combine(a: $t, b: $t) -> $t { a * b } }
+        impl SendOp<$t> for Add {
+            const EXACT: bool = false;
+            fn identity() -> $t { -0.0 }
+            #[inline(always)]
+            fn combine(a: $t, b: $t) -> $t { a + b }
+            #[inline(always)]
+            fn combine_lanes(a: <$t as Elem>::Lanes, b: <$t as Elem>::Lanes) -> <$t as Elem>::Lanes { a + b }
+        }
+        impl SendOp<$t> for Mul {
+            const EXACT: bool = false;
+            fn identity() -> $t { 1.0 }
+            #[inline(always)]
+            fn combine(a: $t, b: $t) -> $t { a * b }
+            #[inline(always)]
+            fn combine_lanes(a: <$t as Elem>::Lanes, b: <$t as Elem>::Lanes) -> <$t as Elem>::Lanes { a * b }
+        }
         impl SendOp<$t> for Max {
             const EXACT: bool = false;
             fn identity() -> $t { <$t>::NEG_INFINITY }

@@ -17,8 +17,10 @@ use crate::multi::{Elem, Multi};
 use crate::router::SendOp;
 use crate::space::Space;
 
-/// VPs per segment of a row, along axis 0.
-pub const SEGMENT: usize = 1024;
+/// VPs per segment of a row, along axis 0. Not a power of two: sixteen segments side by side
+/// then start in sixteen different cache sets (a stride of 4,096 bytes would put them all in
+/// one, and the gathers would thrash it).
+pub const SEGMENT: usize = 1008;
 
 /// The scan of `m` along `axis` (0 to 2; an axis beyond the space's rank has extent 1, where a
 /// scan is the identity map), inclusive or exclusive, with operation `O`.
@@ -32,13 +34,15 @@ where
     assert!(axis <= 2, "a scan runs along axis 0, 1 or 2, not {axis}");
     let space = m.space();
     let src = m.as_slice();
-    let mut out = Multi::splat(space, O::identity());
+    // Every element is written below: start from zeroed memory the system maps on first write
+    // (no fill pass).
+    let mut out = Multi::from_chunks_unchecked(space.clone(), bytemuck::zeroed_vec(space.chunks()));
     {
         let dst = out.as_mut_slice();
         if axis == 0 {
-            rows(space, src, dst, O::identity, O::combine_lanes, O::combine);
+            rows::<T, O>(space, src, dst);
         } else {
-            columns(space, src, dst, axis, O::combine_lanes);
+            columns::<T, O>(space, src, dst, axis);
         }
     }
     if exclusive {
@@ -50,16 +54,11 @@ where
 /// Axis 0: every row's segments, sixteen (a chunk's worth) at a time in lanes, each lane
 /// walking its own segment with gathers and scatters; the segments' totals then carried along
 /// each row.
-fn rows<T: Elem>(
-    space: &Space,
-    src: &[T],
-    dst: &mut [T],
-    identity: fn() -> T,
-    lanes_op: fn(T::Lanes, T::Lanes) -> T::Lanes,
-    op: fn(T, T) -> T,
-) where
+fn rows<T: Elem, O: SendOp<T>>(space: &Space, src: &[T], dst: &mut [T])
+where
     T::Lanes: FlatLane<Stored = T>,
 {
+    let (identity, lanes_op, op) = (O::identity, O::combine_lanes, O::combine);
     let w = space.extent(0);
     let nrows = space.len() / w;
     let per_row = w.div_ceil(SEGMENT);
@@ -126,48 +125,54 @@ fn rows<T: Elem>(
     }
 }
 
-/// Axes 1 and 2: lines that are neighbours along axis 0 lie side by side in memory, so a chunk
-/// of them scans at once, whole registers stepping along the axis.
-fn columns<T: Elem>(
-    space: &Space,
-    src: &[T],
-    dst: &mut [T],
-    axis: usize,
-    lanes_op: fn(T::Lanes, T::Lanes) -> T::Lanes,
-) where
+/// Axes 1 and 2: lines that are neighbours along axis 0 lie side by side in memory, so each step
+/// along the axis combines a run of them at once, `out[k] = out[k - 1] op x[k]` a chunk at a
+/// time, in memory order (each job a run of chunks of a plane: the plane's width shared among the
+/// space's threads, so that each walks long contiguous pieces of its lines).
+fn columns<T: Elem, O: SendOp<T>>(space: &Space, src: &[T], dst: &mut [T], axis: usize)
+where
     T::Lanes: FlatLane<Stored = T>,
 {
+    let run_chunks = space.extent(0).div_ceil(LANES).div_ceil(space.threads()).max(1);
     let [w, h, d] = [space.extent(0), space.extent(1), space.extent(2)];
     // Lines start at (x, y, z) with the axis' coordinate 0; they step by `stride`.
     let (stride, len) = if axis == 1 { (w, h) } else { (w * h, d) };
     // Planes of lines: for axis 1, one per z (x varies inside); for axis 2, one per y.
     let planes = if axis == 1 { d } else { h };
     let plane_start = |p: usize| if axis == 1 { p * w * h } else { p * w };
-    let xchunks = w.div_ceil(LANES);
+    let runs = w.div_ceil(LANES * run_chunks);
     let dst_ptr = SharedSlice(dst.as_mut_ptr());
-    {
-        space.for_each_index(planes * xchunks, 4, |job| {
-            let (p, xc) = (job / xchunks, job % xchunks);
-            let x0 = xc * LANES;
-            let lanes = LANES.min(w - x0);
-            let base = plane_start(p) + x0;
-            let ptr = dst_ptr;
-            let mut acc: Option<T::Lanes> = None;
-            for k in 0..len {
-                let at = base + k * stride;
-                let v = if lanes == LANES {
-                    T::Lanes::load_unaligned(&src[at..at + LANES])
-                } else {
-                    T::Lanes::load_masked(src, at as isize, (1_u32 << lanes) - 1, T::Lanes::default())
-                };
-                let a = acc.map_or(v, |a| lanes_op(a, v));
-                acc = Some(a);
-                // SAFETY: elements `at .. at + lanes` (x < w) of this job's own lines.
-                let out = unsafe { core::slice::from_raw_parts_mut(ptr.0.add(at), lanes) };
-                out.copy_from_slice(&a.to_array()[..lanes]);
+    space.for_each_index(planes * runs, 1, |job| {
+        let (p, r) = (job / runs, job % runs);
+        let x0 = r * LANES * run_chunks;
+        let x1 = (x0 + LANES * run_chunks).min(w);
+        let base = plane_start(p);
+        let ptr = dst_ptr;
+        // SAFETY: this job's elements, x in x0..x1 of this plane's lines, which no other job
+        // writes.
+        let line =
+            |k: usize| unsafe { core::slice::from_raw_parts_mut(ptr.0.add(base + k * stride + x0), x1 - x0) };
+        line(0).copy_from_slice(&src[base + x0..base + x1]);
+        for k in 1..len {
+            let (prev, cur) = (line(k - 1), line(k));
+            let x = &src[base + k * stride + x0..base + k * stride + x1];
+            let mut i = 0;
+            while i + LANES <= cur.len() {
+                let a = T::Lanes::load_unaligned(&prev[i..i + LANES]);
+                let v = T::Lanes::load_unaligned(&x[i..i + LANES]);
+                cur[i..i + LANES].copy_from_slice(&lanes_op::<T, O>(a, v).to_array());
+                i += LANES;
             }
-        });
-    }
+            for j in i..cur.len() {
+                cur[j] = O::combine(prev[j], x[j]);
+            }
+        }
+    });
+}
+
+#[inline(always)]
+fn lanes_op<T: Elem, O: SendOp<T>>(a: T::Lanes, b: T::Lanes) -> T::Lanes {
+    O::combine_lanes(a, b)
 }
 
 /// Moves every line's results one place up the axis, the identity at coordinate 0.

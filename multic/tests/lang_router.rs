@@ -286,3 +286,65 @@ fn router_reads_fetch_other_vps_values() {
         }
     }
 }
+
+multic::kernel! {
+    /// Scans in the language: inclusive along rows, exclusive along columns, of an expression.
+    fn scans(x: multi f32, k: multi i32) -> (multi f32, multi i32, multi f32) {
+        let run = (+= x scan);
+        let before = (+= k * 2 scan exclusive along 1);
+        let top = (>?= x + 1.0 scan along 1);
+        (run, before, top)
+    }
+    /// A scan's result used in the same kernel's later pass: stream compaction's slots.
+    fn compact_slots(keep: multi bool, out: uni &mut [i32]) {
+        let one = select(keep, 1, 0);
+        let slot = (+= one scan exclusive);
+        if keep {
+            out[slot] = pcoord(0);
+        }
+    }
+}
+
+#[test]
+fn scans_in_the_language_match_running_loops() {
+    let mut rng = Rng::new(15);
+    for (w, h) in [(1, 1), (5, 3), (17, 4), (1030, 2)] {
+        let n = w * h;
+        let xs: Vec<f32> = (0..n).map(|_| (rng.below(2000) as f32 - 1000.0) / 8.0).collect();
+        let ks: Vec<i32> = (0..n).map(|_| rng.i32_any()).collect();
+        for t in [1, 2] {
+            let s = Space::new_2d(w, h).unwrap().with_threads(t).unwrap();
+            let (x, k) = (Multi::from_slice(&s, &xs).unwrap(), Multi::from_slice(&s, &ks).unwrap());
+            let (run, before, top) = scans(&s, &x, &k);
+            let (run, before, top) = (run.to_vec(), before.to_vec(), top.to_vec());
+            for y in 0..h {
+                // Eighths of integers below 1000: every partial sum is exact, so any order agrees.
+                let mut acc = 0.0_f32;
+                for xx in 0..w {
+                    acc += xs[y * w + xx];
+                    assert_eq!(run[y * w + xx], acc, "{w} x {h} row {y} at {xx}");
+                }
+            }
+            for xx in 0..w {
+                let (mut acc, mut m) = (0_i32, f32::NEG_INFINITY);
+                for y in 0..h {
+                    assert_eq!(before[y * w + xx], acc, "{w} x {h} column {xx} at {y}");
+                    acc = acc.wrapping_add(ks[y * w + xx].wrapping_mul(2));
+                    m = m.max(xs[y * w + xx] + 1.0);
+                    assert_eq!(top[y * w + xx], m);
+                }
+            }
+        }
+    }
+    for n in [1, 17, 1000, 3000] {
+        let keep: Vec<bool> = (0..n).map(|_| rng.bool(0.3)).collect();
+        let want: Vec<i32> = (0..n as i32).filter(|&k| keep[k as usize]).collect();
+        for t in [1, 2] {
+            let s = Space::new_1d(n).unwrap().with_threads(t).unwrap();
+            let m = Multi::from_slice(&s, &keep).unwrap();
+            let mut out = vec![-1; want.len()];
+            compact_slots(&s, &m, &mut out);
+            assert_eq!(out, want, "n {n}");
+        }
+    }
+}

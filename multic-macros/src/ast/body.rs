@@ -181,6 +181,32 @@ pub(super) fn parse_primary(input: ParseStream<'_>) -> syn::Result<Expr> {
                 return Err(sp.error(format!("a reduction needs an operand: `({} value)`", op.token())));
             }
             let e = parse_expr(&content)?;
+            if peek_ident(&content, "scan") {
+                content.parse::<Ident>()?;
+                let exclusive = peek_ident(&content, "exclusive");
+                if exclusive {
+                    content.parse::<Ident>()?;
+                }
+                let mut axis = 0;
+                if peek_ident(&content, "along") {
+                    content.parse::<Ident>()?;
+                    let l: syn::LitInt = content.parse().map_err(|_| {
+                        syn::Error::new(
+                            content.span(),
+                            "a scan runs `along 0`, `along 1` or `along 2` (an axis)",
+                        )
+                    })?;
+                    axis = match l.base10_parse::<usize>() {
+                        Ok(a @ 0..=2) => a,
+                        _ => return Err(syn::Error::new(l.span(), "a scan runs along axis 0, 1 or 2")),
+                    };
+                }
+                if !content.is_empty() {
+                    return Err(content
+                        .error("a scan is `(op= x scan)`, then optionally `exclusive` and `along AXIS`"));
+                }
+                return Ok(Expr { kind: ExprKind::Scan { op, operand: Box::new(e), exclusive, axis }, sp });
+            }
             let tiles = if peek_ident(&content, "per") {
                 content.parse::<Ident>()?;
                 let tw = parse_expr(&content)?;

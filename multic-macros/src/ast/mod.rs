@@ -358,6 +358,13 @@ pub enum ExprKind {
     },
     /// `(+= e)`, or per tile: `(|= e per tw, th)`.
     Reduce(RedOp, Box<Expr>, Option<Box<(Expr, Expr)>>),
+    /// `(+= e scan)`, `(+= e scan exclusive along 1)`: a prefix combination along an axis.
+    Scan {
+        op: RedOp,
+        operand: Box<Expr>,
+        exclusive: bool,
+        axis: usize,
+    },
     If(Box<IfAst>),
     Paren(Box<Expr>),
     Tuple(Vec<Expr>),

@@ -170,6 +170,7 @@ impl Checker<'_> {
                 self.reduction(RedKind::Op(*op), v, sp)
             }
             ExprKind::Reduce(op, inner, Some(tiles)) => self.per_tile_reduction(*op, inner, tiles, sp),
+            ExprKind::Scan { op, operand, exclusive, axis } => self.scan(*op, operand, *exclusive, *axis, sp),
             ExprKind::If(i) => self.if_value(i, sp),
             ExprKind::Tuple(_) => {
                 self.err(sp, "tuples are only a kernel's multiple results");

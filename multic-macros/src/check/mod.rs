@@ -183,6 +183,15 @@ impl<'a> Checker<'a> {
                         let v = self.expr(e);
                         let v = self.coerce(v, want, "returned");
                         body.append(&mut self.pre);
+                        // A scan's fresh result is returned as it is, not copied by a pass.
+                        if let IrKind::Var(x) = v.k
+                            && self.vars[x].name.to_string().strip_prefix("__scan").is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()))
+                            && v.ty.is_multi()
+                            && !results.contains(&x)
+                        {
+                            results.push(x);
+                            continue;
+                        }
                         let id = self.fresh("result", want.clone(), e.sp);
                         body.push(IrStmt::Let(id, v));
                         results.push(id);
@@ -194,7 +203,10 @@ impl<'a> Checker<'a> {
         let mut sends = false;
         for s in &body {
             s.walk(&mut |s| sends |= matches!(s, IrStmt::Send { .. }), &mut |e| {
-                if matches!(e.k, IrKind::Shift { .. } | IrKind::Get { .. } | IrKind::Reduce { .. }) {
+                if matches!(
+                    e.k,
+                    IrKind::Shift { .. } | IrKind::Get { .. } | IrKind::Reduce { .. } | IrKind::Scan { .. }
+                ) {
                     elemental = false;
                 }
                 if let IrKind::Call { kernel, .. } = e.k

@@ -75,4 +75,69 @@ impl Checker<'_> {
         self.vars[rv].ty = ty.clone();
         IrExpr { k: IrKind::Var(rv), ty, sp }
     }
+
+    /// `(op= e scan [exclusive] [along k])`: hoisted into a host statement between passes.
+    pub(super) fn scan(
+        &mut self,
+        op: RedOp,
+        operand: &Expr,
+        exclusive: bool,
+        axis: usize,
+        sp: SrcRange,
+    ) -> IrExpr {
+        let v = self.expr(operand);
+        if matches!(v.ty.el, ElemTy::Err) {
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        if !v.ty.is_multi() {
+            self.err(v.sp, format!("a scan applies to a multi value, found {}", v.ty.describe()));
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        let e = v.ty.elem().unwrap_or(Elem::F32);
+        let kind = match op {
+            RedOp::Add => Some(SendKind::Add),
+            RedOp::Mul => Some(SendKind::Mul),
+            RedOp::Max => Some(SendKind::Max),
+            RedOp::Min => Some(SendKind::Min),
+            RedOp::And if e.is_int() => Some(SendKind::And),
+            RedOp::Or if e.is_int() => Some(SendKind::Or),
+            RedOp::Xor if e.is_int() => Some(SendKind::Xor),
+            _ => None,
+        };
+        let Some(kind) = kind.filter(|_| matches!(e, Elem::F32 | Elem::F64 | Elem::I32 | Elem::U32)) else {
+            self.err(sp, format!("no scan `({} x scan)` of multi {} (scans: += *= >?= <?= of f32, f64, i32, u32; &= |= ^= of i32, u32)", op.token(), e.name()));
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        };
+        if self.multi_depth > 0 {
+            self.err(sp, "a scan under multi control flow: every VP takes part in a scan; scan outside the `if` / `while` (select the values first, e.g. `select(c, x, 0.0)`)");
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        if self.no_hoist {
+            self.err(sp, "a scan in a loop condition or range: compute it into a variable in the loop body");
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
+        let ty = Ty::multi(e);
+        // The operand must be a variable in memory: bind an expression first.
+        let var = match v.k {
+            IrKind::Var(id) if self.vars[id].array.is_none() => {
+                IrExpr { k: IrKind::Var(id), ty: ty.clone(), sp: v.sp }
+            }
+            _ => {
+                let id = self.fresh("scanned", ty.clone(), sp);
+                let vsp = v.sp;
+                self.pre.push(IrStmt::Let(id, v));
+                IrExpr { k: IrKind::Var(id), ty: ty.clone(), sp: vsp }
+            }
+        };
+        let id = self.fresh("scan", ty.clone(), sp);
+        self.pre.push(IrStmt::Let(
+            id,
+            IrExpr {
+                k: IrKind::Scan { kind, elem: e, var: Box::new(var), axis, exclusive },
+                ty: ty.clone(),
+                sp,
+            },
+        ));
+        IrExpr { k: IrKind::Var(id), ty, sp }
+    }
 }

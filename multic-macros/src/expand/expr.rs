@@ -208,7 +208,9 @@ impl Generator<'_> {
                 quote!(__c.shifted(#h, [#(#offs),*], #edge))
             }
             // Both are whole statements (see `stmt`).
-            IrKind::Reduce { .. } | IrKind::HostCall { .. } => quote!(::core::unreachable!()),
+            IrKind::Reduce { .. } | IrKind::HostCall { .. } | IrKind::Scan { .. } => {
+                quote!(::core::unreachable!())
+            }
             IrKind::Call { kernel, args } => {
                 let f = format_ident!("__multic_lanes_{}", self.names[*kernel]);
                 let m = &cx.mask;

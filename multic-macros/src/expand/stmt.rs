@@ -27,6 +27,15 @@ impl Generator<'_> {
                 let name = if self.k.vars[*v].ty.is_multi() { self.home(*v) } else { self.val(*v) };
                 out.extend(quote!(#[allow(unused_mut)] let mut #name = #call;));
             }
+            IrStmt::Let(v, IrExpr { k: IrKind::Scan { kind, elem, var, axis, exclusive }, .. }) => {
+                let IrKind::Var(src) = var.k else { unreachable!("the checker binds a scan's operand") };
+                let (h, name) = (self.home_ref(src), self.home(*v));
+                let (et, op) = (uni_ty(*elem), format_ident!("{}", kind.marker()));
+                out.extend(quote!(
+                    #[allow(unused_mut)]
+                    let mut #name = #r::scan_axis::<#et, #r::router::#op>(#h, #axis, #exclusive);
+                ));
+            }
             IrStmt::Eval(IrExpr { k: IrKind::HostCall { kernel, args, inout }, .. }) => {
                 let call = self.host_call(*kernel, args, inout, cx);
                 out.extend(quote!(#call;));
