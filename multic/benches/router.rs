@@ -83,10 +83,9 @@ fn hist_scalar4(v: &[i32], h: &mut [u32; BINS]) {
     }
 }
 
-fn gather_scalar(idx: &[i32], t: &[f32], out: &mut [f32]) {
-    for (o, &i) in out.iter_mut().zip(idx) {
-        *o = t[i as usize];
-    }
+/// Into a fresh vector, as the kernel's result is.
+fn gather_scalar(idx: &[i32], t: &[f32]) -> Vec<f32> {
+    idx.iter().map(|&i| t[i as usize]).collect()
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -162,27 +161,21 @@ fn main() {
             );
         }
     }
-    let mut want = vec![0.0_f32; N];
-    gather_scalar(&idx, &table, &mut want);
+    let want = gather_scalar(&idx, &table);
     let i1 = Multi::from_slice(&one, &idx).unwrap();
     let i2 = Multi::from_slice(&both, &idx).unwrap();
     let mut times = vec![Vec::new(); 3];
-    let mut out = vec![0.0_f32; N];
     for _ in 0..rounds {
         for (k, t) in times.iter_mut().enumerate() {
             let start = Instant::now();
-            let got = match k {
-                0 => {
-                    gather_scalar(black_box(&idx), &table, &mut out);
-                    None
-                }
-                1 => Some(lookup(&one, black_box(&i1), &table)),
-                _ => Some(lookup(&both, black_box(&i2), &table)),
+            let (plain, lanes) = match k {
+                0 => (Some(gather_scalar(black_box(&idx), &table)), None),
+                1 => (None, Some(lookup(&one, black_box(&i1), &table))),
+                _ => (None, Some(lookup(&both, black_box(&i2), &table))),
             };
             t.push(start.elapsed().as_secs_f64() * 1e6);
-            if let Some(g) = got {
-                assert_eq!(g.as_slice(), &want[..]);
-            }
+            let got = plain.as_deref().or(lanes.as_ref().map(Multi::as_slice)).unwrap();
+            assert_eq!(got, &want[..]);
         }
     }
     let med: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
