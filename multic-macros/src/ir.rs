@@ -245,13 +245,15 @@ pub enum IrStmt {
     Assign(usize, IrExpr),
     /// `a[index] = value` for a multi array variable `a`.
     SetElem(usize, IrExpr, IrExpr),
-    /// `t[idx] op= value` into uni slice variable `t` from every active VP: a send.
+    /// `t[idx] op= value` into uni slice variable `t` from every active VP: a send. With `at`,
+    /// `[i]..y op= value` into multi variable `y` at the VP of those coordinates (`idx` unused).
     Send {
         target: usize,
         kind: SendKind,
         elem: Elem,
         idx: IrExpr,
         value: IrExpr,
+        at: Option<Vec<GetAxis>>,
         sp: SrcRange,
     },
     If {
@@ -367,9 +369,18 @@ impl IrStmt {
         fs(self);
         match self {
             IrStmt::Let(_, e) | IrStmt::Assign(_, e) | IrStmt::Eval(e) => e.walk(fe),
-            IrStmt::SetElem(_, i, e) | IrStmt::Send { idx: i, value: e, .. } => {
+            IrStmt::SetElem(_, i, e) => {
                 i.walk(fe);
                 e.walk(fe);
+            }
+            IrStmt::Send { idx, value, at, .. } => {
+                idx.walk(fe);
+                value.walk(fe);
+                for a in at.iter().flatten() {
+                    if let GetAxis::Rel(_, e) | GetAxis::At(e) = a {
+                        e.walk(fe);
+                    }
+                }
             }
             IrStmt::If { cond, then, els } => {
                 cond.walk(fe);

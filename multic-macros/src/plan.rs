@@ -12,7 +12,7 @@ use std::collections::HashSet;
 
 use crate::ast::Elem;
 use crate::ast::SrcRange;
-use crate::ir::{IrKind, IrStmt, Kernel, Qualifier, SendKind};
+use crate::ir::{GetAxis, IrKind, IrStmt, Kernel, Qualifier, SendKind};
 
 pub enum Item<'k> {
     Host(&'k IrStmt),
@@ -110,9 +110,14 @@ fn touch_into(k: &Kernel, s: &IrStmt, t: &mut Touch, loops: usize) {
             t.assigned.insert(*v);
             t.needs_pass = true;
         }
-        IrStmt::Send { target, kind, elem, idx, value, .. } => {
+        IrStmt::Send { target, kind, elem, idx, value, at, .. } => {
             expr(t, idx);
             expr(t, value);
+            for a in at.iter().flatten() {
+                if let GetAxis::Rel(_, e) | GetAxis::At(e) = a {
+                    expr(t, e);
+                }
+            }
             t.sends.push((*target, *kind, *elem));
             t.needs_pass = true;
         }
@@ -308,14 +313,31 @@ impl<'k> Planner<'k> {
             // not read it, and sends into it one way.
             let open_sends: Vec<(usize, SendKind, Elem)> =
                 cur.iter().flat_map(|c| touch(self.k, c).sends).collect();
+            let open_touches: HashSet<usize> = cur
+                .iter()
+                .flat_map(|c| {
+                    let tc = touch(self.k, c);
+                    tc.multi_reads.into_iter().chain(tc.assigned).chain(tc.shifted)
+                })
+                .collect();
             let send_conflict = t.sends.iter().any(|(v, kind, _)| {
-                uni_reads.contains(v) || open_sends.iter().any(|(w, k2, _)| w == v && k2 != kind)
+                uni_reads.contains(v)
+                    || open_touches.contains(v)
+                    || open_sends.iter().any(|(w, k2, _)| w == v && k2 != kind)
             });
-            if !t.shifted.is_disjoint(&dirty) || !t.uni_reads.is_disjoint(&pending) || send_conflict {
+            let reads_pending = !t.uni_reads.is_disjoint(&pending)
+                || !t.multi_reads.is_disjoint(&pending)
+                || !t.assigned.is_disjoint(&pending)
+                || !t.shifted.is_disjoint(&pending);
+            if !t.shifted.is_disjoint(&dirty) || reads_pending || send_conflict {
                 flush(&mut items, &mut cur, &mut dirty, &mut pending, &mut uni_reads, &mut live_locals);
             }
             for (v, kind, _) in &t.sends {
-                if t.uni_reads.contains(v) || t.sends.iter().any(|(w, k2, _)| w == v && k2 != kind) {
+                let touched = t.uni_reads.contains(v)
+                    || t.multi_reads.contains(v)
+                    || t.assigned.contains(v)
+                    || t.shifted.contains(v);
+                if touched || t.sends.iter().any(|(w, k2, _)| w == v && k2 != kind) {
                     let name = &self.k.vars[*v].name;
                     let at = send_span(s, *v).unwrap_or(SrcRange::one(name.span()));
                     self.errors.push(at.error(
@@ -367,9 +389,14 @@ impl<'k> Planner<'k> {
                 check(e, assigned, bad);
                 assigned.insert(*v);
             }
-            IrStmt::Send { idx, value, .. } => {
+            IrStmt::Send { idx, value, at, .. } => {
                 check(idx, assigned, bad);
                 check(value, assigned, bad);
+                for a in at.iter().flatten() {
+                    if let GetAxis::Rel(_, e) | GetAxis::At(e) = a {
+                        check(e, assigned, bad);
+                    }
+                }
             }
             IrStmt::Eval(e) => check(e, assigned, bad),
             IrStmt::If { cond, then, els } => {
@@ -438,6 +465,9 @@ pub fn homes(k: &Kernel, items: &[Item<'_>]) -> HashSet<usize> {
                         let t = touch(k, s);
                         seen.extend(t.multi_reads.iter().chain(&t.shifted).chain(&t.assigned).copied());
                         homes.extend(t.shifted.iter().copied());
+                        // A multi value sent into is written in memory, VP by VP.
+                        homes.extend(t.sends.iter().map(|(v, ..)| *v));
+                        seen.extend(t.sends.iter().map(|(v, ..)| *v));
                     }
                     for v in seen.difference(skip) {
                         passes_of[*v] += 1;

@@ -516,6 +516,33 @@ impl<'a, T: SendElem, O: SendOp<T>> Updates for Sends<'a, T, O> {
     }
 }
 
+/// The coordinates router axes name (see [`get`]), in wrapping i32 arithmetic, and the lanes of
+/// `mask` they put inside the space.
+#[inline(always)]
+fn coords(ctx: &Ctx<'_>, axes: &[(i8, Vi32); 3], mask: Vmask) -> ([Vi32; 3], Vmask) {
+    let space = ctx.space();
+    let mut c = [Vi32::splat(0); 3];
+    let mut inside = mask;
+    for a in 0..3 {
+        let (sign, v) = axes[a];
+        // Wrapping i32 arithmetic never lands inside the space by mistake: an overflow of a
+        // coordinate (< 2^31) plus or minus an offset comes out negative.
+        c[a] = match sign {
+            0 => v,
+            1 => ctx.pcoord(a) + v,
+            _ => ctx.pcoord(a) - v,
+        };
+        inside &= c[a].to_u32_bits().lt(space.extent(a) as u32);
+    }
+    (c, inside)
+}
+
+/// The linear VP index of coordinates `c`, all inside the space.
+#[inline(always)]
+fn linear_of(space: &Space, c: &[Vi32; 3]) -> Vi32 {
+    c[0] + Vi32::splat(space.extent(0) as i32) * (c[1] + Vi32::splat(space.extent(1) as i32) * c[2])
+}
+
 /// A router read: lane `l` is `m`'s value at the VP whose coordinate along axis `a` is
 /// `axes[a].1[l]` where `axes[a].0` is 0, and the lane's own coordinate plus (1) or minus (-1)
 /// it otherwise. A coordinate outside the space reads `fill`, or wraps around the space (as a
@@ -532,20 +559,7 @@ where
     T::Lanes: FlatLane,
 {
     let space = ctx.space();
-    let ext = [space.extent(0), space.extent(1), space.extent(2)];
-    let mut c = [Vi32::splat(0); 3];
-    let mut inside = mask;
-    for a in 0..3 {
-        let (sign, v) = axes[a];
-        // Wrapping i32 arithmetic never lands inside the space by mistake: an overflow of a
-        // coordinate (< 2^31) plus or minus an offset comes out negative.
-        c[a] = match sign {
-            0 => v,
-            1 => ctx.pcoord(a) + v,
-            _ => ctx.pcoord(a) - v,
-        };
-        inside &= c[a].to_u32_bits().lt(ext[a] as u32);
-    }
+    let (mut c, mut inside) = coords(ctx, &axes, mask);
     let fill_lanes = fill.map_or_else(<T::Lanes>::default, <T::Lanes as Lane>::splat);
     if fill.is_none() && inside.bitmask() != mask.bitmask() {
         // Wrap the lanes outside, lane by lane, in exact arithmetic.
@@ -553,21 +567,51 @@ where
         let v: [[i32; LANES]; 3] = core::array::from_fn(|a| axes[a].1.to_array());
         for a in 0..3 {
             let sign = i64::from(axes[a].0);
+            let ext = space.extent(a) as i64;
             c[a] = Vi32::from_fn(|l| {
                 let x = if sign == 0 {
                     i64::from(v[a][l])
                 } else {
                     i64::from(own[a][l]) + sign * i64::from(v[a][l])
                 };
-                x.rem_euclid(ext[a] as i64) as i32
+                x.rem_euclid(ext) as i32
             });
         }
         inside = mask;
     }
-    let lin = c[0] + Vi32::splat(ext[0] as i32) * (c[1] + Vi32::splat(ext[1] as i32) * c[2]);
+    let lin = linear_of(space, &c);
     // SAFETY: every selected lane's coordinates lie inside the space, so its linear index is
     // below `space.len()`, inside `m`'s storage.
     unsafe { FlatLane::gather_unchecked(m.as_flat().as_ptr(), lin, inside.bitmask(), fill_lanes) }
+}
+
+/// The linear VP index router axes name (see [`get`]) for a send into a multi value: lanes
+/// outside `mask` get 0.
+///
+/// # Panics
+/// If an active lane's coordinates lie outside the space; `what` names the value sent into.
+#[inline(always)]
+#[track_caller]
+pub fn linear(ctx: &Ctx<'_>, axes: [(i8, Vi32); 3], mask: Vmask, what: &str) -> Vi32 {
+    let (c, inside) = coords(ctx, &axes, mask);
+    if inside.bitmask() != mask.bitmask() {
+        outside_space(ctx, &c, mask & !inside, what);
+    }
+    Vi32::select(mask, linear_of(ctx.space(), &c), Vi32::splat(0))
+}
+
+/// Reports a send whose coordinates lie outside the space.
+#[cold]
+#[inline(never)]
+#[track_caller]
+fn outside_space(ctx: &Ctx<'_>, c: &[Vi32; 3], bad: Vmask, what: &str) -> ! {
+    let l = bad.bitmask().trailing_zeros() as usize;
+    let at: Vec<i32> = c[..ctx.space().rank()].iter().map(|v| v.to_array()[l]).collect();
+    panic!(
+        "a send to {what} at coordinates {at:?}, outside the space {:?}, from VP {}",
+        ctx.space().extents(),
+        ctx.vp_base() + l
+    )
 }
 
 /// Registers a fresh accumulator for the calling thread in `shared` and caches it.

@@ -348,3 +348,88 @@ fn scans_in_the_language_match_running_loops() {
         }
     }
 }
+
+multic::kernel! {
+    /// Each VP adds its weight into the VP its index names (C*'s send with combining).
+    fn spread(i: multi i32, w: multi i32, acc: mut multi i32) {
+        [i]acc += w;
+    }
+    /// How many VPs name each VP, read back in the same kernel (the pass ends between).
+    fn named_by(i: multi i32) -> multi i32 {
+        let c: multi i32 = 0;
+        [i]c += 1;
+        c * 10
+    }
+    /// A transpose by sends into a square grid.
+    fn transpose_send(x: multi f32, t: mut multi f32) {
+        [pcoord(1)][pcoord(0)]t = x;
+    }
+    /// Only some VPs send; the largest value meeting at a VP stays.
+    fn masked_max(i: multi i32, w: multi f32, best: mut multi f32) {
+        if w > 0.0 {
+            [.+i]best >?= w;
+        }
+    }
+}
+
+#[test]
+fn sends_into_multi_values_land_at_the_named_vps() {
+    let mut rng = Rng::new(16);
+    for &n in SIZES {
+        let idx: Vec<i32> = (0..n).map(|_| rng.below(n as u64) as i32).collect();
+        let w: Vec<i32> = (0..n).map(|_| rng.i32_any()).collect();
+        let mut want = vec![5_i32; n];
+        let mut named = vec![0_i32; n];
+        for k in 0..n {
+            want[idx[k] as usize] = want[idx[k] as usize].wrapping_add(w[k]);
+            named[idx[k] as usize] += 10;
+        }
+        let off: Vec<i32> = (0..n).map(|k| idx[k] - k as i32).collect();
+        let wf: Vec<f32> = (0..n).map(|_| rng.below(200) as f32 - 100.0).collect();
+        let mut best = vec![-1000.0_f32; n];
+        for k in 0..n {
+            if wf[k] > 0.0 {
+                let e = &mut best[(k as i32 + off[k]) as usize];
+                *e = e.max(wf[k]);
+            }
+        }
+        for s in spaces(n) {
+            let (i, wm) = (Multi::from_slice(&s, &idx).unwrap(), Multi::from_slice(&s, &w).unwrap());
+            let mut acc = Multi::splat(&s, 5_i32);
+            spread(&s, &i, &wm, &mut acc);
+            assert_eq!(acc.to_vec(), want, "n {n}");
+            assert_eq!(named_by(&s, &i).to_vec(), named, "n {n}");
+            let (o, wfm) = (Multi::from_slice(&s, &off).unwrap(), Multi::from_slice(&s, &wf).unwrap());
+            let mut b = Multi::splat(&s, -1000.0_f32);
+            masked_max(&s, &o, &wfm, &mut b);
+            assert_eq!(b.to_vec(), best, "n {n}");
+        }
+    }
+    for side in [1, 5, 17, 40] {
+        let s = Space::new_2d(side, side).unwrap();
+        let x = Multi::from_fn(&s, |k| k as f32);
+        let mut t = Multi::splat(&s, 0.0_f32);
+        transpose_send(&s, &x, &mut t);
+        let t = t.to_vec();
+        for y in 0..side {
+            for xx in 0..side {
+                assert_eq!(t[xx + side * y], (y + side * xx) as f32);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_send_outside_the_space_names_the_value_and_vp() {
+    let s = Space::new_1d(30).unwrap();
+    let i = Multi::from_fn(&s, |k| if k == 21 { 30 } else { 0 });
+    let w = Multi::splat(&s, 1);
+    let mut acc = Multi::splat(&s, 0);
+    let e = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| spread(&s, &i, &w, &mut acc)))
+        .expect_err("outside");
+    assert_eq!(
+        e.downcast_ref::<String>().unwrap(),
+        "a send to `acc` in kernel `spread` at coordinates [30], outside the space [30], from VP 21"
+    );
+    assert_eq!(acc.to_vec(), vec![0; 30], "nothing was sent");
+}

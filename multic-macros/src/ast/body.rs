@@ -3,7 +3,9 @@
 //! and array initialisers). Blocks, statements and expressions nest in one another, so they
 //! are parsed in one file.
 
-use super::tokens::{expect_empty, op_len, parse_type, peek_assign, peek_elem_assign, peek_ident, punct_run};
+use super::tokens::{
+    expect_empty, op_len, parse_type, peek_assign, peek_elem_assign, peek_ident, peek_send_to, punct_run,
+};
 use super::*;
 use proc_macro2::{Delimiter, Span, TokenStream, TokenTree};
 use syn::parse::ParseStream;
@@ -467,6 +469,20 @@ pub(super) fn parse_block(input: ParseStream<'_>) -> syn::Result<Block> {
                 kw.span,
                 "`return` is not part of the kernel language: a kernel's result is its final expression",
             ));
+        } else if let Some(op) = peek_send_to(&content) {
+            let start = content.span();
+            let Expr { kind: ExprKind::Shift { axes, operand, fill: None }, .. } = parse_shift(&content)?
+            else {
+                return Err(syn::Error::new(start, "a send is `[i]y op= value;`"));
+            };
+            let ExprKind::Name(target) = operand.kind else { unreachable!("a shift's operand is a name") };
+            for _ in 0..op_len(op) {
+                content.parse::<proc_macro2::Punct>()?;
+            }
+            let value = parse_expr(&content)?;
+            let semi = content.parse::<Token![;]>()?;
+            let sp = SrcRange::one(start).to(SrcRange::one(semi.span));
+            stmts.push(Stmt::SendTo { axes, target, op, value, sp });
         } else if let Some(op) = peek_elem_assign(&content) {
             let target: Ident = content.parse()?;
             let br;

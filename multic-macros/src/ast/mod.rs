@@ -165,6 +165,14 @@ pub enum Stmt {
         value: Expr,
         sp: SrcRange,
     },
+    /// `[i]y op= e`, `[i][j]y op= e`: a send into multi `y` at another VP.
+    SendTo {
+        axes: Vec<ShiftAxis>,
+        target: Ident,
+        op: AssignOp,
+        value: Expr,
+        sp: SrcRange,
+    },
     /// `a[i] = e`, `a[i] op= e`: one element of a multi array.
     AssignElem {
         target: Ident,

@@ -116,3 +116,23 @@ pub(super) fn peek_elem_assign(input: ParseStream<'_>) -> Option<AssignOp> {
 pub(super) fn expect_empty(content: ParseStream<'_>) -> syn::Result<()> {
     if content.is_empty() { Ok(()) } else { Err(content.error("unexpected tokens")) }
 }
+
+/// `[..]...[..] name op=`: a send into a multi value at another VP (the brackets, a name, then
+/// `=` or a compound assignment).
+pub(super) fn peek_send_to(input: ParseStream<'_>) -> Option<AssignOp> {
+    let mut c = input.cursor();
+    let mut any = false;
+    while let Some((_, _, rest)) = c.group(Delimiter::Bracket) {
+        c = rest;
+        any = true;
+    }
+    let (_, rest) = c.ident()?;
+    let run = punct_run(rest);
+    if !any {
+        return None;
+    }
+    if run == "=" {
+        return Some(AssignOp::Set);
+    }
+    RedOp::from_token(&run).map(AssignOp::Op)
+}

@@ -102,6 +102,7 @@ impl Checker<'_> {
             Stmt::AssignElem { target, index, op, value, sp } => {
                 self.assign_elem(target, index, *op, value, *sp)
             }
+            Stmt::SendTo { axes, target, op, value, sp } => self.send_to(axes, target, *op, value, *sp),
             Stmt::If(i) => self.stmt_if(i),
             Stmt::While { cond, body } => {
                 let saved = std::mem::replace(&mut self.no_hoist, true);
@@ -377,6 +378,100 @@ impl Checker<'_> {
         Some(IrStmt::SetElem(id, i, new))
     }
 
+    /// `[i]..y op= v` into multi `y` at another VP: a send from every active VP.
+    fn send_to(
+        &mut self,
+        axes: &[ast::ShiftAxis],
+        target: &Ident,
+        op: AssignOp,
+        value: &Expr,
+        sp: SrcRange,
+    ) -> Option<IrStmt> {
+        let tsp = SrcRange::one(target.span());
+        let mut at = Vec::new();
+        for a in axes {
+            at.push(match &a.amount {
+                None => GetAxis::Same,
+                Some(e) => {
+                    let v = self.expr(e);
+                    let what = if a.at { "a send's coordinate" } else { "a send's offset" };
+                    let v = self.router_index(v, what);
+                    if a.at { GetAxis::At(v) } else { GetAxis::Rel(a.neg, v) }
+                }
+            });
+        }
+        let v = self.expr(value);
+        let Some(id) = self.lookup(&target.to_string()) else {
+            self.err(tsp, format!("cannot find `{target}` in this kernel"));
+            return None;
+        };
+        let info = &self.vars[id];
+        let elem = info.ty.elem();
+        let ok = info.ty.is_multi()
+            && info.array.is_none()
+            && info.param != Some(ParamKind::In)
+            && matches!(elem, Some(Elem::F32 | Elem::F64 | Elem::I32 | Elem::U32));
+        if !ok {
+            let why = if !info.ty.is_multi() {
+                format!(
+                    "`{target}` is {}: a send writes another VP's value of a multi variable",
+                    info.ty.describe()
+                )
+            } else if info.param == Some(ParamKind::In) {
+                format!(
+                    "`{target}` is a read-only multi parameter: declare it `{target}: mut multi T` to send into it"
+                )
+            } else {
+                format!(
+                    "a send into a multi variable is of f32, f64, i32 or u32, and `{target}` is {}",
+                    info.ty.describe()
+                )
+            };
+            self.err(tsp, why);
+            return None;
+        }
+        let elem = elem.unwrap_or(Elem::F32);
+        let kind = self.send_kind(op, elem, sp)?;
+        let v = self.coerce(v, &Ty::multi(elem), "sent");
+        let idx = IrExpr { k: IrKind::Zero, ty: Ty::multi(Elem::I32), sp };
+        Some(IrStmt::Send { target: id, kind, elem, idx, value: v, at: Some(at), sp })
+    }
+
+    /// The combining of `op=` for a send of `elem`, or an error.
+    fn send_kind(&mut self, op: AssignOp, elem: Elem, sp: SrcRange) -> Option<SendKind> {
+        let kind = match op {
+            AssignOp::Set => Some(SendKind::Set),
+            AssignOp::Op(RedOp::Add) => Some(SendKind::Add),
+            AssignOp::Op(RedOp::Mul) => Some(SendKind::Mul),
+            AssignOp::Op(RedOp::Max) => Some(SendKind::Max),
+            AssignOp::Op(RedOp::Min) => Some(SendKind::Min),
+            AssignOp::Op(RedOp::And) => Some(SendKind::And),
+            AssignOp::Op(RedOp::Or) => Some(SendKind::Or),
+            AssignOp::Op(RedOp::Xor) => Some(SendKind::Xor),
+            AssignOp::Op(_) => None,
+        };
+        let ok = match (kind, elem) {
+            (None, _) | (_, Elem::Vec3 | Elem::DVec3) => false,
+            (Some(SendKind::Set), _) => true,
+            (Some(SendKind::Add | SendKind::Mul | SendKind::Max | SendKind::Min), e) => e != Elem::Bool,
+            (Some(SendKind::And | SendKind::Or | SendKind::Xor), e) => e.is_int() || e == Elem::Bool,
+        };
+        if !ok {
+            let tok = match op {
+                AssignOp::Set => "=".to_string(),
+                AssignOp::Op(r) => r.token().to_string(),
+            };
+            let hint = match op {
+                AssignOp::Op(RedOp::Sub) => " (send the negated value with `+=`)",
+                AssignOp::Op(RedOp::Div) => " (send the reciprocal with `*=`)",
+                _ => "",
+            };
+            self.err(sp, format!("no send `{tok}` of {}{hint}: sends are = for every type, += *= >?= <?= for numbers, &= |= ^= for integers and bools", elem.name()));
+            return None;
+        }
+        kind
+    }
+
     /// `t[i] op= v` into uni slice `t`: a send from every active VP.
     #[allow(clippy::too_many_arguments)]
     fn send(
@@ -410,39 +505,10 @@ impl Checker<'_> {
             self.err(sp, format!("`{name}[i] op= v` with a uni index and value is host code: write it outside the kernel, or send a multi value (every active VP sends its own)"));
             return None;
         }
-        let kind = match op {
-            AssignOp::Set => Some(SendKind::Set),
-            AssignOp::Op(RedOp::Add) => Some(SendKind::Add),
-            AssignOp::Op(RedOp::Mul) => Some(SendKind::Mul),
-            AssignOp::Op(RedOp::Max) => Some(SendKind::Max),
-            AssignOp::Op(RedOp::Min) => Some(SendKind::Min),
-            AssignOp::Op(RedOp::And) => Some(SendKind::And),
-            AssignOp::Op(RedOp::Or) => Some(SendKind::Or),
-            AssignOp::Op(RedOp::Xor) => Some(SendKind::Xor),
-            AssignOp::Op(_) => None,
-        };
-        let ok = match (kind, elem) {
-            (None, _) | (_, Elem::Vec3 | Elem::DVec3) => false,
-            (Some(SendKind::Set), _) => true,
-            (Some(SendKind::Add | SendKind::Mul | SendKind::Max | SendKind::Min), e) => e != Elem::Bool,
-            (Some(SendKind::And | SendKind::Or | SendKind::Xor), e) => e.is_int() || e == Elem::Bool,
-        };
-        if !ok {
-            let tok = match op {
-                AssignOp::Set => "=".to_string(),
-                AssignOp::Op(r) => r.token().to_string(),
-            };
-            let hint = match op {
-                AssignOp::Op(RedOp::Sub) => " (send the negated value with `+=`)",
-                AssignOp::Op(RedOp::Div) => " (send the reciprocal with `*=`)",
-                _ => "",
-            };
-            self.err(sp, format!("no send `{tok}` into a slice of {}{hint}: sends are = for every type, += *= >?= <?= for numbers, &= |= ^= for integers and bools", elem.name()));
-            return None;
-        }
+        let kind = self.send_kind(op, elem, sp)?;
         let i = self.router_index(i, "a send's index");
         let v = self.coerce(v, &Ty::multi(elem), "sent");
-        Some(IrStmt::Send { target: id, kind: kind.unwrap(), elem, idx: i, value: v, sp })
+        Some(IrStmt::Send { target: id, kind, elem, idx: i, value: v, at: None, sp })
     }
 
     /// `cur op= v` of a multi (or uni) variable or element: `cur op v`, or `max` / `min`.

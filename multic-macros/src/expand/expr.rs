@@ -151,21 +151,7 @@ impl Generator<'_> {
             }
             IrKind::Get { var, axes, fill } => {
                 let h = self.home_ref(*var);
-                let mut ax = Vec::new();
-                for a in 0..3 {
-                    ax.push(match axes.get(a) {
-                        Some(GetAxis::Rel(neg, e)) => {
-                            let v = self.expr(e, cx);
-                            let sign = if *neg { quote!(-1i8) } else { quote!(1i8) };
-                            quote!((#sign, #r::router::Index::lanes(#v)))
-                        }
-                        Some(GetAxis::At(e)) => {
-                            let v = self.expr(e, cx);
-                            quote!((0i8, #r::router::Index::lanes(#v)))
-                        }
-                        _ => quote!((1i8, #r::Vi32::splat(0))),
-                    });
-                }
+                let ax = self.router_axes(axes, cx);
                 let fill = match fill {
                     Some(f) => {
                         let f = self.expr(f, cx);
@@ -242,5 +228,25 @@ impl Generator<'_> {
             });
         }
         quote!(#f(__space, #(#vals),*))
+    }
+
+    /// A router read's or send's three axes as the runtime takes them: `(sign, lanes)`, sign 0
+    /// for a coordinate, 1 or -1 for an offset from the VP's own.
+    pub(super) fn router_axes(&mut self, axes: &[GetAxis], cx: &MaskScope) -> Vec<TokenStream> {
+        let r = rt();
+        (0..3)
+            .map(|a| match axes.get(a) {
+                Some(GetAxis::Rel(neg, e)) => {
+                    let v = self.expr(e, cx);
+                    let sign = if *neg { quote!(-1i8) } else { quote!(1i8) };
+                    quote!((#sign, #r::router::Index::lanes(#v)))
+                }
+                Some(GetAxis::At(e)) => {
+                    let v = self.expr(e, cx);
+                    quote!((0i8, #r::router::Index::lanes(#v)))
+                }
+                _ => quote!((1i8, #r::Vi32::splat(0))),
+            })
+            .collect()
     }
 }

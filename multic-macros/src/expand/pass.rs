@@ -89,10 +89,17 @@ impl Generator<'_> {
             .collect();
         // Slices the pass sends into: one `Sends` each, its slot a block's accumulator.
         for (v, kind, el) in &sends {
-            let (u, what) = (self.val(*v), self.what(*v));
+            let what = self.what(*v);
             let et = uni_ty(*el);
             let op = format_ident!("{}", kind.marker());
-            upd_args.push(quote!(#r::Sends::<#et, #r::router::#op>::new(&mut (#u)[..], #what)));
+            let target = if self.k.vars[*v].ty.is_multi() {
+                let h = self.home(*v);
+                quote!((#h).as_mut_slice())
+            } else {
+                let u = self.val(*v);
+                quote!(&mut (#u)[..])
+            };
+            upd_args.push(quote!(#r::Sends::<#et, #r::router::#op>::new(#target, #what)));
             let s = format_ident!("__send{}", v);
             slots.push(quote!(mut #s));
         }

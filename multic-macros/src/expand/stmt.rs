@@ -57,10 +57,21 @@ impl Generator<'_> {
                     out.extend(quote!(let mut #name: #t = #val;));
                 }
             }
-            IrStmt::Send { target, idx, value, .. } => {
-                let (i, v) = (self.expr(idx, cx), self.expr(value, cx));
+            IrStmt::Send { target, idx, value, at, .. } => {
                 let (slot, m) = (format_ident!("__send{}", target), &cx.mask);
-                out.extend(quote!(#slot.send(__c, #r::router::Index::lanes(#i), #v, #m);));
+                let i = match at {
+                    None => {
+                        let i = self.expr(idx, cx);
+                        quote!(#r::router::Index::lanes(#i))
+                    }
+                    Some(axes) => {
+                        let ax = self.router_axes(axes, cx);
+                        let what = self.what(*target);
+                        quote!(#r::router::linear(__c, [#(#ax),*], #m, #what))
+                    }
+                };
+                let v = self.expr(value, cx);
+                out.extend(quote!(#slot.send(__c, #i, #v, #m);));
             }
             IrStmt::SetElem(v, i, e) => {
                 let (name, ix) = (self.val(*v), self.id("ix"));
