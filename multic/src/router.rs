@@ -361,13 +361,18 @@ unsafe impl<T: Elem, O> Sync for SharedSends<'_, T, O> {}
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
 thread_local! {
-    /// The accumulator this thread made for the sends it last served: `(pass id, accumulator)`.
+    /// The accumulator this thread made for the sends it last served, `(pass id, accumulator)`,
+    /// while no slot holds it: a slot takes it out and puts it back when it ends, so that a slot
+    /// made while another is alive on this thread (a closure that calls into the pool, which then
+    /// runs another chunk of the same pass here) gets an accumulator of its own.
     static THREAD_ACC: Cell<(u64, *mut ())> = const { Cell::new((0, core::ptr::null_mut())) };
 }
 
 /// One block's sends, as a chunk of a pass sees them.
 pub struct SendSlot<'s, T: Elem, O> {
     acc: &'s mut BlockAcc<T>,
+    /// For a thread's accumulator: the cache entry to put back when the slot ends.
+    release: Option<(u64, *mut ())>,
     len: usize,
     what: &'static str,
     _op: PhantomData<O>,
@@ -453,18 +458,20 @@ impl<'a, T: SendElem, O: SendOp<T>> Updates for Sends<'a, T, O> {
     }
     #[inline(always)]
     unsafe fn slots(shared: &Self::Shared, chunk: usize) -> SendSlot<'_, T, O> {
-        let acc = if O::EXACT {
-            let (id, p) = THREAD_ACC.get();
-            if id == shared.id { p.cast::<BlockAcc<T>>() } else { new_thread_acc(shared) }
+        let (acc, release) = if O::EXACT {
+            let (id, p) = THREAD_ACC.replace((0, core::ptr::null_mut()));
+            let acc = if id == shared.id { p.cast::<BlockAcc<T>>() } else { new_thread_acc(shared) };
+            (acc, Some((shared.id, acc.cast::<()>())))
         } else {
-            shared.blocks[chunk * LANES / BLOCK_VPS].get()
+            (shared.blocks[chunk * LANES / BLOCK_VPS].get(), None)
         };
         SendSlot {
             // SAFETY: a block's accumulator serves its block's chunks, which the caller runs on
             // one thread, one at a time, each slot ended before the next is made; a thread's
-            // accumulator serves only that thread, which runs one chunk at a time (no kernel
-            // code calls back into the pool inside a chunk).
+            // accumulator is out of the thread's cache while this slot holds it (see
+            // `THREAD_ACC`), and no other thread has it.
             acc: unsafe { &mut *acc },
+            release,
             len: shared.target.len(),
             what: shared.what,
             _op: PhantomData,
@@ -614,15 +621,23 @@ fn outside_space(ctx: &Ctx<'_>, c: &[Vi32; 3], bad: Vmask, what: &str) -> ! {
     )
 }
 
-/// Registers a fresh accumulator for the calling thread in `shared` and caches it.
+/// Registers a fresh accumulator for the calling thread in `shared`.
 #[cold]
 #[inline(never)]
 fn new_thread_acc<T: Elem, O>(shared: &SharedSends<'_, T, O>) -> *mut BlockAcc<T> {
     let b = Box::new(UnsafeCell::new(BlockAcc::Empty));
     let p = b.get();
     shared.threads.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(b);
-    THREAD_ACC.set((shared.id, p.cast()));
     p
+}
+
+impl<T: Elem, O> Drop for SendSlot<'_, T, O> {
+    #[inline(always)]
+    fn drop(&mut self) {
+        if let Some(entry) = self.release {
+            THREAD_ACC.set(entry);
+        }
+    }
 }
 
 /// The lanes of a multi index, as the router takes them.

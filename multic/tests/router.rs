@@ -294,3 +294,22 @@ fn a_send_out_of_bounds_panics_and_sends_nothing() {
     assert_eq!(msg, "index 9 out of bounds of `h` (length 9) at VP 33");
     assert_eq!(h, vec![0; 9], "a pass that panics reaches no element");
 }
+
+#[test]
+fn a_kernel_that_calls_into_the_pool_inside_a_chunk_still_counts_right() {
+    // Each chunk's closure calls rayon::join, during which its thread may run other chunks of
+    // the same pass: every slot must still get an accumulator no other live slot holds.
+    let n = 64 * BLOCK_VPS + 5;
+    let s = Space::new_1d(n).unwrap().with_threads(2).unwrap();
+    let idx = Multi::from_fn(&s, |k| (k % 7) as i32);
+    let mut h = vec![0_u32; 7];
+    let _: ((), ()) = s.run(Sends::<u32, Add>::new(&mut h, "`h`"), &(), |c, mut slot| {
+        slot.send(c, c.load(&idx), multic::Vu32::splat(1), c.active());
+        let (a, b) = rayon::join(|| c.vp_base() % 3, || c.vp_base() % 5);
+        std::hint::black_box((a, b));
+        slot.send(c, c.load(&idx), multic::Vu32::splat(2), c.active());
+        ((), ())
+    });
+    let want: Vec<u32> = (0..7).map(|b| 3 * (0..n).filter(|k| k % 7 == b).count() as u32).collect();
+    assert_eq!(h, want);
+}
