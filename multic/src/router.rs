@@ -397,7 +397,6 @@ where
         if bits == 0 {
             return;
         }
-        let (i, v) = (idx.to_array(), value.to_array());
         if matches!(self.acc, BlockAcc::Empty) {
             *self.acc = if O::EXACT && self.len <= LANE_PRIVATE_MAX {
                 BlockAcc::Lanes(vec![O::identity(); self.len * LANES * SETS])
@@ -418,6 +417,7 @@ where
                 unsafe { T::update_distinct::<O>(t.as_mut_ptr(), at, value, bits) };
             }
             BlockAcc::Dense(t) => {
+                let (i, v) = (idx.to_array(), value.to_array());
                 let mut b = bits;
                 while b != 0 {
                     let l = b.trailing_zeros() as usize;
@@ -427,6 +427,7 @@ where
                 }
             }
             BlockAcc::Log(log) => {
+                let (i, v) = (idx.to_array(), value.to_array());
                 let base = ctx.vp_base() as u32;
                 let mut b = bits;
                 while b != 0 {

@@ -382,6 +382,14 @@ impl Checker<'_> {
         }
     }
 
+    /// One axis of a router read or send (`[i]`: a coordinate; `[.±d]`: an offset) of checked
+    /// amount `v`; `what` names the construct in errors ("a router", "a send").
+    pub(super) fn router_axis(&mut self, a: &ast::ShiftAxis, v: IrExpr, what: &str) -> GetAxis {
+        let part = if a.at { "coordinate" } else { "offset" };
+        let v = self.router_index(v, &format!("{what}'s {part}"));
+        if a.at { GetAxis::At(v) } else { GetAxis::Rel(a.neg, v) }
+    }
+
     /// `(op= e per tw, th)`: a reduction per tile of a 2-D space.
     fn per_tile_reduction(&mut self, op: RedOp, inner: &Expr, tiles: &(Expr, Expr), sp: SrcRange) -> IrExpr {
         let v = self.expr(inner);
@@ -504,11 +512,7 @@ impl Checker<'_> {
                     offsets.push(None);
                     get.push(GetAxis::Same);
                 }
-                Some(v) if routed => {
-                    let what = if a.at { "a router coordinate" } else { "a router offset" };
-                    let v = self.router_index(v, what);
-                    get.push(if a.at { GetAxis::At(v) } else { GetAxis::Rel(a.neg, v) });
-                }
+                Some(v) if routed => get.push(self.router_axis(a, v, "a router")),
                 Some(v) => {
                     if !matches!(
                         v.ty.el,

@@ -394,9 +394,7 @@ impl Checker<'_> {
                 None => GetAxis::Same,
                 Some(e) => {
                     let v = self.expr(e);
-                    let what = if a.at { "a send's coordinate" } else { "a send's offset" };
-                    let v = self.router_index(v, what);
-                    if a.at { GetAxis::At(v) } else { GetAxis::Rel(a.neg, v) }
+                    self.router_axis(a, v, "a send")
                 }
             });
         }

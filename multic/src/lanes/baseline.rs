@@ -70,25 +70,6 @@ macro_rules! gather_lanes {
 gather_lanes!(gather_f32, f32, F32);
 gather_lanes!(gather_i32, i32, I32);
 gather_lanes!(gather_u32, u32, U32);
-macro_rules! scatter_lanes {
-    ($name:ident, $t:ty, $v:ty) => {
-        /// Lane by lane: `v`'s lane l to `p + idx[l]` where bit l of `bits` is set (AVX2 has no
-        /// scatter instruction).
-        ///
-        /// # Safety
-        /// `p + idx[l]` must be writable for every selected lane.
-        #[inline(always)]
-        pub unsafe fn $name(p: *mut $t, idx: I32, bits: u32, v: $v) {
-            let (a, i) = (v.to_array(), idx.to_array());
-            for l in 0..LANES {
-                if bits & (1 << l) != 0 {
-                    // SAFETY: a selected lane; the caller guarantees it is writable.
-                    unsafe { *p.add(i[l] as usize) = a[l] };
-                }
-            }
-        }
-    };
-}
 scatter_lanes!(scatter_f32, f32, F32);
 scatter_lanes!(scatter_i32, i32, I32);
 scatter_lanes!(scatter_u32, u32, U32);

@@ -233,3 +233,25 @@ macro_rules! wide_fma_and_rounding {
         }
     };
 }
+
+/// A backend's scatter written lane by lane, for backends without the instruction.
+#[allow(unused_macros)]
+macro_rules! scatter_lanes {
+    ($name:ident, $t:ty, $v:ty) => {
+        /// Lane by lane: `v`'s lane l to `p + idx[l]` where bit l of `bits` is set (for backends
+        /// without a scatter instruction: AVX2, the baseline). Expects `I32` and `LANES` in scope.
+        ///
+        /// # Safety
+        /// `p + idx[l]` must be writable for every selected lane.
+        #[inline(always)]
+        pub unsafe fn $name(p: *mut $t, idx: I32, bits: u32, v: $v) {
+            let (a, i) = (v.to_array(), idx.to_array());
+            for l in 0..LANES {
+                if bits & (1 << l) != 0 {
+                    // SAFETY: a selected lane; the caller guarantees it is writable.
+                    unsafe { *p.add(i[l] as usize) = a[l] };
+                }
+            }
+        }
+    };
+}
