@@ -1,6 +1,7 @@
 //! The router and scans against what a kernel writer would otherwise write: a 16-bin histogram
 //! of 1M values (a plain scalar loop, the same loop with four sub-histograms, 16 `count`
-//! reductions in the kernel language, and the language's send `h[v] += 1`), a gather of 1M
+//! reductions in the kernel language, and the language's send `h[v] += 1`, which counts in
+//! registers), the same with multi weights `h[v] += w` (sent through lane-private copies), a gather of 1M
 //! values from a 256-entry table (a plain indexed loop against the language's `t[i]`), and
 //! prefix sums along a row and down columns (running loops against `(+= x scan)`). Interleaved
 //! rounds, medians, one thread and both; prints a Markdown table, and checks every variant's
@@ -19,6 +20,9 @@ const BINS: usize = 16;
 multic::kernel! {
     fn hist_send(v: multi i32, h: uni &mut [u32]) {
         h[v] += 1;
+    }
+    fn hist_weighted(v: multi i32, w: multi u32, h: uni &mut [u32]) {
+        h[v] += w;
     }
     fn hist_count(v: multi i32, b: uni i32) -> uni u64 {
         count(v == b)
@@ -80,6 +84,12 @@ fn hist_scalar4(v: &[i32], h: &mut [u32; BINS]) {
     }
     for b in 0..BINS {
         h[b] += sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
+    }
+}
+
+fn hist_weighted_scalar(v: &[i32], w: &[u32], h: &mut [u32; BINS]) {
+    for (&x, &w) in v.iter().zip(w) {
+        h[x as usize] = h[x as usize].wrapping_add(w);
     }
 }
 
@@ -161,6 +171,7 @@ fn main() {
             );
         }
     }
+    weighted(rounds, &uniform, &mut next);
     let want = gather_scalar(&idx, &table);
     let i1 = Multi::from_slice(&one, &idx).unwrap();
     let i2 = Multi::from_slice(&both, &idx).unwrap();
@@ -185,6 +196,42 @@ fn main() {
         println!("| gather from 256 f32 | {v} | {th} | {:.0} µs | {:.2}x |", med[k], med[0] / med[k]);
     }
     scans(rounds);
+}
+
+/// A histogram whose increments are multi values (so they cannot be counted): the send's
+/// lane-private path against the plain loop.
+fn weighted(rounds: usize, v: &[i32], next: &mut impl FnMut() -> u32) {
+    let w: Vec<u32> = (0..v.len()).map(|_| next() % 100).collect();
+    let mut want = [0_u32; BINS];
+    hist_weighted_scalar(v, &w, &mut want);
+    let one = Space::new_1d(N).unwrap().with_threads(1).unwrap();
+    let both = Space::new_1d(N).unwrap();
+    let (v1, w1) = (Multi::from_slice(&one, v).unwrap(), Multi::from_slice(&one, &w).unwrap());
+    let (v2, w2) = (Multi::from_slice(&both, v).unwrap(), Multi::from_slice(&both, &w).unwrap());
+    let mut times = vec![Vec::new(); 3];
+    for _ in 0..rounds {
+        for (k, t) in times.iter_mut().enumerate() {
+            let mut h = [0_u32; BINS];
+            let start = Instant::now();
+            match k {
+                0 => hist_weighted_scalar(black_box(v), black_box(&w), &mut h),
+                1 => hist_weighted(&one, black_box(&v1), black_box(&w1), &mut h),
+                _ => hist_weighted(&both, black_box(&v2), black_box(&w2), &mut h),
+            }
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+            assert_eq!(h, want, "weighted histogram, variant {k}");
+        }
+    }
+    let med: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+    for (k, (var, th)) in
+        [("plain loop", 1), ("send h[v] += w", 1), ("send h[v] += w", both.threads())].iter().enumerate()
+    {
+        println!(
+            "| histogram, 16 bins, u32 weights | {var} | {th} | {:.0} µs | {:.2}x |",
+            med[k],
+            med[0] / med[k]
+        );
+    }
 }
 
 /// Prefix sums of 1M f32: along a row (1-D) against the running loop, and down the columns of

@@ -135,6 +135,12 @@ pub trait SendOp<T: Elem>: Send + Sync + 'static {
         let (x, y) = (a.to_array(), b.to_array());
         <T::Lanes as Lane>::from_fn(|l| Self::combine(x[l], y[l]))
     }
+    /// `k >= 1` copies of `c` combined, where that has a closed form (exact operations): it
+    /// lets a block count the uni values it sends to a short target instead of sending them.
+    fn repeated(c: T, k: u32) -> Option<T> {
+        let _ = (c, k);
+        None
+    }
 }
 
 macro_rules! op_marker {
@@ -171,13 +177,45 @@ macro_rules! int_ops {
             fn combine(a: $t, b: $t) -> $t { a.wrapping_add(b) }
             #[inline(always)]
             fn combine_lanes(a: <$t as Elem>::Lanes, b: <$t as Elem>::Lanes) -> <$t as Elem>::Lanes { a + b }
+            #[allow(clippy::cast_possible_wrap)]
+            fn repeated(c: $t, k: u32) -> Option<$t> { Some(c.wrapping_mul(k as $t)) }
         }
-        impl SendOp<$t> for Mul { const EXACT: bool = true; fn identity() -> $t { 1 } fn combine(a: $t, b: $t) -> $t { a.wrapping_mul(b) } }
-        impl SendOp<$t> for Max { const EXACT: bool = true; fn identity() -> $t { <$t>::MIN } fn combine(a: $t, b: $t) -> $t { a.max(b) } }
-        impl SendOp<$t> for Min { const EXACT: bool = true; fn identity() -> $t { <$t>::MAX } fn combine(a: $t, b: $t) -> $t { a.min(b) } }
-        impl SendOp<$t> for And { const EXACT: bool = true; fn identity() -> $t { !0 } fn combine(a: $t, b: $t) -> $t { a & b } }
-        impl SendOp<$t> for Or { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a | b } }
-        impl SendOp<$t> for Xor { const EXACT: bool = true; fn identity() -> $t { 0 } fn combine(a: $t, b: $t) -> $t { a ^ b } }
+        impl SendOp<$t> for Mul {
+            const EXACT: bool = true;
+            fn identity() -> $t { 1 }
+            fn combine(a: $t, b: $t) -> $t { a.wrapping_mul(b) }
+            fn repeated(c: $t, k: u32) -> Option<$t> { Some(c.wrapping_pow(k)) }
+        }
+        impl SendOp<$t> for Max {
+            const EXACT: bool = true;
+            fn identity() -> $t { <$t>::MIN }
+            fn combine(a: $t, b: $t) -> $t { a.max(b) }
+            fn repeated(c: $t, _: u32) -> Option<$t> { Some(c) }
+        }
+        impl SendOp<$t> for Min {
+            const EXACT: bool = true;
+            fn identity() -> $t { <$t>::MAX }
+            fn combine(a: $t, b: $t) -> $t { a.min(b) }
+            fn repeated(c: $t, _: u32) -> Option<$t> { Some(c) }
+        }
+        impl SendOp<$t> for And {
+            const EXACT: bool = true;
+            fn identity() -> $t { !0 }
+            fn combine(a: $t, b: $t) -> $t { a & b }
+            fn repeated(c: $t, _: u32) -> Option<$t> { Some(c) }
+        }
+        impl SendOp<$t> for Or {
+            const EXACT: bool = true;
+            fn identity() -> $t { 0 }
+            fn combine(a: $t, b: $t) -> $t { a | b }
+            fn repeated(c: $t, _: u32) -> Option<$t> { Some(c) }
+        }
+        impl SendOp<$t> for Xor {
+            const EXACT: bool = true;
+            fn identity() -> $t { 0 }
+            fn combine(a: $t, b: $t) -> $t { a ^ b }
+            fn repeated(c: $t, k: u32) -> Option<$t> { Some(if k % 2 == 1 { c } else { 0 }) }
+        }
     )*};
 }
 int_ops!(i32, u32);
@@ -230,6 +268,9 @@ impl SendOp<bool> for And {
     fn combine(a: bool, b: bool) -> bool {
         a & b
     }
+    fn repeated(c: bool, _: u32) -> Option<bool> {
+        Some(c)
+    }
 }
 impl SendOp<bool> for Or {
     const EXACT: bool = true;
@@ -239,6 +280,9 @@ impl SendOp<bool> for Or {
     fn combine(a: bool, b: bool) -> bool {
         a | b
     }
+    fn repeated(c: bool, _: u32) -> Option<bool> {
+        Some(c)
+    }
 }
 impl SendOp<bool> for Xor {
     const EXACT: bool = true;
@@ -247,6 +291,9 @@ impl SendOp<bool> for Xor {
     }
     fn combine(a: bool, b: bool) -> bool {
         a ^ b
+    }
+    fn repeated(c: bool, k: u32) -> Option<bool> {
+        Some(c && k % 2 == 1)
     }
 }
 impl<T: Elem> SendOp<T> for Set {
@@ -307,6 +354,14 @@ pub const DENSE_MAX: usize = BLOCK_VPS;
 /// operations), so that the lanes of a chunk never wait on one another's element.
 pub const LANE_PRIVATE_MAX: usize = 4096 / (LANES * SETS);
 
+/// Targets of at most this many elements count the uni values a block sends them (exact
+/// operations with a [`SendOp::repeated`]): per lane, a byte per element in registers, one
+/// compare and add per four elements and chunk, and no memory traffic until the block ends.
+pub const COUNT_MAX: usize = 4 * COUNT_WORDS;
+
+/// Registers of byte counters a block keeps (four elements each).
+const COUNT_WORDS: usize = 4;
+
 /// Sets of lane-private copies a block cycles through, chunk by chunk, so that a chunk's
 /// gather does not wait on the scatter of the chunk before it.
 const SETS: usize = 4;
@@ -321,6 +376,19 @@ enum BlockAcc<T: Elem> {
     Dense(Vec<T>),
     /// `(element, VP, value)` in the order sent.
     Log(Vec<(u32, u32, T)>),
+}
+
+/// A block's uni sends into a target of at most [`COUNT_MAX`] elements, counted: per lane, a
+/// byte per element (element `e` is byte `e % 4` of `words[e / 4]`), every count since the last
+/// flush for the same value `c`.
+#[derive(Clone, Copy)]
+struct Counts<T> {
+    words: [Vi32; COUNT_WORDS],
+    c: T,
+    /// Sends counted since the last flush: a byte holds at most 255.
+    n: u32,
+    /// Whether this target's uni sends are counted.
+    on: bool,
 }
 
 /// A slice a pass sends into, with operation `O`: an [`Updates`] whose per-chunk slot is a
@@ -354,25 +422,42 @@ pub struct SharedSends<'a, T: Elem, O> {
     _op: PhantomData<O>,
 }
 // SAFETY: each block's accumulator is touched only by the thread running that block, one chunk
-// at a time (the contract of `Updates::slots`); each thread's accumulator only by the thread
-// that made it, one chunk at a time; the target only by `finish`, after every block has run.
+// at a time (the contract of `Updates::block` and `Updates::slots`); each thread's accumulator
+// only by the thread that made it, by one block at a time; the target only by `finish`, after
+// every block has run.
 unsafe impl<T: Elem, O> Sync for SharedSends<'_, T, O> {}
 
 static NEXT_ID: AtomicU64 = AtomicU64::new(1);
 
 thread_local! {
     /// The accumulator this thread made for the sends it last served, `(pass id, accumulator)`,
-    /// while no slot holds it: a slot takes it out and puts it back when it ends, so that a slot
-    /// made while another is alive on this thread (a closure that calls into the pool, which then
-    /// runs another chunk of the same pass here) gets an accumulator of its own.
+    /// while no block holds it: a running block takes it out and puts it back when it ends, so
+    /// that a block started while another is running on this thread (a closure that calls into
+    /// the pool, which then runs another block of the same pass here) gets an accumulator of its
+    /// own.
     static THREAD_ACC: Cell<(u64, *mut ())> = const { Cell::new((0, core::ptr::null_mut())) };
 }
 
-/// One block's sends, as a chunk of a pass sees them.
-pub struct SendSlot<'s, T: Elem, O> {
+/// One block's sends while the block runs: its accumulator (a thread's, taken out of the
+/// thread's cache for as long as the block runs, or the block's own).
+#[doc(hidden)]
+pub struct SendBlock<'s, T: SendElem, O: SendOp<T>> {
     acc: &'s mut BlockAcc<T>,
-    /// For a thread's accumulator: the cache entry to put back when the slot ends.
+    counts: Counts<T>,
+    /// The lane-private copies when the accumulator has them (the fast path), else null.
+    lanes: *mut T,
+    /// For a thread's accumulator: the cache entry to put back when the block ends.
     release: Option<(u64, *mut ())>,
+    len: usize,
+    what: &'static str,
+    _op: PhantomData<O>,
+}
+
+/// One block's sends, as a chunk of a pass sees them.
+pub struct SendSlot<'b, T: Elem, O> {
+    acc: &'b mut BlockAcc<T>,
+    counts: &'b mut Counts<T>,
+    lanes: *mut T,
     len: usize,
     what: &'static str,
     _op: PhantomData<O>,
@@ -397,28 +482,62 @@ where
         if bits == 0 {
             return;
         }
-        if matches!(self.acc, BlockAcc::Empty) {
-            *self.acc = if O::EXACT && self.len <= LANE_PRIVATE_MAX {
-                BlockAcc::Lanes(vec![O::identity(); self.len * LANES * SETS])
-            } else if O::EXACT && self.len <= DENSE_MAX {
-                BlockAcc::Dense(vec![O::identity(); self.len])
-            } else {
-                BlockAcc::Log(Vec::new())
-            };
+        if self.lanes.is_null() {
+            Self::send_other(self.acc, ctx.vp_base(), idx, value, bits);
+            return;
         }
-        match &mut *self.acc {
-            BlockAcc::Lanes(t) => {
-                debug_assert_eq!(t.len(), self.len * LANES * SETS);
-                let set = (ctx.chunk() % SETS * LANES) as i32;
-                let at = idx * ((LANES * SETS) as i32) + (Vi32::iota() + set);
-                // SAFETY: `idx[l] < len` for every selected lane (checked above), so the lanes'
-                // `idx[l] * LANES + l` are distinct and below `len * LANES` (which fits in i32:
-                // `len <= LANE_PRIVATE_MAX`).
-                unsafe { T::update_distinct::<O>(t.as_mut_ptr(), at, value, bits) };
-            }
+        let set = (ctx.chunk() % SETS * LANES) as i32;
+        let at = idx * ((LANES * SETS) as i32) + (Vi32::iota() + set);
+        // SAFETY: `lanes` holds `len * LANES * SETS` elements (see `SendBlock::lanes`) and
+        // `idx[l] < len` for every selected lane (checked above), so the lanes' positions are
+        // distinct and inside it (and fit in i32: `len <= LANE_PRIVATE_MAX`).
+        unsafe { T::update_distinct::<O>(self.lanes, at, value, bits) };
+    }
+
+    /// [`Self::send`] of one value `c` for every lane (a uni value): counted in registers when
+    /// the target is short (see [`COUNT_MAX`]), else sent.
+    ///
+    /// # Panics
+    /// If an active lane's index is outside the target (nothing is sent then).
+    #[inline(always)]
+    #[track_caller]
+    pub fn send_uni(&mut self, ctx: &Ctx<'_>, idx: Vi32, c: T, mask: Vmask) {
+        if !self.counts.on {
+            self.send(ctx, idx, <T::Lanes as Lane>::splat(c), mask);
+            return;
+        }
+        let bad = outside(idx, self.len, mask);
+        if bad.any() {
+            out_of_bounds(self.what, self.len, idx, bad, ctx.vp_base());
+        }
+        let k = &mut *self.counts;
+        if k.n == 255 || (k.n > 0 && k.c != c) {
+            // By value, so that the counters need not leave their registers on the way here.
+            flush_counts::<T, O>(self.acc, k.words, k.c);
+            k.words = [Vi32::splat(0); COUNT_WORDS];
+            k.n = 0;
+        }
+        k.c = c;
+        k.n += 1;
+        // A one in byte `idx % 4`: 2^(8 * (idx % 4)) from an f32's exponent field (the lanes
+        // have no per-lane shift), exact up to 2^24.
+        let byte = idx & Vi32::splat(3);
+        let exponent = ((byte << 3) + Vi32::splat(127)) << 23;
+        let one = crate::Vf32::from_bits(exponent).to_i32_in_range() & mask.to_i32();
+        let word = idx >> 2;
+        for (w, acc) in k.words.iter_mut().enumerate() {
+            *acc += one & word.eq(w as i32).to_i32();
+        }
+    }
+
+    /// [`Self::send`] into a dense copy or a log. (It takes the accumulator alone, so that the
+    /// slot itself need not be in memory on the fast path.)
+    #[inline(never)]
+    fn send_other(acc: &mut BlockAcc<T>, vp_base: usize, idx: Vi32, value: T::Lanes, bits: u32) {
+        let (i, v) = (idx.to_array(), value.to_array());
+        let mut b = bits;
+        match acc {
             BlockAcc::Dense(t) => {
-                let (i, v) = (idx.to_array(), value.to_array());
-                let mut b = bits;
                 while b != 0 {
                     let l = b.trailing_zeros() as usize;
                     b &= b - 1;
@@ -427,22 +546,21 @@ where
                 }
             }
             BlockAcc::Log(log) => {
-                let (i, v) = (idx.to_array(), value.to_array());
-                let base = ctx.vp_base() as u32;
-                let mut b = bits;
+                let base = vp_base as u32;
                 while b != 0 {
                     let l = b.trailing_zeros() as usize;
                     b &= b - 1;
                     log.push((i[l] as u32, base + l as u32, v[l]));
                 }
             }
-            BlockAcc::Empty => unreachable!("allocated above"),
+            BlockAcc::Lanes(_) | BlockAcc::Empty => unreachable!("made by `SendBlock::new`"),
         }
     }
 }
 
 impl<'a, T: SendElem, O: SendOp<T>> Updates for Sends<'a, T, O> {
     type Shared = SharedSends<'a, T, O>;
+    type Block<'s> = SendBlock<'s, T, O>;
     type Slots<'s> = SendSlot<'s, T, O>;
     fn share(self, space: &Space) -> Self::Shared {
         let nb = if O::EXACT { 0 } else { space.blocks() };
@@ -458,23 +576,44 @@ impl<'a, T: SendElem, O: SendOp<T>> Updates for Sends<'a, T, O> {
         }
     }
     #[inline(always)]
-    unsafe fn slots(shared: &Self::Shared, chunk: usize) -> SendSlot<'_, T, O> {
+    unsafe fn block(shared: &Self::Shared, block: usize) -> SendBlock<'_, T, O> {
         let (acc, release) = if O::EXACT {
             let (id, p) = THREAD_ACC.replace((0, core::ptr::null_mut()));
             let acc = if id == shared.id { p.cast::<BlockAcc<T>>() } else { new_thread_acc(shared) };
             (acc, Some((shared.id, acc.cast::<()>())))
         } else {
-            (shared.blocks[chunk * LANES / BLOCK_VPS].get(), None)
+            (shared.blocks[block].get(), None)
         };
+        // SAFETY: a block's accumulator serves its block, which the caller runs on one thread,
+        // once; a thread's accumulator is out of the thread's cache while this block holds it
+        // (see `THREAD_ACC`), and no other thread has it.
+        let acc = unsafe { &mut *acc };
+        let len = shared.target.len();
+        if matches!(acc, BlockAcc::Empty) {
+            *acc = if O::EXACT && len <= LANE_PRIVATE_MAX {
+                BlockAcc::Lanes(vec![O::identity(); len * LANES * SETS])
+            } else if O::EXACT && len <= DENSE_MAX {
+                BlockAcc::Dense(vec![O::identity(); len])
+            } else {
+                BlockAcc::Log(Vec::new())
+            };
+        }
+        let lanes = match acc {
+            BlockAcc::Lanes(t) => t.as_mut_ptr(),
+            _ => core::ptr::null_mut(),
+        };
+        let on = O::EXACT && len <= COUNT_MAX && O::repeated(O::identity(), 1).is_some();
+        let counts = Counts { words: [Vi32::splat(0); COUNT_WORDS], c: O::identity(), n: 0, on };
+        SendBlock { acc, counts, lanes, release, len, what: shared.what, _op: PhantomData }
+    }
+    #[inline(always)]
+    unsafe fn slots<'b>(block: &'b mut SendBlock<'_, T, O>, _: usize) -> SendSlot<'b, T, O> {
         SendSlot {
-            // SAFETY: a block's accumulator serves its block's chunks, which the caller runs on
-            // one thread, one at a time, each slot ended before the next is made; a thread's
-            // accumulator is out of the thread's cache while this slot holds it (see
-            // `THREAD_ACC`), and no other thread has it.
-            acc: unsafe { &mut *acc },
-            release,
-            len: shared.target.len(),
-            what: shared.what,
+            acc: &mut *block.acc,
+            counts: &mut block.counts,
+            lanes: block.lanes,
+            len: block.len,
+            what: block.what,
             _op: PhantomData,
         }
     }
@@ -622,6 +761,36 @@ fn outside_space(ctx: &Ctx<'_>, c: &[Vi32; 3], bad: Vmask, what: &str) -> ! {
     )
 }
 
+/// Adds counters `words` of sends of `c` (see [`Counts`]) to `acc`, the block's lane-private
+/// or dense copy. Inline, so that the counters never need an address (which would keep them in
+/// memory on the hot path); the combination is out of line.
+#[inline(always)]
+fn flush_counts<T: SendElem, O: SendOp<T>>(acc: &mut BlockAcc<T>, words: [Vi32; COUNT_WORDS], c: T) {
+    let mut n = [0_u32; COUNT_MAX];
+    for (e, n) in n.iter_mut().enumerate() {
+        let byte = (words[e / 4] >> (8 * (e % 4) as u32)) & Vi32::splat(0xff);
+        *n = byte.to_array().iter().map(|&x| x as u32).sum();
+    }
+    add_counts::<T, O>(acc, &n, c);
+}
+
+/// `acc[e]` combined with `n[e]` copies of `c`, for every element `e` that got some.
+#[inline(never)]
+fn add_counts<T: SendElem, O: SendOp<T>>(acc: &mut BlockAcc<T>, n: &[u32; COUNT_MAX], c: T) {
+    for (e, &n) in n.iter().enumerate() {
+        if n == 0 {
+            continue;
+        }
+        let v = O::repeated(c, n).expect("counted only for operations with a closed form");
+        let at = match acc {
+            BlockAcc::Lanes(t) => &mut t[e * LANES * SETS],
+            BlockAcc::Dense(t) => &mut t[e],
+            BlockAcc::Log(_) | BlockAcc::Empty => unreachable!("counted only into a copy"),
+        };
+        *at = O::combine(*at, v);
+    }
+}
+
 /// Registers a fresh accumulator for the calling thread in `shared`.
 #[cold]
 #[inline(never)]
@@ -632,9 +801,12 @@ fn new_thread_acc<T: Elem, O>(shared: &SharedSends<'_, T, O>) -> *mut BlockAcc<T
     p
 }
 
-impl<T: Elem, O> Drop for SendSlot<'_, T, O> {
+impl<T: SendElem, O: SendOp<T>> Drop for SendBlock<'_, T, O> {
     #[inline(always)]
     fn drop(&mut self) {
+        if self.counts.n > 0 {
+            flush_counts::<T, O>(self.acc, self.counts.words, self.counts.c);
+        }
         if let Some(entry) = self.release {
             THREAD_ACC.set(entry);
         }

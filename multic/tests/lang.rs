@@ -659,3 +659,58 @@ fn integer_lets_take_the_type_of_their_first_use() {
         }
     }
 }
+
+multic::kernel! {
+    /// More multi values updated in place, fresh results and reductions in one pass than the
+    /// runtime's tuples hold: the generated tuples nest.
+    fn many_at_once(a: mut multi f32, b: mut multi f32, c: mut multi f32, d: mut multi f32,
+                    e: mut multi f32, f: mut multi f32, g: mut multi i32)
+        -> (multi f32, multi f32, multi f32, multi f32, multi i32, uni f32, uni f32, uni f32,
+            uni i32, uni i32, uni i32)
+    {
+        a = a + 1.0;
+        b = b * 2.0;
+        c = c - a;
+        d = d + b;
+        e = -e;
+        f = f + c;
+        g = g + 3;
+        (a + b, c * 2.0, d - 1.0, e + f, g * 2, (+= a), (>?= b), (<?= c), (+= g), (>?= g), (<?= g))
+    }
+}
+
+#[test]
+fn many_values_in_one_pass_nest_their_tuples() {
+    let mut rng = Rng::new(41);
+    for s in spaces() {
+        let n = s.len();
+        let cols: Vec<Vec<f32>> = (0..6).map(|_| (0..n).map(|_| rng.below(100) as f32).collect()).collect();
+        let gs: Vec<i32> = (0..n).map(|_| rng.below(100) as i32 - 50).collect();
+        let mut m: Vec<Multi<f32>> = cols.iter().map(|c| Multi::from_slice(&s, c).unwrap()).collect();
+        let mut g = Multi::from_slice(&s, &gs).unwrap();
+        let [a, b, c, d, e, f] = &mut m[..] else { unreachable!() };
+        let (r0, r1, r2, r3, r4, sa, mb, mc, sg, xg, ng) = many_at_once(&s, a, b, c, d, e, f, &mut g);
+        let (mut want_sa, mut want_mb, mut want_mc) = (0.0_f32, f32::NEG_INFINITY, f32::INFINITY);
+        let (mut want_sg, mut want_xg, mut want_ng) = (0_i32, i32::MIN, i32::MAX);
+        for k in 0..n {
+            let (a, b) = (cols[0][k] + 1.0, cols[1][k] * 2.0);
+            let c = cols[2][k] - a;
+            let (d, e, f, g2) = (cols[3][k] + b, -cols[4][k], cols[5][k] + c, gs[k] + 3);
+            let got = [m[0].get(k), m[1].get(k), m[2].get(k), m[3].get(k), m[4].get(k), m[5].get(k)];
+            assert_eq!(got, [a, b, c, d, e, f].map(Some), "updates at {k}");
+            assert_eq!(g.get(k), Some(g2));
+            assert_eq!(
+                (r0.get(k), r1.get(k), r2.get(k), r3.get(k), r4.get(k)),
+                (Some(a + b), Some(c * 2.0), Some(d - 1.0), Some(e + f), Some(g2 * 2))
+            );
+            // Small integers: every partial sum is exact, so any order gives this.
+            want_sa += a;
+            want_mb = want_mb.max(b);
+            want_mc = want_mc.min(c);
+            want_sg += g2;
+            want_xg = want_xg.max(g2);
+            want_ng = want_ng.min(g2);
+        }
+        assert_eq!((sa, mb, mc, sg, xg, ng), (want_sa, want_mb, want_mc, want_sg, want_xg, want_ng));
+    }
+}

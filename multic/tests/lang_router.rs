@@ -433,3 +433,134 @@ fn a_send_outside_the_space_names_the_value_and_vp() {
     );
     assert_eq!(acc.to_vec(), vec![0; 30], "nothing was sent");
 }
+
+multic::kernel! {
+    /// Uni values, one per iteration of a uni loop: a short target counts them per block (and
+    /// flushes its counters when the value changes), a long one sends them.
+    fn uni_sends(v: multi i32, reps: uni i32, add: uni &mut [i32], mul: uni &mut [i32],
+                 max: uni &mut [i32], min: uni &mut [i32], or: uni &mut [u32], xor: uni &mut [u32]) {
+        for k in 0..reps {
+            if v >= 0 {
+                add[v] += k - 3;
+                mul[v] *= k + 2;
+                max[v] >?= k * 7 % 5;
+                min[v] <?= 5 - k;
+                or[v] |= (k * 5) as u32;
+                xor[v] ^= (k + 1) as u32;
+            }
+        }
+    }
+    /// More sends of one value to one element per block than a byte counts.
+    fn many_sends(v: multi i32, reps: uni i32, h: uni &mut [u32]) {
+        for k in 0..reps {
+            h[v] += 1;
+        }
+    }
+    /// Uni and multi values into one target in one pass.
+    fn mixed_sends(v: multi i32, w: multi i32, h: uni &mut [i32]) {
+        h[v] += 2;
+        h[(v + 1) & 3] += w;
+        h[v] += 1;
+    }
+    fn flag_sends(v: multi i32, seen: uni &mut [bool], odd: uni &mut [bool], all: uni &mut [bool]) {
+        seen[v] |= true;
+        odd[v] ^= true;
+        all[v] &= v != 2;
+    }
+}
+
+#[test]
+fn uni_sends_combine_like_a_scalar_loop() {
+    let mut rng = Rng::new(16);
+    for &n in SIZES {
+        for bins in [1, 4, 16, 17, 40] {
+            let v: Vec<i32> =
+                (0..n).map(|_| if rng.bool(0.1) { -1 } else { rng.below(bins as u64) as i32 }).collect();
+            let reps = 1 + rng.below(6) as i32;
+            let init = |k: usize| k as i32 * 3 - 7;
+            let (mut add, mut mul, mut max, mut min) = (
+                (0..bins).map(init).collect::<Vec<_>>(),
+                (0..bins).map(|k| init(k) | 1).collect::<Vec<_>>(),
+                (0..bins).map(init).collect::<Vec<_>>(),
+                (0..bins).map(init).collect::<Vec<_>>(),
+            );
+            let (mut or, mut xor) =
+                ((0..bins as u32).collect::<Vec<_>>(), (0..bins as u32).collect::<Vec<_>>());
+            let start = (add.clone(), mul.clone(), max.clone(), min.clone(), or.clone(), xor.clone());
+            for k in 0..reps {
+                for &x in &v {
+                    if x >= 0 {
+                        let e = x as usize;
+                        add[e] = add[e].wrapping_add(k - 3);
+                        mul[e] = mul[e].wrapping_mul(k + 2);
+                        max[e] = max[e].max(k * 7 % 5);
+                        min[e] = min[e].min(5 - k);
+                        or[e] |= (k * 5) as u32;
+                        xor[e] ^= (k + 1) as u32;
+                    }
+                }
+            }
+            for s in spaces(n) {
+                let m = Multi::from_slice(&s, &v).unwrap();
+                let (mut a, mut mu, mut ma, mut mi, mut o, mut x) = start.clone();
+                uni_sends(&s, &m, reps, &mut a, &mut mu, &mut ma, &mut mi, &mut o, &mut x);
+                let what = format!("n {n} bins {bins} reps {reps} threads {}", s.threads());
+                assert_eq!(
+                    (a, mu, ma, mi, o, x),
+                    (add.clone(), mul.clone(), max.clone(), min.clone(), or.clone(), xor.clone()),
+                    "{what}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn counted_sends_do_not_overflow_their_counters() {
+    // 300 sends per VP to one element: 300 in a lane's counter for one block, more than a
+    // byte holds, unless the counters are flushed in time.
+    for &n in &[16, 1000, 4099] {
+        let v: Vec<i32> = (0..n).map(|k| (k % 3 == 0) as i32).collect();
+        let mut want = vec![0_u32; 2];
+        for &x in &v {
+            want[x as usize] += 300;
+        }
+        for s in spaces(n) {
+            let m = Multi::from_slice(&s, &v).unwrap();
+            let mut h = vec![0_u32; 2];
+            many_sends(&s, &m, 300, &mut h);
+            assert_eq!(h, want, "n {n}");
+        }
+    }
+}
+
+#[test]
+fn uni_and_multi_sends_meet_in_one_target() {
+    let mut rng = Rng::new(17);
+    for &n in SIZES {
+        let v: Vec<i32> = (0..n).map(|_| rng.below(4) as i32).collect();
+        let w: Vec<i32> = (0..n).map(|_| rng.i32_any()).collect();
+        let mut want = vec![5_i32; 4];
+        for k in 0..n {
+            want[v[k] as usize] = want[v[k] as usize].wrapping_add(3);
+            want[(v[k] as usize + 1) % 4] = want[(v[k] as usize + 1) % 4].wrapping_add(w[k]);
+        }
+        let mut seen = vec![false; 4];
+        let mut odd = vec![false; 4];
+        let mut all = vec![true; 4];
+        for &x in &v {
+            seen[x as usize] = true;
+            odd[x as usize] ^= true;
+            all[x as usize] &= x != 2;
+        }
+        for s in spaces(n) {
+            let (mv, mw) = (Multi::from_slice(&s, &v).unwrap(), Multi::from_slice(&s, &w).unwrap());
+            let mut h = vec![5_i32; 4];
+            mixed_sends(&s, &mv, &mw, &mut h);
+            assert_eq!(h, want, "n {n}");
+            let (mut a, mut b, mut c) = (vec![false; 4], vec![false; 4], vec![true; 4]);
+            flag_sends(&s, &mv, &mut a, &mut b, &mut c);
+            assert_eq!((a, b, c), (seen.clone(), odd.clone(), all.clone()), "n {n}");
+        }
+    }
+}

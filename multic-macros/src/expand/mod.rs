@@ -121,6 +121,35 @@ impl<'k> Generator<'k> {
     }
 }
 
+/// Most members a generated tuple has: the runtime's tuple traits (`Updates`, `Outputs`,
+/// `Reduction`) go up to four; longer lists nest, the last member holding the rest.
+const TUPLE_MAX: usize = 4;
+
+/// `items` as one tuple (a pattern or an expression), nested past [`TUPLE_MAX`] members.
+fn nested(items: &[TokenStream]) -> TokenStream {
+    if items.len() <= TUPLE_MAX {
+        quote!((#(#items,)*))
+    } else {
+        let (head, rest) = items.split_at(TUPLE_MAX - 1);
+        let rest = nested(rest);
+        quote!((#(#head,)* #rest,))
+    }
+}
+
+/// The field path (`.3.1`) of member `i` of [`nested`]`(items)` with `n` items.
+fn nested_path(mut i: usize, mut n: usize) -> TokenStream {
+    let mut path = TokenStream::new();
+    while n > TUPLE_MAX && i >= TUPLE_MAX - 1 {
+        let last = syn::Index::from(TUPLE_MAX - 1);
+        path.extend(quote!(.#last));
+        i -= TUPLE_MAX - 1;
+        n -= TUPLE_MAX - 1;
+    }
+    let idx = syn::Index::from(i);
+    path.extend(quote!(.#idx));
+    path
+}
+
 /// The host context (outside any pass).
 fn host_cx() -> MaskScope {
     MaskScope { mask: format_ident!("__m0"), full: true, loops: Vec::new() }

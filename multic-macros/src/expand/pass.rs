@@ -47,6 +47,7 @@ impl Generator<'_> {
         let mut updates = Vec::new(); // (var) updated in place
         let mut outputs = born.clone(); // fresh multi values, then replaced
         let mut replaced = Vec::new();
+        let mut inputs = Vec::new(); // (var) read through the pass's view
         let mut loads = TokenStream::new();
         for &v in &touched {
             if born.contains(&v) {
@@ -57,6 +58,11 @@ impl Generator<'_> {
                 updates.push(v);
                 let slot = format_ident!("__slot{}", v);
                 loads.extend(quote!(let mut #name = *#slot;));
+            } else if reads.contains(&v) && !assigned.contains(&v) && !shifted.contains(&v) {
+                // Read only: through the pass's view of its chunks (see `Updates`).
+                inputs.push(v);
+                let slot = format_ident!("__in{}", v);
+                loads.extend(quote!(#[allow(unused_mut)] let mut #name = #slot;));
             } else {
                 let h = self.home_ref(v);
                 if reads.contains(&v) || assigned.contains(&v) {
@@ -87,6 +93,11 @@ impl Generator<'_> {
                 quote!(#s)
             })
             .collect();
+        for &v in &inputs {
+            upd_args.push(self.home_ref(v));
+            let s = format_ident!("__in{}", v);
+            slots.push(quote!(#s));
+        }
         // Slices the pass sends into: one `Sends` each, its slot a block's accumulator.
         for (v, kind, el) in &sends {
             let what = self.what(*v);
@@ -115,6 +126,10 @@ impl Generator<'_> {
         let red_objs: Vec<TokenStream> =
             reductions.iter().map(|(_, k, e, tiles)| reduction_obj(*k, *e, tiles.as_ref())).collect();
         let (o, rd) = (self.id("out"), self.id("red"));
+        let (upd_tuple, slot_tuple) = (nested(&upd_args), nested(&slots));
+        let red_tuple = nested(&red_objs);
+        let out_tuple = nested(&out_vals.iter().map(|v| quote!(#v)).collect::<Vec<_>>());
+        let red_val_tuple = nested(&red_vals.iter().map(|v| quote!(#v)).collect::<Vec<_>>());
         // A pass with masked control flow runs its full chunks with a constant active mask (the
         // masks' "any lane?" tests fold to the conditions' own); others keep one call site,
         // which is faster for shift-heavy passes (BENCHMARKS.md, the kernel language section).
@@ -123,34 +138,34 @@ impl Generator<'_> {
             #[allow(unused_variables, unused_mut, clippy::let_unit_value)]
             let (#o, #rd) = #r::#run(
                 __space,
-                (#(#upd_args,)*),
-                &(#(#red_objs,)*),
-                #[inline(always)] |__c: &#r::Ctx<'_>, (#(#slots,)*)| {
+                #upd_tuple,
+                &#red_tuple,
+                #[inline(always)] |__c: &#r::Ctx<'_>, #slot_tuple| {
                     let __m0: #r::Vmask = __c.active();
                     #loads
                     #body
                     #(#stores)*
-                    ((#(#out_vals,)*), (#(#red_vals,)*))
+                    (#out_tuple, #red_val_tuple)
                 },
             );
         });
         for (i, v) in outputs.iter().enumerate() {
-            let idx = syn::Index::from(i);
+            let idx = nested_path(i, outputs.len());
             let h = self.home(*v);
             if replaced.contains(v) {
                 if self.k.vars[*v].param.is_some() {
-                    out.extend(quote!(*#h = #o.#idx;));
+                    out.extend(quote!(*#h = #o #idx;));
                 } else {
-                    out.extend(quote!(#h = #o.#idx;));
+                    out.extend(quote!(#h = #o #idx;));
                 }
             } else {
-                out.extend(quote!(#[allow(unused_mut)] let mut #h = #o.#idx;));
+                out.extend(quote!(#[allow(unused_mut)] let mut #h = #o #idx;));
             }
         }
         for (i, (v, ..)) in reductions.iter().enumerate() {
-            let idx = syn::Index::from(i);
+            let idx = nested_path(i, reductions.len());
             let n = self.val(*v);
-            out.extend(quote!(#[allow(unused_mut)] let mut #n = #rd.#idx;));
+            out.extend(quote!(#[allow(unused_mut)] let mut #n = #rd #idx;));
         }
     }
 

@@ -70,8 +70,14 @@ impl Generator<'_> {
                         quote!(#r::router::linear(__c, [#(#ax),*], #m, #what))
                     }
                 };
-                let v = self.expr(value, cx);
-                out.extend(quote!(#slot.send(__c, #i, #v, #m);));
+                // A uni value is one for every lane: the slot may count it instead of sending.
+                if let IrKind::Splat(u) = &value.k {
+                    let u = self.expr(u, cx);
+                    out.extend(quote!(#slot.send_uni(__c, #i, #u, #m);));
+                } else {
+                    let v = self.expr(value, cx);
+                    out.extend(quote!(#slot.send(__c, #i, #v, #m);));
+                }
             }
             IrStmt::SetElem(v, i, e) => {
                 let (name, ix) = (self.val(*v), self.id("ix"));

@@ -6,15 +6,26 @@ use core::marker::PhantomData;
 
 use super::walk::{collect_blocks, for_chunks_of_block};
 use super::{Ctx, Outputs, Reduction};
+use crate::lanes::Lane;
 use crate::multi::{Elem, Multi};
 use crate::space::Space;
 
-/// Multi values a pass updates in place: `()`, one `&mut Multi<T>`, or a tuple of up to six.
-/// The kernel sees, per chunk, a `&mut` to that chunk of each.
+/// Multi values a pass updates in place (`&mut Multi<T>`: the kernel sees, per chunk, a `&mut`
+/// to that chunk) or reads (`&Multi<T>`: the kernel sees the chunk's value), `()`, or a tuple
+/// of up to six of these (tuples nest for more).
+///
+/// A value the kernel reads through its slot rather than through [`Ctx::load`] is fetched from
+/// a view the pass holds for the whole block, so its address is loaded once per block even when
+/// the kernel's stores (a send's scatter, say) could, as far as the compiler knows, change the
+/// `Multi` it came from.
 pub trait Updates {
     /// The values shared by the threads of a pass.
     #[doc(hidden)]
     type Shared: Sync;
+    /// What one block holds while it runs (made once per block, so that what a slot needs from
+    /// its thread is fetched once, not per chunk).
+    #[doc(hidden)]
+    type Block<'a>;
     /// What the kernel receives per chunk.
     type Slots<'a>;
     /// Checks the values belong to `space` and shares them.
@@ -24,10 +35,15 @@ pub trait Updates {
     #[doc(hidden)]
     fn share(self, space: &Space) -> Self::Shared;
     /// # Safety
-    /// Each chunk index may be handed out once per pass, to one thread; the chunks of one block
-    /// are handed out on one thread, in order, each slot dropped before the next is made.
+    /// Each block index may be handed out once per pass, to one thread, which runs that block's
+    /// chunks through it and drops it when the block ends.
     #[doc(hidden)]
-    unsafe fn slots(shared: &Self::Shared, chunk: usize) -> Self::Slots<'_>;
+    unsafe fn block(shared: &Self::Shared, block: usize) -> Self::Block<'_>;
+    /// # Safety
+    /// `chunk` belongs to the block `block` was made for; the block's chunks are handed out in
+    /// order, each slot dropped before the next is made.
+    #[doc(hidden)]
+    unsafe fn slots<'b>(block: &'b mut Self::Block<'_>, chunk: usize) -> Self::Slots<'b>;
     /// Called once after every block of the pass has run (sends reach their slices here).
     #[doc(hidden)]
     fn finish(shared: Self::Shared) {
@@ -47,13 +63,16 @@ unsafe impl<L: Send> Sync for SharedChunks<'_, L> {}
 
 impl Updates for () {
     type Shared = ();
+    type Block<'a> = ();
     type Slots<'a> = ();
     fn share(self, _: &Space) {}
-    unsafe fn slots((): &(), _: usize) {}
+    unsafe fn block((): &(), _: usize) {}
+    unsafe fn slots((): &mut (), _: usize) {}
 }
 
 impl<'m, T: Elem> Updates for &'m mut Multi<T> {
     type Shared = SharedChunks<'m, T::Lanes>;
+    type Block<'a> = SharedChunks<'m, T::Lanes>;
     type Slots<'a> = &'a mut T::Lanes;
     fn share(self, space: &Space) -> Self::Shared {
         assert!(self.space() == space, "a multi value passed to a kernel belongs to another space");
@@ -61,10 +80,35 @@ impl<'m, T: Elem> Updates for &'m mut Multi<T> {
         SharedChunks { ptr: data.as_mut_ptr(), len: data.len(), _life: PhantomData }
     }
     #[inline(always)]
-    unsafe fn slots(shared: &Self::Shared, chunk: usize) -> &mut T::Lanes {
+    unsafe fn block(shared: &Self::Shared, _: usize) -> Self::Block<'_> {
+        SharedChunks { ptr: shared.ptr, len: shared.len, _life: PhantomData }
+    }
+    #[inline(always)]
+    unsafe fn slots<'b>(shared: &'b mut Self::Block<'_>, chunk: usize) -> &'b mut T::Lanes {
         debug_assert!(chunk < shared.len);
         // SAFETY: in bounds (the space has `len` chunks); the caller hands each chunk out once.
         unsafe { &mut *shared.ptr.add(chunk) }
+    }
+}
+
+impl<'m, T: Elem> Updates for &'m Multi<T> {
+    type Shared = &'m [T::Lanes];
+    type Block<'a> = &'m [T::Lanes];
+    type Slots<'a> = T::Lanes;
+    fn share(self, space: &Space) -> Self::Shared {
+        assert!(self.space() == space, "a multi value passed to a kernel belongs to another space");
+        self.chunks()
+    }
+    #[inline(always)]
+    unsafe fn block(shared: &Self::Shared, _: usize) -> Self::Block<'_> {
+        shared
+    }
+    #[inline(always)]
+    unsafe fn slots(chunks: &mut Self::Block<'_>, chunk: usize) -> T::Lanes {
+        debug_assert!(chunk < chunks.len());
+        // SAFETY: in bounds (the space has `chunks.len()` chunks, and the caller hands out only
+        // the space's chunks).
+        Lane::load_ref(unsafe { chunks.get_unchecked(chunk) })
     }
 }
 
@@ -72,12 +116,18 @@ macro_rules! tuple_updates {
     ($($t:ident $i:tt),*) => {
         impl<$($t: Updates),*> Updates for ($($t,)*) {
             type Shared = ($($t::Shared,)*);
+            type Block<'a> = ($($t::Block<'a>,)*);
             type Slots<'a> = ($($t::Slots<'a>,)*);
             fn share(self, space: &Space) -> Self::Shared { ($(self.$i.share(space),)*) }
             #[inline(always)]
-            unsafe fn slots(shared: &Self::Shared, chunk: usize) -> Self::Slots<'_> {
+            unsafe fn block(shared: &Self::Shared, block: usize) -> Self::Block<'_> {
                 // SAFETY: forwarded contract.
-                unsafe { ($($t::slots(&shared.$i, chunk),)*) }
+                unsafe { ($($t::block(&shared.$i, block),)*) }
+            }
+            #[inline(always)]
+            unsafe fn slots<'b>(block: &'b mut Self::Block<'_>, chunk: usize) -> Self::Slots<'b> {
+                // SAFETY: forwarded contract.
+                unsafe { ($($t::slots(&mut block.$i, chunk),)*) }
             }
             fn finish(shared: Self::Shared) { $($t::finish(shared.$i);)* }
         }
@@ -189,6 +239,8 @@ where
 {
     let mut acc = red.init();
     let mut slot = 0;
+    // SAFETY: the caller runs each block once.
+    let mut held = unsafe { U::block(shared, b) };
     for_chunks_of_block::<SPLIT>(
         space,
         b,
@@ -196,7 +248,7 @@ where
         |c| {
             // SAFETY: each chunk is visited exactly once, by the block that owns it (the caller runs
             // each block once).
-            let (v, input) = f(c, unsafe { U::slots(shared, c.chunk()) });
+            let (v, input) = f(c, unsafe { U::slots(&mut held, c.chunk()) });
             // SAFETY: as above.
             unsafe { O::write(store, c.chunk(), v) };
             red.accumulate(&mut acc, slot, c, input);

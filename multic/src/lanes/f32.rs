@@ -114,6 +114,13 @@ impl Vf32 {
     pub fn to_i32(self) -> Vi32 {
         Vi32(self.0.trunc_int())
     }
+    /// Converts to i32 toward zero, for lanes known to be finite and inside i32's range (what
+    /// other lanes give depends on the ISA).
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn to_i32_in_range(self) -> Vi32 {
+        Vi32(self.0.fast_trunc_int())
+    }
     /// Widens to f64 lanes (exact).
     #[inline(always)]
     #[must_use]
