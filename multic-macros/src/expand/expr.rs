@@ -191,7 +191,10 @@ impl Generator<'_> {
                     }
                     None => quote!(#r::Edge::Wrap),
                 };
-                quote!(__c.shifted(#h, [#(#offs),*], #edge))
+                match self.views.get(var) {
+                    Some(view) => quote!(__c.shifted_view(#view, [#(#offs),*], #edge)),
+                    None => quote!(__c.shifted(#h, [#(#offs),*], #edge)),
+                }
             }
             // Both are whole statements (see `stmt`).
             IrKind::Reduce { .. } | IrKind::HostCall { .. } | IrKind::Scan { .. } => {

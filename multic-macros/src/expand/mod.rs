@@ -81,6 +81,8 @@ pub struct Generator<'k> {
     decl_mask: HashMap<usize, Ident>,
     /// The kernel's name, for run-time messages.
     kname: String,
+    /// In the pass being generated: the slot that shows each shifted variable's chunks.
+    views: HashMap<usize, Ident>,
 }
 
 impl<'k> Generator<'k> {
@@ -237,6 +239,7 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
         elem_ix: None,
         decl_mask: HashMap::new(),
         kname: src.name.to_string(),
+        views: HashMap::new(),
     };
     let r = rt();
     let KernelFn { attrs, vis, name, .. } = src;

@@ -48,6 +48,8 @@ impl Generator<'_> {
         let mut outputs = born.clone(); // fresh multi values, then replaced
         let mut replaced = Vec::new();
         let mut inputs = Vec::new(); // (var) read through the pass's view
+        let mut viewed = Vec::new(); // (var) shifted, through a `Shifted` view
+        self.views.clear();
         let mut loads = TokenStream::new();
         for &v in &touched {
             if born.contains(&v) {
@@ -63,6 +65,19 @@ impl Generator<'_> {
                 inputs.push(v);
                 let slot = format_ident!("__in{}", v);
                 loads.extend(quote!(#[allow(unused_mut)] let mut #name = #slot;));
+            } else if shifted.contains(&v) {
+                // Read in place at other VPs: through the pass's view of its chunks. (If the pass
+                // also assigns it, the result goes to a fresh value, so the view stays valid.)
+                let slot = format_ident!("__view{}", v);
+                viewed.push(v);
+                self.views.insert(v, slot.clone());
+                if reads.contains(&v) || assigned.contains(&v) {
+                    loads.extend(quote!(#[allow(unused_mut)] let mut #name = __c.load_view(#slot);));
+                }
+                if assigned.contains(&v) {
+                    outputs.push(v);
+                    replaced.push(v);
+                }
             } else {
                 let h = self.home_ref(v);
                 if reads.contains(&v) || assigned.contains(&v) {
@@ -96,6 +111,12 @@ impl Generator<'_> {
         for &v in &inputs {
             upd_args.push(self.home_ref(v));
             let s = format_ident!("__in{}", v);
+            slots.push(quote!(#s));
+        }
+        for &v in &viewed {
+            let h = self.home_ref(v);
+            upd_args.push(quote!(#r::Shifted(#h)));
+            let s = format_ident!("__view{}", v);
             slots.push(quote!(#s));
         }
         // Slices the pass sends into: one `Sends` each, its slot a block's accumulator.
@@ -167,6 +188,7 @@ impl Generator<'_> {
             let n = self.val(*v);
             out.extend(quote!(#[allow(unused_mut)] let mut #n = #rd #idx;));
         }
+        self.views.clear();
     }
 
     /// Host code: uni statements, passes, and uni control flow around passes.

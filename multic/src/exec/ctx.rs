@@ -5,6 +5,7 @@ use crate::comm::Edge;
 use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vi32, Vmask};
 use crate::multi::{Elem, Multi};
 use crate::space::Space;
+use super::pass::View;
 
 /// The coordinates along `axis` of the VPs from `base` on, for a chunk that spans rows. Kept
 /// out of line, and given values rather than the `Ctx`, so the `Ctx` does not escape and its
@@ -106,6 +107,26 @@ impl<'s> Ctx<'s> {
         Lane::load_ref(&m.chunks()[self.chunk])
     }
 
+    /// This chunk's values of a pass's [`View`] (the chunk of the space this context is at).
+    #[inline(always)]
+    #[must_use]
+    pub fn load_view<T: Elem>(&self, v: View<'_, T>) -> T::Lanes {
+        Lane::load_ref(&v.chunks[self.chunk])
+    }
+
+    /// [`Ctx::shifted`] of the value a pass's [`View`] shows.
+    #[inline(always)]
+    #[must_use]
+    pub fn shifted_view<T: Elem>(&self, v: View<'_, T>, offset: [isize; 3], edge: Edge<T>) -> T::Lanes
+    where
+        T::Lanes: FlatLane,
+    {
+        let s = self.space;
+        let extents = [s.extent(0), s.extent(1), s.extent(2)];
+        let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
+        self.read(&Neighbor { flat: bytemuck::cast_slice(v.chunks), offset, linear, extents, edge })
+    }
+
     /// The value of `m` at the VP `offset` away along each axis (`offset[a]` for axis `a`), with
     /// `edge` deciding what a VP whose neighbour is outside the space reads. This is the
     /// communication operator inside a kernel: `c.shifted(&t, [-1, 0, 0], Edge::Wrap)` reads
@@ -196,38 +217,7 @@ impl<'s> Ctx<'s> {
                 }
             };
         }
-        self.shifted_slow(flat, offset, &edge)
-    }
-
-    /// Lane by lane, for chunks that span rows (spaces narrower than a chunk, say).
-    #[cold]
-    #[inline(never)]
-    fn shifted_slow<T: Elem>(
-        &self,
-        flat: &[<T::Lanes as FlatLane>::Stored],
-        offset: [isize; 3],
-        edge: &Edge<T>,
-    ) -> T::Lanes
-    where
-        T::Lanes: FlatLane,
-    {
-        let base = self.vp_base();
-        let n = self.space.len();
-        let ext = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
-        T::Lanes::from_fn(|l| {
-            if base + l >= n {
-                return T::default();
-            }
-            let c = self.space.coord(base + l);
-            let mut src = [0; 3];
-            for a in 0..3 {
-                match resolve(c[a] as isize + offset[a], ext[a], edge) {
-                    Some(v) => src[a] = v,
-                    None => return edge.fill_value(),
-                }
-            }
-            <T::Lanes as FlatLane>::load_elem(flat[self.space.linear(src)])
-        })
+        shifted_slow(self.space, self.vp_base(), flat, offset, edge)
     }
 
     /// The context narrowed to the active lanes where `cond` holds (MultiC's `where`, or an
@@ -311,6 +301,39 @@ where
         let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
         Neighbor { flat: self.as_flat(), offset, linear, extents, edge }
     }
+}
+
+/// [`Ctx::shifted`] lane by lane, for chunks that span rows (spaces narrower than a chunk, say).
+/// It takes the context's parts by value, so that the context need not be in memory on the
+/// kernel's fast path for this call to see it.
+#[cold]
+#[inline(never)]
+fn shifted_slow<T: Elem>(
+    space: &Space,
+    base: usize,
+    flat: &[<T::Lanes as FlatLane>::Stored],
+    offset: [isize; 3],
+    edge: Edge<T>,
+) -> T::Lanes
+where
+    T::Lanes: FlatLane,
+{
+    let n = space.len();
+    let ext = [space.extent(0), space.extent(1), space.extent(2)];
+    T::Lanes::from_fn(|l| {
+        if base + l >= n {
+            return T::default();
+        }
+        let c = space.coord(base + l);
+        let mut src = [0; 3];
+        for a in 0..3 {
+            match resolve(c[a] as isize + offset[a], ext[a], &edge) {
+                Some(v) => src[a] = v,
+                None => return edge.fill_value(),
+            }
+        }
+        <T::Lanes as FlatLane>::load_elem(flat[space.linear(src)])
+    })
 }
 
 /// Resolves a coordinate that may lie outside `0..extent` by the edge mode: wrapped, or `None`

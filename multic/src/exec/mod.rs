@@ -20,7 +20,7 @@ mod walk;
 
 pub use ctx::{Ctx, Neighbor};
 pub use outputs::{OutBuf, Outputs};
-pub use pass::{SharedChunks, Updates, check_space, run_split, run_unsplit};
+pub use pass::{SharedChunks, Shifted, Updates, View, check_space, run_split, run_unsplit};
 
 /// A reduction the runtime can run over a space, block by block.
 ///

@@ -112,6 +112,35 @@ impl<'m, T: Elem> Updates for &'m Multi<T> {
     }
 }
 
+/// A multi value a pass reads at other VPs (shifts) as well as its own: its slot is a [`View`]
+/// of the value's chunks that [`Ctx::shifted_view`] and [`Ctx::load_view`] read, held by the
+/// pass for the whole block (see the read-only `&Multi<T>` above for why).
+pub struct Shifted<'m, T: Elem>(pub &'m Multi<T>);
+
+/// The chunks of a multi value, as a [`Shifted`] slot hands them to a kernel.
+#[derive(Clone, Copy)]
+pub struct View<'m, T: Elem> {
+    pub(crate) chunks: &'m [T::Lanes],
+}
+
+impl<'m, T: Elem> Updates for Shifted<'m, T> {
+    type Shared = View<'m, T>;
+    type Block<'a> = View<'m, T>;
+    type Slots<'a> = View<'m, T>;
+    fn share(self, space: &Space) -> Self::Shared {
+        assert!(self.0.space() == space, "a multi value passed to a kernel belongs to another space");
+        View { chunks: self.0.chunks() }
+    }
+    #[inline(always)]
+    unsafe fn block(shared: &Self::Shared, _: usize) -> Self::Block<'_> {
+        *shared
+    }
+    #[inline(always)]
+    unsafe fn slots(view: &mut Self::Block<'_>, _: usize) -> View<'m, T> {
+        *view
+    }
+}
+
 macro_rules! tuple_updates {
     ($($t:ident $i:tt),*) => {
         impl<$($t: Updates),*> Updates for ($($t,)*) {
