@@ -84,7 +84,9 @@ pub use vec3::{DVec3v, Vec3v};
 pub mod __private {
     pub use crate::builtins::{CastTo, Float, IntAbs, MinMax, Vector, splat};
     pub use crate::comm::Edge;
-    pub use crate::exec::{Ctx, Neighbor, Outputs, Shifted, Updates, View, check_space, run_split, run_unsplit};
+    pub use crate::exec::{
+        Ctx, Neighbor, Outputs, Shifted, Updates, View, check_space, run_split, run_unsplit,
+    };
     pub use crate::lanes::{LANES, Lane, Vf32, Vf64, Vi32, Vmask, Vu32};
     pub use crate::multi::{Elem, Multi};
     pub use crate::reduce;

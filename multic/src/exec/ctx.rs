@@ -1,11 +1,11 @@
 //! What a kernel sees of one chunk ([`Ctx`]): its position, its active lanes, loads of its
 //! inputs and of its neighbours'.
 
+use super::pass::View;
 use crate::comm::Edge;
 use crate::lanes::{FlatLane, LANES, Lane, Vf32, Vi32, Vmask};
 use crate::multi::{Elem, Multi};
 use crate::space::Space;
-use super::pass::View;
 
 /// The coordinates along `axis` of the VPs from `base` on, for a chunk that spans rows. Kept
 /// out of line, and given values rather than the `Ctx`, so the `Ctx` does not escape and its
