@@ -369,8 +369,8 @@ const SETS: usize = 4;
 /// What one block has sent so far.
 enum BlockAcc<T: Elem> {
     Empty,
-    /// One value per element and lane (`element * LANES + lane`), the identity where nothing
-    /// came.
+    /// One value per element, set and lane (`element * LANES * SETS + set * LANES + lane`),
+    /// the identity where nothing came.
     Lanes(Vec<T>),
     /// One value per element, the identity where nothing came.
     Dense(Vec<T>),
@@ -553,7 +553,9 @@ where
                     log.push((i[l] as u32, base + l as u32, v[l]));
                 }
             }
-            BlockAcc::Lanes(_) | BlockAcc::Empty => unreachable!("made by `SendBlock::new`"),
+            BlockAcc::Lanes(_) | BlockAcc::Empty => {
+                unreachable!("on the fast path, or made by `Updates::block`")
+            }
         }
     }
 }
