@@ -46,6 +46,56 @@ fn outside(idx: Vi32, len: usize, mask: Vmask) -> Vmask {
     mask & !idx.to_u32_bits().lt(len)
 }
 
+/// Per active lane `l`, element `idx[l]` of a multi array's lane `l` (`a[i]` with a multi index:
+/// a gather from the array, each VP reading its own lane of the element it names); inactive
+/// lanes read the default and are not checked.
+///
+/// # Panics
+/// If an active lane's index is outside `0..N`, naming the array (`what`) and the VP.
+#[inline(always)]
+#[track_caller]
+pub fn array_get<L: FlatLane, const N: usize>(
+    a: &[L; N],
+    idx: Vi32,
+    mask: Vmask,
+    vp_base: usize,
+    what: &str,
+) -> L {
+    let bad = outside(idx, N, mask);
+    if bad.any() {
+        out_of_bounds(what, N, idx, bad, vp_base);
+    }
+    let at = idx * (LANES as i32) + Vi32::iota();
+    // SAFETY: `idx[l] < N` for every selected lane (checked above), so `idx[l] * LANES + l` is
+    // inside the `N * LANES` stored elements of `a` (a `FlatLane` is exactly `LANES` of them).
+    unsafe { L::gather_unchecked(a.as_ptr().cast::<L::Stored>(), at, mask.bitmask(), L::default()) }
+}
+
+/// Per active lane `l`, `a[idx[l]]`'s lane `l` set to `v`'s (`a[i] = v` with a multi index: a
+/// scatter, each VP writing its own lane, so no two lanes meet); inactive lanes write nothing.
+///
+/// # Panics
+/// If an active lane's index is outside `0..N` (nothing is written then).
+#[inline(always)]
+#[track_caller]
+pub fn array_set<L: FlatLane, const N: usize>(
+    a: &mut [L; N],
+    idx: Vi32,
+    v: L,
+    mask: Vmask,
+    vp_base: usize,
+    what: &str,
+) {
+    let bad = outside(idx, N, mask);
+    if bad.any() {
+        out_of_bounds(what, N, idx, bad, vp_base);
+    }
+    let at = idx * (LANES as i32) + Vi32::iota();
+    // SAFETY: as in `array_get`; the selected lanes' positions are distinct (lane `l` writes
+    // position `l` of its element).
+    unsafe { v.scatter_unchecked(a.as_mut_ptr().cast::<L::Stored>(), at, mask.bitmask()) }
+}
+
 /// An element type a kernel can gather from a slice of: `table[i]` with a multi index.
 pub trait Table: Elem {
     /// Lane `l` is `table[idx[l]]` where `mask` is set, and the type's default elsewhere.

@@ -407,3 +407,104 @@ fn pass_local_uni_variables_match_scalar() {
         assert_same(&got_depth.to_vec(), &want_depth, "stack_sp depth");
     }
 }
+
+multic::kernel! {
+    /// A per-VP stack: each VP pushes its own number of values (a multi stack pointer), then pops
+    /// them all, weighting each by its depth; the pushes and pops are a scatter and a gather of
+    /// the array's lanes.
+    fn per_vp_stack(n: multi i32, x: multi f32) -> (multi f32, multi f32) {
+        let st = [0.0; 8];
+        let sp = 0;
+        for k in 0..8 {
+            if k < n {
+                st[sp] = x + (k as f32);
+                sp += 1;
+            }
+        }
+        let acc = 0.0;
+        let top = -1.0;
+        if sp > 0 {
+            top = st[sp - 1];
+        }
+        while sp > 0 {
+            sp -= 1;
+            acc = acc * 0.5 + st[sp];
+        }
+        (acc, top)
+    }
+    /// A per-VP index into i32, bool and f64 arrays, read and updated in place (`+=`, `|=`)
+    /// under a mask.
+    fn per_vp_bins(v: multi i32, w: multi f64) -> (multi i32, multi bool, multi f64) {
+        let c = [0; 4];
+        let seen = [false; 4];
+        let s = [0.0f64; 4];
+        for k in 0..3 {
+            let b = (v + k) & 3;
+            if w > 0.0 {
+                c[b] += k + 1;
+                seen[b] |= true;
+                s[b] += w;
+            }
+        }
+        (c[v & 3] * 10 + c[3], seen[(v + 1) & 3], s[v & 3] - s[0])
+    }
+    fn out_of_bounds(i: multi i32) -> multi f32 {
+        let a = [1.0; 3];
+        a[i]
+    }
+}
+
+#[test]
+fn per_vp_indices_into_multi_arrays_match_scalar() {
+    let mut rng = Rng::new(23);
+    for s in spaces() {
+        let len = s.len();
+        let n: Vec<i32> = (0..len).map(|_| rng.below(9) as i32).collect();
+        let x: Vec<f32> = (0..len).map(|_| rng.below(100) as f32 * 0.25).collect();
+        let v: Vec<i32> = (0..len).map(|_| rng.below(1000) as i32 - 500).collect();
+        let w: Vec<f64> = (0..len).map(|_| rng.below(7) as f64 - 3.0).collect();
+        let (mn, mx) = (Multi::from_slice(&s, &n).unwrap(), Multi::from_slice(&s, &x).unwrap());
+        let (mv, mw) = (Multi::from_slice(&s, &v).unwrap(), Multi::from_slice(&s, &w).unwrap());
+        let (acc, top) = per_vp_stack(&s, &mn, &mx);
+        let (c, seen, sum) = per_vp_bins(&s, &mv, &mw);
+        for k in 0..len {
+            // The stack, by hand.
+            let mut st = Vec::new();
+            for j in 0..n[k].min(8) {
+                st.push(x[k] + j as f32);
+            }
+            let want_top = st.last().copied().unwrap_or(-1.0);
+            let mut want_acc = 0.0_f32;
+            while let Some(e) = st.pop() {
+                want_acc = want_acc * 0.5 + e;
+            }
+            assert!(same_f32(acc.get(k).unwrap(), want_acc), "stack at {k}: n {}", n[k]);
+            assert!(same_f32(top.get(k).unwrap(), want_top), "top at {k}");
+            // The bins, by hand.
+            let (mut cb, mut sb, mut fb) = ([0_i32; 4], [false; 4], [0.0_f64; 4]);
+            for j in 0..3 {
+                let b = ((v[k] + j) & 3) as usize;
+                if w[k] > 0.0 {
+                    cb[b] += j + 1;
+                    sb[b] = true;
+                    fb[b] += w[k];
+                }
+            }
+            let at = (v[k] & 3) as usize;
+            assert_eq!(c.get(k), Some(cb[at] * 10 + cb[3]), "counts at {k}");
+            assert_eq!(seen.get(k), Some(sb[(at + 1) & 3]), "flags at {k}");
+            assert_eq!(sum.get(k), Some(fb[at] - fb[0]), "sums at {k}");
+        }
+    }
+}
+
+#[test]
+fn a_per_vp_index_out_of_bounds_names_the_array_and_vp() {
+    let s = multic::Space::new_1d(40).unwrap();
+    let i = Multi::from_fn(&s, |k| if k == 37 { 3 } else { (k % 3) as i32 });
+    let err = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| out_of_bounds(&s, &i))).unwrap_err();
+    let msg = err.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert_eq!(msg, "index 3 out of bounds of `a` in kernel `out_of_bounds` (length 3) at VP 37");
+    let ok = Multi::from_fn(&s, |k| (k % 3) as i32);
+    assert_eq!(out_of_bounds(&s, &ok).to_vec(), vec![1.0; 40]);
+}

@@ -325,7 +325,20 @@ impl Checker<'_> {
                 | ElemTy::Err
         );
         if i.ty.is_multi() {
-            self.err(i.sp, format!("multi array `{name}` is indexed by uni values only: every VP reads the same element (a per-VP index would gather; select between elements instead)"));
+            // A per-VP index: a gather / scatter over the array's lanes, for element types stored
+            // flat (a Vec3 element is three registers).
+            let el = self.lookup(&name.to_string()).and_then(|id| self.vars[id].ty.elem());
+            if !matches!(i.ty.el, ElemTy::Known(Elem::I32 | Elem::U32) | ElemTy::Err) {
+                self.err(
+                    i.sp,
+                    format!(
+                        "a per-VP index of multi array `{name}` is a multi i32 or u32, found {}",
+                        i.ty.describe()
+                    ),
+                );
+            } else if matches!(el, Some(Elem::Vec3 | Elem::DVec3)) {
+                self.err(i.sp, format!("multi array `{name}` of vectors is indexed by uni values only (a per-VP index needs one element per lane: keep x, y and z in three arrays)"));
+            }
         } else if !int {
             self.err(i.sp, format!("an array index is a uni integer, found {}", i.ty.describe()));
         }

@@ -36,9 +36,17 @@ impl Generator<'_> {
                 quote!(#i)
             }
             IrKind::Const(c) => quote!(#c),
+            IrKind::Elem(v, Some(i)) if i.ty.is_multi() => {
+                let (a, i, m, what) = (self.val(*v), self.expr(i, cx), &cx.mask, self.what(*v));
+                quote!(#r::router::array_get(&#a, #r::router::Index::lanes(#i), #m, __c.vp_base(), #what))
+            }
             IrKind::Elem(v, Some(i)) => {
                 let (a, i) = (self.val(*v), self.expr(i, cx));
                 quote!(#a[(#i) as usize])
+            }
+            IrKind::Elem(_, None) if self.elem_cur.is_some() => {
+                let cur = self.elem_cur.clone();
+                quote!(#cur)
             }
             IrKind::Elem(v, None) => {
                 let a = self.val(*v);

@@ -77,6 +77,8 @@ pub struct Generator<'k> {
     fresh: usize,
     /// Inside a multi array element's assignment: the index variable of the element written.
     elem_ix: Option<Ident>,
+    /// Inside one by a per-VP index: the element's current value, gathered.
+    elem_cur: Option<Ident>,
     /// The activity mask each multi variable of the current pass was declared under.
     decl_mask: HashMap<usize, Ident>,
     /// The kernel's name, for run-time messages.
@@ -237,6 +239,7 @@ pub fn kernel(src: &KernelFn, k: &Kernel, names: &[Ident], errors: &mut Vec<syn:
         homes,
         fresh: 0,
         elem_ix: None,
+        elem_cur: None,
         decl_mask: HashMap::new(),
         kname: src.name.to_string(),
         views: HashMap::new(),

@@ -79,6 +79,29 @@ impl Generator<'_> {
                     out.extend(quote!(#slot.send(__c, #i, #v, #m);));
                 }
             }
+            IrStmt::SetElem(v, i, e) if i.ty.is_multi() => {
+                // A per-VP index: the element's current value gathered (for `a[i] op= x`), the
+                // new one scattered, both under the mask.
+                let (name, ix, cur) = (self.val(*v), self.id("ix"), self.id("cur"));
+                let (m, what) = (cx.mask.clone(), self.what(*v));
+                let i = self.expr(i, cx);
+                let saved = self.elem_cur.replace(cur.clone());
+                let val = self.expr(e, cx);
+                self.elem_cur = saved;
+                let mut compound = false;
+                e.walk(&mut |x| compound |= matches!(x.k, IrKind::Elem(_, None)));
+                let get = if compound {
+                    quote!(let #cur = #r::router::array_get(&#name, #ix, #m, __c.vp_base(), #what);)
+                } else {
+                    TokenStream::new()
+                };
+                out.extend(quote!({
+                    let #ix = #r::router::Index::lanes(#i);
+                    #get
+                    let __val = #val;
+                    #r::router::array_set(&mut #name, #ix, __val, #m, __c.vp_base(), #what);
+                }));
+            }
             IrStmt::SetElem(v, i, e) => {
                 let (name, ix) = (self.val(*v), self.id("ix"));
                 let i = self.expr(i, cx);
