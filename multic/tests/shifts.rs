@@ -103,3 +103,15 @@ fn shift_of_a_shift_composes() {
     let ab = m.shift(&[2, -1], Edge::Wrap).shift(&[-5, 3], Edge::Wrap);
     assert_eq!(ab, m.shift(&[-3, 2], Edge::Wrap));
 }
+
+#[test]
+fn a_neighbour_from_a_space_of_another_shape_is_refused() {
+    // Same number of VPs, another shape: reading it in place would walk off its rows.
+    let (a, b) = (multic::Space::new_2d(8, 4).unwrap(), multic::Space::new_2d(4, 8).unwrap());
+    let other = multic::Multi::splat(&b, 1.0_f32);
+    let nb = other.neighbor([1, 1, 0], multic::Edge::Fill(0.0));
+    let err = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| a.map(|c| c.read(&nb))))
+        .expect_err("another shape");
+    let msg = err.downcast_ref::<&str>().copied().or(err.downcast_ref::<String>().map(String::as_str));
+    assert_eq!(msg, Some("a shifted multi value belongs to a space of another shape"));
+}

@@ -115,16 +115,16 @@ impl<'s> Ctx<'s> {
     }
 
     /// [`Ctx::shifted`] of the value a pass's [`View`] shows.
+    ///
+    /// # Panics
+    /// If the view is of a space of another shape.
     #[inline(always)]
     #[must_use]
     pub fn shifted_view<T: Elem>(&self, v: View<'_, T>, offset: [isize; 3], edge: Edge<T>) -> T::Lanes
     where
         T::Lanes: FlatLane,
     {
-        let s = self.space;
-        let extents = [s.extent(0), s.extent(1), s.extent(2)];
-        let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
-        self.read(&Neighbor { flat: bytemuck::cast_slice(v.chunks), offset, linear, extents, edge })
+        self.read(&Neighbor::new(bytemuck::cast_slice(v.chunks), v.extents, offset, edge))
     }
 
     /// The value of `m` at the VP `offset` away along each axis (`offset[a]` for axis `a`), with
@@ -153,7 +153,12 @@ impl<'s> Ctx<'s> {
     where
         T::Lanes: FlatLane,
     {
-        debug_assert!(nb.extents == [self.space.extent(0), self.space.extent(1), self.space.extent(2)]);
+        // The unchecked load below relies on the neighbour's values covering this space.
+        // (Element by element: an array comparison can become a call to `bcmp`.)
+        let e = &nb.extents;
+        if e[0] != self.space.extent(0) || e[1] != self.space.extent(1) || e[2] != self.space.extent(2) {
+            another_shape();
+        }
         // The common case: every lane's neighbour lies inside the space, so lane l reads VP
         // `base + l + offset`, a single unaligned load.
         let o = nb.offset;
@@ -297,10 +302,32 @@ where
     #[must_use]
     pub fn neighbor(&self, offset: [isize; 3], edge: Edge<T>) -> Neighbor<'_, T> {
         let s = self.space();
-        let extents = [s.extent(0), s.extent(1), s.extent(2)];
-        let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
-        Neighbor { flat: self.as_flat(), offset, linear, extents, edge }
+        Neighbor::new(self.as_flat(), [s.extent(0), s.extent(1), s.extent(2)], offset, edge)
     }
+}
+
+impl<'a, T: Elem> Neighbor<'a, T>
+where
+    T::Lanes: FlatLane,
+{
+    /// The values `flat` of a space of `extents`, read at the VP `offset` away.
+    #[inline(always)]
+    fn new(
+        flat: &'a [<T::Lanes as FlatLane>::Stored],
+        extents: [usize; 3],
+        offset: [isize; 3],
+        edge: Edge<T>,
+    ) -> Neighbor<'a, T> {
+        let linear = offset[0] + extents[0] as isize * (offset[1] + extents[1] as isize * offset[2]);
+        Neighbor { flat, offset, linear, extents, edge }
+    }
+}
+
+#[cold]
+#[inline(never)]
+#[track_caller]
+fn another_shape() -> ! {
+    panic!("a shifted multi value belongs to a space of another shape")
 }
 
 /// [`Ctx::shifted`] lane by lane, for chunks that span rows (spaces narrower than a chunk, say).

@@ -121,6 +121,8 @@ pub struct Shifted<'m, T: Elem>(pub &'m Multi<T>);
 #[derive(Clone, Copy)]
 pub struct View<'m, T: Elem> {
     pub(crate) chunks: &'m [T::Lanes],
+    /// The extents of the value's space (checked against the reading context's).
+    pub(crate) extents: [usize; 3],
 }
 
 impl<'m, T: Elem> Updates for Shifted<'m, T> {
@@ -129,7 +131,7 @@ impl<'m, T: Elem> Updates for Shifted<'m, T> {
     type Slots<'a> = View<'m, T>;
     fn share(self, space: &Space) -> Self::Shared {
         assert!(self.0.space() == space, "a multi value passed to a kernel belongs to another space");
-        View { chunks: self.0.chunks() }
+        View { chunks: self.0.chunks(), extents: [space.extent(0), space.extent(1), space.extent(2)] }
     }
     #[inline(always)]
     unsafe fn block(shared: &Self::Shared, _: usize) -> Self::Block<'_> {
