@@ -19,7 +19,7 @@ pub use build::{MAX_LEAF, WIDTH};
 
 use crate::geom::Ray;
 use crate::geom::bounds::bounding_box;
-use crate::geom::csg::Csg;
+use crate::geom::csg::{Csg, Normal};
 use crate::math::{Real, V3};
 use build::{Bounds, Item};
 pub use wide::RayBoxes;
@@ -147,12 +147,13 @@ impl<R: Real> Aggregate<R> {
     }
 
     /// Object `object`'s first hit beyond `tmin`, clipped to its box: the first boundary beyond
-    /// the later of `tmin` and the box's entry, and not beyond its exit.
+    /// the later of `tmin` and the box's entry, and not beyond its exit. Its normal is found
+    /// when asked ([`Normal::at`]): searches compare distances, and shade one hit.
     #[inline]
-    fn clipped_hit(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<(R, V3<R>)> {
+    fn clipped_hit(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<(R, Normal<R>)> {
         let solid = &self.solids[object];
         match self.clips[object] {
-            None => solid.first_hit(ray, tmin),
+            None => solid.first_hit_at(ray, tmin),
             Some((lo, hi)) => {
                 let (near, far) = rb.interval(lo, hi);
                 let from = if near > tmin { near } else { tmin };
@@ -163,7 +164,7 @@ impl<R: Real> Aggregate<R> {
                 ) {
                     return None;
                 }
-                solid.first_hit(ray, from).filter(|h| h.0 <= far)
+                solid.first_hit_at(ray, from).filter(|h| h.0 <= far)
             }
         }
     }
@@ -198,7 +199,7 @@ impl<R: Real> Aggregate<R> {
     pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
         let rb = RayBoxes::new(ray);
         if let Some(h) = &self.bvh {
-            let mut best: Option<(R, u32, V3<R>)> = None;
+            let mut best: Option<(R, u32, Normal<R>)> = None;
             for &object in &h.unbounded {
                 if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, tmin)
                     && best.is_none_or(|b| t < b.0)
@@ -207,17 +208,17 @@ impl<R: Real> Aggregate<R> {
                 }
             }
             let best = h.wide.nearest(&rb, tmin, best, |o| self.clipped_hit(o as usize, ray, &rb, tmin));
-            return best.map(|(t, object, normal)| Hit { t, object: object as usize, normal });
+            return best.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) });
         }
-        let mut best: Option<Hit<R>> = None;
+        let mut best: Option<(R, usize, Normal<R>)> = None;
         for object in 0..self.solids.len() {
-            if let Some((t, normal)) = self.clipped_hit(object, ray, &rb, tmin)
-                && best.is_none_or(|b| t < b.t)
+            if let Some((t, n)) = self.clipped_hit(object, ray, &rb, tmin)
+                && best.is_none_or(|b| t < b.0)
             {
-                best = Some(Hit { t, object, normal });
+                best = Some((t, object, n));
             }
         }
-        best
+        best.map(|(t, object, n)| Hit { t, object, normal: n.at(ray, t) })
     }
 
     /// Whether anything lies on the ray between `tmin` and `tmax`.
@@ -268,7 +269,7 @@ impl<R: Real> Aggregate<R> {
     /// The first hit beyond `tmin` on object `object` alone (what [`Aggregate::nearest`] would
     /// report when that object is the nearest).
     pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
-        let (t, normal) = self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin)?;
-        Some(Hit { t, object, normal })
+        let (t, n) = self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin)?;
+        Some(Hit { t, object, normal: n.at(ray, t) })
     }
 }

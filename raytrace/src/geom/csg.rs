@@ -9,6 +9,7 @@
 //! where it bounds the result.
 
 use super::polygon::polygon_hit;
+use super::sphere::{sphere_normal, sphere_roots};
 use super::{Prim, Ray, Span};
 use crate::math::{Affine, Real, V3};
 
@@ -56,7 +57,7 @@ impl<R: Real> Csg<R> {
         match self {
             Csg::Prim(p) => out.extend(p.span(ray)),
             Csg::Polygon { verts, n } => out.extend(polygon_hit(ray, verts, *n).map(|t| {
-                let nf = if n.dot(ray.d) <= R::ZERO { *n } else { -*n };
+                let nf = facing(*n, ray.d);
                 Span { t0: t, t1: t, n0: nf, n1: -nf }
             })),
             Csg::Union(a, b) => combine(a, b, ray, Op::Union, out),
@@ -183,19 +184,77 @@ impl<R: Real> Csg<R> {
 
     /// The nearest surface point along the ray beyond `tmin`: distance and outward normal.
     pub fn first_hit(&self, ray: &Ray<R>, tmin: R) -> Option<(R, V3<R>)> {
-        if let Some(p) = self.as_prim() {
-            let s = p.span(ray)?;
-            return first_boundary(&s, tmin);
-        }
-        if let Csg::Polygon { verts, n } = self {
-            // Outward is the side the ray comes from, so shading sees it entering.
-            let t = polygon_hit(ray, verts, *n).filter(|&t| t > tmin)?;
-            return Some((t, if n.dot(ray.d) <= R::ZERO { *n } else { -*n }));
-        }
-        let mut spans = Vec::new();
-        self.spans(ray, &mut spans);
-        spans.iter().find_map(|s| first_boundary(s, tmin))
+        self.first_hit_at(ray, tmin).map(|(t, n)| (t, n.at(ray, t)))
     }
+
+    /// [`Csg::first_hit`] with the normal left to be found ([`Normal::at`]): a search over many
+    /// objects compares their distances and needs the normal of one. A sphere's or a polygon's
+    /// is then computed for the winner alone; any other solid's comes with its spans.
+    #[inline]
+    pub fn first_hit_at(&self, ray: &Ray<R>, tmin: R) -> Option<(R, Normal<R>)> {
+        match self {
+            &Csg::Prim(Prim::Sphere { c, r }) => {
+                let (t0, t1) = sphere_roots(ray, c, r)?;
+                // `first_boundary`'s choice, on the roots alone.
+                let t = if t0 > tmin && t0.is_finite() {
+                    t0
+                } else if t1 > tmin && t1.is_finite() {
+                    t1
+                } else {
+                    return None;
+                };
+                Some((t, Normal::Sphere { c, r }))
+            }
+            Csg::Prim(p) => {
+                let s = p.span(ray)?;
+                first_boundary(&s, tmin).map(|(t, n)| (t, Normal::Known(n)))
+            }
+            Csg::Polygon { verts, n } => {
+                let t = polygon_hit(ray, verts, *n).filter(|&t| t > tmin)?;
+                Some((t, Normal::Polygon(*n)))
+            }
+            _ => {
+                let mut spans = Vec::new();
+                self.spans(ray, &mut spans);
+                spans.iter().find_map(|s| first_boundary(s, tmin)).map(|(t, n)| (t, Normal::Known(n)))
+            }
+        }
+    }
+}
+
+/// A hit's outward normal, or what gives it ([`Normal::at`]): the same arithmetic as the
+/// solid's spans, so a normal found late is the one its spans would have carried, bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Normal<R> {
+    /// Found with the hit (every solid but a plain sphere or polygon).
+    Known(V3<R>),
+    /// A sphere's, at the hit point.
+    Sphere {
+        /// Centre.
+        c: V3<R>,
+        /// Radius.
+        r: R,
+    },
+    /// A polygon's plane normal, turned to face the ray (so shading sees the ray entering).
+    Polygon(V3<R>),
+}
+
+impl<R: Real> Normal<R> {
+    /// The outward normal of the hit at distance `t` along `ray`.
+    #[inline]
+    pub fn at(self, ray: &Ray<R>, t: R) -> V3<R> {
+        match self {
+            Normal::Known(n) => n,
+            Normal::Sphere { c, r } => sphere_normal(ray, c, r, t),
+            Normal::Polygon(n) => facing(n, ray.d),
+        }
+    }
+}
+
+/// A polygon's normal `n` turned against the direction `d`: the side a ray along `d` meets.
+#[inline]
+fn facing<R: Real>(n: V3<R>, d: V3<R>) -> V3<R> {
+    if n.dot(d) <= R::ZERO { n } else { -n }
 }
 
 impl Csg<f64> {

@@ -8,8 +8,13 @@ use crate::math::{Real, V3};
 #[inline]
 pub fn sphere_span<R: Real>(ray: &Ray<R>, c: V3<R>, r: R) -> Option<Span<R>> {
     let (t0, t1) = sphere_roots(ray, c, r)?;
-    let n = |t: R| (ray.o + ray.d * t - c) * (R::ONE / r);
-    Some(Span { t0, t1, n0: n(t0), n1: n(t1) })
+    Some(Span { t0, t1, n0: sphere_normal(ray, c, r, t0), n1: sphere_normal(ray, c, r, t1) })
+}
+
+/// The outward normal of the sphere at distance `t` along the ray.
+#[inline(always)]
+pub fn sphere_normal<R: Real>(ray: &Ray<R>, c: V3<R>, r: R, t: R) -> V3<R> {
+    (ray.o + ray.d * t - c) * (R::ONE / r)
 }
 
 /// The two distances where the ray's line meets the sphere, `t0 <= t1`.
