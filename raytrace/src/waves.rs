@@ -204,6 +204,8 @@ pub struct Scratch<R: LaneReal> {
     queue: Vec<Queued<R>>,
     ids: Vec<i32>,
     blocked: Vec<bool>,
+    /// Per light, the object that blocked its last shadow ray traced through the hierarchy.
+    hints: Vec<Option<u32>>,
     hits: Vec<Option<Hit<R>>>,
     /// The lanes' use so far.
     pub lanes: LaneUse,
@@ -247,6 +249,8 @@ impl<R: LaneReal> Scratch<R> {
     ) -> usize {
         self.queue.clear();
         self.queue.extend_from_slice(rays);
+        // Not a wave's rays: no lights to key the shadow hints by.
+        self.shadows.clear();
         if shadow {
             self.trace_shadows(tracer, waves);
             self.blocked.iter().filter(|&&b| b).count()
@@ -262,7 +266,19 @@ impl<R: LaneReal> Scratch<R> {
         let scalar = |q: &Queued<R>| objects.occluded(&q.ray, q.tmin, q.tmax);
         self.blocked.clear();
         if self.run_kernel(waves).is_none() {
-            self.blocked.extend(self.queue.iter().map(scalar));
+            // Ray by ray through the hierarchy, each light's last blocker tried first: neighbouring
+            // pixels' shadow rays tend to be blocked by the same object. (Whether a ray is blocked
+            // does not depend on it.) Rays queued without their lights share one hint.
+            self.hints.resize(tracer.light_count().max(1), None);
+            for (i, q) in self.queue.iter().enumerate() {
+                let light = self.shadows.get(i).map_or(0, |s| s.light);
+                let hint = &mut self.hints[light];
+                let by = objects.occluded_by(&q.ray, q.tmin, q.tmax, *hint);
+                if by.is_some() {
+                    *hint = by;
+                }
+                self.blocked.push(by.is_some());
+            }
             return;
         }
         for (&id, q) in self.ids.iter().zip(&self.queue) {

@@ -223,12 +223,23 @@ impl<R: Real> Aggregate<R> {
 
     /// Whether anything lies on the ray between `tmin` and `tmax`.
     pub fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
+        self.occluded_by(ray, tmin, tmax, None).is_some()
+    }
+
+    /// An object that lies on the ray between `tmin` and `tmax`, if any: `hint` first (say, the
+    /// object that blocked the last shadow ray towards the same light, as Haines and Greenberg's
+    /// shadow cache keeps), then the search. Whether one is found does not depend on the hint;
+    /// which one may.
+    pub fn occluded_by(&self, ray: &Ray<R>, tmin: R, tmax: R, hint: Option<u32>) -> Option<u32> {
         let rb = RayBoxes::new(ray);
         let blocks = |o: u32| self.clipped_hit(o as usize, ray, &rb, tmin).is_some_and(|(t, _)| t < tmax);
-        if let Some(h) = &self.bvh {
-            return h.unbounded.iter().any(|&o| blocks(o)) || h.wide.any(&rb, tmin, tmax, blocks);
+        if let Some(o) = hint.filter(|&o| (o as usize) < self.solids.len() && blocks(o)) {
+            return Some(o);
         }
-        (0..self.solids.len() as u32).any(blocks)
+        if let Some(h) = &self.bvh {
+            return h.unbounded.iter().copied().find(|&o| blocks(o)).or_else(|| h.wide.any(&rb, tmin, tmax, blocks));
+        }
+        (0..self.solids.len() as u32).find(|&o| blocks(o))
     }
 
     /// The objects a ray from `eye` with a direction inside the pyramid spanned by `corners` (in

@@ -317,15 +317,17 @@ impl<R: Real> Wide<R> {
         }
     }
 
-    /// Whether `hit(object)` holds for an object whose box the ray meets within `tmin..=tmax`.
+    /// An object whose box the ray meets within `tmin..=tmax` and for which `hit(object)` holds,
+    /// if there is one (the first found).
     #[inline]
-    pub fn any(&self, rb: &RayBoxes<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> bool {
+    pub fn any(&self, rb: &RayBoxes<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> Option<u32> {
         let mut stack = Stack::new();
         stack.push(Entry { near: tmin, link: 0, count: 0 });
         while let Some(e) = stack.pop() {
             if e.count > 0 {
-                if self.order[e.link as usize..(e.link + e.count) as usize].iter().any(|&o| hit(o)) {
-                    return true;
+                let leaf = &self.order[e.link as usize..(e.link + e.count) as usize];
+                if let Some(&o) = leaf.iter().find(|&&o| hit(o)) {
+                    return Some(o);
                 }
                 continue;
             }
@@ -337,7 +339,7 @@ impl<R: Real> Wide<R> {
                 stack.push(Entry { near: R::ZERO, link: node.link[i], count: node.count[i] });
             }
         }
-        false
+        None
     }
 }
 
