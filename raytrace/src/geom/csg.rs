@@ -56,7 +56,7 @@ impl<R: Real> Csg<R> {
     pub fn spans(&self, ray: &Ray<R>, out: &mut Vec<Span<R>>) {
         match self {
             Csg::Prim(p) => out.extend(p.span(ray)),
-            Csg::Polygon { verts, n } => out.extend(polygon_hit(ray, verts, *n).map(|t| {
+            Csg::Polygon { verts, n } => out.extend(polygon_hit(ray, verts, *n, -R::INFINITY).map(|t| {
                 let nf = facing(*n, ray.d);
                 Span { t0: t, t1: t, n0: nf, n1: -nf }
             })),
@@ -210,7 +210,7 @@ impl<R: Real> Csg<R> {
                 first_boundary(&s, tmin).map(|(t, n)| (t, Normal::Known(n)))
             }
             Csg::Polygon { verts, n } => {
-                let t = polygon_hit(ray, verts, *n).filter(|&t| t > tmin)?;
+                let t = polygon_hit(ray, verts, *n, tmin)?;
                 Some((t, Normal::Polygon(*n)))
             }
             _ => {

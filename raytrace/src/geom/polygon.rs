@@ -3,15 +3,17 @@
 
 use super::Ray;
 use crate::math::{Real, V3};
-/// Where the ray crosses a planar polygon, by the crossing-number test in the plane's best 2-D
-/// projection (any simple polygon, convex or not).
-pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>) -> Option<R> {
+/// Where the ray crosses a planar polygon beyond `tmin`, by the crossing-number test in the
+/// plane's best 2-D projection (any simple polygon, convex or not). The plane's distance is
+/// compared with `tmin` before the inside test, which most rays leaving a surface away from the
+/// polygon's plane never reach.
+pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>, tmin: R) -> Option<R> {
     let dn = n.dot(ray.d);
     if dn == R::ZERO || verts.len() < 3 {
         return None;
     }
     let t = n.dot(verts[0] - ray.o) / dn;
-    if !t.is_finite() {
+    if !t.is_finite() || !(t > tmin) {
         return None;
     }
     let p = ray.o + ray.d * t;
