@@ -237,7 +237,12 @@ impl<R: Real> Aggregate<R> {
             return Some(o);
         }
         if let Some(h) = &self.bvh {
-            return h.unbounded.iter().copied().find(|&o| blocks(o)).or_else(|| h.wide.any(&rb, tmin, tmax, blocks));
+            return h
+                .unbounded
+                .iter()
+                .copied()
+                .find(|&o| blocks(o))
+                .or_else(|| h.wide.any(&rb, tmin, tmax, blocks));
         }
         (0..self.solids.len() as u32).find(|&o| blocks(o))
     }

@@ -364,3 +364,72 @@ fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The eager answer: the solid's span list, its first boundary beyond `tmin` with the normal
+    /// the span carries.
+    fn by_spans(s: &Csg<f32>, ray: &Ray<f32>, tmin: f32) -> Option<(f32, V3<f32>)> {
+        let mut spans = Vec::new();
+        s.spans(ray, &mut spans);
+        spans.iter().find_map(|sp| {
+            [(sp.t0, sp.n0), (sp.t1, sp.n1)].into_iter().find(|&(t, _)| t > tmin && t.is_finite())
+        })
+    }
+
+    /// A hit found with its normal left for later gives the span list's distance and normal, bit
+    /// for bit, from outside, inside and on the surface, for every kind of solid.
+    #[test]
+    fn normals_found_late_are_the_spans_normals() {
+        let v = |x: f32, y: f32, z: f32| V3::new(x, y, z);
+        let sphere = |c, r| Csg::Prim(Prim::Sphere { c, r });
+        let solids = [
+            ("sphere", sphere(v(0.1, -0.2, 0.3), 0.7)),
+            ("big sphere", sphere(v(3.0, 1.0, -2.0), 2.5)),
+            (
+                "square",
+                Csg::Polygon {
+                    verts: vec![v(-1.0, -1.0, 0.2), v(1.0, -1.0, 0.2), v(1.0, 1.0, 0.2), v(-1.0, 1.0, 0.2)],
+                    n: v(0.0, 0.0, 1.0),
+                },
+            ),
+            ("box", Csg::Prim(Prim::Cuboid { lo: v(-0.5, -0.4, -0.3), hi: v(0.6, 0.5, 0.4) })),
+            (
+                "union",
+                Csg::Union(Box::new(sphere(v(-0.3, 0.0, 0.0), 0.5)), Box::new(sphere(v(0.3, 0.1, 0.0), 0.5))),
+            ),
+        ];
+        let mut hits = 0;
+        for (name, s) in &solids {
+            for i in 0..12 {
+                for j in 0..12 {
+                    let (a, b) = (i as f32 * 0.53 - 2.9, j as f32 * 0.41 - 2.3);
+                    for o in [v(a, b, 4.0), v(0.05 * a, 0.05 * b, 0.0), v(4.0, a, b)] {
+                        let d = (v(0.02 * b, -0.03 * a, 0.1) - o).normalize();
+                        let ray = Ray { o, d };
+                        // Also from exactly the first hit: a boundary at `tmin` is not beyond it.
+                        let at_first = by_spans(s, &ray, 0.0).map_or(1.0, |h| h.0);
+                        for tmin in [0.0, 1e-4, 2.0, 4.5, at_first] {
+                            let want = by_spans(s, &ray, tmin);
+                            let got = s.first_hit(&ray, tmin);
+                            let same = match (got, want) {
+                                (Some((t, n)), Some((u, m))) => {
+                                    t.to_bits() == u.to_bits()
+                                        && [n.x, n.y, n.z].map(f32::to_bits)
+                                            == [m.x, m.y, m.z].map(f32::to_bits)
+                                }
+                                (None, None) => true,
+                                _ => false,
+                            };
+                            assert!(same, "{name}: ray {ray:?} beyond {tmin}: {got:?}, spans say {want:?}");
+                            hits += usize::from(want.is_some());
+                        }
+                    }
+                }
+            }
+        }
+        assert!(hits > 400, "too few hits ({hits}) to test anything");
+    }
+}
