@@ -24,7 +24,7 @@
 
 use multic::{Multi, Space};
 
-use crate::aggregate::Hit;
+use crate::aggregate::{Hit, PACKET};
 use crate::geom::Ray;
 use crate::math::V3;
 use crate::simd_phase::{DEFER, LaneReal, RayTerms, ray_terms};
@@ -206,6 +206,8 @@ pub struct Scratch<R: LaneReal> {
     blocked: Vec<bool>,
     /// Per light, the object that blocked its last shadow ray traced through the hierarchy.
     hints: Vec<Option<u32>>,
+    /// Per light, the queued shadow rays towards it (their places in the queue).
+    members: Vec<Vec<u32>>,
     hits: Vec<Option<Hit<R>>>,
     /// The lanes' use so far.
     pub lanes: LaneUse,
@@ -266,18 +268,46 @@ impl<R: LaneReal> Scratch<R> {
         let scalar = |q: &Queued<R>| objects.occluded(&q.ray, q.tmin, q.tmax);
         self.blocked.clear();
         if self.run_kernel(waves).is_none() {
-            // Ray by ray through the hierarchy, each light's last blocker tried first: neighbouring
-            // pixels' shadow rays tend to be blocked by the same object. (Whether a ray is blocked
-            // does not depend on it.) Rays queued without their lights share one hint.
-            self.hints.resize(tracer.light_count().max(1), None);
-            for (i, q) in self.queue.iter().enumerate() {
-                let light = self.shadows.get(i).map_or(0, |s| s.light);
-                let hint = &mut self.hints[light];
-                let by = objects.occluded_by(&q.ray, q.tmin, q.tmax, *hint);
-                if by.is_some() {
-                    *hint = by;
+            // Through the hierarchy, each light's last blocker tried first, since neighbouring
+            // pixels' shadow rays tend to be blocked by the same object; in packets where they
+            // pay (f32): each light's rays in queue order (neighbouring points' rays to one
+            // light), up to `PACKET` together. (Whether a ray is blocked depends on neither.)
+            // Rays queued without their lights (`trace_batch`) go as one light's.
+            let lights = tracer.light_count().max(1);
+            self.hints.resize(lights, None);
+            if !R::PACKETS {
+                for (i, q) in self.queue.iter().enumerate() {
+                    let hint = &mut self.hints[self.shadows.get(i).map_or(0, |s| s.light)];
+                    let by = objects.occluded_by(&q.ray, q.tmin, q.tmax, *hint);
+                    *hint = by.or(*hint);
+                    self.blocked.push(by.is_some());
                 }
-                self.blocked.push(by.is_some());
+                return;
+            }
+            self.blocked.resize(self.queue.len(), false);
+            // Kept from call to call, with their capacity.
+            self.members.resize_with(lights, Vec::new);
+            self.members.iter_mut().for_each(Vec::clear);
+            for i in 0..self.queue.len() {
+                let light = self.shadows.get(i).map_or(0, |s| s.light);
+                self.members[light].push(i as u32);
+            }
+            let mut packet = Vec::with_capacity(PACKET);
+            for (light, members) in self.members.iter().enumerate() {
+                for chunk in members.chunks(PACKET) {
+                    packet.clear();
+                    packet.extend(chunk.iter().map(|&i| {
+                        let q = &self.queue[i as usize];
+                        (q.ray, q.tmin, q.tmax)
+                    }));
+                    let (blocked, by) = objects.occluded_packet(&packet, self.hints[light]);
+                    if by.is_some() {
+                        self.hints[light] = by;
+                    }
+                    for (j, &i) in chunk.iter().enumerate() {
+                        self.blocked[i as usize] = blocked >> j & 1 != 0;
+                    }
+                }
             }
             return;
         }

@@ -141,6 +141,39 @@ fn kernel_agrees<R: LaneReal>(flat: &Aggregate<R>, probes: &[Probe<R>]) -> usize
     deferred
 }
 
+/// Shadow rays through the hierarchy in packets (`occluded_packet`: every size from 1 to a
+/// register's worth, with and without a hint), each ray's answer exhaustive search's, and the
+/// blocker named one that blocks a ray of the packet.
+fn packets_agree<R: LaneReal>(bvh: &Aggregate<R>, flat: &Aggregate<R>, probes: &[Probe<R>], objects: usize) {
+    let (mut start, mut size, mut blocked_rays) = (0, 1, 0);
+    while start < probes.len() {
+        let chunk = &probes[start..(start + size).min(probes.len())];
+        let hint = (size % 3 == 0).then_some((start % objects) as u32);
+        let (blocked, by) = bvh.occluded_packet(chunk, hint);
+        for (j, &(ray, tmin, tmax)) in chunk.iter().enumerate() {
+            let want = flat.occluded(&ray, tmin, tmax);
+            assert_eq!(
+                blocked >> j & 1 != 0,
+                want,
+                "ray {j} of a packet of {}: {ray:?} {tmin:?}..{tmax:?}",
+                chunk.len()
+            );
+            blocked_rays += usize::from(want);
+        }
+        assert_eq!(blocked >> chunk.len(), 0, "lanes past the packet's rays");
+        assert_eq!(by.is_some(), blocked != 0);
+        if let Some(o) = by {
+            let blocks = |&(ray, tmin, tmax): &Probe<R>| {
+                flat.hit_on(o as usize, &ray, tmin).is_some_and(|h| h.t < tmax)
+            };
+            assert!(chunk.iter().any(blocks), "object {o} blocks no ray of its packet");
+        }
+        start += chunk.len();
+        size = size % raytrace::aggregate::PACKET + 1;
+    }
+    assert!(blocked_rays * 5 > probes.len(), "only {blocked_rays} of {} rays blocked", probes.len());
+}
+
 /// Rays from `eyes` at every target, and secondary rays leaving each hit; returns how many rays
 /// were compared and how many hit.
 fn compare<R: LaneReal>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) -> (usize, usize) {
@@ -212,6 +245,7 @@ fn compare<R: LaneReal>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) ->
             rays += 1;
         }
     }
+    packets_agree(&bvh, &flat, &probes, solids.len());
     // The kernel decides nearly every ray itself (the soups' trees fit its lanes).
     let deferred = kernel_agrees(&flat, &probes);
     assert!(deferred * 20 <= probes.len(), "{deferred} of {} rays deferred", probes.len());

@@ -22,8 +22,8 @@ use crate::geom::bounds::bounding_box;
 use crate::geom::csg::{Csg, Normal};
 use crate::math::{Real, V3};
 use build::{Bounds, Item};
-pub use wide::RayBoxes;
 use wide::Wide;
+pub use wide::{PACKET, PacketBoxes, PacketReal, RayBoxes};
 
 /// How rays reach the objects.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -287,5 +287,54 @@ impl<R: Real> Aggregate<R> {
     pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
         let (t, n) = self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin)?;
         Some(Hit { t, object, normal: n.at(ray, t) })
+    }
+}
+
+impl<R: PacketReal> Aggregate<R> {
+    /// [`Aggregate::occluded_by`] for up to [`PACKET`] shadow rays `(ray, tmin, tmax)` at once:
+    /// bit `j` of the first result says whether ray `j` is blocked (each ray's answer is its
+    /// own, as `occluded` gives it), and the second names an object that blocked one. `hint` is
+    /// tried first on every ray. Under a hierarchy the rays still unblocked go through it
+    /// together ([`Wide::any_packet`]): shadow rays from neighbouring points towards one light
+    /// meet mostly the same nodes.
+    pub fn occluded_packet(&self, rays: &[(Ray<R>, R, R)], hint: Option<u32>) -> (u32, Option<u32>) {
+        assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");
+        let Some(h) = self.bvh.as_ref().filter(|_| R::PACKETS) else {
+            let (mut blocked, mut by) = (0, None);
+            for (j, (ray, tmin, tmax)) in rays.iter().enumerate() {
+                if let Some(o) = self.occluded_by(ray, *tmin, *tmax, hint) {
+                    (blocked, by) = (blocked | 1 << j, Some(o));
+                }
+            }
+            return (blocked, by);
+        };
+        // The ray's box terms only for a solid clipped to its box (not spheres or polygons).
+        let blocks = |o: u32, j: usize| {
+            let (ray, tmin, tmax) = &rays[j];
+            let hit = match self.clips[o as usize] {
+                None => self.solids[o as usize].first_hit_at(ray, *tmin),
+                Some(_) => self.clipped_hit(o as usize, ray, &RayBoxes::new(ray), *tmin),
+            };
+            hit.is_some_and(|(t, _)| t < *tmax)
+        };
+        let (mut blocked, mut by) = (0u32, None);
+        for j in 0..rays.len() {
+            let first = hint.filter(|&o| (o as usize) < self.solids.len() && blocks(o, j));
+            if let Some(o) = first.or_else(|| h.unbounded.iter().copied().find(|&o| blocks(o, j))) {
+                (blocked, by) = (blocked | 1 << j, Some(o));
+            }
+        }
+        let all = if rays.len() >= 32 { u32::MAX } else { (1u32 << rays.len()) - 1 };
+        if blocked == all {
+            return (blocked, by);
+        }
+        let p = PacketBoxes::new(rays);
+        // Plain spheres in lanes, the packet's rays at once; anything else ray by ray.
+        let lanes = |o: u32, m: u32| match (&self.solids[o as usize], self.clips[o as usize]) {
+            (&Csg::Prim(crate::geom::Prim::Sphere { c, r }), None) => Some(p.sphere_blocks(c, r, m)),
+            _ => None,
+        };
+        let (more, by_tree) = h.wide.any_packet(&p, all & !blocked, lanes, blocks);
+        (blocked | more, by_tree.or(by))
     }
 }

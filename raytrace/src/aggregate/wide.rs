@@ -12,7 +12,9 @@
 
 use super::build::{Bounds, Child, MAX_DEPTH, Topology, WIDTH};
 use crate::geom::Ray;
-use crate::math::Real;
+use crate::math::{Real, V3};
+use core::ops::{Add, Div, Mul, Neg, Sub};
+use multic::Vmask;
 
 /// Object boxes grow by this many ulps (of the precision) of their magnitude.
 pub const PAD_ULPS: f64 = 64.0;
@@ -194,6 +196,215 @@ impl<R: Real> RayBoxes<R> {
     }
 }
 
+/// The most rays a packet holds ([`Wide::any_packet`]): one register of lanes.
+pub const PACKET: usize = multic::LANES;
+
+/// A precision whose packets of rays go through the hierarchy in lanes: multic's lane type of
+/// it and the few lane operations a box test takes (each the scalar one, lane by lane, bit for
+/// bit: multic tests that).
+pub trait PacketReal: Real {
+    /// [`PACKET`] values of the precision.
+    type L: Copy
+        + Add<Output = Self::L>
+        + Sub<Output = Self::L>
+        + Mul<Output = Self::L>
+        + Div<Output = Self::L>
+        + Neg<Output = Self::L>;
+    /// Whether packets pay in this precision (measured: not in f64, whose lanes take two
+    /// registers; there each ray goes alone).
+    const PACKETS: bool;
+    /// Lane-wise `a * b + c`, one rounding.
+    fn lanes_mul_add(a: Self::L, b: Self::L, c: Self::L) -> Self::L;
+    /// Lane-wise square root.
+    fn lanes_sqrt(a: Self::L) -> Self::L;
+    /// Lanes neither infinite nor NaN.
+    fn lanes_finite(a: Self::L) -> Vmask;
+    /// Every lane `x`.
+    fn splat(x: Self) -> Self::L;
+    /// The lanes `a`.
+    fn lanes(a: [Self; PACKET]) -> Self::L;
+    /// Lane-wise `a > b`.
+    fn lanes_gt(a: Self::L, b: Self::L) -> Vmask;
+    /// Lane-wise `a < b`.
+    fn lanes_lt(a: Self::L, b: Self::L) -> Vmask;
+    /// Lane-wise `a <= b`.
+    fn lanes_le(a: Self::L, b: Self::L) -> Vmask;
+    /// Lane-wise `a >= b`.
+    fn lanes_ge(a: Self::L, b: Self::L) -> Vmask;
+    /// Lane-wise `a == b`.
+    fn lanes_eq(a: Self::L, b: Self::L) -> Vmask;
+    /// Lane-wise `if m { a } else { b }`.
+    fn select(m: Vmask, a: Self::L, b: Self::L) -> Self::L;
+}
+
+macro_rules! packet_real {
+    ($f:ty, $v:ty, $packets:expr) => {
+        impl PacketReal for $f {
+            type L = $v;
+            const PACKETS: bool = $packets;
+            #[inline(always)]
+            fn lanes_mul_add(a: $v, b: $v, c: $v) -> $v {
+                a.mul_add(b, c)
+            }
+            #[inline(always)]
+            fn lanes_sqrt(a: $v) -> $v {
+                a.sqrt()
+            }
+            #[inline(always)]
+            fn lanes_finite(a: $v) -> Vmask {
+                a.is_finite()
+            }
+            #[inline(always)]
+            fn splat(x: $f) -> $v {
+                <$v>::splat(x)
+            }
+            #[inline(always)]
+            fn lanes(a: [$f; PACKET]) -> $v {
+                <$v>::from_array(a)
+            }
+            #[inline(always)]
+            fn lanes_gt(a: $v, b: $v) -> Vmask {
+                a.gt(b)
+            }
+            #[inline(always)]
+            fn lanes_lt(a: $v, b: $v) -> Vmask {
+                a.lt(b)
+            }
+            #[inline(always)]
+            fn lanes_le(a: $v, b: $v) -> Vmask {
+                a.le(b)
+            }
+            #[inline(always)]
+            fn lanes_ge(a: $v, b: $v) -> Vmask {
+                a.ge(b)
+            }
+            #[inline(always)]
+            fn lanes_eq(a: $v, b: $v) -> Vmask {
+                a.eq(b)
+            }
+            #[inline(always)]
+            fn select(m: Vmask, a: $v, b: $v) -> $v {
+                <$v>::select(m, a, b)
+            }
+        }
+    };
+}
+packet_real!(f32, multic::Vf32, true);
+packet_real!(f64, multic::Vf64, false);
+
+/// Up to [`PACKET`] rays' box-test terms in lanes, lane `j` being ray `j`'s [`RayBoxes`] (the
+/// same values: a packet's box test is each of its rays' own).
+#[derive(Clone, Copy, Debug)]
+pub struct PacketBoxes<R: PacketReal> {
+    o: [R::L; 3],
+    d: [R::L; 3],
+    inv: [R::L; 3],
+    lo_near: [Vmask; 3],
+    slack: R::L,
+    tmin: R::L,
+    tmax: R::L,
+    shrink: R::L,
+    grow: R::L,
+    /// Rays present.
+    len: usize,
+}
+
+impl<R: PacketReal> PacketBoxes<R> {
+    /// The packet of `rays` (at most [`PACKET`]), each searched within `tmin..=tmax`: each lane
+    /// [`RayBoxes::new`]'s terms of its ray (the reciprocals divided in lanes, which rounds as
+    /// one division at a time does).
+    #[inline]
+    pub fn new(rays: &[(Ray<R>, R, R)]) -> Self {
+        assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");
+        let c = RayBoxes::<R>::widen();
+        // Per lane: origin, direction, widening slack; absent lanes an empty interval, so they
+        // meet no box.
+        let mut v = [[R::ZERO; PACKET]; 7];
+        let (mut tmin, mut tmax) = ([R::INFINITY; PACKET], [-R::INFINITY; PACKET]);
+        for (j, (ray, t0, t1)) in rays.iter().enumerate() {
+            for (k, x) in [ray.o.x, ray.o.y, ray.o.z, ray.d.x, ray.d.y, ray.d.z, c * ray.o.max_abs()]
+                .into_iter()
+                .enumerate()
+            {
+                v[k][j] = x;
+            }
+            (tmin[j], tmax[j]) = (*t0, *t1);
+        }
+        let o = [R::lanes(v[0]), R::lanes(v[1]), R::lanes(v[2])];
+        let d = [R::lanes(v[3]), R::lanes(v[4]), R::lanes(v[5])];
+        let (zero, one, huge) = (R::splat(R::ZERO), R::splat(R::ONE), R::splat(RayBoxes::<R>::huge()));
+        PacketBoxes {
+            o,
+            d,
+            inv: d.map(|d| R::select(R::lanes_eq(d, zero), huge, one / d)),
+            lo_near: d.map(|d| R::lanes_ge(d, zero)),
+            slack: R::lanes(v[6]),
+            tmin: R::lanes(tmin),
+            tmax: R::lanes(tmax),
+            shrink: R::splat(R::ONE - c),
+            grow: R::splat(R::ONE + c),
+            len: rays.len(),
+        }
+    }
+
+    /// The rays (of `active`) that the sphere `c`, `r` blocks: per lane,
+    /// `geom::sphere_roots`, the first root beyond the ray's `tmin` (`csg::first_boundary`), and
+    /// that root below its `tmax`, operation for operation.
+    #[inline(always)]
+    pub fn sphere_blocks(&self, c: V3<R>, r: R, active: u32) -> u32 {
+        let (o, d) = (self.o, self.d);
+        let dot = |a: [R::L; 3], b: [R::L; 3]| {
+            R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
+        };
+        let f = [o[0] - R::splat(c.x), o[1] - R::splat(c.y), o[2] - R::splat(c.z)];
+        let b = -dot(f, d);
+        let g = [f[0] + d[0] * b, f[1] + d[1] * b, f[2] + d[2] * b];
+        let disc = R::splat(r * r) - dot(g, g);
+        let zero = R::splat(R::ZERO);
+        let meets = !R::lanes_lt(disc, zero);
+        let sq = R::lanes_sqrt(disc);
+        let q = R::select(R::lanes_lt(b, zero), b - sq, b + sq);
+        let fl = R::lanes_sqrt(dot(f, f));
+        let rr = R::splat(r);
+        let cc = (fl - rr) * (fl + rr);
+        let tangent = R::lanes_eq(q, zero);
+        let (a, z) = (cc / q, q);
+        let ordered = R::lanes_le(a, z);
+        let t0 = R::select(tangent, zero, R::select(ordered, a, z));
+        let t1 = R::select(tangent, zero, R::select(ordered, z, a));
+        let beyond = |t: R::L| R::lanes_gt(t, self.tmin) & R::lanes_finite(t);
+        let (b0, b1) = (beyond(t0), beyond(t1));
+        let t = R::select(b0, t0, t1);
+        let hit = meets & (b0 | b1) & R::lanes_lt(t, self.tmax);
+        hit.bitmask() & active
+    }
+
+    /// The rays (of `active`) whose widened interval in child `i`'s box meets their
+    /// `tmin..=tmax`: per lane, [`RayBoxes::test`]'s arithmetic, operation for operation.
+    #[inline(always)]
+    fn test(&self, n: &Node<R>, i: usize, active: u32) -> u32 {
+        let (mut near, mut far) = (R::splat(R::ZERO), R::splat(R::ZERO));
+        for k in 0..3 {
+            let (lo, hi) = (R::splat(n.lo[k][i]), R::splat(n.hi[k][i]));
+            let np = R::select(self.lo_near[k], lo, hi);
+            let fp = R::select(self.lo_near[k], hi, lo);
+            let a = (np - self.o[k]) * self.inv[k];
+            let b = (fp - self.o[k]) * self.inv[k];
+            if k == 0 {
+                (near, far) = (a, b);
+            } else {
+                near = R::select(R::lanes_gt(a, near), a, near);
+                far = R::select(R::lanes_lt(b, far), b, far);
+            }
+        }
+        let lo = near * self.shrink - self.slack;
+        let hi = far * self.grow + self.slack;
+        let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
+        let b = R::select(R::lanes_lt(hi, self.tmax), hi, self.tmax);
+        R::lanes_le(a, b).bitmask() & active
+    }
+}
+
 impl<R: Real> Wide<R> {
     /// The wide tree with its boxes rounded to `R` (each box holds its f64 original: a
     /// rounding outward of at most half an ulp is within the objects' padding).
@@ -340,6 +551,79 @@ impl<R: Real> Wide<R> {
             }
         }
         None
+    }
+}
+
+impl<R: PacketReal> Wide<R> {
+    /// [`Wide::any`] for a packet of rays together: `hit(object, j)` says whether the object
+    /// blocks ray `j`; each ray of `active` still unblocked is tested against every object whose
+    /// box it meets (by its own interval, as [`Wide::any`] would), until it is blocked. Returns
+    /// the rays blocked, with an object that blocked one of them. `hit_lanes(object, rays)`
+    /// may answer for all of `rays` at once (a mask of those blocked), or `None` to have them
+    /// asked one by one. A node is visited once for
+    /// all the rays that meet it, and each of its children's boxes is one test over the lanes.
+    #[inline]
+    pub fn any_packet(
+        &self,
+        p: &PacketBoxes<R>,
+        mut active: u32,
+        mut hit_lanes: impl FnMut(u32, u32) -> Option<u32>,
+        mut hit: impl FnMut(u32, usize) -> bool,
+    ) -> (u32, Option<u32>) {
+        active &= if p.len >= 32 { u32::MAX } else { (1u32 << p.len) - 1 };
+        let (mut blocked, mut by) = (0u32, None);
+        // Entries: (link, count, rays that met its box); a node pushes at most `WIDTH`, so the
+        // stack never holds more than `WIDTH` per level of the tree.
+        let mut stack = [(0u32, 0u32, 0u32); WIDTH * MAX_DEPTH];
+        stack[0] = (0, 0, active);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (link, count, rays) = stack[top];
+            let mut rays = rays & active;
+            if rays == 0 {
+                continue;
+            }
+            if count > 0 {
+                for &o in &self.order[link as usize..(link + count) as usize] {
+                    if let Some(m) = hit_lanes(o, rays) {
+                        if m != 0 {
+                            blocked |= m;
+                            by = Some(o);
+                        }
+                    } else {
+                        let mut m = rays;
+                        while m != 0 {
+                            let j = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            if hit(o, j) {
+                                blocked |= 1 << j;
+                                by = Some(o);
+                            }
+                        }
+                    }
+                    rays &= !blocked;
+                    if rays == 0 {
+                        break;
+                    }
+                }
+                active &= !blocked;
+                if active == 0 {
+                    break;
+                }
+                continue;
+            }
+            let node = &self.nodes[link as usize];
+            for i in 0..WIDTH {
+                // An empty slot's box is inside out: no ray meets it.
+                let m = p.test(node, i, rays);
+                if m != 0 {
+                    stack[top] = (node.link[i], node.count[i], m);
+                    top += 1;
+                }
+            }
+        }
+        (blocked, by)
     }
 }
 

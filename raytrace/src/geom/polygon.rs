@@ -13,7 +13,7 @@ pub fn polygon_hit<R: Real>(ray: &Ray<R>, verts: &[V3<R>], n: V3<R>, tmin: R) ->
         return None;
     }
     let t = n.dot(verts[0] - ray.o) / dn;
-    if !t.is_finite() || !(t > tmin) {
+    if !t.is_finite() || t.partial_cmp(&tmin) != Some(core::cmp::Ordering::Greater) {
         return None;
     }
     let p = ray.o + ray.d * t;

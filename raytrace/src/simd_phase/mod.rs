@@ -48,7 +48,7 @@ pub const DEFER: i32 = ObjectId::DEFERRED.lane();
 
 /// A precision the SIMD phase runs in: f32 lanes (16 per AVX-512 register) or f64 (8), with the
 /// scalar tracer's arithmetic of the same precision repeated operation for operation.
-pub trait LaneReal: Real + Default + multic::Elem {
+pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem {
     /// glam's vector of this precision (`Vec3`, `DVec3`).
     type V: Copy + core::fmt::Debug + PartialEq + Default + Send + Sync + multic::Elem;
     /// The vector as glam's.
