@@ -327,7 +327,14 @@ impl<R: LaneReal> Scratch<R> {
         let objects = &tracer.scene.objects;
         self.hits.clear();
         if self.run_kernel(waves).is_none() {
-            self.hits.extend(self.queue.iter().map(|q| objects.nearest(&q.ray, q.tmin)));
+            // Through the hierarchy, a register's worth of the queue (neighbouring hits'
+            // branches) at a time.
+            let mut packet = Vec::with_capacity(PACKET);
+            for chunk in self.queue.chunks(PACKET) {
+                packet.clear();
+                packet.extend(chunk.iter().map(|q| (q.ray, q.tmin, q.tmax)));
+                objects.nearest_packet(&packet, &mut self.hits);
+            }
             return;
         }
         for (&id, q) in self.ids.iter().zip(&self.queue) {

@@ -141,9 +141,10 @@ fn kernel_agrees<R: LaneReal>(flat: &Aggregate<R>, probes: &[Probe<R>]) -> usize
     deferred
 }
 
-/// Shadow rays through the hierarchy in packets (`occluded_packet`: every size from 1 to a
-/// register's worth, with and without a hint), each ray's answer exhaustive search's, and the
-/// blocker named one that blocks a ray of the packet.
+/// Rays through the hierarchy in packets (every size from 1 to a register's worth), each ray's
+/// answer exhaustive search's bit for bit: as shadow rays (`occluded_packet`, with and without a
+/// hint; the blocker named one that blocks a ray of the packet) and for their nearest hits
+/// (`nearest_packet`).
 fn packets_agree<R: LaneReal>(bvh: &Aggregate<R>, flat: &Aggregate<R>, probes: &[Probe<R>], objects: usize) {
     let (mut start, mut size, mut blocked_rays) = (0, 1, 0);
     while start < probes.len() {
@@ -161,6 +162,17 @@ fn packets_agree<R: LaneReal>(bvh: &Aggregate<R>, flat: &Aggregate<R>, probes: &
             blocked_rays += usize::from(want);
         }
         assert_eq!(blocked >> chunk.len(), 0, "lanes past the packet's rays");
+        let mut nearest = Vec::new();
+        bvh.nearest_packet(chunk, &mut nearest);
+        assert_eq!(nearest.len(), chunk.len());
+        for (j, (&(ray, tmin, _), got)) in chunk.iter().zip(nearest).enumerate() {
+            assert_eq!(
+                bits(got),
+                bits(flat.nearest(&ray, tmin)),
+                "ray {j} of a packet of {}: {ray:?} beyond {tmin:?}",
+                chunk.len()
+            );
+        }
         assert_eq!(by.is_some(), blocked != 0);
         if let Some(o) = by {
             let blocks = |&(ray, tmin, tmax): &Probe<R>| {

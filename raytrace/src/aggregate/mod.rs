@@ -291,6 +291,46 @@ impl<R: Real> Aggregate<R> {
 }
 
 impl<R: PacketReal> Aggregate<R> {
+    /// [`Aggregate::nearest`] for up to [`PACKET`] rays `(ray, tmin, _)` at once, each ray's
+    /// hit its own (the same bits), appended to `out`. Under a hierarchy (in f32: see
+    /// [`PacketReal::PACKETS`]) the rays go down it together ([`Wide::nearest_packet`]), plain
+    /// spheres tested in lanes.
+    pub fn nearest_packet(&self, rays: &[(Ray<R>, R, R)], out: &mut Vec<Option<Hit<R>>>) {
+        assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");
+        let Some(h) = self.bvh.as_ref().filter(|_| R::PACKETS) else {
+            out.extend(rays.iter().map(|(ray, tmin, _)| self.nearest(ray, *tmin)));
+            return;
+        };
+        let mut best: wide::Best<R, Normal<R>> = [None; PACKET];
+        for (j, (ray, tmin, _)) in rays.iter().enumerate() {
+            let rb = RayBoxes::new(ray);
+            for &object in &h.unbounded {
+                if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, *tmin)
+                    && best[j].is_none_or(|b| t < b.0)
+                {
+                    best[j] = Some((t, object, n));
+                }
+            }
+        }
+        let p = PacketBoxes::new(rays);
+        let sphere = |o: u32| match (&self.solids[o as usize], self.clips[o as usize]) {
+            (&Csg::Prim(crate::geom::Prim::Sphere { c, r }), None) => Some((c, r, Normal::Sphere { c, r })),
+            _ => None,
+        };
+        let hit = |o: u32, j: usize| {
+            let (ray, tmin, _) = &rays[j];
+            match self.clips[o as usize] {
+                None => self.solids[o as usize].first_hit_at(ray, *tmin),
+                Some(_) => self.clipped_hit(o as usize, ray, &RayBoxes::new(ray), *tmin),
+            }
+        };
+        let all = if rays.len() >= 32 { u32::MAX } else { (1u32 << rays.len()) - 1 };
+        h.wide.nearest_packet(&p, all, &mut best, sphere, hit);
+        out.extend(rays.iter().zip(&best).map(|((ray, _, _), b)| {
+            b.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) })
+        }));
+    }
+
     /// [`Aggregate::occluded_by`] for up to [`PACKET`] shadow rays `(ray, tmin, tmax)` at once:
     /// bit `j` of the first result says whether ray `j` is blocked (each ray's answer is its
     /// own, as `occluded` gives it), and the second names an object that blocked one. `hint` is

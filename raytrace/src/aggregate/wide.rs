@@ -217,6 +217,8 @@ pub trait PacketReal: Real {
     fn lanes_mul_add(a: Self::L, b: Self::L, c: Self::L) -> Self::L;
     /// Lane-wise square root.
     fn lanes_sqrt(a: Self::L) -> Self::L;
+    /// The lanes as an array.
+    fn to_lanes(a: Self::L) -> [Self; PACKET];
     /// Lanes neither infinite nor NaN.
     fn lanes_finite(a: Self::L) -> Vmask;
     /// Every lane `x`.
@@ -249,6 +251,10 @@ macro_rules! packet_real {
             #[inline(always)]
             fn lanes_sqrt(a: $v) -> $v {
                 a.sqrt()
+            }
+            #[inline(always)]
+            fn to_lanes(a: $v) -> [$f; PACKET] {
+                multic::Lane::to_array(a)
             }
             #[inline(always)]
             fn lanes_finite(a: $v) -> Vmask {
@@ -347,11 +353,42 @@ impl<R: PacketReal> PacketBoxes<R> {
         }
     }
 
-    /// The rays (of `active`) that the sphere `c`, `r` blocks: per lane,
-    /// `geom::sphere_roots`, the first root beyond the ray's `tmin` (`csg::first_boundary`), and
-    /// that root below its `tmax`, operation for operation.
+    /// The rays (of `active`) whose widened interval in child `i`'s box meets their
+    /// `tmin..=tmax`: per lane, [`RayBoxes::test`]'s arithmetic, operation for operation.
     #[inline(always)]
-    pub fn sphere_blocks(&self, c: V3<R>, r: R, active: u32) -> u32 {
+    fn test(&self, n: &Node<R>, i: usize, active: u32) -> u32 {
+        self.test_within(n, i, active, self.tmax).0
+    }
+
+    /// [`PacketBoxes::test`] against `tmax` instead of the rays' own (a nearest-hit search's
+    /// best distances so far), with the widened entry distances.
+    #[inline(always)]
+    fn test_within(&self, n: &Node<R>, i: usize, active: u32, tmax: R::L) -> (u32, R::L) {
+        let (mut near, mut far) = (R::splat(R::ZERO), R::splat(R::ZERO));
+        for k in 0..3 {
+            let (lo, hi) = (R::splat(n.lo[k][i]), R::splat(n.hi[k][i]));
+            let np = R::select(self.lo_near[k], lo, hi);
+            let fp = R::select(self.lo_near[k], hi, lo);
+            let a = (np - self.o[k]) * self.inv[k];
+            let b = (fp - self.o[k]) * self.inv[k];
+            if k == 0 {
+                (near, far) = (a, b);
+            } else {
+                near = R::select(R::lanes_gt(a, near), a, near);
+                far = R::select(R::lanes_lt(b, far), b, far);
+            }
+        }
+        let lo = near * self.shrink - self.slack;
+        let hi = far * self.grow + self.slack;
+        let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
+        let b = R::select(R::lanes_lt(hi, tmax), hi, tmax);
+        (R::lanes_le(a, b).bitmask() & active, lo)
+    }
+
+    /// Per lane, the sphere `c`, `r`'s first root beyond the ray's `tmin` (`geom::sphere_roots`
+    /// and `csg::first_boundary`, operation for operation), and the lanes that have one.
+    #[inline(always)]
+    pub fn sphere_first(&self, c: V3<R>, r: R) -> (Vmask, R::L) {
         let (o, d) = (self.o, self.d);
         let dot = |a: [R::L; 3], b: [R::L; 3]| {
             R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
@@ -374,34 +411,15 @@ impl<R: PacketReal> PacketBoxes<R> {
         let t1 = R::select(tangent, zero, R::select(ordered, z, a));
         let beyond = |t: R::L| R::lanes_gt(t, self.tmin) & R::lanes_finite(t);
         let (b0, b1) = (beyond(t0), beyond(t1));
-        let t = R::select(b0, t0, t1);
-        let hit = meets & (b0 | b1) & R::lanes_lt(t, self.tmax);
-        hit.bitmask() & active
+        (meets & (b0 | b1), R::select(b0, t0, t1))
     }
 
-    /// The rays (of `active`) whose widened interval in child `i`'s box meets their
-    /// `tmin..=tmax`: per lane, [`RayBoxes::test`]'s arithmetic, operation for operation.
+    /// The rays (of `active`) that the sphere `c`, `r` blocks: [`PacketBoxes::sphere_first`]
+    /// below the ray's `tmax`.
     #[inline(always)]
-    fn test(&self, n: &Node<R>, i: usize, active: u32) -> u32 {
-        let (mut near, mut far) = (R::splat(R::ZERO), R::splat(R::ZERO));
-        for k in 0..3 {
-            let (lo, hi) = (R::splat(n.lo[k][i]), R::splat(n.hi[k][i]));
-            let np = R::select(self.lo_near[k], lo, hi);
-            let fp = R::select(self.lo_near[k], hi, lo);
-            let a = (np - self.o[k]) * self.inv[k];
-            let b = (fp - self.o[k]) * self.inv[k];
-            if k == 0 {
-                (near, far) = (a, b);
-            } else {
-                near = R::select(R::lanes_gt(a, near), a, near);
-                far = R::select(R::lanes_lt(b, far), b, far);
-            }
-        }
-        let lo = near * self.shrink - self.slack;
-        let hi = far * self.grow + self.slack;
-        let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
-        let b = R::select(R::lanes_lt(hi, self.tmax), hi, self.tmax);
-        R::lanes_le(a, b).bitmask() & active
+    pub fn sphere_blocks(&self, c: V3<R>, r: R, active: u32) -> u32 {
+        let (hit, t) = self.sphere_first(c, r);
+        (hit & R::lanes_lt(t, self.tmax)).bitmask() & active
     }
 }
 
@@ -624,6 +642,96 @@ impl<R: PacketReal> Wide<R> {
             }
         }
         (blocked, by)
+    }
+}
+
+/// What a nearest-hit search in packets keeps per ray: its best hit so far.
+pub type Best<R, H> = [Option<(R, u32, H)>; PACKET];
+
+impl<R: PacketReal> Wide<R> {
+    /// [`Wide::nearest`] for a packet of rays together: for each ray of `active`, the nearest of
+    /// its hits over the objects whose boxes it meets within `tmin..=best`, improving `best`
+    /// (ties to the lower index). `sphere(object)` gives a plain sphere's centre and radius, to
+    /// be tested in lanes; any other object is asked ray by ray, `hit(object, j)`.
+    #[inline]
+    pub fn nearest_packet<H: Copy>(
+        &self,
+        p: &PacketBoxes<R>,
+        active: u32,
+        best: &mut Best<R, H>,
+        mut sphere: impl FnMut(u32) -> Option<(V3<R>, R, H)>,
+        mut hit: impl FnMut(u32, usize) -> Option<(R, H)>,
+    ) {
+        let active = active & if p.len >= 32 { u32::MAX } else { (1u32 << p.len) - 1 };
+        let bound =
+            |best: &Best<R, H>| R::lanes(core::array::from_fn(|j| best[j].map_or(R::INFINITY, |b| b.0)));
+        let mut tmax = bound(best);
+        let better = |t: R, o: u32, b: &Option<(R, u32, H)>| {
+            b.as_ref().is_none_or(|b| t < b.0 || (t == b.0 && o < b.1))
+        };
+        let mut stack = [(0u32, 0u32, 0u32); WIDTH * MAX_DEPTH];
+        stack[0] = (0, 0, active);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (link, count, rays) = stack[top];
+            if count > 0 {
+                for &o in &self.order[link as usize..(link + count) as usize] {
+                    if let Some((c, r, h)) = sphere(o) {
+                        let (has, t) = p.sphere_first(c, r);
+                        let mut m = has.bitmask() & rays;
+                        if m == 0 {
+                            continue;
+                        }
+                        let ts = R::to_lanes(t);
+                        while m != 0 {
+                            let j = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            if better(ts[j], o, &best[j]) {
+                                best[j] = Some((ts[j], o, h));
+                            }
+                        }
+                    } else {
+                        let mut m = rays;
+                        while m != 0 {
+                            let j = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            if let Some((t, h)) = hit(o, j)
+                                && better(t, o, &best[j])
+                            {
+                                best[j] = Some((t, o, h));
+                            }
+                        }
+                    }
+                }
+                tmax = bound(best);
+                continue;
+            }
+            let node = &self.nodes[link as usize];
+            // Children nearer (for the packet's first ray) pushed last, so visited first.
+            let mut kids = [(R::ZERO, 0usize, 0u32); WIDTH];
+            let mut k = 0;
+            let lead = rays.trailing_zeros() as usize;
+            for i in 0..WIDTH {
+                let (m, near) = p.test_within(node, i, rays, tmax);
+                if m == 0 {
+                    continue;
+                }
+                let key =
+                    R::to_lanes(near)[if m >> lead & 1 != 0 { lead } else { m.trailing_zeros() as usize }];
+                let mut j = k;
+                while j > 0 && kids[j - 1].0 < key {
+                    kids[j] = kids[j - 1];
+                    j -= 1;
+                }
+                kids[j] = (key, i, m);
+                k += 1;
+            }
+            for &(_, i, m) in &kids[..k] {
+                stack[top] = (node.link[i], node.count[i], m);
+                top += 1;
+            }
+        }
     }
 }
 
