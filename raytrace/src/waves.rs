@@ -18,9 +18,11 @@
 //! lanes is deferred to the scalar tracer, as the SIMD phase defers pixels.
 //!
 //! Past [`RAY_KERNEL_MAX`] objects under a hierarchy, the kernel's exhaustive search over every
-//! object loses: the queues are then traced one ray at a time through the hierarchy's wide
-//! nodes, whose eight children's boxes are one vector test ([`crate::aggregate`]), still
-//! breadth first.
+//! object loses: the queues then go through the hierarchy's wide nodes in packets of a register's
+//! rays (in f32; in f64 one at a time, each node's eight children's boxes one vector test): a
+//! light's shadow rays together, that light's last blocker tried first, and the branches a
+//! register of the queue at a time ([`crate::aggregate::Aggregate::occluded_packet`],
+//! [`crate::aggregate::Aggregate::nearest_packet`]), still breadth first.
 
 use multic::{Multi, Space};
 
@@ -51,10 +53,12 @@ impl Secondary {
 }
 
 /// The most objects the ray kernel searches exhaustively where the scene has a hierarchy (with
-/// more, each ray goes through the hierarchy). Measured (AVX-512, 16 f32 lanes; the paper's
+/// more, the rays go through the hierarchy). Measured (AVX-512, 16 f32 lanes; the paper's
 /// random spheres at 384 x 384, the heterogeneous technique's secondary phase, medians of 3-5
 /// runs): kernel against the hierarchy ray by ray 11.5 against 17.6 ms at 32 spheres, 15.5 / 21.1
-/// at 128, 17.7 / 22.6 at 256, 23.7 / 25.9 at 512, 33.4 / 29.5 at 1,024 (BENCHMARKS.md).
+/// at 128, 17.7 / 22.6 at 256, 23.7 / 25.9 at 512, 33.4 / 29.5 at 1,024; against the hierarchy
+/// in packets (medians of 5, interleaved) 10.6 / 12.5 at 32, 12.6 / 15.0 at 128, 15.7 / 16.0 at
+/// 256: the crossover did not move (BENCHMARKS.md).
 pub const RAY_KERNEL_MAX: usize = 256;
 
 /// How full the ray kernel's lanes were.
