@@ -1,7 +1,8 @@
 //! Rays per second by kind, in lanes against one at a time: the primary rays (the SIMD phase's
 //! kernel against the scalar tracer) and the first shadow, reflection and refraction rays of
 //! those hits (the breadth-first waves' ray kernel, `nearest_ray`, with each hit recomputed on
-//! the object it names, against the scalar tracer's `occluded` / `nearest`), each kind timed
+//! the object it names, or past its crossover the hierarchy's packets, against the scalar
+//! tracer's `occluded` / `nearest`), each kind timed
 //! alone on one thread, lanes and scalar taking turns round after round; medians. Prints a
 //! Markdown table.
 //!
@@ -22,17 +23,16 @@ const CALL: usize = 2048;
 
 fn main() {
     let rounds = if std::env::args().any(|a| a == "--bench") { 15 } else { 1 };
-    let balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(2).unwrap()).unwrap();
+    let balls = |level| {
+        let s = raytrace::io::nff::parse(&raytrace::io::spd::balls(level).unwrap()).unwrap();
+        Scene { camera: raytrace::scene::Camera { width: 512, height: 512, ..s.camera.clone() }, ..s }
+    };
     let scenes: Vec<(&str, Scene)> = vec![
         ("built-in", Scene::default_scene()),
         ("50 random spheres, 384 x 384", raytrace::scene::random::spheres(50, 0.5, 384, 7).unwrap().0),
-        (
-            "SPD balls 2 (91 spheres), 512 x 512",
-            Scene {
-                camera: raytrace::scene::Camera { width: 512, height: 512, ..balls.camera.clone() },
-                ..balls
-            },
-        ),
+        ("SPD balls 2 (91 spheres), 512 x 512", balls(2)),
+        // Past the ray kernel's crossover: the lanes are the hierarchy's packets.
+        ("SPD balls 3 (820 spheres), 512 x 512", balls(3)),
     ];
     println!("lanes: {}; one thread; medians of {rounds} rounds\n", multic::isa());
     println!("| scene | rays | count | scalar (Mrays/s) | lanes (Mrays/s) | lanes / scalar |");

@@ -136,15 +136,17 @@ pub struct Batches<R> {
 }
 
 /// The rays the first wave of [`Scratch::shade`] queues for the primary hits `prims`, by kind
-/// (the same surfaces, lights and branches).
+/// (the same surfaces, lights and branches). The shadow rays come light by light, each light's
+/// in the hits' order, as a wave traces them through a hierarchy.
 pub fn first_batches<R: LaneReal>(tracer: &Tracer<R>, prims: &[(Ray<R>, Option<Hit<R>>)]) -> Batches<R> {
     let mut out = Batches { shadow: Vec::new(), reflection: Vec::new(), refraction: Vec::new() };
+    let mut by_light = vec![Vec::new(); tracer.light_count()];
     for (ray, hit) in prims {
         let Some(hit) = hit else { continue };
         let s = tracer.surface(ray, hit);
-        for light in 0..tracer.light_count() {
+        for (light, queue) in by_light.iter_mut().enumerate() {
             if let Some((l, dist, _)) = tracer.towards(&s, light) {
-                out.shadow.push(Queued { ray: Ray { o: s.above, d: l }, tmin: s.tmin, tmax: dist });
+                queue.push(Queued { ray: Ray { o: s.above, d: l }, tmin: s.tmin, tmax: dist });
             }
         }
         if tracer.limits().max_depth > 0 {
@@ -154,6 +156,7 @@ pub fn first_batches<R: LaneReal>(tracer: &Tracer<R>, prims: &[(Ray<R>, Option<H
             }
         }
     }
+    out.shadow = by_light.concat();
     out
 }
 
