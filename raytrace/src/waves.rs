@@ -275,47 +275,7 @@ impl<R: LaneReal> Scratch<R> {
         let scalar = |q: &Queued<R>| objects.occluded(&q.ray, q.tmin, q.tmax);
         self.blocked.clear();
         if self.run_kernel(waves).is_none() {
-            // Through the hierarchy, each light's last blocker tried first, since neighbouring
-            // pixels' shadow rays tend to be blocked by the same object; in packets where they
-            // pay (f32): each light's rays in queue order (neighbouring points' rays to one
-            // light), up to `PACKET` together. (Whether a ray is blocked depends on neither.)
-            // Rays queued without their lights (`trace_batch`) go as one light's.
-            let lights = tracer.light_count().max(1);
-            self.hints.resize(lights, None);
-            if !R::PACKETS {
-                for (i, q) in self.queue.iter().enumerate() {
-                    let hint = &mut self.hints[self.shadows.get(i).map_or(0, |s| s.light)];
-                    let by = objects.occluded_by(&q.ray, q.tmin, q.tmax, *hint);
-                    *hint = by.or(*hint);
-                    self.blocked.push(by.is_some());
-                }
-                return;
-            }
-            self.blocked.resize(self.queue.len(), false);
-            // Kept from call to call, with their capacity.
-            self.members.resize_with(lights, Vec::new);
-            self.members.iter_mut().for_each(Vec::clear);
-            for i in 0..self.queue.len() {
-                let light = self.shadows.get(i).map_or(0, |s| s.light);
-                self.members[light].push(i as u32);
-            }
-            let mut packet = Vec::with_capacity(PACKET);
-            for (light, members) in self.members.iter().enumerate() {
-                for chunk in members.chunks(PACKET) {
-                    packet.clear();
-                    packet.extend(chunk.iter().map(|&i| {
-                        let q = &self.queue[i as usize];
-                        (q.ray, q.tmin, q.tmax)
-                    }));
-                    let (blocked, by) = objects.occluded_packet(&packet, self.hints[light]);
-                    if by.is_some() {
-                        self.hints[light] = by;
-                    }
-                    for (j, &i) in chunk.iter().enumerate() {
-                        self.blocked[i as usize] = blocked >> j & 1 != 0;
-                    }
-                }
-            }
+            self.shadows_through_hierarchy(tracer);
             return;
         }
         for (&id, q) in self.ids.iter().zip(&self.queue) {
@@ -329,19 +289,60 @@ impl<R: LaneReal> Scratch<R> {
         }
     }
 
+    /// Per queued shadow ray, whether it is blocked, into `self.blocked`, through the hierarchy.
+    /// Out of line: the kernel's path, for scenes of a few objects, stays as compact as before.
+    #[inline(never)]
+    fn shadows_through_hierarchy(&mut self, tracer: &Tracer<R>) {
+        let objects = &tracer.scene.objects;
+        // Through the hierarchy, each light's last blocker tried first, since neighbouring
+        // pixels' shadow rays tend to be blocked by the same object; in packets where they
+        // pay (f32): each light's rays in queue order (neighbouring points' rays to one
+        // light), up to `PACKET` together. (Whether a ray is blocked depends on neither.)
+        // Rays queued without their lights (`trace_batch`) go as one light's.
+        let lights = tracer.light_count().max(1);
+        self.hints.resize(lights, None);
+        if !R::PACKETS {
+            for (i, q) in self.queue.iter().enumerate() {
+                let hint = &mut self.hints[self.shadows.get(i).map_or(0, |s| s.light)];
+                let by = objects.occluded_by(&q.ray, q.tmin, q.tmax, *hint);
+                *hint = by.or(*hint);
+                self.blocked.push(by.is_some());
+            }
+            return;
+        }
+        self.blocked.resize(self.queue.len(), false);
+        // Kept from call to call, with their capacity.
+        self.members.resize_with(lights, Vec::new);
+        self.members.iter_mut().for_each(Vec::clear);
+        for i in 0..self.queue.len() {
+            let light = self.shadows.get(i).map_or(0, |s| s.light);
+            self.members[light].push(i as u32);
+        }
+        let mut packet = Vec::with_capacity(PACKET);
+        for (light, members) in self.members.iter().enumerate() {
+            for chunk in members.chunks(PACKET) {
+                packet.clear();
+                packet.extend(chunk.iter().map(|&i| {
+                    let q = &self.queue[i as usize];
+                    (q.ray, q.tmin, q.tmax)
+                }));
+                let (blocked, by) = objects.occluded_packet(&packet, self.hints[light]);
+                if by.is_some() {
+                    self.hints[light] = by;
+                }
+                for (j, &i) in chunk.iter().enumerate() {
+                    self.blocked[i as usize] = blocked >> j & 1 != 0;
+                }
+            }
+        }
+    }
+
     /// Per queued ray, its nearest hit, into `self.hits`.
     fn trace_nearest(&mut self, tracer: &Tracer<R>, waves: &Waves<R>) {
         let objects = &tracer.scene.objects;
         self.hits.clear();
         if self.run_kernel(waves).is_none() {
-            // Through the hierarchy, a register's worth of the queue (neighbouring hits'
-            // branches) at a time.
-            let mut packet = Vec::with_capacity(PACKET);
-            for chunk in self.queue.chunks(PACKET) {
-                packet.clear();
-                packet.extend(chunk.iter().map(|q| (q.ray, q.tmin, q.tmax)));
-                objects.nearest_packet(&packet, &mut self.hits);
-            }
+            self.nearest_through_hierarchy(tracer);
             return;
         }
         for (&id, q) in self.ids.iter().zip(&self.queue) {
@@ -353,6 +354,18 @@ impl<R: LaneReal> Scratch<R> {
                 // The hit on the object the kernel names, as the scalar tracer computes it.
                 id => usize::try_from(id).ok().and_then(|o| objects.hit_on(o, &q.ray, q.tmin)),
             });
+        }
+    }
+
+    /// Per queued ray, its nearest hit, into `self.hits`, through the hierarchy: a register's
+    /// worth of the queue (neighbouring hits' branches) at a time. Out of line, as above.
+    #[inline(never)]
+    fn nearest_through_hierarchy(&mut self, tracer: &Tracer<R>) {
+        let mut packet = Vec::with_capacity(PACKET);
+        for chunk in self.queue.chunks(PACKET) {
+            packet.clear();
+            packet.extend(chunk.iter().map(|q| (q.ray, q.tmin, q.tmax)));
+            tracer.scene.objects.nearest_packet(&packet, &mut self.hits);
         }
     }
 
