@@ -231,6 +231,8 @@ fn compare<R: LaneReal>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) ->
                 continue;
             };
             hits += 1;
+            // Beyond exactly the hit's distance: a hit at `tmin` is not beyond it.
+            probes.extend([(ray, h.t, R::INFINITY), (ray, h.t, h.t * R::of(2.0))]);
             // Occlusion up to the hit itself, just beyond it, and unbounded.
             for tmax in [h.t, h.t * R::of(1.0 + 1e-6), R::INFINITY] {
                 probes.push((ray, R::ZERO, tmax));

@@ -22,6 +22,7 @@ use crate::geom::bounds::bounding_box;
 use crate::geom::csg::{Csg, Normal};
 use crate::math::{Real, V3};
 use build::{Bounds, Item};
+use multic::Vmask;
 use wide::Wide;
 pub use wide::{PACKET, PacketBoxes, PacketReal, RayBoxes};
 
@@ -291,6 +292,27 @@ impl<R: Real> Aggregate<R> {
 }
 
 impl<R: PacketReal> Aggregate<R> {
+    /// Object `object`'s first hit for every ray of the packet at once, where its kind has a
+    /// test in lanes (plain spheres and polygons, whose hits are never clipped): which lanes hit
+    /// it beyond their `tmin`, where, and what gives the normal. `None`: ray by ray.
+    #[inline]
+    fn first_in_lanes(&self, object: u32, p: &PacketBoxes<R>) -> Option<(Vmask, R::L, Normal<R>)> {
+        if self.clips[object as usize].is_some() {
+            return None;
+        }
+        match &self.solids[object as usize] {
+            &Csg::Prim(crate::geom::Prim::Sphere { c, r }) => {
+                let (has, t) = p.sphere_first(c, r);
+                Some((has, t, Normal::Sphere { c, r }))
+            }
+            Csg::Polygon { verts, n } => {
+                let (has, t) = p.polygon_first(verts, *n);
+                Some((has, t, Normal::Polygon(*n)))
+            }
+            _ => None,
+        }
+    }
+
     /// [`Aggregate::nearest`] for up to [`PACKET`] rays `(ray, tmin, _)` at once, each ray's
     /// hit its own (the same bits), appended to `out`. Under a hierarchy (in f32: see
     /// [`PacketReal::PACKETS`]) the rays go down it together ([`Wide::nearest_packet`]), plain
@@ -313,10 +335,7 @@ impl<R: PacketReal> Aggregate<R> {
             }
         }
         let p = PacketBoxes::new(rays);
-        let sphere = |o: u32| match (&self.solids[o as usize], self.clips[o as usize]) {
-            (&Csg::Prim(crate::geom::Prim::Sphere { c, r }), None) => Some((c, r, Normal::Sphere { c, r })),
-            _ => None,
-        };
+        let in_lanes = |o: u32| self.first_in_lanes(o, &p);
         let hit = |o: u32, j: usize| {
             let (ray, tmin, _) = &rays[j];
             match self.clips[o as usize] {
@@ -325,7 +344,7 @@ impl<R: PacketReal> Aggregate<R> {
             }
         };
         let all = if rays.len() >= 32 { u32::MAX } else { (1u32 << rays.len()) - 1 };
-        h.wide.nearest_packet(&p, all, &mut best, sphere, hit);
+        h.wide.nearest_packet(&p, all, &mut best, in_lanes, hit);
         out.extend(rays.iter().zip(&best).map(|((ray, _, _), b)| {
             b.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) })
         }));
@@ -369,11 +388,7 @@ impl<R: PacketReal> Aggregate<R> {
             return (blocked, by);
         }
         let p = PacketBoxes::new(rays);
-        // Plain spheres in lanes, the packet's rays at once; anything else ray by ray.
-        let lanes = |o: u32, m: u32| match (&self.solids[o as usize], self.clips[o as usize]) {
-            (&Csg::Prim(crate::geom::Prim::Sphere { c, r }), None) => Some(p.sphere_blocks(c, r, m)),
-            _ => None,
-        };
+        let lanes = |o: u32, m: u32| self.first_in_lanes(o, &p).map(|(has, t, _)| p.blocked_by((has, t), m));
         let (more, by_tree) = h.wide.any_packet(&p, all & !blocked, lanes, blocks);
         (blocked | more, by_tree.or(by))
     }

@@ -12,6 +12,7 @@
 
 use super::build::{Bounds, Child, MAX_DEPTH, Topology, WIDTH};
 use crate::geom::Ray;
+use crate::geom::polygon::projection_axes;
 use crate::math::{Real, V3};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 use multic::Vmask;
@@ -414,12 +415,47 @@ impl<R: PacketReal> PacketBoxes<R> {
         (meets & (b0 | b1), R::select(b0, t0, t1))
     }
 
-    /// The rays (of `active`) that the sphere `c`, `r` blocks: [`PacketBoxes::sphere_first`]
-    /// below the ray's `tmax`.
+    /// Per lane, where the ray crosses the polygon `verts` (normal `n`) beyond its `tmin`
+    /// (`geom::polygon::polygon_hit`'s plane distance and crossing-number test, operation for
+    /// operation), and the lanes that do.
+    #[inline]
+    pub fn polygon_first(&self, verts: &[V3<R>], n: V3<R>) -> (Vmask, R::L) {
+        let zero = R::splat(R::ZERO);
+        if verts.len() < 3 {
+            return (Vmask::from_bitmask(0), zero);
+        }
+        let (o, d) = (self.o, self.d);
+        let dot = |a: [R::L; 3], b: [R::L; 3]| {
+            R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
+        };
+        let sn = [R::splat(n.x), R::splat(n.y), R::splat(n.z)];
+        let dn = dot(sn, d);
+        let v0 = verts[0];
+        let t = dot(sn, [R::splat(v0.x) - o[0], R::splat(v0.y) - o[1], R::splat(v0.z) - o[2]]) / dn;
+        let ahead = !R::lanes_eq(dn, zero) & R::lanes_finite(t) & R::lanes_gt(t, self.tmin);
+        if ahead.bitmask() == 0 {
+            return (ahead, t);
+        }
+        let p = [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
+        let (ax, ay) = projection_axes(n);
+        let (px, py) = (p[ax], p[ay]);
+        let mut inside = Vmask::from_bitmask(0);
+        let mut j = verts.len() - 1;
+        for i in 0..verts.len() {
+            let (xi, yi, xj, yj) = (verts[i].get(ax), verts[i].get(ay), verts[j].get(ax), verts[j].get(ay));
+            let crosses = R::lanes_gt(R::splat(yi), py) ^ R::lanes_gt(R::splat(yj), py);
+            let x = R::splat(xj - xi) * (py - R::splat(yi)) / R::splat(yj - yi) + R::splat(xi);
+            inside ^= crosses & R::lanes_lt(px, x);
+            j = i;
+        }
+        (ahead & inside, t)
+    }
+
+    /// The rays (of `active`) whose first hit `(has, t)` (from [`PacketBoxes::sphere_first`] or
+    /// [`PacketBoxes::polygon_first`]) lies below their `tmax`: the rays it blocks.
     #[inline(always)]
-    pub fn sphere_blocks(&self, c: V3<R>, r: R, active: u32) -> u32 {
-        let (hit, t) = self.sphere_first(c, r);
-        (hit & R::lanes_lt(t, self.tmax)).bitmask() & active
+    pub fn blocked_by(&self, (has, t): (Vmask, R::L), active: u32) -> u32 {
+        (has & R::lanes_lt(t, self.tmax)).bitmask() & active
     }
 }
 
@@ -651,15 +687,16 @@ pub type Best<R, H> = [Option<(R, u32, H)>; PACKET];
 impl<R: PacketReal> Wide<R> {
     /// [`Wide::nearest`] for a packet of rays together: for each ray of `active`, the nearest of
     /// its hits over the objects whose boxes it meets within `tmin..=best`, improving `best`
-    /// (ties to the lower index). `sphere(object)` gives a plain sphere's centre and radius, to
-    /// be tested in lanes; any other object is asked ray by ray, `hit(object, j)`.
+    /// (ties to the lower index). `in_lanes(object)` may answer for every ray at once (which
+    /// lanes hit it, where, and what gives the normal), or `None` to have the rays asked one by
+    /// one, `hit(object, j)`.
     #[inline]
     pub fn nearest_packet<H: Copy>(
         &self,
         p: &PacketBoxes<R>,
         active: u32,
         best: &mut Best<R, H>,
-        mut sphere: impl FnMut(u32) -> Option<(V3<R>, R, H)>,
+        mut in_lanes: impl FnMut(u32) -> Option<(Vmask, R::L, H)>,
         mut hit: impl FnMut(u32, usize) -> Option<(R, H)>,
     ) {
         let active = active & if p.len >= 32 { u32::MAX } else { (1u32 << p.len) - 1 };
@@ -677,8 +714,7 @@ impl<R: PacketReal> Wide<R> {
             let (link, count, rays) = stack[top];
             if count > 0 {
                 for &o in &self.order[link as usize..(link + count) as usize] {
-                    if let Some((c, r, h)) = sphere(o) {
-                        let (has, t) = p.sphere_first(c, r);
+                    if let Some((has, t, h)) = in_lanes(o) {
                         let mut m = has.bitmask() & rays;
                         if m == 0 {
                             continue;
