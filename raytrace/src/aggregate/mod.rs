@@ -316,7 +316,7 @@ impl<R: PacketReal> Aggregate<R> {
     /// [`Aggregate::nearest`] for up to [`PACKET`] rays `(ray, tmin, _)` at once, each ray's
     /// hit its own (the same bits), appended to `out`. Under a hierarchy (in f32: see
     /// [`PacketReal::PACKETS`]) the rays go down it together ([`Wide::nearest_packet`]), plain
-    /// spheres tested in lanes.
+    /// spheres and polygons tested in lanes.
     pub fn nearest_packet(&self, rays: &[(Ray<R>, R, R)], out: &mut Vec<Option<Hit<R>>>) {
         assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");
         let Some(h) = self.bvh.as_ref().filter(|_| R::PACKETS) else {
