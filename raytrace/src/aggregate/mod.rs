@@ -315,7 +315,7 @@ impl<R: PacketReal> Aggregate<R> {
 
     /// [`Aggregate::nearest`] for up to [`PACKET`] rays `(ray, tmin, _)` at once, each ray's
     /// hit its own (the same bits), appended to `out`. Under a hierarchy (in f32: see
-    /// [`PacketReal::PACKETS`]) the rays go down it together ([`Wide::nearest_packet`]), plain
+    /// [`PacketReal::PACKETS`]) the rays go down it together (`Wide::nearest_packet`), plain
     /// spheres and polygons tested in lanes.
     pub fn nearest_packet(&self, rays: &[(Ray<R>, R, R)], out: &mut Vec<Option<Hit<R>>>) {
         assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");
@@ -354,7 +354,7 @@ impl<R: PacketReal> Aggregate<R> {
     /// bit `j` of the first result says whether ray `j` is blocked (each ray's answer is its
     /// own, as `occluded` gives it), and the second names an object that blocked one. `hint` is
     /// tried first on every ray. Under a hierarchy the rays still unblocked go through it
-    /// together ([`Wide::any_packet`]): shadow rays from neighbouring points towards one light
+    /// together (`Wide::any_packet`): shadow rays from neighbouring points towards one light
     /// meet mostly the same nodes.
     pub fn occluded_packet(&self, rays: &[(Ray<R>, R, R)], hint: Option<u32>) -> (u32, Option<u32>) {
         assert!(rays.len() <= PACKET, "a packet holds at most {PACKET} rays");

@@ -197,7 +197,7 @@ impl<R: Real> RayBoxes<R> {
     }
 }
 
-/// The most rays a packet holds ([`Wide::any_packet`]): one register of lanes.
+/// The most rays a packet holds (`Wide::any_packet`): one register of lanes.
 pub const PACKET: usize = multic::LANES;
 
 /// A precision whose packets of rays go through the hierarchy in lanes: multic's lane type of
