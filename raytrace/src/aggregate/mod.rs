@@ -170,6 +170,16 @@ impl<R: Real> Aggregate<R> {
         }
     }
 
+    /// [`Aggregate::clipped_hit`] for a ray met alone (in a packet): its box terms made only
+    /// for a solid clipped to its box (not spheres or polygons).
+    #[inline]
+    fn hit_alone(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<(R, Normal<R>)> {
+        match self.clips[object] {
+            None => self.solids[object].first_hit_at(ray, tmin),
+            Some(_) => self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin),
+        }
+    }
+
     /// What the hierarchy holds, when there is one.
     pub fn bvh_info(&self) -> Option<BvhInfo> {
         self.bvh.as_ref().map(|h| h.info)
@@ -336,15 +346,8 @@ impl<R: PacketReal> Aggregate<R> {
         }
         let p = PacketBoxes::new(rays);
         let in_lanes = |o: u32| self.first_in_lanes(o, &p);
-        let hit = |o: u32, j: usize| {
-            let (ray, tmin, _) = &rays[j];
-            match self.clips[o as usize] {
-                None => self.solids[o as usize].first_hit_at(ray, *tmin),
-                Some(_) => self.clipped_hit(o as usize, ray, &RayBoxes::new(ray), *tmin),
-            }
-        };
-        let all = if rays.len() >= 32 { u32::MAX } else { (1u32 << rays.len()) - 1 };
-        h.wide.nearest_packet(&p, all, &mut best, in_lanes, hit);
+        let hit = |o: u32, j: usize| self.hit_alone(o as usize, &rays[j].0, rays[j].1);
+        h.wide.nearest_packet(&p, wide::lanes_of(rays.len()), &mut best, in_lanes, hit);
         out.extend(rays.iter().zip(&best).map(|((ray, _, _), b)| {
             b.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) })
         }));
@@ -367,14 +370,9 @@ impl<R: PacketReal> Aggregate<R> {
             }
             return (blocked, by);
         };
-        // The ray's box terms only for a solid clipped to its box (not spheres or polygons).
         let blocks = |o: u32, j: usize| {
             let (ray, tmin, tmax) = &rays[j];
-            let hit = match self.clips[o as usize] {
-                None => self.solids[o as usize].first_hit_at(ray, *tmin),
-                Some(_) => self.clipped_hit(o as usize, ray, &RayBoxes::new(ray), *tmin),
-            };
-            hit.is_some_and(|(t, _)| t < *tmax)
+            self.hit_alone(o as usize, ray, *tmin).is_some_and(|(t, _)| t < *tmax)
         };
         let (mut blocked, mut by) = (0u32, None);
         for j in 0..rays.len() {
@@ -383,7 +381,7 @@ impl<R: PacketReal> Aggregate<R> {
                 (blocked, by) = (blocked | 1 << j, Some(o));
             }
         }
-        let all = if rays.len() >= 32 { u32::MAX } else { (1u32 << rays.len()) - 1 };
+        let all = wide::lanes_of(rays.len());
         if blocked == all {
             return (blocked, by);
         }

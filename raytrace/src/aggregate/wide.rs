@@ -200,6 +200,12 @@ impl<R: Real> RayBoxes<R> {
 /// The most rays a packet holds (`Wide::any_packet`): one register of lanes.
 pub const PACKET: usize = multic::LANES;
 
+/// The mask of a packet's first `n` lanes.
+#[inline]
+pub(super) fn lanes_of(n: usize) -> u32 {
+    if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
+}
+
 /// A precision whose packets of rays go through the hierarchy in lanes: multic's lane type of
 /// it and the few lane operations a box test takes (each the scalar one, lane by lane, bit for
 /// bit: multic tests that).
@@ -624,7 +630,7 @@ impl<R: PacketReal> Wide<R> {
         mut hit_lanes: impl FnMut(u32, u32) -> Option<u32>,
         mut hit: impl FnMut(u32, usize) -> bool,
     ) -> (u32, Option<u32>) {
-        active &= if p.len >= 32 { u32::MAX } else { (1u32 << p.len) - 1 };
+        active &= lanes_of(p.len);
         let (mut blocked, mut by) = (0u32, None);
         // Entries: (link, count, rays that met its box); a node pushes at most `WIDTH`, so the
         // stack never holds more than `WIDTH` per level of the tree.
@@ -699,7 +705,7 @@ impl<R: PacketReal> Wide<R> {
         mut in_lanes: impl FnMut(u32) -> Option<(Vmask, R::L, H)>,
         mut hit: impl FnMut(u32, usize) -> Option<(R, H)>,
     ) {
-        let active = active & if p.len >= 32 { u32::MAX } else { (1u32 << p.len) - 1 };
+        let active = active & lanes_of(p.len);
         let bound =
             |best: &Best<R, H>| R::lanes(core::array::from_fn(|j| best[j].map_or(R::INFINITY, |b| b.0)));
         let mut tmax = bound(best);
