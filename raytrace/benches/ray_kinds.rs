@@ -34,6 +34,7 @@ fn main() {
         // Past the ray kernel's crossover: the lanes are the hierarchy's packets.
         ("SPD balls 3 (820 spheres), 512 x 512", balls(3)),
     ];
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
     println!("lanes: {}; one thread; medians of {rounds} rounds\n", multic::isa());
     println!("| scene | rays | count | scalar (Mrays/s) | lanes (Mrays/s) | lanes / scalar |");
     println!("|---|---|---:|---:|---:|---:|");
@@ -64,8 +65,15 @@ fn main() {
                 }
             }
             t[0].push(start.elapsed().as_secs_f64());
+            // As the heterogeneous render runs it: culled tile by tile where that pays (on this
+            // one-thread pool), else the whole image at once over every object.
             let start = Instant::now();
-            black_box(simd::primary(&tracer.scene, Some(1), 32).unwrap());
+            if simd::culls(&tracer.scene) {
+                let terms = simd::terms(&tracer.scene);
+                black_box(one.install(|| simd::primary_culled(&tracer.scene, &terms, 32)).unwrap());
+            } else {
+                black_box(simd::primary(&tracer.scene, Some(1), 32).unwrap());
+            }
             t[1].push(start.elapsed().as_secs_f64());
         }
         row(name, "primary (lanes: the SIMD phase's ids)", w * h, &t);
