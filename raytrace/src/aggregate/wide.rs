@@ -206,6 +206,12 @@ pub(super) fn lanes_of(n: usize) -> u32 {
     if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
 }
 
+/// `V3::dot` lane by lane (the same fused multiply-adds, in the same order).
+#[inline(always)]
+fn lanes_dot<R: PacketReal>(a: [R::L; 3], b: [R::L; 3]) -> R::L {
+    R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
+}
+
 /// A precision whose packets of rays go through the hierarchy in lanes: multic's lane type of
 /// it and the few lane operations a box test takes (each the scalar one, lane by lane, bit for
 /// bit: multic tests that).
@@ -247,6 +253,12 @@ pub trait PacketReal: Real {
 }
 
 macro_rules! packet_real {
+    (@compare $v:ty, $($name:ident $op:ident),*) => {$(
+        #[inline(always)]
+        fn $name(a: $v, b: $v) -> Vmask {
+            a.$op(b)
+        }
+    )*};
     ($f:ty, $v:ty, $packets:expr) => {
         impl PacketReal for $f {
             type L = $v;
@@ -275,26 +287,7 @@ macro_rules! packet_real {
             fn lanes(a: [$f; PACKET]) -> $v {
                 <$v>::from_array(a)
             }
-            #[inline(always)]
-            fn lanes_gt(a: $v, b: $v) -> Vmask {
-                a.gt(b)
-            }
-            #[inline(always)]
-            fn lanes_lt(a: $v, b: $v) -> Vmask {
-                a.lt(b)
-            }
-            #[inline(always)]
-            fn lanes_le(a: $v, b: $v) -> Vmask {
-                a.le(b)
-            }
-            #[inline(always)]
-            fn lanes_ge(a: $v, b: $v) -> Vmask {
-                a.ge(b)
-            }
-            #[inline(always)]
-            fn lanes_eq(a: $v, b: $v) -> Vmask {
-                a.eq(b)
-            }
+            packet_real!(@compare $v, lanes_gt gt, lanes_lt lt, lanes_le le, lanes_ge ge, lanes_eq eq);
             #[inline(always)]
             fn select(m: Vmask, a: $v, b: $v) -> $v {
                 <$v>::select(m, a, b)
@@ -397,18 +390,15 @@ impl<R: PacketReal> PacketBoxes<R> {
     #[inline(always)]
     pub fn sphere_first(&self, c: V3<R>, r: R) -> (Vmask, R::L) {
         let (o, d) = (self.o, self.d);
-        let dot = |a: [R::L; 3], b: [R::L; 3]| {
-            R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
-        };
         let f = [o[0] - R::splat(c.x), o[1] - R::splat(c.y), o[2] - R::splat(c.z)];
-        let b = -dot(f, d);
+        let b = -lanes_dot::<R>(f, d);
         let g = [f[0] + d[0] * b, f[1] + d[1] * b, f[2] + d[2] * b];
-        let disc = R::splat(r * r) - dot(g, g);
+        let disc = R::splat(r * r) - lanes_dot::<R>(g, g);
         let zero = R::splat(R::ZERO);
         let meets = !R::lanes_lt(disc, zero);
         let sq = R::lanes_sqrt(disc);
         let q = R::select(R::lanes_lt(b, zero), b - sq, b + sq);
-        let fl = R::lanes_sqrt(dot(f, f));
+        let fl = R::lanes_sqrt(lanes_dot::<R>(f, f));
         let rr = R::splat(r);
         let cc = (fl - rr) * (fl + rr);
         let tangent = R::lanes_eq(q, zero);
@@ -431,13 +421,11 @@ impl<R: PacketReal> PacketBoxes<R> {
             return (Vmask::from_bitmask(0), zero);
         }
         let (o, d) = (self.o, self.d);
-        let dot = |a: [R::L; 3], b: [R::L; 3]| {
-            R::lanes_mul_add(a[0], b[0], R::lanes_mul_add(a[1], b[1], a[2] * b[2]))
-        };
         let sn = [R::splat(n.x), R::splat(n.y), R::splat(n.z)];
-        let dn = dot(sn, d);
+        let dn = lanes_dot::<R>(sn, d);
         let v0 = verts[0];
-        let t = dot(sn, [R::splat(v0.x) - o[0], R::splat(v0.y) - o[1], R::splat(v0.z) - o[2]]) / dn;
+        let t =
+            lanes_dot::<R>(sn, [R::splat(v0.x) - o[0], R::splat(v0.y) - o[1], R::splat(v0.z) - o[2]]) / dn;
         let ahead = !R::lanes_eq(dn, zero) & R::lanes_finite(t) & R::lanes_gt(t, self.tmin);
         if ahead.bitmask() == 0 {
             return (ahead, t);
