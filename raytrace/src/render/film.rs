@@ -66,6 +66,61 @@ impl Frame {
     }
 }
 
+/// One tile's pixels held apart from any frame (a worker rank's, sent to the master whole),
+/// row-major within the tile.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TilePixels {
+    /// Which pixels.
+    pub rect: Rect,
+    /// Linear RGB.
+    pub rgb: Vec<[f32; 3]>,
+    /// Object ids of the primary rays' first hits.
+    pub ids: Vec<ObjectId>,
+    /// Hit distances, +inf for none.
+    pub depth: Vec<f32>,
+}
+
+impl TilePixels {
+    /// Background pixels for `rect`, as [`Frame::background`] starts.
+    pub fn background(scene: &Scene, rect: Rect) -> TilePixels {
+        let n = rect.w * rect.h;
+        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        TilePixels { rect, rgb: vec![b; n], ids: vec![ObjectId::NONE; n], depth: vec![f32::INFINITY; n] }
+    }
+
+    /// A view that writes these pixels.
+    pub fn view(&mut self) -> TileView<'_> {
+        let w = self.rect.w.max(1);
+        TileView {
+            rect: self.rect,
+            rgb: self.rgb.chunks_mut(w).collect(),
+            ids: self.ids.chunks_mut(w).collect(),
+            depth: self.depth.chunks_mut(w).collect(),
+        }
+    }
+}
+
+impl Frame {
+    /// Copies a tile's pixels into the frame.
+    ///
+    /// # Panics
+    /// When the tile lies outside the frame or its buffers are not its rectangle's size.
+    pub fn put(&mut self, tile: &TilePixels) {
+        let r = tile.rect;
+        assert!(r.x0 + r.w <= self.width && r.y0 + r.h <= self.height, "tile {r:?} outside the frame");
+        assert!(
+            [tile.rgb.len(), tile.ids.len(), tile.depth.len()].iter().all(|&n| n == r.w * r.h),
+            "tile {r:?}: buffers of the wrong size"
+        );
+        for row in 0..r.h {
+            let (at, from) = ((r.y0 + row) * self.width + r.x0, row * r.w);
+            self.rgb[at..at + r.w].copy_from_slice(&tile.rgb[from..from + r.w]);
+            self.ids[at..at + r.w].copy_from_slice(&tile.ids[from..from + r.w]);
+            self.depth[at..at + r.w].copy_from_slice(&tile.depth[from..from + r.w]);
+        }
+    }
+}
+
 /// One tile's pixels of a [`Frame`], written in place by the worker that owns the tile.
 #[derive(Debug)]
 pub struct TileView<'a> {

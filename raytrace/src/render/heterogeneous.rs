@@ -6,11 +6,65 @@
 
 use std::time::Instant;
 
-use super::mimd::{Shader, TileDone, ms, over_tiles};
-use super::{Frame, Options, Rendered, Tiles};
+use super::mimd::{Shader, TileDone, TileJob, ms, over_tiles};
+use super::{Frame, Options, Rendered, TileView, Tiles};
 use crate::scene::{ObjectId, Scene};
 use crate::simd_phase::{self, LaneReal};
 use crate::trace::{RayCount, Tracer};
+use crate::waves::LaneUse;
+
+/// What the SIMD phase found: each pixel's object id (row-major, as the kernels write it) and
+/// which tiles any primary ray hits.
+pub(super) struct Found {
+    pub ids: Vec<i32>,
+    pub live: Vec<bool>,
+}
+
+/// The SIMD phase over the whole image, on the current pool: tile by tile over the hierarchy's
+/// culled objects where that pays, else the whole image at once over every object.
+pub(super) fn simd<R: LaneReal>(tracer: &Tracer<R>, tiles: &Tiles) -> Result<Found, String> {
+    let simd = if simd_phase::culls(&tracer.scene) {
+        simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
+    } else {
+        simd_phase::primary(&tracer.scene, None, tiles.side)
+    }
+    .map_err(|e| format!("SIMD phase: {e}"))?;
+    Ok(Found { ids: simd.ids.as_slice().to_vec(), live: simd.live })
+}
+
+/// A worker's share: the live tiles' shading from the ids the SIMD phase found.
+pub(super) struct Worker<'t, R: LaneReal> {
+    shader: Shader<'t, R>,
+}
+
+impl<'t, R: LaneReal> Worker<'t, R> {
+    /// Set up on the current pool.
+    pub fn new(tracer: &'t Tracer<R>, opts: &Options) -> Self {
+        Worker { shader: Shader::new(tracer, opts.secondary) }
+    }
+
+    /// Shades a tile, `id_at(x, y)` giving each pixel's id.
+    fn shade(&self, view: &mut TileView<'_>, id_at: impl Fn(usize, usize) -> ObjectId) -> TileDone {
+        let mut count = RayCount::default();
+        self.shader.shade_from_ids(view, id_at, &mut count);
+        TileDone { rays: count, degenerate: false, primary_ms: 0.0, secondary_ms: 0.0 }
+    }
+}
+
+impl<R: LaneReal> TileJob for Worker<'_, R> {
+    /// `ids`: the tile's own, row-major (checked valid when they arrived).
+    fn run(&self, view: &mut TileView<'_>, ids: &[i32]) -> Result<TileDone, String> {
+        let r = view.rect;
+        if ids.len() != r.w * r.h {
+            return Err(format!("a {}x{} tile came with {} object ids", r.w, r.h, ids.len()));
+        }
+        Ok(self.shade(view, |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0])))
+    }
+
+    fn lanes(&self) -> Option<LaneUse> {
+        self.shader.lanes()
+    }
+}
 
 /// Renders on the current pool (the SIMD phase too).
 pub(super) fn render<R: LaneReal>(
@@ -19,31 +73,25 @@ pub(super) fn render<R: LaneReal>(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
-    let (w, h) = (scene.camera.width, scene.camera.height);
-    let tiles = Tiles::new(w, h, opts.tile);
+    let w = scene.camera.width;
+    let tiles = Tiles::new(w, scene.camera.height, opts.tile);
     let t0 = Instant::now();
-    // Tile by tile over the hierarchy's culled objects where that pays, else the whole image at
-    // once over every object.
-    let simd = if simd_phase::culls(&tracer.scene) {
-        simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
-    } else {
-        simd_phase::primary(&tracer.scene, None, tiles.side)
-    }
-    .map_err(|e| format!("SIMD phase: {e}"))?;
-    let ids = simd.ids.as_slice();
+    let found = simd(&tracer, &tiles)?;
+    let ids = found.ids.as_slice();
     let t1 = Instant::now();
-    let shader = Shader::new(&tracer, opts.secondary);
+    let worker = Worker::new(&tracer, opts);
     let mut frame = Frame::background(scene);
     let live: Vec<_> =
-        frame.tile_views(&tiles).into_iter().zip(&simd.live).filter_map(|(v, &l)| l.then_some(v)).collect();
+        frame.tile_views(&tiles).into_iter().zip(&found.live).filter_map(|(v, &l)| l.then_some(v)).collect();
     let degenerate = tiles.count() - live.len();
-    let totals = over_tiles(live, progress, |view| {
-        let mut count = RayCount::default();
-        shader.shade_from_ids(view, |x, y| ObjectId::from_lane(ids[y * w + x]), &mut count);
-        Ok(TileDone { rays: count, degenerate: false, primary_ms: 0.0, secondary_ms: 0.0 })
-    })?;
+    let totals =
+        over_tiles(
+            live,
+            progress,
+            |view| Ok(worker.shade(view, |x, y| ObjectId::from_lane(ids[y * w + x]))),
+        )?;
     let mut rays = totals.rays;
-    rays.primary = (w * h) as u64;
+    rays.primary = (w * scene.camera.height) as u64;
     Ok(Rendered {
         frame,
         rays,
@@ -52,6 +100,6 @@ pub(super) fn render<R: LaneReal>(
         primary_ms: ms(t0, t1),
         secondary_ms: ms(t1, Instant::now()),
         bvh: tracer.scene.objects.bvh_info(),
-        lanes: shader.lanes(),
+        lanes: worker.lanes(),
     })
 }

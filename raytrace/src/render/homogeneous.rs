@@ -2,11 +2,40 @@
 //! completely by one worker (its primary rays first, then their shading, timed apart). The f64
 //! reference is the same in one tile.
 
-use super::mimd::{Shader, TileDone, over_tiles};
-use super::{Frame, Options, Rendered, Tiles};
+use super::mimd::{Shader, TileDone, TileJob, over_tiles};
+use super::{Frame, Options, Rendered, TileView, Tiles};
 use crate::scene::Scene;
 use crate::simd_phase::LaneReal;
 use crate::trace::{RayCount, Tracer};
+use crate::waves::LaneUse;
+
+/// A worker's share: whole tiles, primary rays and all.
+pub(super) struct Worker<'t, R: LaneReal> {
+    tracer: &'t Tracer<R>,
+    shader: Shader<'t, R>,
+}
+
+impl<'t, R: LaneReal> Worker<'t, R> {
+    /// Set up on the current pool.
+    pub fn new(tracer: &'t Tracer<R>, opts: &Options) -> Self {
+        Worker { tracer, shader: Shader::new(tracer, opts.secondary) }
+    }
+}
+
+impl<R: LaneReal> TileJob for Worker<'_, R> {
+    fn run(&self, view: &mut TileView<'_>, _ids: &[i32]) -> Result<TileDone, String> {
+        let mut count = RayCount::default();
+        let tracer = self.tracer;
+        let (primary_ms, secondary_ms) =
+            self.shader.shade_by_parts(view, &mut count, |x, y, count| tracer.primary(x, y, count));
+        let degenerate = view.degenerate();
+        Ok(TileDone { rays: count, degenerate, primary_ms, secondary_ms })
+    }
+
+    fn lanes(&self) -> Option<LaneUse> {
+        self.shader.lanes()
+    }
+}
 
 /// Renders on the current pool.
 pub(super) fn render<R: LaneReal>(
@@ -15,17 +44,11 @@ pub(super) fn render<R: LaneReal>(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
-    let shader = Shader::new(&tracer, opts.secondary);
+    let worker = Worker::new(&tracer, opts);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
     let mut frame = Frame::background(scene);
-    let totals = over_tiles(frame.tile_views(&tiles), progress, |view| {
-        let mut count = RayCount::default();
-        let (primary_ms, secondary_ms) =
-            shader.shade_by_parts(view, &mut count, |x, y, count| tracer.primary(x, y, count));
-        let degenerate = view.degenerate();
-        Ok(TileDone { rays: count, degenerate, primary_ms, secondary_ms })
-    })?;
+    let totals = over_tiles(frame.tile_views(&tiles), progress, |view| worker.run(view, &[]))?;
     Ok(Rendered::of_tiles(frame, &tiles, totals)
         .with_bvh(tracer.scene.objects.bvh_info())
-        .with_lanes(shader.lanes()))
+        .with_lanes(worker.lanes()))
 }

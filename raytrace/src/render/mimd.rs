@@ -17,6 +17,7 @@ use crate::trace::{Hit, RayCount, Tracer};
 use crate::waves::{LaneUse, Scratch, Secondary, Waves};
 
 /// What a worker reports for one tile.
+#[derive(Clone, Copy, Debug)]
 pub(super) struct TileDone {
     /// Rays it traced.
     pub rays: RayCount,
@@ -26,6 +27,15 @@ pub(super) struct TileDone {
     pub primary_ms: f64,
     /// Time of its secondary phase, ms.
     pub secondary_ms: f64,
+}
+
+/// One technique's work on a tile, set up once per render and run by any pool thread.
+pub(super) trait TileJob: Send + Sync {
+    /// Renders the tile into `view`; `ids` are the SIMD phase's object ids for its pixels
+    /// (row-major, the tile's own) for the technique that hands them over, else empty.
+    fn run(&self, view: &mut TileView<'_>, ids: &[i32]) -> Result<TileDone, String>;
+    /// How full the secondary rays' lanes were over every tile so far.
+    fn lanes(&self) -> Option<LaneUse>;
 }
 
 /// The tiles' reports summed: rays, degenerate tiles, and the phase times.

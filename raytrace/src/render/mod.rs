@@ -4,19 +4,21 @@
 //! (the same tracer in f64, one tile), and what a render reports. One file per technique; the
 //! film they write into (`film.rs`); the MIMD phase's tile work they share (`mimd.rs`).
 
+pub mod farm;
 mod film;
 mod heterogeneous;
 mod homogeneous;
 mod mimd;
 mod stats;
 mod tiled_simd;
+mod wire;
 
 use std::fmt;
 use std::time::Instant;
 
 pub use crate::scene::{Rect, Tiles};
-pub use film::{Frame, TileView};
-pub use stats::{PAPER_HANDOFF_BYTES, Stats};
+pub use film::{Frame, TilePixels, TileView};
+pub use stats::{ClusterStats, PAPER_HANDOFF_BYTES, RankLoad, Stats};
 
 use crate::aggregate::{Accel, BvhInfo};
 use crate::scene::Scene;
@@ -141,26 +143,7 @@ pub fn render_with_progress(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Frame, Stats), String> {
-    if opts.tile == 0 {
-        return Err("tile size must be at least 1".into());
-    }
-    if opts.limits.max_depth > Limits::MAX_DEPTH {
-        return Err(format!("maximum depth {} is above {}", opts.limits.max_depth, Limits::MAX_DEPTH));
-    }
-    if opts.threads.is_some_and(|t| t > MAX_THREADS) {
-        return Err(format!(
-            "{} worker threads is above {MAX_THREADS} (more threads than cores only adds overhead)",
-            opts.threads.unwrap_or(0)
-        ));
-    }
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = opts.threads {
-        if t == 0 {
-            return Err("thread count must be at least 1".into());
-        }
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().map_err(|e| format!("thread pool: {e}"))?;
+    let pool = checked_pool(opts)?;
     let start = Instant::now();
     let threads = pool.current_num_threads();
     let Rendered { frame, rays, tiles_total, tiles_degenerate, primary_ms, secondary_ms, bvh, lanes } = pool
@@ -202,8 +185,33 @@ pub fn render_with_progress(
         } else {
             0
         },
+        cluster: None,
     };
     Ok((frame, stats))
+}
+
+/// The options checked (tile size, depth, threads) and the pool they ask for.
+fn checked_pool(opts: &Options) -> Result<rayon::ThreadPool, String> {
+    if opts.tile == 0 {
+        return Err("tile size must be at least 1".into());
+    }
+    if opts.limits.max_depth > Limits::MAX_DEPTH {
+        return Err(format!("maximum depth {} is above {}", opts.limits.max_depth, Limits::MAX_DEPTH));
+    }
+    if opts.threads.is_some_and(|t| t > MAX_THREADS) {
+        return Err(format!(
+            "{} worker threads is above {MAX_THREADS} (more threads than cores only adds overhead)",
+            opts.threads.unwrap_or(0)
+        ));
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        if t == 0 {
+            return Err("thread count must be at least 1".into());
+        }
+        builder = builder.num_threads(t);
+    }
+    builder.build().map_err(|e| format!("thread pool: {e}"))
 }
 
 /// What a technique returns.

@@ -46,6 +46,33 @@ pub struct Stats {
     /// hit is recomputed for that one object), where the paper stored direction, id and t
     /// ([`PAPER_HANDOFF_BYTES`]); 0 for the others, which keep each tile's hits in the worker.
     pub handoff_bytes_per_pixel: usize,
+    /// Across processes (MPI ranks): what each worker rank did, and how idle the master was;
+    /// `None` for a render in one process.
+    pub cluster: Option<ClusterStats>,
+}
+
+/// A render farmed out to worker processes ([`crate::render::farm`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClusterStats {
+    /// Processes, the master (rank 0) included.
+    pub ranks: usize,
+    /// Each worker rank's share, rank 1 first.
+    pub workers: Vec<RankLoad>,
+    /// The fraction of the farm's wall time the master spent waiting for a worker's message
+    /// (the rest: handing out tiles, placing results and, for the heterogeneous technique,
+    /// its SIMD phase).
+    pub master_idle_share: f64,
+}
+
+/// One worker rank's share of a farmed render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RankLoad {
+    /// Its pool threads.
+    pub threads: usize,
+    /// Tiles it rendered.
+    pub tiles: usize,
+    /// Time its threads spent rendering tiles, summed over them, ms.
+    pub busy_ms: f64,
 }
 
 /// The paper's hand-off per primary ray: the direction (three floats), the object id and t.
