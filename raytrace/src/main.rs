@@ -252,9 +252,33 @@ fn remove_temporaries_on_signals() {
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
-    let mut scene = match &a.scene {
-        None => Scene::default_scene(),
-        Some(path) => load_scene(path)?,
+    #[cfg(feature = "mpi")]
+    if let Some(result) = ranks::run(a) {
+        return result;
+    }
+    let plan = plan_render(a)?;
+    execute(a, &plan, &render_with_progress)
+}
+
+/// A render checked and ready: the scene, its techniques, and the scene file's bytes as read.
+struct Plan {
+    scene: Scene,
+    techniques: Vec<Technique>,
+    /// The scene file's bytes (empty for the built-in scene).
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    bytes: Vec<u8>,
+}
+
+/// Everything checked before any work: the scene read, parsed and validated, the options, and
+/// every output this run will write.
+fn plan_render(a: &RenderArgs) -> Result<Plan, String> {
+    let (mut scene, bytes) = match &a.scene {
+        None => (Scene::default_scene(), Vec::new()),
+        Some(path) => {
+            scene_parser(path)?;
+            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            (parse_scene(path, &bytes, true)?, bytes)
+        }
     };
     if let Some((w, h)) = a.size {
         scene.camera.width = w;
@@ -284,23 +308,12 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         }
     }
     // Every output this run will write, checked before any work. `-` is standard output.
-    let tagged = |p: &std::path::Path, t: Technique| {
-        // A special file (a FIFO, a device) is written as it is named, never suffixed.
-        let special = std::fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
-        if p == std::path::Path::new("-") {
-            PathBuf::from("/dev/stdout")
-        } else if a.technique == Tech::All && !special {
-            suffixed(p, t.name())
-        } else {
-            p.to_path_buf()
-        }
-    };
     let mut outputs: Vec<(PathBuf, &str)> = Vec::new();
     for &t in &techniques {
-        outputs.push((tagged(&a.output, t), "-o"));
+        outputs.push((tagged(a, &a.output, t), "-o"));
         for (p, what) in [(&a.stats, "--stats"), (&a.ids, "--ids"), (&a.depth, "--depth")] {
             if let Some(p) = p {
-                outputs.push((tagged(p, t), what));
+                outputs.push((tagged(a, p, t), what));
             }
         }
     }
@@ -315,10 +328,37 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     if outs.iter().any(|(p, _)| to_stdout(p)) {
         STDOUT_IS_OUTPUT.store(true, std::sync::atomic::Ordering::Relaxed);
     }
+    Ok(Plan { scene, techniques, bytes })
+}
+
+/// Where an output of technique `t` goes: `-` is standard output; with `--technique all` each
+/// technique's file is suffixed with its name.
+fn tagged(a: &RenderArgs, p: &std::path::Path, t: Technique) -> PathBuf {
+    // A special file (a FIFO, a device) is written as it is named, never suffixed.
+    let special = std::fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    if p == std::path::Path::new("-") {
+        PathBuf::from("/dev/stdout")
+    } else if a.technique == Tech::All && !special {
+        suffixed(p, t.name())
+    } else {
+        p.to_path_buf()
+    }
+}
+
+/// How one render runs: in this process, or farmed out to other ranks.
+type Renderer<'a> = dyn Fn(
+        &Scene,
+        &Options,
+        &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<(raytrace::render::Frame, raytrace::render::Stats), String>
+    + 'a;
+
+/// Renders every technique of the plan, writing its outputs, and the table of times.
+fn execute(a: &RenderArgs, plan: &Plan, renderer: &Renderer<'_>) -> Result<(), String> {
     let info = multic::isa();
     say!("lanes: {info}");
     let mut times = Vec::new();
-    for &technique in &techniques {
+    for &technique in &plan.techniques {
         let opts = Options {
             technique,
             precision: match a.precision {
@@ -338,10 +378,10 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
                 SecondaryArg::Scalar => raytrace::render::Secondary::Scalar,
             },
         };
-        let out = tagged(&a.output, technique);
-        let tag = |p: &Option<PathBuf>| p.as_ref().map(|p| tagged(p, technique));
+        let out = tagged(a, &a.output, technique);
+        let tag = |p: &Option<PathBuf>| p.as_ref().map(|p| tagged(a, p, technique));
         let extra = Extra { stats: tag(&a.stats), ids: tag(&a.ids), depth: tag(&a.depth) };
-        let ms = render_one(&scene, &opts, &out, &extra, &info)?;
+        let ms = render_one(&plan.scene, &opts, &out, &extra, &info, renderer)?;
         times.push((technique.name(), ms));
     }
     if times.len() > 1 {
@@ -360,6 +400,115 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// `raytrace render` under MPI: launched by `mpirun -n N` with N > 1, rank 0 plans the render
+/// as one process would (the scene read and checked, every output checked), sends the scene to
+/// the other ranks once, and renders with them as its workers ([`raytrace::render::farm`]).
+#[cfg(feature = "mpi")]
+mod ranks {
+    use std::cell::Cell;
+
+    use raytrace::render::farm::{self, Link, Opening, mpi_link::MpiLink};
+
+    use super::{RenderArgs, STDOUT_IS_OUTPUT, Scene, execute, parse_scene, plan_render};
+
+    /// Environment variables a process launcher sets (Open MPI's `mpirun`, MPICH's Hydra, Slurm's
+    /// PMI and PMIx): without one, the process was not launched as a rank and MPI is left alone.
+    const LAUNCHED: [&str; 4] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"];
+
+    /// For tests of a worker's death: rank 1 exits abruptly (no MPI finalize, as a crash would)
+    /// once it has sent this many tiles.
+    const TEST_EXIT: &str = "RAYTRACE_TEST_RANK1_EXIT_AFTER_TILES";
+
+    /// The render under MPI (`Some`) when this process is one of several ranks, else `None` (the
+    /// render runs in this process alone). A worker's errors go to the master, which reports
+    /// them: a worker fails with an empty message.
+    pub fn run(a: &RenderArgs) -> Option<Result<(), String>> {
+        if !LAUNCHED.iter().any(|v| std::env::var_os(v).is_some()) {
+            return None;
+        }
+        let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Funneled) else {
+            return Some(Err("MPI was initialised twice".into()));
+        };
+        let link = MpiLink::new(&universe);
+        if link.ranks() < 2 {
+            return None;
+        }
+        Some(if link.rank() == 0 { master(a, &link) } else { worker(&link).map_err(|_| String::new()) })
+    }
+
+    fn master(a: &RenderArgs, link: &MpiLink) -> Result<(), String> {
+        let plan = match plan_render(a) {
+            Ok(plan) => plan,
+            Err(e) => {
+                link.broadcast(Opening::Refused.encode())?;
+                return Err(e);
+            }
+        };
+        let name = a.scene.as_ref().map(|p| p.display().to_string());
+        link.broadcast(Opening::Scene { name, bytes: plan.bytes.clone(), size: a.size }.encode())?;
+        say!("ranks: {} (rank 0 the master, {} workers)", link.ranks(), link.ranks() - 1);
+        let result = execute(a, &plan, &|scene, opts, progress| farm::master(scene, opts, link, progress));
+        farm::finish(link, result.is_ok())?;
+        result
+    }
+
+    fn worker(link: &MpiLink) -> Result<(), String> {
+        let Opening::Scene { name, bytes, size } = Opening::decode(&link.broadcast(Vec::new())?)? else {
+            return Err("the master refused the run".into());
+        };
+        let scene = match &name {
+            None => Ok(Scene::default_scene()),
+            Some(n) => parse_scene(std::path::Path::new(n), &bytes, false),
+        };
+        let mut scene = match scene {
+            Ok(s) => s,
+            Err(e) => {
+                farm::fail(link, &e);
+                return Err(e);
+            }
+        };
+        if let Some((w, h)) = size {
+            (scene.camera.width, scene.camera.height) = (w, h);
+        }
+        match std::env::var(TEST_EXIT).ok().and_then(|v| v.parse::<usize>().ok()) {
+            Some(tiles) if link.rank() == 1 => {
+                // Its first message asks for tiles; each later one carries a tile.
+                farm::serve(&scene, &Dying { link, sends: Cell::new(tiles + 1) })
+            }
+            _ => farm::serve(&scene, link),
+        }
+    }
+
+    /// A link whose rank exits abruptly instead of its `sends + 1`-th message ([`TEST_EXIT`]).
+    struct Dying<'a> {
+        link: &'a MpiLink,
+        sends: Cell<usize>,
+    }
+
+    impl Link for Dying<'_> {
+        fn rank(&self) -> usize {
+            self.link.rank()
+        }
+        fn ranks(&self) -> usize {
+            self.link.ranks()
+        }
+        fn send(&self, to: usize, bytes: &[u8]) -> Result<(), String> {
+            if self.sends.get() == 0 {
+                eprintln!("raytrace: rank {}: exiting abruptly, as {TEST_EXIT} asks", self.rank());
+                std::process::exit(3);
+            }
+            self.sends.set(self.sends.get() - 1);
+            self.link.send(to, bytes)
+        }
+        fn recv(&self) -> Result<(usize, Vec<u8>), String> {
+            self.link.recv()
+        }
+        fn broadcast(&self, bytes: Vec<u8>) -> Result<Vec<u8>, String> {
+            self.link.broadcast(bytes)
+        }
+    }
 }
 
 /// Refuses `--threads 0` before any work.
@@ -592,26 +741,31 @@ fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Reads and parses a scene file, chosen by extension; every diagnostic on its own line.
-fn load_scene(path: &std::path::Path) -> Result<Scene, String> {
+/// What a scene file's parser returns.
+type Parsed = Result<(Scene, Vec<raytrace::io::Diagnostic>), Vec<raytrace::io::Diagnostic>>;
+
+/// The parser of a scene file, chosen by its extension.
+fn scene_parser(path: &std::path::Path) -> Result<fn(&str) -> Parsed, String> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    let parse = match ext.as_str() {
-        "csg" => |s: &str| raytrace::io::scene_lang::parse(s).map(|scene| (scene, Vec::new())),
-        "nff" => raytrace::io::nff::parse_with_warnings,
-        _ => {
-            return Err(format!(
-                "{}: unknown scene extension {ext:?}; expected .csg or .nff",
-                path.display()
-            ));
-        }
-    };
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let src = raytrace::io::text::decode(&bytes).map_err(|d| format!("{}:{d}", path.display()))?;
+    match ext.as_str() {
+        "csg" => Ok(|s: &str| raytrace::io::scene_lang::parse(s).map(|scene| (scene, Vec::new()))),
+        "nff" => Ok(raytrace::io::nff::parse_with_warnings),
+        _ => Err(format!("{}: unknown scene extension {ext:?}; expected .csg or .nff", path.display())),
+    }
+}
+
+/// Parses a scene file's bytes, the format chosen by its extension; every diagnostic on its own
+/// line, and its warnings printed when `warn`.
+fn parse_scene(path: &std::path::Path, bytes: &[u8], warn: bool) -> Result<Scene, String> {
+    let parse = scene_parser(path)?;
+    let src = raytrace::io::text::decode(bytes).map_err(|d| format!("{}:{d}", path.display()))?;
     let (scene, warnings) = parse(&src).map_err(|errs| {
         errs.iter().map(|d| format!("{}:{d}", path.display())).collect::<Vec<_>>().join("\n")
     })?;
-    for w in warnings {
-        eprintln!("{}:{}:{}: warning: {}", path.display(), w.line, w.col, w.message);
+    if warn {
+        for w in warnings {
+            eprintln!("{}:{}:{}: warning: {}", path.display(), w.line, w.col, w.message);
+        }
     }
     Ok(scene)
 }
@@ -636,6 +790,7 @@ fn render_one(
     out: &std::path::Path,
     extra: &Extra,
     info: &multic::IsaInfo,
+    renderer: &Renderer<'_>,
 ) -> Result<(f64, f64, f64), String> {
     // A progress bar on stderr, drawn only when it is a terminal, and only for renders big
     // enough to take a while.
@@ -650,7 +805,7 @@ fn render_one(
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar.set_message(opts.technique.name());
-    let (frame, stats) = render_with_progress(scene, opts, &|done, total| {
+    let (frame, stats) = renderer(scene, opts, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })?;

@@ -154,7 +154,7 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             "\"time_total_ms\":{:.3},\"time_primary_ms\":{:.3},\"time_secondary_ms\":{:.3},",
             "\"rays_primary\":{},\"rays_secondary\":{},\"rays_shadow\":{},\"rays_deferred\":{},",
             "\"rays_refraction\":{},\"handoff_bytes_per_pixel\":{},\"paper_handoff_bytes_per_pixel\":{},",
-            "\"secondary\":\"{}\",{}{}{}}}\n"
+            "\"secondary\":\"{}\",{}{},{}{}}}\n"
         ),
         s.technique,
         s.precision,
@@ -199,7 +199,25 @@ pub fn stats_json(s: &Stats, frame: &Frame, isa: &str, lanes: usize) -> String {
             ),
             None => "\"accel\":\"exhaustive\"".to_string(),
         },
+        cluster_json(s.cluster.as_ref()),
         peak_memory_bytes().map_or_else(String::new, |b| format!(",\"peak_memory_bytes\":{b}")),
+    )
+}
+
+/// The ranks of a farmed render: how many, each worker's threads, tiles and busy time, and the
+/// master's idle share (`"ranks":1` alone for a render in one process).
+fn cluster_json(c: Option<&crate::render::ClusterStats>) -> String {
+    let Some(c) = c else { return "\"ranks\":1".into() };
+    let list = |f: &dyn Fn(&crate::render::RankLoad) -> String| {
+        c.workers.iter().map(f).collect::<Vec<_>>().join(",")
+    };
+    format!(
+        "\"ranks\":{},\"worker_threads\":[{}],\"worker_tiles\":[{}],\"worker_busy_ms\":[{}],\"master_idle_share\":{:.4}",
+        c.ranks,
+        list(&|w| w.threads.to_string()),
+        list(&|w| w.tiles.to_string()),
+        list(&|w| format!("{:.3}", w.busy_ms)),
+        c.master_idle_share
     )
 }
 

@@ -241,8 +241,7 @@ pub fn serve(scene: &Scene, link: &dyn Link) -> Result<(), String> {
         match from_master(link)? {
             ToWorker::Job(opts) => {
                 if let Err(e) = serve_job(scene, &opts, link) {
-                    // The master may already be gone; the error is this rank's either way.
-                    let _ = link.send(0, &ToMaster::Failed(e.clone()).encode());
+                    fail(link, &e);
                     return Err(e);
                 }
             }
@@ -251,6 +250,13 @@ pub fn serve(scene: &Scene, link: &dyn Link) -> Result<(), String> {
             ToWorker::Tiles(_) => return Err("tiles from the master outside a job".into()),
         }
     }
+}
+
+/// Tells the master that this worker cannot go on, and why (the master reports it and the run
+/// fails); for a worker that fails before it serves, as when the scene does not parse here.
+pub fn fail(link: &dyn Link, why: &str) {
+    // The master may already be gone; the failure is this rank's either way.
+    let _ = link.send(0, &ToMaster::Failed(why.to_string()).encode());
 }
 
 /// The next message from the master.
@@ -399,4 +405,129 @@ pub fn render_local(scene: &Scene, opts: &[Options], ranks: usize) -> Result<Vec
         }
         result.and(told).map(|()| out)
     })
+}
+
+/// What the master says before any render: the scene every rank renders (its file's name and
+/// bytes, or the built-in scene, and an image size that overrides the scene's), or that the run
+/// was refused (a bad scene or bad options: the master has said why, and every rank exits with
+/// an error).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Opening {
+    /// The run stops before it starts.
+    Refused,
+    /// The scene, sent once.
+    Scene {
+        /// The scene file's name as the master was given it (its extension says the format),
+        /// or `None` for the built-in scene.
+        name: Option<String>,
+        /// The file's bytes (empty for the built-in scene).
+        bytes: Vec<u8>,
+        /// Width and height that override the scene's.
+        size: Option<(usize, usize)>,
+    },
+}
+
+impl Opening {
+    /// As bytes.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut w = super::wire::Writer::default();
+        match self {
+            Opening::Refused => {
+                w.u8(0);
+            }
+            Opening::Scene { name, bytes, size } => {
+                w.u8(1);
+                match name {
+                    Some(n) => w.u8(1).bytes(n.as_bytes()),
+                    None => w.u8(0),
+                };
+                w.bytes(bytes);
+                match size {
+                    Some((x, y)) => w.u8(1).u64(*x as u64).u64(*y as u64),
+                    None => w.u8(0),
+                };
+            }
+        }
+        w.0
+    }
+
+    /// From bytes.
+    ///
+    /// # Errors
+    /// When the bytes are not an opening.
+    pub fn decode(b: &[u8]) -> Result<Opening, String> {
+        let mut r = super::wire::Reader::new(b);
+        let size = |v: u64| usize::try_from(v).map_err(|e| e.to_string());
+        let o = match r.u8()? {
+            0 => Opening::Refused,
+            1 => {
+                let name = match r.u8()? {
+                    1 => Some(String::from_utf8(r.bytes()?.to_vec()).map_err(|e| e.to_string())?),
+                    _ => None,
+                };
+                let bytes = r.bytes()?.to_vec();
+                let size = match r.u8()? {
+                    1 => Some((size(r.u64()?)?, size(r.u64()?)?)),
+                    _ => None,
+                };
+                Opening::Scene { name, bytes, size }
+            }
+            t => return Err(format!("opening {t} from the master is unknown")),
+        };
+        r.end()?;
+        Ok(o)
+    }
+}
+
+/// The farm over MPI: every rank of `MPI_COMM_WORLD`, rank 0 the master.
+#[cfg(feature = "mpi")]
+pub mod mpi_link {
+    use mpi::traits::{Communicator, Destination, Root, Source};
+
+    use super::Link;
+
+    /// [`Link`] over MPI point-to-point messages (byte buffers, tag 0) and `MPI_Bcast`. Only the
+    /// thread that made it may use it (MPI's "funneled" threading).
+    pub struct MpiLink {
+        world: mpi::topology::SimpleCommunicator,
+    }
+
+    impl MpiLink {
+        /// The link over the world of an initialised universe.
+        pub fn new(universe: &mpi::environment::Universe) -> MpiLink {
+            MpiLink { world: universe.world() }
+        }
+    }
+
+    impl Link for MpiLink {
+        fn rank(&self) -> usize {
+            self.world.rank() as usize
+        }
+        fn ranks(&self) -> usize {
+            self.world.size() as usize
+        }
+        fn send(&self, to: usize, bytes: &[u8]) -> Result<(), String> {
+            let to = i32::try_from(to).map_err(|_| format!("no rank {to}"))?;
+            if to >= self.world.size() {
+                return Err(format!("no rank {to}"));
+            }
+            // MPI's errors are fatal to the job (its default handler): a send returns only
+            // when it succeeded.
+            self.world.process_at_rank(to).send(bytes);
+            Ok(())
+        }
+        fn recv(&self) -> Result<(usize, Vec<u8>), String> {
+            let (bytes, status) = self.world.any_process().receive_vec::<u8>();
+            Ok((status.source_rank() as usize, bytes))
+        }
+        fn broadcast(&self, mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
+            let root = self.world.process_at_rank(0);
+            let mut len = bytes.len() as u64;
+            root.broadcast_into(&mut len);
+            let len = usize::try_from(len).map_err(|e| e.to_string())?;
+            bytes.resize(len, 0);
+            root.broadcast_into(&mut bytes[..]);
+            Ok(bytes)
+        }
+    }
 }

@@ -57,7 +57,7 @@ pub(super) enum ToMaster {
 
 /// Appends fields to a message.
 #[derive(Default)]
-pub(super) struct Writer(pub Vec<u8>);
+pub(crate) struct Writer(pub Vec<u8>);
 
 impl Writer {
     pub fn u8(&mut self, v: u8) -> &mut Self {
@@ -93,7 +93,7 @@ impl Writer {
 }
 
 /// Reads a message's fields in order.
-pub(super) struct Reader<'a> {
+pub(crate) struct Reader<'a> {
     rest: &'a [u8],
 }
 
