@@ -821,12 +821,18 @@ fn render_one(
         write_atomic(p, &depth_npy(&frame))?;
     }
     say!(
-        "{} ({}): {}x{} on {} threads in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays ({}); occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
+        "{} ({}): {}x{} on {} threads{} in {:.1} ms (primary {:.1}, secondary {:.1}); {} primary{}, {} secondary, {} shadow rays ({}); occupancy {:.1}%, {} of {} tiles degenerate{}{} -> {}",
         stats.technique,
         stats.precision,
         frame.width,
         frame.height,
         stats.threads,
+        stats.cluster.as_ref().map_or(String::new(), |c| format!(
+            " of {} worker ranks (tiles {}; the master idle {:.0}% of the time)",
+            c.workers.len(),
+            c.workers.iter().map(|w| w.tiles.to_string()).collect::<Vec<_>>().join(", "),
+            c.master_idle_share * 100.0
+        )),
         stats.time_total_ms,
         stats.time_primary_ms,
         stats.time_secondary_ms,
