@@ -111,6 +111,10 @@ enum WhichArg {
     /// Time against the object count (10 to 100,000 spheres): exhaustive search against the
     /// bounding volume hierarchy, for the SIMD phase and the scalar tracer (not in `all`).
     Scaling,
+    /// The MIMD phase on a cluster: per-tile costs measured here fed to a model of the
+    /// master/worker farm for 1 to 256 workers under the paper's network (PVM, 10 Mbit/s
+    /// Ethernet) and today's, checked against farms run here (not in `all`; one core a rank).
+    Cluster,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -571,6 +575,34 @@ fn run_scaling(a: &ExperimentArgs) -> Result<(), String> {
     )
 }
 
+fn run_cluster(a: &ExperimentArgs) -> Result<(), String> {
+    use raytrace::study::cluster;
+    let mut plan = if a.quick { cluster::Plan::quick()? } else { cluster::Plan::full()? };
+    if let Some(r) = a.reps {
+        plan.reps = r;
+    }
+    if a.threads.is_some() {
+        return Err("--threads does not apply: every rank of the cluster study is one core".into());
+    }
+    plan.check()?;
+    make_out_dir(a)?;
+    let info = multic::isa();
+    println!("lanes: {info}; one thread a rank");
+    let bar = renders_bar();
+    let outcome = cluster::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
+    bar.finish_and_clear();
+    let machine =
+        format!("{} ({} lanes of f32), {} cores", info.isa, info.lanes, rayon::current_num_threads());
+    write_study(
+        &a.out,
+        "cluster",
+        &cluster::csv(&outcome),
+        &cluster::chart(&outcome),
+        "CLUSTER.md",
+        |chart| cluster::markdown(&outcome, &machine, chart),
+    )
+}
+
 fn run_accuracy(a: &ExperimentArgs) -> Result<(), String> {
     use raytrace::study::accuracy;
     let mut plan = if a.quick { accuracy::Plan::quick() } else { accuracy::Plan::full() };
@@ -635,6 +667,7 @@ fn run_experiment(a: &ExperimentArgs) -> Result<(), String> {
     let which: Vec<Which> = match a.which {
         WhichArg::Accuracy => return run_accuracy(a),
         WhichArg::Scaling => return run_scaling(a),
+        WhichArg::Cluster => return run_cluster(a),
         WhichArg::Objects => vec![Which::Objects],
         WhichArg::Occupancy => vec![Which::Occupancy],
         WhichArg::Size => vec![Which::Size],

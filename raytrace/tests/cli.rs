@@ -245,13 +245,48 @@ fn quick_accuracy_report_writes_every_output() {
     assert!(report.contains("](accuracy.png)"));
 }
 
+/// The cluster study writes its CSV (3 scenes x 2 techniques x 5 networks x 9 worker counts),
+/// report and chart; the model's speedups never exceed the worker count, and the farms run here
+/// are set beside the model for 1 and 2 workers.
+#[test]
+fn quick_cluster_study_writes_every_output() {
+    let d = tmpdir("cluster");
+    let out = bin().args(["experiment", "cluster", "--quick", "--out"]).arg(&d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(d.join("CLUSTER.md")).unwrap();
+    for section in [
+        "## What was measured",
+        "## Networks modelled",
+        "## The model against farms run here",
+        "## Predictions",
+    ] {
+        assert!(report.contains(section), "{section} missing:\n{report}");
+    }
+    assert_eq!(
+        report.matches("| homogeneous | 2 |").count() + report.matches("| heterogeneous | 2 |").count(),
+        6
+    );
+    let csv = std::fs::read_to_string(d.join("cluster.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 5 * 9, "{csv}");
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.rsplitn(7, ',').collect();
+        let (workers, speedup): (f64, f64) = (f[5].parse().unwrap(), f[3].parse().unwrap());
+        assert!(speedup > 0.0 && speedup <= workers * 1.000_001, "{line}");
+    }
+    let png = std::fs::read(d.join("cluster.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(report.contains("](cluster.png)"));
+}
+
 #[test]
 fn experiment_refuses_bad_arguments_before_work() {
     let d = tmpdir("experiment-bad");
     let file = d.join("file");
     std::fs::write(&file, "x").unwrap();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["experiment", "all", "--quick", "--reps", "0", "--out"], "--reps"),
+        (&["experiment", "cluster", "--quick", "--reps", "0", "--out"], "reps"),
+        (&["experiment", "cluster", "--quick", "--threads", "2", "--out"], "one core"),
         (&["experiment", "accuracy", "--quick", "--reps", "0", "--out"], "--reps"),
         (&["experiment", "all", "--quick", "--threads", "0", "--out"], "--threads"),
         (&["experiment", "objects", "--quick", "--out"], "not a directory"),

@@ -2,8 +2,8 @@
 //! with the `mpi` feature, threads of one process for tests).
 //!
 //! Rank 0 is the master. It hands tiles to the worker ranks on demand (self-scheduling: a
-//! worker asks for two tiles per pool thread to start with, and every tile it sends back is
-//! answered with the next one), places the tiles it gets back in the film, and alone writes the
+//! worker asks for two tiles per pool thread to start with, and gets no more than its share of
+//! the tiles left; every tile it sends back is answered with the next one), places the tiles it gets back in the film, and alone writes the
 //! outputs. For the heterogeneous technique it first runs the SIMD phase over the whole image
 //! on its own cores, as the paper's SIMD machine did, and sends each live tile with its pixels'
 //! object ids (4 bytes a pixel); degenerate tiles are never sent. The workers render tiles
@@ -126,7 +126,9 @@ pub fn master(
         match ToMaster::decode(&bytes).map_err(|e| format!("rank {from}: {e}"))? {
             ToMaster::Want { n, threads } => {
                 loads[from - 1].threads = threads;
-                hand_out(from, n, &mut queue)?;
+                // No more than its share of the tiles left, so that every worker starts busy.
+                let share = u32::try_from(queue.len() / workers).unwrap_or(u32::MAX).max(1);
+                hand_out(from, n.min(share), &mut queue)?;
             }
             ToMaster::Done { index, pixels, done } => {
                 let i = index as usize;
@@ -220,6 +222,120 @@ fn simd_phase_items<R: LaneReal>(
         })
         .collect();
     Ok((items, tracer.scene.objects.bvh_info()))
+}
+
+/// What farming a render out costs, measured piece by piece on this machine: the master's SIMD
+/// phase (heterogeneous technique), each farmed tile's render on one thread with the bytes of
+/// its two messages, and the master's own work per message. The input of a model of the farm
+/// ([`crate::study::cluster`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Costs {
+    /// The master's SIMD phase on its pool, ms (0 but for the heterogeneous technique).
+    pub simd_ms: f64,
+    /// A worker's setup for a job on one thread (its tracer, hierarchy and shading queues), ms.
+    pub setup_ms: f64,
+    /// The tiles the master hands out, in the order it does.
+    pub tiles: Vec<TileCost>,
+    /// The master's time to take in a tile and answer with the next (decode, place in the film,
+    /// encode), ms, the mean over the tiles.
+    pub serve_ms: f64,
+    /// The master's time to answer a worker's first request with its tiles, ms.
+    pub request_ms: f64,
+    /// Bytes of a worker's first request and of an empty answer.
+    pub request_bytes: usize,
+}
+
+/// One farmed tile's cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TileCost {
+    /// Its render on one thread, ms.
+    pub ms: f64,
+    /// Bytes of the message that hands it out (alone).
+    pub out_bytes: usize,
+    /// Bytes of the message that brings it back.
+    pub back_bytes: usize,
+}
+
+/// Measures a render's [`Costs`]: the SIMD phase on a pool of the options' threads, each tile
+/// on one thread, in turn.
+///
+/// # Errors
+/// As [`render_with_progress`]; the reference technique is not farmed.
+pub fn costs(scene: &Scene, opts: &Options) -> Result<Costs, String> {
+    if opts.technique == Technique::Reference {
+        return Err("the reference is not farmed out".into());
+    }
+    let pool = checked_pool(opts)?;
+    let one = checked_pool(&Options { threads: Some(1), ..*opts })?;
+    let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
+    match opts.precision {
+        Precision::F32 => costs_in::<f32>(scene, opts, &tiles, &pool, &one),
+        Precision::F64 => costs_in::<f64>(scene, opts, &tiles, &pool, &one),
+    }
+}
+
+fn costs_in<R: LaneReal>(
+    scene: &Scene,
+    opts: &Options,
+    tiles: &Tiles,
+    pool: &rayon::ThreadPool,
+    one: &rayon::ThreadPool,
+) -> Result<Costs, String> {
+    let t0 = Instant::now();
+    let (items, simd_ms) = if opts.technique == Technique::Heterogeneous {
+        let items = pool.install(|| simd_phase_items::<R>(scene, opts, tiles))?.0;
+        (items, ms(t0, Instant::now()))
+    } else {
+        ((0..tiles.count() as u32).map(|index| Item { index, ids: Vec::new() }).collect(), 0.0)
+    };
+    let t = Instant::now();
+    let tracer = one.install(|| Tracer::<R>::with_accel(scene, opts.limits, opts.accel));
+    let job: Box<dyn TileJob> = one.install(|| -> Box<dyn TileJob> {
+        match opts.technique {
+            Technique::Heterogeneous => Box::new(heterogeneous::Worker::new(&tracer, opts)),
+            Technique::TiledSimd => Box::new(tiled_simd::Worker::new(&tracer, opts)),
+            _ => Box::new(homogeneous::Worker::new(&tracer, opts)),
+        }
+    });
+    let setup_ms = ms(t, Instant::now());
+    let mut frame = Frame::background(scene);
+    let (mut out, mut serve_ms) = (Vec::with_capacity(items.len()), 0.0);
+    for it in &items {
+        let t = Instant::now();
+        let mut pixels = TilePixels::background(scene, tiles.rect(it.index as usize));
+        let done = one.install(|| job.run(&mut pixels.view(), &it.ids))?;
+        let took = ms(t, Instant::now());
+        let back = ToMaster::Done { index: it.index, pixels, done }.encode();
+        let out_bytes = ToWorker::Tiles(vec![it.clone()]).encode().len();
+        // The master's share: the tile taken in and placed, the next one sent.
+        let t = Instant::now();
+        let ToMaster::Done { pixels, .. } = ToMaster::decode(&back)? else {
+            return Err("a tile's message decoded as another".into());
+        };
+        frame.put(&pixels);
+        let answer = ToWorker::Tiles(vec![it.clone()]).encode();
+        serve_ms += ms(t, Instant::now());
+        std::hint::black_box(answer);
+        out.push(TileCost { ms: took, out_bytes, back_bytes: back.len() });
+    }
+    let want = ToMaster::Want { n: 2, threads: 1 }.encode();
+    let t = Instant::now();
+    const REQUESTS: usize = 64;
+    for _ in 0..REQUESTS {
+        let ToMaster::Want { n, .. } = ToMaster::decode(std::hint::black_box(&want))? else {
+            return Err("a request decoded as another message".into());
+        };
+        std::hint::black_box(ToWorker::Tiles(items.iter().take(n as usize).cloned().collect()).encode());
+    }
+    let request_ms = ms(t, Instant::now()) / REQUESTS as f64;
+    Ok(Costs {
+        simd_ms,
+        setup_ms,
+        serve_ms: serve_ms / items.len().max(1) as f64,
+        tiles: out,
+        request_ms,
+        request_bytes: want.len(),
+    })
 }
 
 /// Tells every worker that no more renders follow (`ok`: whether the run succeeded; a worker

@@ -1,10 +1,11 @@
 //! Studies of the tracer: the paper's experiments reproduced ([`experiment`]), speed against
-//! error ([`accuracy`]), time against the object count ([`scaling`]), and their charts (`chart`,
-//! with the `charts` feature).
+//! error ([`accuracy`]), time against the object count ([`scaling`]), the farm on a cluster by
+//! model ([`cluster`]), and their charts (`chart`, with the `charts` feature).
 
 pub mod accuracy;
 #[cfg(feature = "charts")]
 pub mod chart;
+pub mod cluster;
 pub mod experiment;
 pub mod scaling;
 
