@@ -485,6 +485,58 @@ mod ranks {
         }
     }
 
+    /// Renders a scene on N MPI processes of this binary (`mpirun`, every rank one thread) and
+    /// reads the master's wall time from its stats; `None` when `mpirun` cannot be run.
+    #[allow(clippy::type_complexity)]
+    pub fn launcher() -> Option<Box<dyn Fn(&Scene, &raytrace::render::Options, usize) -> Result<f64, String>>>
+    {
+        let ok =
+            std::process::Command::new("mpirun").arg("--version").output().is_ok_and(|o| o.status.success());
+        let exe = std::env::current_exe().ok()?;
+        ok.then(|| {
+            Box::new(move |scene: &Scene, opts: &raytrace::render::Options, ranks: usize| {
+                let dir = std::env::temp_dir().join(format!("raytrace-cluster-{}", std::process::id()));
+                std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                let (file, png, json) = (dir.join("scene.csg"), dir.join("r.png"), dir.join("s.json"));
+                std::fs::write(&file, raytrace::io::scene_lang::write(scene))
+                    .map_err(|e| format!("{}: {e}", file.display()))?;
+                let out = std::process::Command::new("mpirun")
+                    .envs([("OMPI_ALLOW_RUN_AS_ROOT", "1"), ("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")])
+                    .args(["--oversubscribe", "--bind-to", "none", "-n", &ranks.to_string()])
+                    .arg(&exe)
+                    .arg("render")
+                    .arg(&file)
+                    .args([
+                        "--technique",
+                        opts.technique.name(),
+                        "--tile",
+                        &opts.tile.to_string(),
+                        "--threads",
+                        "1",
+                    ])
+                    .arg("-o")
+                    .arg(&png)
+                    .arg("--stats")
+                    .arg(&json)
+                    .output()
+                    .map_err(|e| format!("mpirun: {e}"))?;
+                let stats = std::fs::read_to_string(&json);
+                let _ = std::fs::remove_dir_all(&dir);
+                if !out.status.success() {
+                    return Err(format!(
+                        "mpirun -n {ranks}: {}",
+                        String::from_utf8_lossy(&out.stderr).trim()
+                    ));
+                }
+                let stats = stats.map_err(|e| format!("{}: {e}", json.display()))?;
+                let key = "\"time_total_ms\":";
+                let at = stats.find(key).ok_or("no time in the stats")? + key.len();
+                let end = stats[at..].find(',').ok_or("no time in the stats")?;
+                stats[at..at + end].parse::<f64>().map_err(|e| format!("the stats' time: {e}"))
+            }) as raytrace::study::cluster::Launcher
+        })
+    }
+
     /// A link whose rank exits abruptly instead of its `sends + 1`-th message ([`TEST_EXIT`]).
     struct Dying<'a> {
         link: &'a MpiLink,
@@ -589,7 +641,16 @@ fn run_cluster(a: &ExperimentArgs) -> Result<(), String> {
     let info = multic::isa();
     println!("lanes: {info}; one thread a rank");
     let bar = renders_bar();
-    let outcome = cluster::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg))?;
+    #[cfg(feature = "mpi")]
+    let launcher = ranks::launcher();
+    #[cfg(not(feature = "mpi"))]
+    let launcher: Option<cluster::Launcher> = None;
+    match &launcher {
+        Some(_) => println!("MPI: the farms also run under mpirun"),
+        None => println!("MPI: not checked (needs a build with the mpi feature and mpirun)"),
+    }
+    let outcome =
+        cluster::run(&plan, &mut |done, total, msg| show(&bar, done, total, msg), launcher.as_deref())?;
     bar.finish_and_clear();
     let machine =
         format!("{} ({} lanes of f32), {} cores", info.isa, info.lanes, rayon::current_num_threads());

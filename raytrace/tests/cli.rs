@@ -246,8 +246,8 @@ fn quick_accuracy_report_writes_every_output() {
 }
 
 /// The cluster study writes its CSV (3 scenes x 2 techniques x 5 networks x 9 worker counts),
-/// report and chart; the model's speedups never exceed the worker count, and the farms run here
-/// are set beside the model for 1 and 2 workers.
+/// report and chart; the model's speedups never exceed the worker count, and one process and
+/// farms of 1 and 2 workers run here are set beside the model.
 #[test]
 fn quick_cluster_study_writes_every_output() {
     let d = tmpdir("cluster");
@@ -257,7 +257,7 @@ fn quick_cluster_study_writes_every_output() {
     for section in [
         "## What was measured",
         "## Networks modelled",
-        "## The model against farms run here",
+        "## The model against renders run here",
         "## Predictions",
     ] {
         assert!(report.contains(section), "{section} missing:\n{report}");

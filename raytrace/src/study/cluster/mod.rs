@@ -133,7 +133,9 @@ pub struct Row {
 pub struct Check {
     /// Index into [`Outcome::measured`].
     pub of: usize,
-    /// Workers (ranks: one more).
+    /// How it ran.
+    pub via: Via,
+    /// Workers (ranks: one more); 0 for one process alone.
     pub workers: usize,
     /// The farm's render, wall, ms (median).
     pub measured_ms: f64,
@@ -192,14 +194,46 @@ pub fn measure_link() -> (f64, f64) {
     })
 }
 
-/// Runs the plan.
+/// How a farm set beside the model ran.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Via {
+    /// Ranks as threads of this process ([`farm::render_local`]).
+    Threads,
+    /// MPI processes under `mpirun` (the `mpi` feature's binary).
+    Mpi,
+}
+
+/// Renders `scene` with `opts` on `ranks` MPI processes; the render's wall time (ms) as its
+/// master measured it. The command line supplies it where it can launch ranks.
+pub type Launch<'a> = &'a dyn Fn(&Scene, &Options, usize) -> Result<f64, String>;
+
+/// An owned [`Launch`].
+pub type Launcher = Box<dyn Fn(&Scene, &Options, usize) -> Result<f64, String>>;
+
+/// The model's time for `workers` (0: one process alone, no farm).
+fn predicted(c: &Costs, net: &Net, workers: usize, prefetch: usize) -> f64 {
+    if workers == 0 {
+        c.simd_ms + c.setup_ms + c.tiles.iter().map(|t| t.ms).sum::<f64>()
+    } else {
+        predict(c, net, workers, prefetch).makespan_ms
+    }
+}
+
+/// Runs the plan; with `launch`, the farms are also run as MPI processes (1 to 3 ranks, or as
+/// many as the plan checks).
 ///
 /// # Errors
 /// When a render fails.
-pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
+pub fn run(plan: &Plan, progress: Progress<'_>, launch: Option<Launch<'_>>) -> Result<Outcome, String> {
     plan.check()?;
     let techniques = [Technique::Homogeneous, Technique::Heterogeneous];
-    let total = plan.scenes.len() * techniques.len() * (2 + plan.checks.len());
+    let mut trials: Vec<(Via, usize)> = vec![(Via::Threads, 0)];
+    trials.extend(plan.checks.iter().map(|&w| (Via::Threads, w)));
+    if launch.is_some() {
+        let most = plan.checks.iter().copied().max().unwrap_or(0);
+        trials.extend((0..=most).map(|w| (Via::Mpi, w)));
+    }
+    let total = plan.scenes.len() * techniques.len() * (plan.reps + 1);
     let mut done = 0;
     let (latency_s, bandwidth) = measure_link();
     let mut nets = NETS.to_vec();
@@ -216,36 +250,42 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
     for (name, scene) in &plan.scenes {
         for &technique in &techniques {
             let opts = Options { technique, tile: plan.tile, threads: Some(1), ..Options::default() };
-            // Interleaved: each repetition measures the costs, one process alone and every
-            // farm checked, so that the machine's drift touches all alike.
-            let (mut runs, mut alone, mut farms) =
-                (Vec::new(), Vec::new(), vec![Vec::new(); plan.checks.len()]);
+            // Interleaved: each repetition measures the costs, then every trial, so that the
+            // machine's drift touches all alike.
+            let (mut runs, mut times) = (Vec::new(), vec![Vec::new(); trials.len()]);
             for rep in 0..=plan.reps {
                 progress(done, total, &format!("{name}, {technique}: repetition {rep} of {}", plan.reps));
                 let c = farm::costs(scene, &opts)?;
-                let a = crate::render::render(scene, &opts)?.1.time_total_ms;
-                let mut f = Vec::new();
-                for &workers in &plan.checks {
-                    f.push(farm::render_local(scene, &[opts], workers + 1)?[0].1.time_total_ms);
+                let mut t = Vec::with_capacity(trials.len());
+                for &(via, workers) in &trials {
+                    t.push(match (via, launch) {
+                        (Via::Threads, _) if workers == 0 => {
+                            crate::render::render(scene, &opts)?.1.time_total_ms
+                        }
+                        (Via::Threads, _) => {
+                            farm::render_local(scene, &[opts], workers + 1)?[0].1.time_total_ms
+                        }
+                        (Via::Mpi, Some(l)) => l(scene, &opts, workers + 1)?,
+                        (Via::Mpi, None) => f64::NAN,
+                    });
                 }
+                done += 1;
                 // The first repetition warms up.
                 if rep > 0 {
                     runs.push(c);
-                    alone.push(a);
-                    farms.iter_mut().zip(f).for_each(|(v, t)| v.push(t));
+                    times.iter_mut().zip(t).for_each(|(v, t)| v.push(t));
                 }
             }
-            done += 2 + plan.checks.len();
             let of = measured.len();
-            for (&workers, measured_ms) in plan.checks.iter().zip(&farms) {
-                let predicted: Vec<f64> =
-                    runs.iter().map(|c| predict(c, &here, workers, plan.prefetch).makespan_ms).collect();
-                let ratio: Vec<f64> = predicted.iter().zip(measured_ms).map(|(p, m)| p / m).collect();
+            for (&(via, workers), measured_ms) in trials.iter().zip(&times) {
+                let p: Vec<f64> = runs.iter().map(|c| predicted(c, &here, workers, plan.prefetch)).collect();
+                let ratio: Vec<f64> = p.iter().zip(measured_ms).map(|(p, m)| p / m).collect();
                 checks.push(Check {
                     of,
+                    via,
                     workers,
                     measured_ms: median(measured_ms),
-                    predicted_ms: median(&predicted),
+                    predicted_ms: median(&p),
                     ratio: median(&ratio),
                 });
             }
@@ -253,7 +293,7 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
                 scene: name.clone(),
                 technique,
                 costs: median_costs(&runs),
-                alone_ms: median(&alone),
+                alone_ms: median(&times[0]),
             });
         }
     }

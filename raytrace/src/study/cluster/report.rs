@@ -105,18 +105,27 @@ pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
         );
     }
     s.push_str(
-        "\n## The model against farms run here\n\nRanks as threads of one process over the measured link, \
-         each worker one thread (`render::farm::render_local`); the same protocol runs over MPI.\n\n\
-         | scene | technique | workers | measured (ms) | predicted (ms) | error (median of the repetitions') |\n|---|---|---:|---:|---:|---:|\n",
+        "\n## The model against renders run here\n\nOne process alone (1 rank: the model is the sum of the \
+         measured pieces), and farms of 1 and more workers (one thread each): ranks as threads of one process \
+         (`render::farm::render_local`), and, where the binary has the `mpi` feature and `mpirun` is found, MPI \
+         processes (`mpirun -n RANKS raytrace render`, the master's own wall time). The model runs over the \
+         measured in-process link for both. The error is the median over the repetitions of predicted over \
+         measured, each prediction from the costs measured in the same repetition.\n\n\
+         | scene | technique | ranks | run as | measured (ms) | predicted (ms) | error |\n|---|---|---:|---|---:|---:|---:|\n",
     );
     for c in &o.checks {
         let m = &o.measured[c.of];
+        let via = match c.via {
+            super::Via::Threads if c.workers == 0 => "one process",
+            super::Via::Threads => "threads",
+            super::Via::Mpi => "mpirun",
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.1} | {:.1} | {:+.1}% |",
+            "| {} | {} | {} | {via} | {:.1} | {:.1} | {:+.1}% |",
             m.scene,
             m.technique,
-            c.workers,
+            c.workers + 1,
             c.measured_ms,
             c.predicted_ms,
             (c.ratio - 1.0) * 100.0
