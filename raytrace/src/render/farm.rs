@@ -183,11 +183,7 @@ pub fn master(
         bvh,
         secondary: opts.secondary,
         lanes,
-        handoff_bytes_per_pixel: if opts.technique == Technique::Heterogeneous {
-            size_of::<crate::scene::ObjectId>()
-        } else {
-            0
-        },
+        handoff_bytes_per_pixel: opts.technique.handoff_bytes_per_pixel(),
         cluster: Some(ClusterStats {
             ranks: link.ranks(),
             workers: loads

@@ -8,10 +8,10 @@ use rayon::prelude::*;
 
 use std::sync::{Mutex, PoisonError};
 
-use super::TileView;
+use super::{Frame, Options, Rendered, TileView, Tiles};
 use crate::geom::Ray;
 use crate::math::V3;
-use crate::scene::ObjectId;
+use crate::scene::{ObjectId, Scene};
 use crate::simd_phase::LaneReal;
 use crate::trace::{Hit, RayCount, Tracer};
 use crate::waves::{LaneUse, Scratch, Secondary, Waves};
@@ -36,6 +36,24 @@ pub(super) trait TileJob: Send + Sync {
     fn run(&self, view: &mut TileView<'_>, ids: &[i32]) -> Result<TileDone, String>;
     /// How full the secondary rays' lanes were over every tile so far.
     fn lanes(&self) -> Option<LaneUse>;
+}
+
+/// Renders a technique whose every tile goes to the pool's workers, on the current pool: its
+/// job made once over the tracer, then run on each tile.
+pub(super) fn render_tiles<R: LaneReal>(
+    scene: &Scene,
+    opts: &Options,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    job: impl for<'t> FnOnce(&'t Tracer<R>, &Options) -> Box<dyn TileJob + 't>,
+) -> Result<Rendered, String> {
+    let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
+    let job = job(&tracer, opts);
+    let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
+    let mut frame = Frame::background(scene);
+    let totals = over_tiles(frame.tile_views(&tiles), progress, |view| job.run(view, &[]))?;
+    Ok(Rendered::of_tiles(frame, &tiles, totals)
+        .with_bvh(tracer.scene.objects.bvh_info())
+        .with_lanes(job.lanes()))
 }
 
 /// The tiles' reports summed: rays, degenerate tiles, and the phase times.

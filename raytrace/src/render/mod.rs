@@ -44,6 +44,12 @@ pub enum Technique {
 }
 
 impl Technique {
+    /// Bytes per pixel its primary phase hands to its secondary phase through memory (an object
+    /// id for the heterogeneous technique; the others keep each tile's hits in the worker).
+    pub fn handoff_bytes_per_pixel(self) -> usize {
+        if self == Technique::Heterogeneous { size_of::<crate::scene::ObjectId>() } else { 0 }
+    }
+
     /// The name the CLI and the stats use.
     pub fn name(self) -> &'static str {
         match self {
@@ -180,11 +186,7 @@ pub fn render_with_progress(
         bvh,
         secondary: opts.secondary,
         lanes,
-        handoff_bytes_per_pixel: if opts.technique == Technique::Heterogeneous {
-            size_of::<crate::scene::ObjectId>()
-        } else {
-            0
-        },
+        handoff_bytes_per_pixel: opts.technique.handoff_bytes_per_pixel(),
         cluster: None,
     };
     Ok((frame, stats))

@@ -4,8 +4,8 @@
 use std::sync::{Mutex, PoisonError};
 use std::time::Instant;
 
-use super::mimd::{Shader, TileDone, TileJob, ms, over_tiles};
-use super::{Frame, Options, Rendered, TileView, Tiles};
+use super::mimd::{Shader, TileDone, TileJob, ms, render_tiles};
+use super::{Options, Rendered, TileView};
 use crate::scene::{ObjectId, Scene};
 use crate::simd_phase::{self, LaneReal};
 use crate::trace::{RayCount, Tracer};
@@ -72,12 +72,5 @@ pub(super) fn render<R: LaneReal>(
     opts: &Options,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
-    let worker = Worker::new(&tracer, opts);
-    let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
-    let mut frame = Frame::background(scene);
-    let totals = over_tiles(frame.tile_views(&tiles), progress, |view| worker.run(view, &[]))?;
-    Ok(Rendered::of_tiles(frame, &tiles, totals)
-        .with_bvh(tracer.scene.objects.bvh_info())
-        .with_lanes(worker.lanes()))
+    render_tiles::<R>(scene, opts, progress, |tracer, opts| Box::new(Worker::new(tracer, opts)))
 }
