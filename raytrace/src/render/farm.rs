@@ -594,7 +594,6 @@ impl Opening {
 /// The farm over MPI: every rank of `MPI_COMM_WORLD`, rank 0 the master.
 #[cfg(feature = "mpi")]
 pub mod mpi_link {
-    use mpi::point_to_point::MatchedReceiveVec;
     use mpi::traits::{Communicator, Destination, Root, Source};
 
     use super::Link;
@@ -629,24 +628,11 @@ pub mod mpi_link {
             self.world.process_at_rank(to).send(bytes);
             Ok(())
         }
-        /// Polls rather than blocking in MPI: a blocked receive spins on its core (Open MPI's
-        /// progress loop), which on a node shared with workers takes a core from them (measured
-        /// here: 3 ranks on 2 cores ran 27-46% slower than the model). A few yields, then sleeps
-        /// of 50 us, so a message waits at most about that long.
         fn recv(&self) -> Result<(usize, Vec<u8>), String> {
-            let mut idle = 0u32;
-            loop {
-                if let Some(probed) = self.world.any_process().immediate_matched_probe() {
-                    let (bytes, status) = probed.matched_receive_vec::<u8>();
-                    return Ok((status.source_rank() as usize, bytes));
-                }
-                idle = idle.saturating_add(1);
-                if idle < 64 {
-                    std::thread::yield_now();
-                } else {
-                    std::thread::sleep(std::time::Duration::from_micros(50));
-                }
-            }
+            // A blocking receive (Open MPI spins in it; polling with sleeps instead measured no
+            // faster with three ranks on two cores, where the spinning master shares a core).
+            let (bytes, status) = self.world.any_process().receive_vec::<u8>();
+            Ok((status.source_rank() as usize, bytes))
         }
         fn broadcast(&self, mut bytes: Vec<u8>) -> Result<Vec<u8>, String> {
             let root = self.world.process_at_rank(0);
