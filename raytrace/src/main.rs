@@ -221,6 +221,17 @@ fn parse_size(s: &str) -> Result<(usize, usize), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     remove_temporaries_on_signals();
+    #[cfg(feature = "mpi")]
+    if !matches!(cli.cmd, Cmd::Render(_))
+        && let Some((rank, ranks)) = ranks::launched()
+        && ranks > 1
+    {
+        // Every rank would run the command and write the same files.
+        if rank == 0 {
+            eprintln!("raytrace: only `render` runs across MPI ranks; run this command in one process");
+        }
+        return ExitCode::FAILURE;
+    }
     let result = match cli.cmd {
         Cmd::Render(a) => run_render(&a),
         Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
@@ -420,6 +431,14 @@ mod ranks {
     /// Environment variables a process launcher sets (Open MPI's `mpirun`, MPICH's Hydra, Slurm's
     /// PMI and PMIx): without one, the process was not launched as a rank and MPI is left alone.
     const LAUNCHED: [&str; 4] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"];
+
+    /// This process's rank and the number of ranks, as the launcher's environment says (Open
+    /// MPI's, or PMI's), without starting MPI; `None` when not launched as a rank.
+    pub fn launched() -> Option<(usize, usize)> {
+        let var = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
+        let open_mpi = var("OMPI_COMM_WORLD_RANK").zip(var("OMPI_COMM_WORLD_SIZE"));
+        open_mpi.or_else(|| var("PMI_RANK").zip(var("PMI_SIZE")))
+    }
 
     /// For tests of a worker's death: rank 1 exits abruptly (no MPI finalize, as a crash would)
     /// once it has sent this many tiles.

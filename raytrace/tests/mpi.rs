@@ -168,3 +168,15 @@ fn a_dying_worker_fails_the_job_and_leaves_no_output() {
     assert!(err.contains("rank 1: exiting abruptly"), "{err}");
     assert!(files(&d).is_empty(), "{:?}", files(&d));
 }
+
+/// Only `render` runs across ranks: any other command under several ranks is refused once (each
+/// rank would write the same files) and writes nothing.
+#[test]
+fn other_commands_are_refused_across_ranks() {
+    let d = tmpdir("other");
+    let out = ranks(2, &["gen", "balls", "--level", "1", "-o", d.join("b.nff").to_str().unwrap()], &[]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("only `render` runs across MPI ranks").count(), 1, "{err}");
+    assert!(files(&d).is_empty(), "{:?}", files(&d));
+}
