@@ -673,6 +673,12 @@ fn run_cluster(a: &ExperimentArgs) -> Result<(), String> {
     bar.finish_and_clear();
     let machine =
         format!("{} ({} lanes of f32), {} cores", info.isa, info.lanes, rayon::current_num_threads());
+    // The second chart, which the report links beside the first.
+    let advantage = cluster::advantage_chart(&outcome);
+    if let (Ok(png), Ok(svg)) = (advantage.png(), advantage.svg()) {
+        write_atomic(&a.out.join("cluster-advantage.png"), &png)?;
+        write_atomic(&a.out.join("cluster-advantage.svg"), svg.as_bytes())?;
+    }
     write_study(
         &a.out,
         "cluster",

@@ -273,9 +273,11 @@ fn quick_cluster_study_writes_every_output() {
         let (workers, speedup): (f64, f64) = (f[5].parse().unwrap(), f[3].parse().unwrap());
         assert!(speedup > 0.0 && speedup <= workers * 1.000_001, "{line}");
     }
-    let png = std::fs::read(d.join("cluster.png")).unwrap();
-    assert_eq!(&png[1..4], b"PNG");
-    assert!(report.contains("](cluster.png)"));
+    for chart in ["cluster", "cluster-advantage"] {
+        let png = std::fs::read(d.join(format!("{chart}.png"))).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        assert!(report.contains(&format!("]({chart}.png)")), "{chart} not in the report");
+    }
 }
 
 #[test]

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 pub use model::{NETS, Net, Prediction, predict};
 #[cfg(feature = "charts")]
-pub use report::chart;
+pub use report::{advantage_chart, chart};
 pub use report::{csv, markdown};
 
 use super::{Progress, median};

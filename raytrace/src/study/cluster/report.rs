@@ -169,6 +169,7 @@ pub fn markdown(o: &Outcome, machine: &str, chart: Option<&str>) -> String {
     }
     if let Some(c) = chart {
         let _ = writeln!(s, "\n![speedup against workers]({c})");
+        let _ = writeln!(s, "\n![the heterogeneous advantage against workers](cluster-advantage.png)");
     }
     s
 }
@@ -200,6 +201,45 @@ pub fn chart(o: &Outcome) -> crate::study::chart::Scatter {
         title: format!("Farm speedup over one core, {scene} (model)"),
         x_label: "workers".into(),
         y_label: "speedup".into(),
+        groups,
+        front: Vec::new(),
+    }
+}
+
+/// The heterogeneous technique's advantage against workers (the homogeneous technique's time over
+/// its own; above 1 it is faster), log-log: each scene on the fastest of today's networks and on
+/// the 1993 network with nodes of its time.
+#[cfg(feature = "charts")]
+pub fn advantage_chart(o: &Outcome) -> crate::study::chart::Scatter {
+    let mut scenes: Vec<&str> = o.measured.iter().map(|m| m.scene.as_str()).collect();
+    scenes.dedup();
+    let fastest = (0..o.nets.len())
+        .filter(|&i| !o.nets[i].shared)
+        .min_by(|&a, &b| o.nets[a].latency_s.total_cmp(&o.nets[b].latency_s));
+    let old = (0..o.nets.len()).find(|&i| o.nets[i].shared && o.nets[i].slower > 1.0);
+    let mut groups = Vec::new();
+    for ni in [old, fastest].into_iter().flatten() {
+        for scene in &scenes {
+            let pts: Vec<(f64, f64)> = o
+                .rows
+                .iter()
+                .filter(|r| {
+                    r.net == ni
+                        && o.measured[r.of].scene == *scene
+                        && o.measured[r.of].technique == Technique::Homogeneous
+                })
+                .filter_map(|h| {
+                    find(o, scene, Technique::Heterogeneous, ni, h.workers)
+                        .map(|e| (h.workers as f64, h.p.makespan_ms / e.p.makespan_ms))
+                })
+                .collect();
+            groups.push((format!("{scene}, {}", o.nets[ni].name), pts));
+        }
+    }
+    crate::study::chart::Scatter {
+        title: "Heterogeneous advantage: homogeneous time / heterogeneous time (model)".into(),
+        x_label: "workers".into(),
+        y_label: "time ratio (above 1: heterogeneous faster)".into(),
         groups,
         front: Vec::new(),
     }
