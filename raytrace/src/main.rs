@@ -462,7 +462,7 @@ mod ranks {
     }
 
     fn master(a: &RenderArgs, link: &MpiLink) -> Result<(), String> {
-        let plan = match plan_render(a) {
+        let mut plan = match plan_render(a) {
             Ok(plan) => plan,
             Err(e) => {
                 link.broadcast(Opening::Refused.encode())?;
@@ -470,7 +470,8 @@ mod ranks {
             }
         };
         let name = a.scene.as_ref().map(|p| p.display().to_string());
-        link.broadcast(Opening::Scene { name, bytes: plan.bytes.clone(), size: a.size }.encode())?;
+        let bytes = std::mem::take(&mut plan.bytes);
+        link.broadcast(Opening::Scene { name, bytes, size: a.size }.encode())?;
         say!("ranks: {} (rank 0 the master, {} workers)", link.ranks(), link.ranks() - 1);
         let result = execute(a, &plan, &|scene, opts, progress| farm::master(scene, opts, link, progress));
         farm::finish(link, result.is_ok())?;

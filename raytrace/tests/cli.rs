@@ -262,9 +262,16 @@ fn quick_cluster_study_writes_every_output() {
     ] {
         assert!(report.contains(section), "{section} missing:\n{report}");
     }
+    // One process, then 1 and 2 workers as threads, per scene and technique; under mpirun as well
+    // (1 to 3 ranks) where the binary has the mpi feature and mpirun is found.
+    for (ranks, via) in [(1, "one process"), (2, "threads"), (3, "threads")] {
+        let rows = report.matches(&format!(" | {ranks} | {via} |")).count();
+        assert_eq!(rows, 6, "{ranks} ranks as {via}:\n{report}");
+    }
+    assert!([0, 18].contains(&report.matches(" | mpirun |").count()), "{report}");
     assert_eq!(
         report.matches("| homogeneous | 2 |").count() + report.matches("| heterogeneous | 2 |").count(),
-        6
+        6 + report.matches(" | 2 | mpirun |").count()
     );
     let csv = std::fs::read_to_string(d.join("cluster.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3 * 2 * 5 * 9, "{csv}");

@@ -208,12 +208,12 @@ fn simd_phase_items<R: LaneReal>(
 ) -> Result<(Vec<Item>, Option<BvhInfo>), String> {
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let found = heterogeneous::simd(&tracer, tiles)?;
-    let w = scene.camera.width;
+    let (w, all) = (scene.camera.width, found.ids.as_slice());
     let items = (0..tiles.count())
         .filter(|&i| found.live[i])
         .map(|i| {
             let r = tiles.rect(i);
-            let ids = (r.y0..r.y0 + r.h).flat_map(|y| &found.ids[y * w + r.x0..y * w + r.x0 + r.w]).copied();
+            let ids = (r.y0..r.y0 + r.h).flat_map(|y| &all[y * w + r.x0..y * w + r.x0 + r.w]).copied();
             Item { index: i as u32, ids: ids.collect() }
         })
         .collect();
@@ -382,9 +382,9 @@ fn from_master(link: &dyn Link) -> Result<ToWorker, String> {
 
 fn serve_job(scene: &Scene, opts: &Options, link: &dyn Link) -> Result<(), String> {
     let pool = checked_pool(opts)?;
-    match (opts.technique, opts.precision) {
-        (_, Precision::F32) => serve_in::<f32>(scene, opts, link, &pool),
-        (_, Precision::F64) => serve_in::<f64>(scene, opts, link, &pool),
+    match opts.precision {
+        Precision::F32 => serve_in::<f32>(scene, opts, link, &pool),
+        Precision::F64 => serve_in::<f64>(scene, opts, link, &pool),
     }
 }
 

@@ -13,23 +13,17 @@ use crate::simd_phase::{self, LaneReal};
 use crate::trace::{RayCount, Tracer};
 use crate::waves::LaneUse;
 
-/// What the SIMD phase found: each pixel's object id (row-major, as the kernels write it) and
-/// which tiles any primary ray hits.
-pub(super) struct Found {
-    pub ids: Vec<i32>,
-    pub live: Vec<bool>,
-}
-
 /// The SIMD phase over the whole image, on the current pool: tile by tile over the hierarchy's
 /// culled objects where that pays, else the whole image at once over every object.
-pub(super) fn simd<R: LaneReal>(tracer: &Tracer<R>, tiles: &Tiles) -> Result<Found, String> {
-    let simd = if simd_phase::culls(&tracer.scene) {
+/// Each pixel's object id (row-major, as the kernels write it) and which tiles any primary ray
+/// hits.
+pub(super) fn simd<R: LaneReal>(tracer: &Tracer<R>, tiles: &Tiles) -> Result<simd_phase::Primary, String> {
+    if simd_phase::culls(&tracer.scene) {
         simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
     } else {
         simd_phase::primary(&tracer.scene, None, tiles.side)
     }
-    .map_err(|e| format!("SIMD phase: {e}"))?;
-    Ok(Found { ids: simd.ids.as_slice().to_vec(), live: simd.live })
+    .map_err(|e| format!("SIMD phase: {e}"))
 }
 
 /// A worker's share: the live tiles' shading from the ids the SIMD phase found.
