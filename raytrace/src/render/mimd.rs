@@ -127,7 +127,10 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         let (mut xy, mut prims) = (Vec::with_capacity(part), Vec::with_capacity(part));
         let mut colours = Vec::with_capacity(part);
         let (mut primary_ms, mut shading_ms) = (0.0, 0.0);
-        let mut pixels = rect.pixels();
+        // In 4 x 4 blocks: the queues then hold neighbourhoods, not rows, and a packet of
+        // secondary rays through the hierarchy stays more together (the image is the same in any
+        // order: each pixel's rays are its own).
+        let mut pixels = rect.pixels_in_blocks();
         loop {
             xy.clear();
             xy.extend(pixels.by_ref().take(WAVE_PIXELS));

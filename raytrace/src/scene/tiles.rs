@@ -31,6 +31,53 @@ impl Rect {
     pub fn pixels(self) -> impl Iterator<Item = (usize, usize)> {
         (self.y0..self.y0 + self.h).flat_map(move |y| (self.x0..self.x0 + self.w).map(move |x| (x, y)))
     }
+
+    /// The pixels in 4 x 4 blocks, blocks row by row, each block in Z order (its 2 x 2 quads
+    /// left to right, top to bottom, each quad's pixels the same way); blocks cut by the
+    /// rectangle's right or bottom edge skip what falls outside. Every pixel once. Any run of
+    /// 4, 8 or 16 pixels aligned in a whole block is a 2 x 2, 4 x 2 or 4 x 4 square: the
+    /// neighbourhoods a packet of secondary rays keeps together.
+    pub fn pixels_in_blocks(self) -> impl Iterator<Item = (usize, usize)> {
+        let (x1, y1) = (self.x0 + self.w, self.y0 + self.h);
+        (self.y0..y1).step_by(4).flat_map(move |by| {
+            (self.x0..x1).step_by(4).flat_map(move |bx| {
+                // Morton code z = y1 x1 y0 x0 (bits) within the block.
+                (0..16usize).filter_map(move |z| {
+                    let (x, y) = (bx + (z & 1 | (z >> 1) & 2), by + ((z >> 1) & 1 | (z >> 2) & 2));
+                    (x < x1 && y < y1).then_some((x, y))
+                })
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pixel once, whatever the rectangle (cut blocks on both edges, thin and empty ones);
+    /// whole blocks in Z order.
+    #[test]
+    fn blocks_cover_the_rectangle_once() {
+        for (x0, y0, w, h) in
+            [(0, 0, 32, 32), (3, 5, 7, 6), (0, 0, 1, 9), (10, 0, 13, 1), (0, 0, 5, 5), (2, 2, 0, 4)]
+        {
+            let r = Rect { x0, y0, w, h };
+            let mut got: Vec<_> = r.pixels_in_blocks().collect();
+            assert_eq!(got.len(), w * h, "{r:?}");
+            got.sort_unstable_by_key(|&(x, y)| (y, x));
+            assert_eq!(got, r.pixels().collect::<Vec<_>>(), "{r:?}");
+        }
+        let first: Vec<_> = Rect { x0: 8, y0: 4, w: 8, h: 8 }.pixels_in_blocks().take(17).collect();
+        let z = [(0, 0), (1, 0), (0, 1), (1, 1), (2, 0), (3, 0), (2, 1), (3, 1)];
+        let want: Vec<_> = z
+            .iter()
+            .chain(z.iter().map(|(x, y)| (*x, y + 2)).collect::<Vec<_>>().iter())
+            .map(|&(x, y)| (8 + x, 4 + y))
+            .chain([(12, 4)])
+            .collect();
+        assert_eq!(first, want);
+    }
 }
 
 impl Tiles {
