@@ -334,7 +334,7 @@ impl<R: PacketReal> Aggregate<R> {
             return;
         };
         let mut best: wide::Best<R, Normal<R>> = [None; PACKET];
-        for (j, (ray, tmin, _)) in rays.iter().enumerate() {
+        for (j, (ray, tmin, _)) in rays.iter().enumerate().filter(|_| !h.unbounded.is_empty()) {
             let rb = RayBoxes::new(ray);
             for &object in &h.unbounded {
                 if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, *tmin)
@@ -374,19 +374,30 @@ impl<R: PacketReal> Aggregate<R> {
             let (ray, tmin, tmax) = &rays[j];
             self.hit_alone(o as usize, ray, *tmin).is_some_and(|(t, _)| t < *tmax)
         };
+        let all = wide::lanes_of(rays.len());
+        let p = PacketBoxes::new(rays);
+        let lanes = |o: u32, m: u32| self.first_in_lanes(o, &p).map(|(has, t, _)| p.blocked_by((has, t), m));
+        // The hint on every ray (in lanes where its kind has a test there), then the unbounded
+        // objects on the rays it leaves.
         let (mut blocked, mut by) = (0u32, None);
-        for j in 0..rays.len() {
-            let first = hint.filter(|&o| (o as usize) < self.solids.len() && blocks(o, j));
-            if let Some(o) = first.or_else(|| h.unbounded.iter().copied().find(|&o| blocks(o, j))) {
-                (blocked, by) = (blocked | 1 << j, Some(o));
+        if let Some(o) = hint.filter(|&o| (o as usize) < self.solids.len()) {
+            blocked = lanes(o, all)
+                .unwrap_or_else(|| (0..rays.len()).filter(|&j| blocks(o, j)).fold(0, |m, j| m | 1 << j));
+            by = (blocked != 0).then_some(o);
+        }
+        if !h.unbounded.is_empty() {
+            for j in 0..rays.len() {
+                if blocked >> j & 1 != 0 {
+                    continue;
+                }
+                if let Some(o) = h.unbounded.iter().copied().find(|&o| blocks(o, j)) {
+                    (blocked, by) = (blocked | 1 << j, Some(o));
+                }
             }
         }
-        let all = wide::lanes_of(rays.len());
         if blocked == all {
             return (blocked, by);
         }
-        let p = PacketBoxes::new(rays);
-        let lanes = |o: u32, m: u32| self.first_in_lanes(o, &p).map(|(has, t, _)| p.blocked_by((has, t), m));
         let (more, by_tree) = h.wide.any_packet(&p, all & !blocked, lanes, blocks);
         (blocked | more, by_tree.or(by))
     }
