@@ -260,6 +260,14 @@ fn compare<R: LaneReal>(solids: &[Csg<f64>], eyes: &[V3<f64>], rng: &mut Rng) ->
         }
     }
     packets_agree(&bvh, &flat, &probes, solids.len());
+    // Again with the rays shuffled: packets of unrelated rays part at the first nodes, so rays
+    // go on alone (`SOLO_RAYS`) deep in the tree too, not only from the root in packets of one
+    // or two.
+    let mut shuffled = probes.clone();
+    for i in (1..shuffled.len()).rev() {
+        shuffled.swap(i, (rng.next() * (i + 1) as f64) as usize % (i + 1));
+    }
+    packets_agree(&bvh, &flat, &shuffled, solids.len());
     // The kernel decides nearly every ray itself (the soups' trees fit its lanes).
     let deferred = kernel_agrees(&flat, &probes);
     assert!(deferred * 20 <= probes.len(), "{deferred} of {} rays deferred", probes.len());

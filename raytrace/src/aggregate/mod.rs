@@ -347,7 +347,8 @@ impl<R: PacketReal> Aggregate<R> {
         let p = PacketBoxes::new(rays);
         let in_lanes = |o: u32| self.first_in_lanes(o, &p);
         let hit = |o: u32, j: usize| self.hit_alone(o as usize, &rays[j].0, rays[j].1);
-        h.wide.nearest_packet(&p, wide::lanes_of(rays.len()), &mut best, in_lanes, hit);
+        let boxes = |j: usize| RayBoxes::new(&rays[j].0);
+        h.wide.nearest_packet(&p, wide::lanes_of(rays.len()), &mut best, in_lanes, hit, boxes);
         out.extend(rays.iter().zip(&best).map(|((ray, _, _), b)| {
             b.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) })
         }));
@@ -398,7 +399,8 @@ impl<R: PacketReal> Aggregate<R> {
         if blocked == all {
             return (blocked, by);
         }
-        let (more, by_tree) = h.wide.any_packet(&p, all & !blocked, lanes, blocks);
+        let boxes = |j: usize| RayBoxes::new(&rays[j].0);
+        let (more, by_tree) = h.wide.any_packet(&p, all & !blocked, lanes, blocks, boxes);
         (blocked | more, by_tree.or(by))
     }
 }

@@ -509,11 +509,24 @@ impl<R: Real> Wide<R> {
         &self,
         rb: &RayBoxes<R>,
         tmin: R,
+        best: Option<(R, u32, H)>,
+        hit: impl FnMut(u32) -> Option<(R, H)>,
+    ) -> Option<(R, u32, H)> {
+        self.nearest_below((0, 0), rb, tmin, best, hit)
+    }
+
+    /// [`Wide::nearest`] over the subtree (or leaf) `(link, count)` alone.
+    #[inline]
+    fn nearest_below<H>(
+        &self,
+        (link, count): (u32, u32),
+        rb: &RayBoxes<R>,
+        tmin: R,
         mut best: Option<(R, u32, H)>,
         mut hit: impl FnMut(u32) -> Option<(R, H)>,
     ) -> Option<(R, u32, H)> {
         let mut stack = Stack::new();
-        stack.push(Entry { near: tmin, link: 0, count: 0 });
+        stack.push(Entry { near: tmin, link, count });
         while let Some(e) = stack.pop() {
             let bound = best.as_ref().map_or(R::INFINITY, |b| b.0);
             if e.near > bound {
@@ -579,9 +592,22 @@ impl<R: Real> Wide<R> {
     /// An object whose box the ray meets within `tmin..=tmax` and for which `hit(object)` holds,
     /// if there is one (the first found).
     #[inline]
-    pub fn any(&self, rb: &RayBoxes<R>, tmin: R, tmax: R, mut hit: impl FnMut(u32) -> bool) -> Option<u32> {
+    pub fn any(&self, rb: &RayBoxes<R>, tmin: R, tmax: R, hit: impl FnMut(u32) -> bool) -> Option<u32> {
+        self.any_below((0, 0), rb, tmin, tmax, hit)
+    }
+
+    /// [`Wide::any`] over the subtree (or leaf) `(link, count)` alone.
+    #[inline]
+    fn any_below(
+        &self,
+        (link, count): (u32, u32),
+        rb: &RayBoxes<R>,
+        tmin: R,
+        tmax: R,
+        mut hit: impl FnMut(u32) -> bool,
+    ) -> Option<u32> {
         let mut stack = Stack::new();
-        stack.push(Entry { near: tmin, link: 0, count: 0 });
+        stack.push(Entry { near: tmin, link, count });
         while let Some(e) = stack.pop() {
             if e.count > 0 {
                 let leaf = &self.order[e.link as usize..(e.link + e.count) as usize];
@@ -609,7 +635,9 @@ impl<R: PacketReal> Wide<R> {
     /// the rays blocked, with an object that blocked one of them. `hit_lanes(object, rays)`
     /// may answer for all of `rays` at once (a mask of those blocked), or `None` to have them
     /// asked one by one. A node is visited once for
-    /// all the rays that meet it, and each of its children's boxes is one test over the lanes.
+    /// all the rays that meet it, and each of its children's boxes is one test over the lanes;
+    /// at a node met by [`SOLO_RAYS`] rays or fewer, each goes on alone, by its own terms
+    /// `boxes(j)` (ray `j`'s [`RayBoxes`]).
     #[inline]
     pub fn any_packet(
         &self,
@@ -617,8 +645,10 @@ impl<R: PacketReal> Wide<R> {
         mut active: u32,
         mut hit_lanes: impl FnMut(u32, u32) -> Option<u32>,
         mut hit: impl FnMut(u32, usize) -> bool,
+        boxes: impl Fn(usize) -> RayBoxes<R>,
     ) -> (u32, Option<u32>) {
         active &= lanes_of(p.len);
+        let (tmins, tmaxs) = (R::to_lanes(p.tmin), R::to_lanes(p.tmax));
         let (mut blocked, mut by) = (0u32, None);
         // Entries: (link, count, rays that met its box); a node pushes at most `WIDTH`, so the
         // stack never holds more than `WIDTH` per level of the tree.
@@ -630,6 +660,26 @@ impl<R: PacketReal> Wide<R> {
             let (link, count, rays) = stack[top];
             let mut rays = rays & active;
             if rays == 0 {
+                continue;
+            }
+            if count == 0 && rays.count_ones() <= SOLO_RAYS {
+                // Too few rays left together for a packet's node tests to pay: each goes on
+                // down this subtree alone.
+                let mut m = rays;
+                while m != 0 {
+                    let j = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    if let Some(o) =
+                        self.any_below((link, count), &boxes(j), tmins[j], tmaxs[j], |o| hit(o, j))
+                    {
+                        blocked |= 1 << j;
+                        by = Some(o);
+                    }
+                }
+                active &= !blocked;
+                if active == 0 {
+                    break;
+                }
                 continue;
             }
             if count > 0 {
@@ -675,6 +725,14 @@ impl<R: PacketReal> Wide<R> {
     }
 }
 
+/// The fewest rays a packet keeps together at a node: with this many or fewer left, each goes
+/// on down the subtree alone ([`Wide::nearest`]'s and [`Wide::any`]'s traversal, one ray's
+/// eight child boxes a vector test), since a packet's node test costs the same for one ray as
+/// for sixteen. Measured (AVX-512, 16 lanes; one thread, the heterogeneous technique's waves,
+/// SPD balls 4 at 512 x 512, four interleaved runs): shadow rays 71 -> 65.5 ms, nearest-hit rays
+/// 57 -> 51 with 1 or 2; 3 and more were slower than 2 on the terrain scene (BENCHMARKS.md).
+const SOLO_RAYS: u32 = 2;
+
 /// What a nearest-hit search in packets keeps per ray: its best hit so far.
 pub type Best<R, H> = [Option<(R, u32, H)>; PACKET];
 
@@ -683,7 +741,8 @@ impl<R: PacketReal> Wide<R> {
     /// its hits over the objects whose boxes it meets within `tmin..=best`, improving `best`
     /// (ties to the lower index). `in_lanes(object)` may answer for every ray at once (which
     /// lanes hit it, where, and what gives the normal), or `None` to have the rays asked one by
-    /// one, `hit(object, j)`.
+    /// one, `hit(object, j)`. As in [`Wide::any_packet`], few rays at a node go on alone
+    /// (`boxes(j)`: ray `j`'s terms).
     #[inline]
     pub fn nearest_packet<H: Copy>(
         &self,
@@ -692,8 +751,10 @@ impl<R: PacketReal> Wide<R> {
         best: &mut Best<R, H>,
         mut in_lanes: impl FnMut(u32) -> Option<(Vmask, R::L, H)>,
         mut hit: impl FnMut(u32, usize) -> Option<(R, H)>,
+        boxes: impl Fn(usize) -> RayBoxes<R>,
     ) {
         let active = active & lanes_of(p.len);
+        let tmins = R::to_lanes(p.tmin);
         let bound =
             |best: &Best<R, H>| R::lanes(core::array::from_fn(|j| best[j].map_or(R::INFINITY, |b| b.0)));
         let mut tmax = bound(best);
@@ -706,6 +767,16 @@ impl<R: PacketReal> Wide<R> {
         while top > 0 {
             top -= 1;
             let (link, count, rays) = stack[top];
+            if count == 0 && rays.count_ones() <= SOLO_RAYS {
+                let mut m = rays;
+                while m != 0 {
+                    let j = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    best[j] = self.nearest_below((link, count), &boxes(j), tmins[j], best[j], |o| hit(o, j));
+                }
+                tmax = bound(best);
+                continue;
+            }
             if count > 0 {
                 for &o in &self.order[link as usize..(link + count) as usize] {
                     if let Some((has, t, h)) = in_lanes(o) {

@@ -51,6 +51,34 @@ impl Rect {
     }
 }
 
+impl Tiles {
+    /// The tiles of a `width` x `height` image; a side of 0 is taken as 1.
+    pub fn new(width: usize, height: usize, side: usize) -> Tiles {
+        Tiles { width, height, side: side.max(1) }
+    }
+
+    /// Tiles across.
+    pub fn across(&self) -> usize {
+        self.width.div_ceil(self.side)
+    }
+
+    /// Tiles down.
+    pub fn down(&self) -> usize {
+        self.height.div_ceil(self.side)
+    }
+
+    /// How many tiles there are.
+    pub fn count(&self) -> usize {
+        self.across() * self.down()
+    }
+
+    /// Tile `i`'s pixels (row-major tile order).
+    pub fn rect(&self, i: usize) -> Rect {
+        let (x0, y0) = ((i % self.across()) * self.side, (i / self.across()) * self.side);
+        Rect { x0, y0, w: self.side.min(self.width - x0), h: self.side.min(self.height - y0) }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,33 +105,5 @@ mod tests {
             .chain([(12, 4)])
             .collect();
         assert_eq!(first, want);
-    }
-}
-
-impl Tiles {
-    /// The tiles of a `width` x `height` image; a side of 0 is taken as 1.
-    pub fn new(width: usize, height: usize, side: usize) -> Tiles {
-        Tiles { width, height, side: side.max(1) }
-    }
-
-    /// Tiles across.
-    pub fn across(&self) -> usize {
-        self.width.div_ceil(self.side)
-    }
-
-    /// Tiles down.
-    pub fn down(&self) -> usize {
-        self.height.div_ceil(self.side)
-    }
-
-    /// How many tiles there are.
-    pub fn count(&self) -> usize {
-        self.across() * self.down()
-    }
-
-    /// Tile `i`'s pixels (row-major tile order).
-    pub fn rect(&self, i: usize) -> Rect {
-        let (x0, y0) = ((i % self.across()) * self.side, (i / self.across()) * self.side);
-        Rect { x0, y0, w: self.side.min(self.width - x0), h: self.side.min(self.height - y0) }
     }
 }
