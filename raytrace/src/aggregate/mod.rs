@@ -296,7 +296,7 @@ impl<R: Real> Aggregate<R> {
     /// The first hit beyond `tmin` on object `object` alone (what [`Aggregate::nearest`] would
     /// report when that object is the nearest).
     pub fn hit_on(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
-        let (t, n) = self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin)?;
+        let (t, n) = self.hit_alone(object, ray, tmin)?;
         Some(Hit { t, object, normal: n.at(ray, t) })
     }
 }
