@@ -291,11 +291,11 @@ fn the_hierarchy_changes_no_pixel() {
     nff.camera.height = 72;
     scenes.push(nff);
     // Enough objects of every kind for the SIMD phase to cull them: the built-in scene (a plane,
-    // CSG, placed primitives) and a tree too large for the lanes (deferred), in four copies side
-    // by side and behind.
+    // CSG, placed primitives) and a tree too large for the lanes (deferred), in six copies side by
+    // side and behind.
     let mut crowd = with_deferred_tree();
     let originals = crowd.objects.clone();
-    for k in 1..4 {
+    for k in 1..6 {
         let shift =
             raytrace::math::Affine::translate(V3::new(0.9 * k as f64 - 1.8, 0.1 * k as f64, -1.2 * k as f64));
         crowd.objects.extend(

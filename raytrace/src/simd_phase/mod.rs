@@ -146,9 +146,13 @@ pub fn primary_tile<R: LaneReal>(
 }
 
 /// The fewest objects for which the SIMD phase culls by the hierarchy ([`culls`]): below, the
-/// exhaustive kernel over the whole image is faster (measured: 0.74 against 1.76 ms at 10
-/// spheres, 0.95 against 0.80 at 20, 384 x 384 on AVX2; docs/scaling/SCALING.md).
-pub const CULL_MIN_OBJECTS: usize = 20;
+/// exhaustive kernel over the whole image is faster. The crossover follows the lane width, since
+/// wider lanes make exhaustive search cheaper per object. Measured on the paper's random spheres
+/// at 384 x 384 (both cores, the SIMD phase exhaustive against culled): with 8 lanes (AVX2)
+/// 0.74 against 1.76 ms at 10 spheres, 0.95 against 0.80 at 20; with 16 (AVX-512, medians of 7)
+/// 1.2 against 1.6 ms at 32 spheres, 1.8 against 1.6 at 50, 2.4 against 1.7 at 100 (BENCHMARKS.md).
+/// Builds of 4 lanes keep 8's (not measured).
+pub const CULL_MIN_OBJECTS: usize = if multic::LANES >= 16 { 40 } else { 20 };
 
 /// Whether the SIMD phase culls this scene's objects by its hierarchy: it has one, and at least
 /// [`CULL_MIN_OBJECTS`] objects.
