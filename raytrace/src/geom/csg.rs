@@ -307,18 +307,32 @@ pub fn first_boundary<R: Real>(s: &Span<R>, tmin: R) -> Option<(R, V3<R>)> {
     }
 }
 
+/// Events a combination sorts in place without allocating (the operands' spans' ends).
+const EVENTS: usize = 16;
+
 fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<Span<R>>) {
-    let (mut sa, mut sb) = (Vec::new(), Vec::new());
-    a.spans(ray, &mut sa);
-    b.spans(ray, &mut sb);
+    // The operands' spans go on the end of `out` (no list of their own), their events into a
+    // register-sized buffer unless there are many; the result replaces them.
+    let base = out.len();
+    a.spans(ray, out);
+    let mid = out.len();
+    b.spans(ray, out);
     // Events: (t, from_b, entering, normal).
-    let mut ev: Vec<(R, bool, bool, V3<R>)> = Vec::with_capacity(2 * (sa.len() + sb.len()));
-    for (list, from_b) in [(&sa, false), (&sb, true)] {
-        for s in list {
-            ev.push((s.t0, from_b, true, s.n0));
-            ev.push((s.t1, from_b, false, s.n1));
-        }
+    let n = 2 * (out.len() - base);
+    let blank = (R::ZERO, false, false, V3::splat(R::ZERO));
+    let (mut small, mut large) = ([blank; EVENTS], Vec::new());
+    let ev: &mut [(R, bool, bool, V3<R>)] = if n <= EVENTS {
+        &mut small[..n]
+    } else {
+        large.resize(n, blank);
+        &mut large
+    };
+    for (k, s) in out[base..].iter().enumerate() {
+        let from_b = base + k >= mid;
+        ev[2 * k] = (s.t0, from_b, true, s.n0);
+        ev[2 * k + 1] = (s.t1, from_b, false, s.n1);
     }
+    out.truncate(base);
     ev.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap_or(core::cmp::Ordering::Equal));
     let inside = |ia: bool, ib: bool| match op {
         Op::Union => ia || ib,
@@ -377,6 +391,46 @@ mod tests {
         spans.iter().find_map(|sp| {
             [(sp.t0, sp.n0), (sp.t1, sp.n1)].into_iter().find(|&(t, _)| t > tmin && t.is_finite())
         })
+    }
+
+    /// Combinations with more span ends than the in-place event buffer holds (and with fewer),
+    /// against spans worked out by hand: unit spheres at x = 3i on the x axis, a ray along it from
+    /// x = -5, each sphere's span [3i + 4, 3i + 6]; a union of k of them has exactly those k
+    /// spans, and the same union less the middle of each sphere (a slab |x - 3i| < 0.5 of
+    /// intersecting boxes) splits each span in two.
+    #[test]
+    fn combinations_of_many_spans() {
+        let ray = Ray { o: V3::new(-5.0f64, 0.0, 0.0), d: V3::new(1.0, 0.0, 0.0) };
+        let ball = |i: usize| Csg::Prim(Prim::Sphere { c: V3::new(3.0 * i as f64, 0.0, 0.0), r: 1.0 });
+        let slab = |i: usize| {
+            let x = 3.0 * i as f64;
+            Csg::Prim(Prim::Cuboid { lo: V3::new(x - 0.5, -2.0, -2.0), hi: V3::new(x + 0.5, 2.0, 2.0) })
+        };
+        let (x_neg, x_pos) = (V3::new(-1.0, 0.0, 0.0), V3::new(1.0, 0.0, 0.0));
+        for k in [1, 3, 8, 9, 12] {
+            let union = (1..k).fold(ball(0), |u, i| Csg::Union(Box::new(u), Box::new(ball(i))));
+            let mut got = Vec::new();
+            union.spans(&ray, &mut got);
+            let want: Vec<Span<f64>> = (0..k)
+                .map(|i| Span { t0: 3.0 * i as f64 + 4.0, t1: 3.0 * i as f64 + 6.0, n0: x_neg, n1: x_pos })
+                .collect();
+            assert_eq!(got, want, "union of {k}");
+            let slabs = (1..k).fold(slab(0), |u, i| Csg::Union(Box::new(u), Box::new(slab(i))));
+            let cut = Csg::Difference(Box::new(union), Box::new(slabs));
+            let mut got = Vec::new();
+            cut.spans(&ray, &mut got);
+            let want: Vec<Span<f64>> = (0..k)
+                .flat_map(|i| {
+                    let t = 3.0 * i as f64 + 5.0;
+                    // The slab's faces, subtracted, face the other way.
+                    [
+                        Span { t0: t - 1.0, t1: t - 0.5, n0: x_neg, n1: x_pos },
+                        Span { t0: t + 0.5, t1: t + 1.0, n0: x_neg, n1: x_pos },
+                    ]
+                })
+                .collect();
+            assert_eq!(got, want, "union of {k} less slabs");
+        }
     }
 
     /// A hit found with its normal left for later gives the span list's distance and normal, bit
