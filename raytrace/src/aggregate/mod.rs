@@ -334,13 +334,16 @@ impl<R: PacketReal> Aggregate<R> {
             return;
         };
         let mut best: wide::Best<R, Normal<R>> = [None; PACKET];
-        for (j, (ray, tmin, _)) in rays.iter().enumerate().filter(|_| !h.unbounded.is_empty()) {
-            let rb = RayBoxes::new(ray);
-            for &object in &h.unbounded {
-                if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, *tmin)
-                    && best[j].is_none_or(|b| t < b.0)
-                {
-                    best[j] = Some((t, object, n));
+        // The unbounded objects first, each ray's box terms made only when there are some.
+        if !h.unbounded.is_empty() {
+            for (j, (ray, tmin, _)) in rays.iter().enumerate() {
+                let rb = RayBoxes::new(ray);
+                for &object in &h.unbounded {
+                    if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, *tmin)
+                        && best[j].is_none_or(|b| t < b.0)
+                    {
+                        best[j] = Some((t, object, n));
+                    }
                 }
             }
         }
