@@ -312,7 +312,7 @@ const EVENTS: usize = 16;
 
 fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<Span<R>>) {
     // The operands' spans go on the end of `out` (no list of their own), their events into a
-    // register-sized buffer unless there are many; the result replaces them.
+    // buffer of `EVENTS` on the stack unless there are more; the result replaces them.
     let base = out.len();
     a.spans(ray, out);
     let mid = out.len();

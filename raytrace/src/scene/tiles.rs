@@ -98,10 +98,11 @@ mod tests {
         }
         let first: Vec<_> = Rect { x0: 8, y0: 4, w: 8, h: 8 }.pixels_in_blocks().take(17).collect();
         let z = [(0, 0), (1, 0), (0, 1), (1, 1), (2, 0), (3, 0), (2, 1), (3, 1)];
+        // The block's top two rows, then its bottom two, then the next block's first pixel.
         let want: Vec<_> = z
-            .iter()
-            .chain(z.iter().map(|(x, y)| (*x, y + 2)).collect::<Vec<_>>().iter())
-            .map(|&(x, y)| (8 + x, 4 + y))
+            .into_iter()
+            .chain(z.map(|(x, y)| (x, y + 2)))
+            .map(|(x, y)| (8 + x, 4 + y))
             .chain([(12, 4)])
             .collect();
         assert_eq!(first, want);
