@@ -39,6 +39,23 @@ enum GenWhat {
     /// The Standard Procedural Databases' `balls` (sphereflake) as NFF: (9^(level+1)-1)/8
     /// spheres (820 at level 3, 7381 at level 4) and a floor.
     Balls(BallsArgs),
+    /// Any of the Standard Procedural Databases as NFF: balls, gears, mount, rings, teapot or
+    /// tree, at the SPD program's default size unless told.
+    Spd(SpdArgs),
+}
+
+#[derive(clap::Args)]
+struct SpdArgs {
+    /// Which database.
+    #[arg(value_parser = clap::builder::PossibleValuesParser::new(["balls", "gears", "mount", "rings", "teapot", "tree"]))]
+    database: String,
+    /// Size factor (its meaning is the database's: levels, gears per side, layers, steps);
+    /// the SPD default when omitted.
+    #[arg(long)]
+    size: Option<u32>,
+    /// Output scene file (.nff).
+    #[arg(short, long)]
+    output: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -236,6 +253,7 @@ fn main() -> ExitCode {
         Cmd::Render(a) => run_render(&a),
         Cmd::Gen { what: GenWhat::Spheres(a) } => run_gen_spheres(&a),
         Cmd::Gen { what: GenWhat::Balls(a) } => run_gen_balls(&a),
+        Cmd::Gen { what: GenWhat::Spd(a) } => run_gen_spd(&a),
         Cmd::Experiment(a) => run_experiment(&a),
     };
     match result {
@@ -858,6 +876,17 @@ fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
         a.level,
         (9u64.pow(a.level + 1) - 1) / 8
     );
+    Ok(())
+}
+
+fn run_gen_spd(a: &SpdArgs) -> Result<(), String> {
+    let db = raytrace::io::spd::Database::from_name(&a.database)
+        .ok_or_else(|| format!("unknown database '{}'", a.database))?;
+    require_extension(&a.output, "nff", "SPD databases are written as NFF")?;
+    let size = a.size.unwrap_or_else(|| db.default_size());
+    let text = db.generate(size)?;
+    write_atomic(&a.output, text.as_bytes())?;
+    println!("{}: SPD {} size {size}, {}", a.output.display(), db.name(), db.contents(size));
     Ok(())
 }
 

@@ -445,6 +445,40 @@ fn scene_text_quirks_and_argument_edges() {
     assert!(!d.join("s.nff").exists() && !d.join("t.png").exists());
 }
 
+/// `gen spd` writes each database as NFF that renders; a size out of range or a file not named
+/// `.nff` is refused with the range or the reason, and nothing is written.
+#[test]
+fn gen_spd_writes_the_databases_and_refuses_bad_sizes() {
+    let d = tmpdir("spd");
+    for (db, size, objects) in [("gears", "1", 147), ("tree", "2", 15), ("teapot", "2", 244)] {
+        let f = d.join(format!("{db}.nff"));
+        let out = bin().args(["gen", "spd", db, "--size", size, "-o"]).arg(&f).output().unwrap();
+        assert!(out.status.success(), "{db}: {}", String::from_utf8_lossy(&out.stderr));
+        let scene = raytrace::io::nff::parse(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        assert_eq!(scene.objects.len(), objects, "{db}");
+    }
+    let png = d.join("tree.png");
+    let out = bin()
+        .arg("render")
+        .arg(d.join("tree.nff"))
+        .args(["--technique", "heterogeneous", "--size", "24x24", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(out.status.success() && png.exists(), "{}", String::from_utf8_lossy(&out.stderr));
+    for (args, says, file) in [
+        (&["gen", "spd", "mount", "--size", "8", "-o"][..], "mount size 8 is outside 1..=7", "m.nff"),
+        (&["gen", "spd", "rings", "--size", "0", "-o"][..], "rings size 0 is outside 1..=30", "r.nff"),
+        (&["gen", "spd", "tree", "-o"][..], "name the file .nff", "t.csg"),
+        (&["gen", "spd", "teapots", "-o"][..], "invalid value 'teapots'", "x.nff"),
+    ] {
+        let out = bin().args(args).arg(d.join(file)).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(says), "{args:?}: {err}");
+        assert!(!d.join(file).exists(), "{args:?}");
+    }
+}
+
 /// Memory grows by the frame (colour, id and depth: 20 bytes a pixel) and the outputs' encoding,
 /// not by the rays of a tile: each technique's peak resident memory over a 1024 x 1024 render,
 /// less a tiny render's, is under 40 bytes a pixel; the reference, one tile of the whole image,

@@ -1,13 +1,15 @@
-//! Scenes of Eric Haines' Standard Procedural Databases, generated here as NFF text (the
-//! databases' own output format) so that tests and benchmarks have the classic large scenes
-//! without outside files.
-//!
 //! `balls` (the sphereflake): a sphere of radius 1/2 at the origin; each sphere blooms nine
 //! children of a third of its radius, touching it, six around its equator and three on its
 //! top, each child's own top pointing away from its parent; `level` levels of children
 //! give `(9^(level+1) - 1) / 8` spheres (10, 91, 820, 7381 for levels 1-4), mirrored, over a
 //! beige square floor 24 wide half a unit below the centre, lit by three lights, seen from
 //! (2.1, 1.3, 1.7) at 45 degrees on 512 x 512 pixels, as the database places them.
+//!
+//! One difference from the original's output: where a sphere's axis points straight down, the
+//! twist of its children about that axis hangs on rounding (the original turns them about the
+//! normalised cross product of two nearly opposite vectors), and this arithmetic lands
+//! elsewhere: at level 4 one subtree of 90 spheres (of 7,381) sits turned about its parent's
+//! axis against the original's, every sphere still touching its parent.
 
 use std::fmt::Write;
 
