@@ -2,9 +2,11 @@
 //! - **Embree 3** (`libembree-dev`): the SIMD phase's nearest hit of every primary ray against
 //!   Embree's 16-ray packets and single rays, on the same spheres seen by the same rays
 //!   (`peers/embree_primary.c`, built here with the system C compiler);
-//! - **POV-Ray 3.7** (`povray`): whole Whitted renders of the same databases at matched depth
-//!   and threshold (`max_trace_level` = depth + 1, `adc_bailout` = threshold), POV-Ray's own
-//!   "Trace Time" (its parse and start-up excluded) against our whole render.
+//! - **POV-Ray 3.7** (`povray`): whole Whitted renders of the Standard Procedural Databases
+//!   (all six at their default sizes, and balls 3) at matched depth and threshold
+//!   (`max_trace_level` = depth + 1, `adc_bailout` = threshold), POV-Ray's own "Trace Time"
+//!   (its parse and start-up excluded) against our whole render, and the ratios' geometric mean
+//!   over the six. The POV-Ray files and images stay in the scratch directory, named by case.
 //!
 //! Each peer is skipped with a message when it is missing. Rounds alternate ours and theirs;
 //! medians. Prints Markdown tables; with Embree, also the SIMD phase against Embree's packets
@@ -12,8 +14,9 @@
 //! as `peers_scaling.csv` and a log-log chart `peers_scaling.png` in `PEERS_OUT` (an absolute
 //! path: benches run in `raytrace/`; default: the bench's scratch directory).
 //!
-//! `cargo bench -p raytrace --bench peers` (about a minute with both peers). Under `cargo test`
-//! (no `--bench`) it runs one tiny case of each, to check the harness.
+//! `cargo bench -p raytrace --bench peers` (a few minutes with both peers). Under `cargo test`
+//! (no `--bench`) it runs tiny cases (Embree: one; POV-Ray: one of each kind of primitive), to
+//! check the harness.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -23,6 +26,7 @@ use std::time::Instant;
 use raytrace::aggregate::Accel;
 use raytrace::geom::Prim;
 use raytrace::geom::csg::Csg;
+use raytrace::io::spd::Database;
 use raytrace::render::{Options, Technique, render};
 use raytrace::scene::{Compiled, Scene};
 use raytrace::simd_phase;
@@ -34,12 +38,22 @@ fn out_dir() -> PathBuf {
     d
 }
 
-/// The SPD balls database at `level`, `size` pixels square.
-fn balls(level: u32, size: usize) -> Scene {
-    let mut s = raytrace::io::nff::parse(&raytrace::io::spd::balls(level).unwrap()).unwrap();
-    s.camera.width = size;
-    s.camera.height = size;
-    s
+/// A case: its name, the scene, and (for the SPD databases) the NFF it was read from, which
+/// the POV-Ray file is written from.
+struct Case {
+    name: String,
+    scene: Scene,
+    nff: Option<String>,
+}
+
+/// The SPD database `db` at `size`, `px` pixels square.
+fn spd(db: Database, size: u32, px: usize) -> Case {
+    let nff = db.generate(size).unwrap();
+    let mut scene = raytrace::io::nff::parse(&nff).unwrap();
+    scene.camera.width = px;
+    scene.camera.height = px;
+    let name = format!("SPD {} {size}: {}, {px} x {px}", db.name(), db.contents(size));
+    Case { name, scene, nff: Some(nff) }
 }
 
 /// Builds the Embree harness, or says why not.
@@ -117,8 +131,45 @@ fn ours_simd(c: &Compiled<f32>) -> (f64, usize) {
     (ms, p.ids.to_vec().iter().filter(|&&i| i >= 0).count())
 }
 
-/// The scene as a POV-Ray 3.7 file at matched depth and threshold.
-fn pov(scene: &Scene, depth: u32, threshold: f64) -> String {
+/// NFF text as whitespace-separated tokens (the scenes generated here: well formed).
+struct Tokens<'a> {
+    toks: Vec<&'a str>,
+    at: usize,
+}
+
+impl<'a> Tokens<'a> {
+    fn next(&mut self) -> Option<&'a str> {
+        let t = self.toks.get(self.at).copied();
+        self.at += 1;
+        t
+    }
+    fn num(&mut self) -> f64 {
+        let t = self.next().unwrap_or("end of text");
+        t.parse().unwrap_or_else(|_| panic!("a number at token {}, not {t}", self.at - 1))
+    }
+    /// Three numbers as a POV-Ray vector.
+    fn point(&mut self) -> String {
+        format!("<{}, {}, {}>", self.num(), self.num(), self.num())
+    }
+    fn skip_to_keyword(&mut self) {
+        while self
+            .toks
+            .get(self.at)
+            .is_some_and(|t| !matches!(*t, "f" | "s" | "c" | "p" | "pp" | "v" | "b" | "l"))
+        {
+            self.at += 1;
+        }
+    }
+}
+
+/// The scene as a POV-Ray 3.7 file at matched depth and threshold: the camera, lights and
+/// background from `scene`, the surfaces and objects from its NFF text, each primitive as
+/// POV-Ray's own (spheres; cones and cylinders, capped as ours are; triangles and polygons;
+/// smooth triangles for NFF's patches, fanned from the first vertex), as the SPD's own POV-Ray
+/// output has them. A surface is NFF's: diffuse `Kd`, a Phong highlight and a mirror both
+/// `Ks`, and (transparent ones) `T` through `ior`, as POV-Ray's filter (whose shadows pass light
+/// where ours stop) with an interior.
+fn pov(scene: &Scene, nff: &str, depth: u32, threshold: f64) -> String {
     let c = &scene.camera;
     let v = |p: raytrace::math::V3<f64>| format!("<{}, {}, {}>", p.x, p.y, p.z);
     let aspect = c.width as f64 / c.height as f64;
@@ -141,38 +192,78 @@ fn pov(scene: &Scene, depth: u32, threshold: f64) -> String {
     for l in &scene.lights {
         let _ = writeln!(s, "light_source {{ {} color rgb {} }}", v(l.pos), v(l.colour));
     }
-    for o in &scene.objects {
-        let m = &scene.materials[o.material];
-        let finish = format!(
-            "pigment {{ color rgb {} }} finish {{ ambient 1 diffuse {} phong {} phong_size {} reflection {} }}",
-            v(m.colour),
-            m.diffuse,
-            m.specular,
-            m.shininess,
-            m.reflection
-        );
-        match &o.solid {
-            Csg::Prim(Prim::Sphere { c, r }) => {
-                let _ = writeln!(s, "sphere {{ {}, {r} {finish} }}", v(*c));
+    let mut t = Tokens {
+        toks: nff
+            .lines()
+            .filter(|l| !l.trim_start().starts_with('#'))
+            .flat_map(str::split_whitespace)
+            .collect(),
+        at: 0,
+    };
+    let mut textures = 0;
+    while let Some(kw) = t.next() {
+        let m = format!("material {{ T{textures} }}");
+        match kw {
+            "f" => {
+                let (r, g, b) = (t.num(), t.num(), t.num());
+                let (kd, ks, shine, kt, ior) = (t.num(), t.num(), t.num(), t.num(), t.num());
+                textures += 1;
+                let phong = if ks > 0.0 {
+                    format!(" phong {ks} phong_size {}", shine.min(1e4))
+                } else {
+                    String::new()
+                };
+                let _ = writeln!(
+                    s,
+                    "#declare T{textures} = material {{ texture {{ pigment {{ color rgbf <{r}, {g}, {b}, {kt}> }} finish {{ ambient 1 diffuse {kd}{phong} reflection {ks} }} }} interior {{ ior {} }} }}",
+                    if kt > 0.0 { ior } else { 1.0 }
+                );
             }
-            Csg::Polygon { verts, .. } => {
-                let pts: Vec<String> = verts.iter().chain(verts.first()).map(|p| v(*p)).collect();
-                let _ = writeln!(s, "polygon {{ {}, {} {finish} }}", pts.len(), pts.join(", "));
+            "s" => {
+                let (p, r) = (t.point(), t.num());
+                let _ = writeln!(s, "sphere {{ {p}, {r} {m} }}");
             }
-            other => panic!("no POV-Ray form for {other:?} in this benchmark"),
+            "c" => {
+                let (b, rb, a, ra) = (t.point(), t.num(), t.point(), t.num());
+                if rb == ra {
+                    let _ = writeln!(s, "cylinder {{ {b}, {a}, {rb} {m} }}");
+                } else {
+                    let _ = writeln!(s, "cone {{ {b}, {rb}, {a}, {ra} {m} }}");
+                }
+            }
+            "p" => {
+                let n = t.num() as usize;
+                let vs: Vec<String> = (0..n).map(|_| t.point()).collect();
+                if n == 3 {
+                    let _ = writeln!(s, "triangle {{ {}, {}, {} {m} }}", vs[0], vs[1], vs[2]);
+                } else {
+                    let _ = writeln!(s, "polygon {{ {}, {}, {} {m} }}", n + 1, vs.join(", "), vs[0]);
+                }
+            }
+            "pp" => {
+                let n = t.num() as usize;
+                let vs: Vec<(String, String)> = (0..n).map(|_| (t.point(), t.point())).collect();
+                let (p0, n0) = &vs[0];
+                for k in 1..n - 1 {
+                    let ((p1, n1), (p2, n2)) = (&vs[k], &vs[k + 1]);
+                    let _ = writeln!(s, "smooth_triangle {{ {p0}, {n0}, {p1}, {n1}, {p2}, {n2} {m} }}");
+                }
+            }
+            // The camera, background and lights come from the parsed scene.
+            _ => t.skip_to_keyword(),
         }
     }
     s
 }
 
 /// POV-Ray's trace time (s) for `scene` on `threads` threads, or why not.
-fn povray(dir: &Path, scene: &Scene, threads: usize) -> Result<f64, String> {
-    let file = dir.join("scene.pov");
-    std::fs::write(&file, pov(scene, 5, 1e-3)).map_err(|e| e.to_string())?;
+fn povray(dir: &Path, stem: &str, scene: &Scene, nff: &str, threads: usize) -> Result<f64, String> {
+    let file = dir.join(format!("{stem}.pov"));
+    std::fs::write(&file, pov(scene, nff, 5, 1e-3)).map_err(|e| e.to_string())?;
     let out = Command::new("povray")
         .current_dir(dir)
-        .arg("+Iscene.pov")
-        .arg("+Oscene.png")
+        .arg(format!("+I{stem}.pov"))
+        .arg(format!("+O{stem}.png"))
         .arg(format!("+W{}", scene.camera.width))
         .arg(format!("+H{}", scene.camera.height))
         .arg(format!("+WT{threads}"))
@@ -195,17 +286,25 @@ fn main() {
     let dir = out_dir();
     let info = multic::isa();
     println!("lanes: {info}; {threads} threads\n");
-    let cases: Vec<(String, Scene)> = if bench {
-        vec![
-            (
-                "random spheres (the paper's), 50, 384 x 384".into(),
-                raytrace::scene::random::spheres(50, 0.5, 384, 1).unwrap().0,
-            ),
-            ("SPD balls 3: 820 spheres, 512 x 512".into(), balls(3, 512)),
-            ("SPD balls 4: 7381 spheres, 512 x 512".into(), balls(4, 512)),
-        ]
+    // Against Embree: scenes of spheres. Against POV-Ray: every SPD database, at its default
+    // size (and balls 3), 512 x 512 as the databases ask; under `cargo test`, tiny ones of
+    // each kind of primitive.
+    let (embree_cases, pov_cases): (Vec<Case>, Vec<Case>) = if bench {
+        let random = raytrace::scene::random::spheres(50, 0.5, 384, 1).unwrap().0;
+        let random =
+            Case { name: "random spheres (the paper's), 50, 384 x 384".into(), scene: random, nff: None };
+        let mut pov = vec![spd(Database::Balls, 3, 512)];
+        pov.extend(Database::ALL.map(|d| spd(d, d.default_size(), 512)));
+        (vec![random, spd(Database::Balls, 3, 512), spd(Database::Balls, 4, 512)], pov)
     } else {
-        vec![("SPD balls 1, 64 x 64".into(), balls(1, 64))]
+        let tiny = [
+            (Database::Balls, 1),
+            (Database::Gears, 1),
+            (Database::Mount, 1),
+            (Database::Teapot, 2),
+            (Database::Tree, 2),
+        ];
+        (vec![spd(Database::Balls, 1, 64)], tiny.map(|(d, size)| spd(d, size, 48)).into())
     };
 
     // The SIMD phase against Embree.
@@ -216,7 +315,7 @@ fn main() {
                 "| primary rays, nearest sphere | ours: SIMD phase (ms) | Embree packet16 (ms) | Embree single rays (ms) | Embree build (ms) | ours / packet16 | hits (ours, Embree) |"
             );
             println!("|---|---:|---:|---:|---:|---:|---|");
-            for (name, scene) in &cases {
+            for Case { name, scene, .. } in &embree_cases {
                 let only = spheres_only(scene);
                 let c = Compiled::<f32>::with_accel(&only, Accel::Auto);
                 let (mut ours, mut theirs) = (Vec::new(), Vec::new());
@@ -273,14 +372,18 @@ fn main() {
         "| whole Whitted render (depth 5, threshold 1e-3) | ours: heterogeneous (ms) | ours: homogeneous (ms) | POV-Ray trace time (ms) | POV-Ray / ours (heterogeneous) |"
     );
     println!("|---|---:|---:|---:|---:|");
-    for (name, scene) in cases.iter().filter(|(n, _)| !n.starts_with("random")) {
+    let mut ratios = Vec::new();
+    for Case { name, scene, nff } in &pov_cases {
+        let nff = nff.as_deref().expect("an SPD case");
+        // The POV-Ray file and image stay in the scratch directory, named by the case.
+        let stem: String = name.split(':').next().unwrap_or(name).replace(' ', "_");
         let (mut het, mut hom, mut pr) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..rounds {
             for (technique, v) in [(Technique::Heterogeneous, &mut het), (Technique::Homogeneous, &mut hom)] {
                 let (_, st) = render(scene, &Options { technique, ..Options::default() }).unwrap();
                 v.push(st.time_total_ms);
             }
-            match povray(&dir, scene, threads) {
+            match povray(&dir, &stem, scene, nff, threads) {
                 Ok(s) => pr.push(s * 1e3),
                 Err(e) => {
                     println!("POV-Ray failed: {e}");
@@ -290,7 +393,16 @@ fn main() {
         }
         let (a, b, p) = (median(&het), median(&hom), median(&pr));
         println!("| {name} | {a:.1} | {b:.1} | {p:.1} | {:.1}x |", p / a);
+        ratios.push(p / a);
     }
+    // The geometric mean over the six databases at their default sizes (balls 3 left out).
+    let defaults = if bench { &ratios[1..] } else { &ratios[..] };
+    let mean = (defaults.iter().map(|r| r.ln()).sum::<f64>() / defaults.len() as f64).exp();
+    let least = defaults.iter().copied().fold(f64::INFINITY, f64::min);
+    println!(
+        "\nPOV-Ray / ours over the {} databases: geometric mean {mean:.2}x, least {least:.2}x",
+        defaults.len()
+    );
 }
 
 /// The SIMD phase and Embree's packets and single rays over 10 to 100,000 random spheres.
