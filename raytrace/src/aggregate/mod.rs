@@ -170,6 +170,27 @@ impl<R: Real> Aggregate<R> {
         }
     }
 
+    /// [`Aggregate::clipped_hit`]'s distance alone ([`Csg::first_distance`]: no normal found),
+    /// for shadow rays.
+    #[inline]
+    fn clipped_distance(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<R> {
+        let solid = &self.solids[object];
+        match self.clips[object] {
+            None => solid.first_distance(ray, tmin),
+            Some((lo, hi)) => {
+                let (near, far) = rb.interval(lo, hi);
+                let from = if near > tmin { near } else { tmin };
+                if !matches!(
+                    from.partial_cmp(&far),
+                    Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+                ) {
+                    return None;
+                }
+                solid.first_distance(ray, from).filter(|&t| t <= far)
+            }
+        }
+    }
+
     /// [`Aggregate::clipped_hit`] for a ray met alone (in a packet): its box terms made only
     /// for a solid clipped to its box (not spheres or polygons).
     #[inline]
@@ -177,6 +198,15 @@ impl<R: Real> Aggregate<R> {
         match self.clips[object] {
             None => self.solids[object].first_hit_at(ray, tmin),
             Some(_) => self.clipped_hit(object, ray, &RayBoxes::new(ray), tmin),
+        }
+    }
+
+    /// [`Aggregate::hit_alone`]'s distance alone, for shadow rays.
+    #[inline]
+    fn distance_alone(&self, object: usize, ray: &Ray<R>, tmin: R) -> Option<R> {
+        match self.clips[object] {
+            None => self.solids[object].first_distance(ray, tmin),
+            Some(_) => self.clipped_distance(object, ray, &RayBoxes::new(ray), tmin),
         }
     }
 
@@ -243,7 +273,7 @@ impl<R: Real> Aggregate<R> {
     /// which one may.
     pub fn occluded_by(&self, ray: &Ray<R>, tmin: R, tmax: R, hint: Option<u32>) -> Option<u32> {
         let rb = RayBoxes::new(ray);
-        let blocks = |o: u32| self.clipped_hit(o as usize, ray, &rb, tmin).is_some_and(|(t, _)| t < tmax);
+        let blocks = |o: u32| self.clipped_distance(o as usize, ray, &rb, tmin).is_some_and(|t| t < tmax);
         if let Some(o) = hint.filter(|&o| (o as usize) < self.solids.len() && blocks(o)) {
             return Some(o);
         }
@@ -376,7 +406,7 @@ impl<R: PacketReal> Aggregate<R> {
         };
         let blocks = |o: u32, j: usize| {
             let (ray, tmin, tmax) = &rays[j];
-            self.hit_alone(o as usize, ray, *tmin).is_some_and(|(t, _)| t < *tmax)
+            self.distance_alone(o as usize, ray, *tmin).is_some_and(|t| t < *tmax)
         };
         let all = wide::lanes_of(rays.len());
         let p = PacketBoxes::new(rays);

@@ -5,6 +5,12 @@ use super::{Ray, Span};
 use crate::math::{Real, V3};
 /// The canonical capped cone, by the quadratic `x^2 + z^2 - (1 - y)^2 = 0` clipped to the slab.
 pub fn cone_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
+    cone_span_with::<R, true>(ray)
+}
+
+/// [`cone_span`], with the normals found (`NORMALS`) or left zero: the same distances.
+#[inline]
+pub(super) fn cone_span_with<R: Real, const NORMALS: bool>(ray: &Ray<R>) -> Option<Span<R>> {
     let (s0, s1, c0, c1) = unit_slab(ray)?;
     let (o, d) = (ray.o, ray.d);
     let w = R::ONE - o.y;
@@ -12,6 +18,9 @@ pub fn cone_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
     let b = R::of(2.0) * (o.x * d.x + o.z * d.z + w * d.y);
     let c = o.x * o.x + o.z * o.z - w * w;
     let side = |t: R| {
+        if !NORMALS {
+            return V3::splat(R::ZERO);
+        }
         let p = o + d * t;
         V3::new(p.x, R::ONE - p.y, p.z).normalize()
     };

@@ -64,22 +64,89 @@ impl<R: Real> Csg<R> {
             Csg::Intersection(a, b) => combine(a, b, ray, Op::Intersection, out),
             Csg::Difference(a, b) => combine(a, b, ray, Op::Difference, out),
             Csg::Transform { solid, to_local, .. } => {
-                let d = to_local.vector(ray.d);
-                let len = d.length();
-                if len == R::ZERO || !len.is_finite() {
-                    return;
-                }
-                let local = Ray { o: to_local.point(ray.o), d: d * (R::ONE / len) };
+                let Some((local, len)) = local_ray(to_local, ray) else { return };
                 let start = out.len();
                 solid.spans(&local, out);
-                // Local distances along the unit local direction are `len` times the world's.
-                let n = |v: V3<R>| {
-                    if v == V3::splat(R::ZERO) { v } else { to_local.transpose_vector(v).normalize() }
-                };
                 for s in &mut out[start..] {
-                    *s = Span { t0: s.t0 / len, t1: s.t1 / len, n0: n(s.n0), n1: n(s.n1) };
+                    *s = to_world_span::<R, true>(to_local, len, s);
                 }
             }
+        }
+    }
+
+    /// Whether the solid has at most one span along any ray with no list to build: a
+    /// primitive, moved or not ([`Csg::lone_span`]).
+    fn is_lone(&self) -> bool {
+        match self {
+            Csg::Prim(_) => true,
+            Csg::Transform { solid, .. } => solid.is_lone(),
+            _ => false,
+        }
+    }
+
+    /// The one span of a solid that [`Csg::is_lone`], by the arithmetic of [`Csg::spans`]
+    /// (bit for bit: the same steps, no list); its normals left zero unless `NORMALS`.
+    fn lone_span<const NORMALS: bool>(&self, ray: &Ray<R>) -> Option<Span<R>> {
+        match self {
+            Csg::Prim(p) if NORMALS => p.span(ray),
+            Csg::Prim(p) => p.span_distances(ray),
+            Csg::Transform { solid, to_local, .. } => {
+                let (local, len) = local_ray(to_local, ray)?;
+                solid.lone_span::<NORMALS>(&local).map(|s| to_world_span::<R, NORMALS>(to_local, len, &s))
+            }
+            _ => unreachable!("lone_span of a solid that is not lone"),
+        }
+    }
+
+    /// The spans of two lone solids combined by `op` ([`combine`]'s sweep over their four ends,
+    /// no lists), each given to `emit` in turn.
+    fn lone_pair<const NORMALS: bool>(
+        &self,
+        a: &Csg<R>,
+        b: &Csg<R>,
+        ray: &Ray<R>,
+        emit: impl FnMut(Span<R>),
+    ) {
+        let op = match self {
+            Csg::Union(..) => Op::Union,
+            Csg::Intersection(..) => Op::Intersection,
+            _ => Op::Difference,
+        };
+        let blank = (R::ZERO, false, false, V3::splat(R::ZERO));
+        let mut ev = [blank; 4];
+        let mut n = 0;
+        for (s, from_b) in [(a.lone_span::<NORMALS>(ray), false), (b.lone_span::<NORMALS>(ray), true)] {
+            if let Some(s) = s {
+                ev[n] = (s.t0, from_b, true, s.n0);
+                ev[n + 1] = (s.t1, from_b, false, s.n1);
+                n += 2;
+            }
+        }
+        sweep(&mut ev[..n], op, emit);
+    }
+
+    /// The distance of [`Csg::first_hit_at`]'s hit, bit for bit, with no normal found on the way
+    /// (what a shadow ray asks).
+    #[inline]
+    pub fn first_distance(&self, ray: &Ray<R>, tmin: R) -> Option<R> {
+        match self {
+            Csg::Prim(Prim::Sphere { .. }) | Csg::Polygon { .. } => self.first_hit_at(ray, tmin).map(|h| h.0),
+            Csg::Prim(p) => first_boundary(&p.span_distances(ray)?, tmin).map(|h| h.0),
+            Csg::Transform { .. } if self.is_lone() => {
+                first_boundary(&self.lone_span::<false>(ray)?, tmin).map(|h| h.0)
+            }
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b)
+                if a.is_lone() && b.is_lone() =>
+            {
+                let mut first = None;
+                self.lone_pair::<false>(a, b, ray, |s| {
+                    if first.is_none() {
+                        first = first_boundary(&s, tmin).map(|h| h.0);
+                    }
+                });
+                first
+            }
+            _ => self.first_hit_at(ray, tmin).map(|h| h.0),
         }
     }
 
@@ -213,6 +280,23 @@ impl<R: Real> Csg<R> {
                 let t = polygon_hit(ray, verts, *n, tmin)?;
                 Some((t, Normal::Polygon(*n)))
             }
+            // A moved primitive (NFF's cylinders) or two of them combined (its cones: a cone cut
+            // by a slab): their spans without a list, the same spans as the general path's.
+            Csg::Transform { .. } if self.is_lone() => {
+                let s = self.lone_span::<true>(ray)?;
+                first_boundary(&s, tmin).map(|(t, n)| (t, Normal::Known(n)))
+            }
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b)
+                if a.is_lone() && b.is_lone() =>
+            {
+                let mut first = None;
+                self.lone_pair::<true>(a, b, ray, |s| {
+                    if first.is_none() {
+                        first = first_boundary(&s, tmin);
+                    }
+                });
+                first.map(|(t, n)| (t, Normal::Known(n)))
+            }
             _ => {
                 let mut spans = Vec::new();
                 self.spans(ray, &mut spans);
@@ -220,6 +304,29 @@ impl<R: Real> Csg<R> {
             }
         }
     }
+}
+
+/// `ray` in a moved solid's frame (`to_local`): its origin mapped, its direction mapped and made
+/// unit, and the factor `len` local distances exceed the world's by; `None` for a direction
+/// the map sends to zero or past the finite.
+#[inline]
+fn local_ray<R: Real>(to_local: &Affine<R>, ray: &Ray<R>) -> Option<(Ray<R>, R)> {
+    let d = to_local.vector(ray.d);
+    let len = d.length();
+    if len == R::ZERO || !len.is_finite() {
+        return None;
+    }
+    Some((Ray { o: to_local.point(ray.o), d: d * (R::ONE / len) }, len))
+}
+
+/// A span found in a moved solid's frame, brought back: distances divided by `len`
+/// ([`local_ray`]), normals by the inverse transpose (left as they are unless `NORMALS`).
+#[inline]
+fn to_world_span<R: Real, const NORMALS: bool>(to_local: &Affine<R>, len: R, s: &Span<R>) -> Span<R> {
+    let n = |v: V3<R>| {
+        if !NORMALS || v == V3::splat(R::ZERO) { v } else { to_local.transpose_vector(v).normalize() }
+    };
+    Span { t0: s.t0 / len, t1: s.t1 / len, n0: n(s.n0), n1: n(s.n1) }
 }
 
 /// A hit's outward normal, or what gives it ([`Normal::at`]): the same arithmetic as the
@@ -333,6 +440,13 @@ fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<
         ev[2 * k + 1] = (s.t1, from_b, false, s.n1);
     }
     out.truncate(base);
+    sweep(ev, op, |s| out.push(s));
+}
+
+/// The boundary sweep of [`combine`]: the operands' span ends as events `(t, from_b, entering,
+/// normal)`, the first operand's first, sorted here (stably) and swept in order; each span of
+/// the result given to `emit` in turn.
+fn sweep<R: Real>(ev: &mut [(R, bool, bool, V3<R>)], op: Op, mut emit: impl FnMut(Span<R>)) {
     ev.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap_or(core::cmp::Ordering::Equal));
     let inside = |ia: bool, ib: bool| match op {
         Op::Union => ia || ib,
@@ -371,7 +485,7 @@ fn combine<R: Real>(a: &Csg<R>, b: &Csg<R>, ray: &Ray<R>, op: Op, out: &mut Vec<
             (false, true) => open = Some((t, normal)),
             (true, false) => {
                 if let Some((t0, n0)) = open.take() {
-                    out.push(Span { t0, t1: t, n0, n1: normal });
+                    emit(Span { t0, t1: t, n0, n1: normal });
                 }
             }
             _ => {}
@@ -433,8 +547,19 @@ mod tests {
         }
     }
 
+    /// The canonical `prim` placed from `base` along `axis` (its length the solid's height),
+    /// `r` wide, as NFF's cylinders and cones are (rounded to f32 after).
+    fn placed(prim: Prim<f32>, base: [f64; 3], axis: [f64; 3], r: f64) -> Csg<f32> {
+        let prim = match prim {
+            Prim::Cylinder => Prim::Cylinder,
+            _ => Prim::Cone,
+        };
+        Csg::Prim(prim).moved(&Affine::axis_frame(V3::of(base), V3::of(axis), r)).cast()
+    }
+
     /// A hit found with its normal left for later gives the span list's distance and normal, bit
-    /// for bit, from outside, inside and on the surface, for every kind of solid.
+    /// for bit, from outside, inside and on the surface, for every kind of solid; so does the
+    /// distance alone (`first_distance`, shadow rays').
     #[test]
     fn normals_found_late_are_the_spans_normals() {
         let v = |x: f32, y: f32, z: f32| V3::new(x, y, z);
@@ -454,6 +579,37 @@ mod tests {
                 "union",
                 Csg::Union(Box::new(sphere(v(-0.3, 0.0, 0.0), 0.5)), Box::new(sphere(v(0.3, 0.1, 0.0), 0.5))),
             ),
+            ("cylinder", Csg::Prim(Prim::Cylinder)),
+            ("cone", Csg::Prim(Prim::Cone)),
+            // Moved primitives and pairs of them (their spans found without lists), and a moved
+            // union (the lists' way), as NFF's cylinders and cut cones are built.
+            ("moved cylinder", placed(Prim::Cylinder, [0.2, -0.1, -0.6], [0.3, 0.4, 1.1], 0.45)),
+            (
+                "cut cone",
+                Csg::Intersection(
+                    Box::new(placed(Prim::Cone, [0.0, -0.2, -0.5], [0.1, 0.3, 2.0], 0.7)),
+                    Box::new(placed(Prim::Cylinder, [0.0, -0.2, -0.5], [0.05, 0.15, 1.0], 0.7)),
+                ),
+            ),
+            (
+                "moved cylinder less a ball",
+                Csg::Difference(
+                    Box::new(placed(Prim::Cylinder, [-0.4, 0.0, -0.2], [0.9, 0.1, 0.3], 0.5)),
+                    Box::new(sphere(v(0.1, 0.05, 0.0), 0.4)),
+                ),
+            ),
+            (
+                "union of moved cones",
+                Csg::Union(
+                    Box::new(placed(Prim::Cone, [0.0, 0.0, -0.8], [0.0, 0.0, 1.2], 0.6)),
+                    Box::new(placed(Prim::Cone, [0.3, 0.0, 0.8], [-0.2, 0.1, -1.2], 0.5)),
+                ),
+            ),
+            (
+                "moved union",
+                Csg::Union(Box::new(sphere(v(-0.3, 0.0, 0.0), 0.5)), Box::new(Csg::Prim(Prim::Cylinder)))
+                    .transformed(Affine::rotate(v(1.0, 2.0, 0.5), 30.0)),
+            ),
         ];
         let mut hits = 0;
         for (name, s) in &solids {
@@ -468,6 +624,12 @@ mod tests {
                         for tmin in [0.0, 1e-4, 2.0, 4.5, at_first] {
                             let want = by_spans(s, &ray, tmin);
                             let got = s.first_hit(&ray, tmin);
+                            let far = s.first_distance(&ray, tmin);
+                            assert_eq!(
+                                far.map(f32::to_bits),
+                                want.map(|h| h.0.to_bits()),
+                                "{name}: ray {ray:?} beyond {tmin}: distance {far:?}, spans say {want:?}"
+                            );
                             let same = match (got, want) {
                                 (Some((t, n)), Some((u, m))) => {
                                     t.to_bits() == u.to_bits()

@@ -18,10 +18,19 @@ pub(super) fn unit_slab<R: Real>(ray: &Ray<R>) -> Option<(R, R, V3<R>, V3<R>)> {
 /// The canonical capped cylinder: the side by a geometric discriminant in the xz-plane, then
 /// clipped to the cap slab.
 pub fn cylinder_span<R: Real>(ray: &Ray<R>) -> Option<Span<R>> {
+    cylinder_span_with::<R, true>(ray)
+}
+
+/// [`cylinder_span`], with the normals found (`NORMALS`) or left zero: the same distances.
+#[inline]
+pub(super) fn cylinder_span_with<R: Real, const NORMALS: bool>(ray: &Ray<R>) -> Option<Span<R>> {
     let (s0, s1, c0, c1) = unit_slab(ray)?;
     let len = (ray.d.x * ray.d.x + ray.d.z * ray.d.z).sqrt();
     let (mut t0, mut t1, mut n0, mut n1) = (s0, s1, c0, c1);
     let side = |t: R| {
+        if !NORMALS {
+            return V3::splat(R::ZERO);
+        }
         let p = ray.o + ray.d * t;
         V3::new(p.x, R::ZERO, p.z).normalize()
     };

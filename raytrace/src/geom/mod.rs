@@ -92,6 +92,17 @@ impl<R: Real> Prim<R> {
         }
     }
 
+    /// [`Prim::span`]'s distances, its normals left zero where they cost anything (a cylinder's
+    /// or a cone's side): for searches that need a distance alone.
+    #[inline]
+    pub fn span_distances(&self, ray: &Ray<R>) -> Option<Span<R>> {
+        match *self {
+            Prim::Cylinder => cylinder::cylinder_span_with::<R, false>(ray),
+            Prim::Cone => cone::cone_span_with::<R, false>(ray),
+            _ => self.span(ray),
+        }
+    }
+
     /// Outward normal at a point on the surface.
     pub fn normal_at(&self, p: V3<R>) -> V3<R> {
         match *self {
