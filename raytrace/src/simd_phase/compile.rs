@@ -30,12 +30,14 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
                 // One with fewer than three vertices is never hit: no terms at all.
                 if verts.len() >= 3 {
                     let first = t.edges.len();
-                    let (ex, ey) = polygon_edges(verts, *n, &mut t.edges);
+                    let (ex, ey, ylo, yhi) = polygon_edges(verts, *n, &mut t.edges);
                     t.polygons.push(PolygonTerms {
                         n: R::v3(*n),
                         num: n.dot(verts[0] - eye),
                         ex,
                         ey,
+                        ylo,
+                        yhi,
                         first,
                         end: t.edges.len(),
                         id,
@@ -85,8 +87,13 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
 }
 
 /// A polygon's edges projected on its two axes (the normal's largest one dropped), each from
-/// vertex `j` to vertex `i`, appended to `edges`; the two axes as unit vectors.
-fn polygon_edges<R: LaneReal>(verts: &[V3<R>], n: V3<R>, edges: &mut Vec<EdgeTerms<R>>) -> (R::V, R::V) {
+/// vertex `j` to vertex `i`, appended to `edges`; the two axes as unit vectors, and the least and
+/// greatest second coordinates among the vertices (outside them no edge crosses a point's line).
+fn polygon_edges<R: LaneReal>(
+    verts: &[V3<R>],
+    n: V3<R>,
+    edges: &mut Vec<EdgeTerms<R>>,
+) -> (R::V, R::V, R, R) {
     let (ax, ay) = crate::geom::polygon::projection_axes(n);
     let unit = |a: usize| {
         let e = |k: usize| if a == k { R::ONE } else { R::ZERO };
@@ -97,7 +104,10 @@ fn polygon_edges<R: LaneReal>(verts: &[V3<R>], n: V3<R>, edges: &mut Vec<EdgeTer
         let (vi, vj) = (verts[i], verts[j]);
         edges.push(EdgeTerms { xi: vi.get(ax), yi: vi.get(ay), xj: vj.get(ax), yj: vj.get(ay) });
     }
-    (unit(ax), unit(ay))
+    let ys = verts.iter().map(|v| v.get(ay));
+    let ylo = ys.clone().fold(R::INFINITY, |m, y| if y < m { y } else { m });
+    let yhi = ys.fold(-R::INFINITY, |m, y| if y > m { y } else { m });
+    (unit(ax), unit(ay), ylo, yhi)
 }
 
 /// A sphere's terms for rays from `o` (`geom::sphere_roots`' per-ray values that depend on the
@@ -242,9 +252,9 @@ pub fn ray_terms<R: LaneReal>(objects: &Aggregate<R>) -> RayTerms<R> {
             _ if let Csg::Polygon { verts, n } = solid => {
                 if verts.len() >= 3 {
                     let first = t.edges.len();
-                    let (ex, ey) = polygon_edges(verts, *n, &mut t.edges);
+                    let (ex, ey, ylo, yhi) = polygon_edges(verts, *n, &mut t.edges);
                     let (n, v0) = (R::v3(*n), R::v3(verts[0]));
-                    t.polygons.push(RayPolygon { n, v0, ex, ey, first, end: t.edges.len(), id });
+                    t.polygons.push(RayPolygon { n, v0, ex, ey, ylo, yhi, first, end: t.edges.len(), id });
                 }
             }
             _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {

@@ -402,65 +402,71 @@ macro_rules! phase_kernels {
                         let cnear = cn * shrink - slack;
                         let cfar = cf * grow + slack;
                         let from = select(cnear > 0.0, cnear, 0.0 as $f);
-                        let los = [0.0 as $f; MAX_LEAVES];
-                        let his = [0.0 as $f; MAX_LEAVES];
-                        let bad = false;
-                        let live = false;
-                        for l in so.first_leaf..so.end_leaf {
-                            let sp = leaf_span(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, leaf_cylinders, leaf_cones, d, far);
-                            los[l - so.first_leaf] = sp.x;
-                            his[l - so.first_leaf] = sp.y;
-                            bad = bad || sp.x != sp.x || sp.y != sp.y;
-                            live = live || sp.x < far;
-                        }
-                        let t = far;
-                        if so.single {
-                            // `csg::first_boundary` beyond the clip box's entry.
-                            let t0 = los[0];
-                            let t1 = his[0];
-                            t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
-                        } else if live {
-                            // `csg::combine`'s sweep, pointwise: the tree's boundaries are some of its
-                            // primitives', and one at distance v is where the tree's inside-ness just before
-                            // v differs from just after it (every boundary at v applied together). Each
-                            // primitive's are `t0 < v <= t1` and `t0 <= v < t1`; the postfix program
-                            // combines them on a stack whose slots are fixed in advance.
-                            let after = [false; MAX_LEAVES];
-                            let before = [false; MAX_LEAVES];
-                            for c in 0..2 * (so.end_leaf - so.first_leaf) {
-                                let v = los[c / 2];
-                                if c % 2 == 1 {
-                                    v = his[c / 2];
-                                }
-                                for p in so.first_op..so.end_op {
-                                    let op = ops[p];
-                                    let st = op.slot;
-                                    if op.kind == OP_LEAF {
-                                        let a = los[op.leaf];
-                                        let b = his[op.leaf];
-                                        after[st] = a <= v && v < b;
-                                        before[st] = a < v && v <= b;
-                                    } else if op.kind == OP_UNION {
-                                        after[st] = after[st] || after[st + 1];
-                                        before[st] = before[st] || before[st + 1];
-                                    } else if op.kind == OP_INTERSECTION {
-                                        after[st] = after[st] && after[st + 1];
-                                        before[st] = before[st] && before[st + 1];
-                                    } else {
-                                        after[st] = after[st] && !after[st + 1];
-                                        before[st] = before[st] && !before[st + 1];
-                                    }
-                                }
-                                let edge = after[0] != before[0];
-                                t = select(edge && v > from && v < t, v, t);
+                        // Only where the clip box's interval is not empty and does not begin past the
+                        // best hit so far (the widened interval holds the exact one, so the solid
+                        // cannot win elsewhere), as `nearest_ray` does; a chunk with no such lane
+                        // skips the program.
+                        if from <= cfar && from <= best {
+                            let los = [0.0 as $f; MAX_LEAVES];
+                            let his = [0.0 as $f; MAX_LEAVES];
+                            let bad = false;
+                            let live = false;
+                            for l in so.first_leaf..so.end_leaf {
+                                let sp = leaf_span(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, leaf_cylinders, leaf_cones, d, far);
+                                los[l - so.first_leaf] = sp.x;
+                                his[l - so.first_leaf] = sp.y;
+                                bad = bad || sp.x != sp.x || sp.y != sp.y;
+                                live = live || sp.x < far;
                             }
+                            let t = far;
+                            if so.single {
+                                // `csg::first_boundary` beyond the clip box's entry.
+                                let t0 = los[0];
+                                let t1 = his[0];
+                                t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
+                            } else if live {
+                                // `csg::combine`'s sweep, pointwise: the tree's boundaries are some of its
+                                // primitives', and one at distance v is where the tree's inside-ness just before
+                                // v differs from just after it (every boundary at v applied together). Each
+                                // primitive's are `t0 < v <= t1` and `t0 <= v < t1`; the postfix program
+                                // combines them on a stack whose slots are fixed in advance.
+                                let after = [false; MAX_LEAVES];
+                                let before = [false; MAX_LEAVES];
+                                for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                    let v = los[c / 2];
+                                    if c % 2 == 1 {
+                                        v = his[c / 2];
+                                    }
+                                    for p in so.first_op..so.end_op {
+                                        let op = ops[p];
+                                        let st = op.slot;
+                                        if op.kind == OP_LEAF {
+                                            let a = los[op.leaf];
+                                            let b = his[op.leaf];
+                                            after[st] = a <= v && v < b;
+                                            before[st] = a < v && v <= b;
+                                        } else if op.kind == OP_UNION {
+                                            after[st] = after[st] || after[st + 1];
+                                            before[st] = before[st] || before[st + 1];
+                                        } else if op.kind == OP_INTERSECTION {
+                                            after[st] = after[st] && after[st + 1];
+                                            before[st] = before[st] && before[st + 1];
+                                        } else {
+                                            after[st] = after[st] && !after[st + 1];
+                                            before[st] = before[st] && !before[st + 1];
+                                        }
+                                    }
+                                    let edge = after[0] != before[0];
+                                    t = select(edge && v > from && v < t, v, t);
+                                }
+                            }
+                            if !bad && t < far && from <= cfar && t <= cfar && (t < best || (t == best && so.id < id)) {
+                                best = t;
+                                id = so.id;
+                            }
+                            // A primitive's span the sweep could not order (NaN): the MIMD phase decides.
+                            defer = defer || bad;
                         }
-                        if !bad && t < far && from <= cfar && t <= cfar && (t < best || (t == best && so.id < id)) {
-                            best = t;
-                            id = so.id;
-                        }
-                        // A primitive's span the sweep could not order (NaN): the MIMD phase decides.
-                        defer = defer || bad;
                     }
                     for k in 0..polygons.len() {
                         // `csg::polygon_hit`: the plane's distance, the hit point projected on two axes, and
@@ -472,12 +478,17 @@ macro_rules! phase_kernels {
                         let px = dot(p, pg.ex);
                         let py = dot(p, pg.ey);
                         let inside = false;
-                        for e in pg.first..pg.end {
-                            let ed = edges[e];
-                            let above_i = ed.yi > py;
-                            let above_j = ed.yj > py;
-                            if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
-                                inside = !inside;
+                        // The edges only where the hit could win and an edge could cross its line
+                        // (outside the vertices' range of py none does): the same answers, and a
+                        // chunk with no such lane skips the loop.
+                        if dn != 0.0 && abs(t) < far && t > 0.0 && t <= best && py >= pg.ylo && py < pg.yhi {
+                            for e in pg.first..pg.end {
+                                let ed = edges[e];
+                                let above_i = ed.yi > py;
+                                let above_j = ed.yj > py;
+                                if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
+                                    inside = !inside;
+                                }
                             }
                         }
                         if inside && dn != 0.0 && abs(t) < far && t > 0.0 && (t < best || (t == best && pg.id < id)) {
@@ -641,12 +652,15 @@ macro_rules! phase_kernels {
                         let px = dot(p, pg.ex);
                         let py = dot(p, pg.ey);
                         let inside = false;
-                        for e in pg.first..pg.end {
-                            let ed = edges[e];
-                            let above_i = ed.yi > py;
-                            let above_j = ed.yj > py;
-                            if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
-                                inside = !inside;
+                        // As in `nearest_object`: the edges only where they can matter.
+                        if dn != 0.0 && abs(t) < far && t > tmin && t <= best && py >= pg.ylo && py < pg.yhi {
+                            for e in pg.first..pg.end {
+                                let ed = edges[e];
+                                let above_i = ed.yi > py;
+                                let above_j = ed.yj > py;
+                                if ((above_i && !above_j) || (!above_i && above_j)) && px < (ed.xj - ed.xi) * (py - ed.yi) / (ed.yj - ed.yi) + ed.xi {
+                                    inside = !inside;
+                                }
                             }
                         }
                         if inside && dn != 0.0 && abs(t) < far && t > tmin && (t < best || (t == best && pg.id < id)) {

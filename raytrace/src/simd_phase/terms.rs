@@ -161,6 +161,10 @@ pub struct PolygonTerms<R: LaneReal> {
     pub ex: R::V,
     /// The second projection axis.
     pub ey: R::V,
+    /// The least second coordinate among the vertices (projected).
+    pub ylo: R,
+    /// The greatest.
+    pub yhi: R,
     /// First edge.
     pub first: usize,
     /// One past the last edge.
@@ -326,6 +330,10 @@ pub struct RayPolygon<R: LaneReal> {
     pub ex: R::V,
     /// The second projection axis.
     pub ey: R::V,
+    /// The least second coordinate among the vertices (projected).
+    pub ylo: R,
+    /// The greatest.
+    pub yhi: R,
     /// First edge.
     pub first: usize,
     /// One past the last edge.
