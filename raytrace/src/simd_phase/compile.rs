@@ -83,6 +83,7 @@ pub fn terms<R: LaneReal>(scene: &Compiled<R>) -> Terms<R> {
             }),
         }
     }
+    t.index_slots(scene.objects.len());
     t
 }
 

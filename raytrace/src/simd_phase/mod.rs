@@ -169,7 +169,6 @@ pub const CULL_SIDE: usize = 16;
 #[derive(Debug, Default)]
 pub struct Cull<R: LaneReal> {
     list: Vec<u32>,
-    keep: Vec<bool>,
     terms: Terms<R>,
 }
 
@@ -188,15 +187,9 @@ impl<R: LaneReal> Cull<R> {
         if scene.objects.in_frustum(scene.eye, corners, &mut self.list).is_none() {
             return all;
         }
-        // All false between tiles: only this tile's entries are set, and reset after.
-        self.keep.resize(scene.objects.len(), false);
-        for &o in &self.list {
-            self.keep[o as usize] = true;
-        }
-        all.subset_into(&self.keep, &mut self.terms);
-        for &o in &self.list {
-            self.keep[o as usize] = false;
-        }
+        self.list.sort_unstable();
+        self.list.dedup();
+        all.subset_of(&self.list, &mut self.terms);
         &self.terms
     }
 }

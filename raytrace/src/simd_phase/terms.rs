@@ -247,21 +247,43 @@ pub struct Terms<R: LaneReal> {
     /// Bounds of the other objects (an unbounded one defers every pixel): trees of more than
     /// [`MAX_LEAVES`] primitives, or with a transform above a combination.
     pub bounds: Vec<BoundTerms<R>>,
+    /// Per object, where its terms are: the list (the top two bits: spheres, polygons, solids,
+    /// bounds) and the index in it; [`NO_SLOT`] for planes and objects without terms.
+    pub slots: Vec<u32>,
 }
 
+/// [`Terms::slots`]' value for an object that is in none of the culled lists.
+pub const NO_SLOT: u32 = u32::MAX;
+
 impl<R: LaneReal> Terms<R> {
+    /// Fills [`Terms::slots`] from the lists, for `objects` objects.
+    pub fn index_slots(&mut self, objects: usize) {
+        self.slots = vec![NO_SLOT; objects];
+        let ids = [
+            self.spheres.iter().map(|s| s.id).collect::<Vec<_>>(),
+            self.polygons.iter().map(|s| s.id).collect(),
+            self.solids.iter().map(|s| s.id).collect(),
+            self.bounds.iter().map(|s| s.id).collect(),
+        ];
+        for (kind, list) in ids.iter().enumerate() {
+            for (i, &id) in list.iter().enumerate() {
+                self.slots[id as usize] = (kind as u32) << 30 | i as u32;
+            }
+        }
+    }
+
     /// Whether the scene has only plain spheres (the spheres-only kernel's case).
     pub fn spheres_only(&self) -> bool {
         self.planes.is_empty() && self.polygons.is_empty() && self.solids.is_empty() && self.bounds.is_empty()
     }
 
-    /// Into `out`, these terms with only the spheres, polygons, solids and bounds whose object
-    /// `keep` holds (planes are unbounded and always kept); the shared tables (edges, leaves,
-    /// CSG programs) are copied only when `out` does not have them yet, so `out` is best kept
-    /// from tile to tile. The kernels give a subset's ids exactly as the whole's for every ray
-    /// that can only hit kept objects.
-    pub fn subset_into(&self, keep: &[bool], out: &mut Terms<R>) {
-        let k = |id: i32| keep[id as usize];
+    /// Into `out`, these terms with only the spheres, polygons, solids and bounds of `objects`
+    /// (ascending object indices, no repeats; planes are unbounded and always kept), in the
+    /// whole's order; the shared tables (edges, leaves, CSG programs) are copied only when `out`
+    /// does not have them yet, so `out` is best kept from tile to tile. The kernels give a
+    /// subset's ids exactly as the whole's for every ray that can only hit kept objects. The
+    /// work is the subset's size, not the scene's ([`Terms::slots`]).
+    pub fn subset_of(&self, objects: &[u32], out: &mut Terms<R>) {
         if out.edges.len() != self.edges.len()
             || out.leaves.len() != self.leaves.len()
             || out.ops.len() != self.ops.len()
@@ -273,23 +295,31 @@ impl<R: LaneReal> Terms<R> {
                 solids: Vec::new(),
                 solid_clips: Vec::new(),
                 bounds: Vec::new(),
+                slots: Vec::new(),
                 ..self.clone()
             };
         }
         out.spheres.clear();
-        out.spheres.extend(self.spheres.iter().filter(|s| k(s.id)));
         out.polygons.clear();
-        out.polygons.extend(self.polygons.iter().filter(|s| k(s.id)));
         out.solids.clear();
         out.solid_clips.clear();
-        for (s, c) in self.solids.iter().zip(&self.solid_clips) {
-            if k(s.id) {
-                out.solids.push(*s);
-                out.solid_clips.push(*c);
+        out.bounds.clear();
+        for &o in objects {
+            let slot = self.slots[o as usize];
+            if slot == NO_SLOT {
+                continue;
+            }
+            let i = (slot & ((1 << 30) - 1)) as usize;
+            match slot >> 30 {
+                0 => out.spheres.push(self.spheres[i]),
+                1 => out.polygons.push(self.polygons[i]),
+                2 => {
+                    out.solids.push(self.solids[i]);
+                    out.solid_clips.push(self.solid_clips[i]);
+                }
+                _ => out.bounds.push(self.bounds[i]),
             }
         }
-        out.bounds.clear();
-        out.bounds.extend(self.bounds.iter().filter(|s| k(s.id)));
     }
 }
 
@@ -409,4 +439,65 @@ pub struct RayTerms<R: LaneReal> {
     /// The clip boxes of the objects without terms (infinite for an unbounded one): a ray that
     /// may meet one is deferred.
     pub bounds: Vec<RayBox<R>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Compiled;
+
+    /// A subset holds exactly the chosen objects' terms, in the whole's order, for scenes with
+    /// every kind (the built-in scene: planes and CSG trees; an NFF scene: spheres, polygons and
+    /// cones), against a filter of the whole's lists by membership.
+    #[test]
+    fn subsets_hold_the_chosen_objects_in_order() {
+        let nff = "v\nfrom 0 -5 1\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.01\nresolution 32 32\n\
+                   f 1 0 0 1 0 0 0 0\ns 0 0 0 1\np 3\n1 1 0\n2 1 0\n1 2 0\ns 1 1 1 0.5\n\
+                   c\n0 0 0 0.5\n0 0 1 0.25\nc\n1 0 0 0.3\n1 1 0 0.3\np 4\n-1 -1 -1\n1 -1 -1\n1 1 -1\n-1 1 -1\n";
+        let scenes = [
+            crate::io::scene_lang::parse(crate::io::DEFAULT_SCENE).unwrap(),
+            crate::io::nff::parse(nff).unwrap(),
+        ];
+        let mut kinds = Vec::new();
+        for scene in &scenes {
+            let c = Compiled::<f32>::new(scene);
+            let all = crate::simd_phase::terms(&c);
+            let n = c.objects.len() as u32;
+            let mut out = Terms::default();
+            let picks: [Vec<u32>; 5] = [
+                (0..n).collect(),
+                (0..n).step_by(2).collect(),
+                (1..n).step_by(3).collect(),
+                vec![n - 1],
+                Vec::new(),
+            ];
+            for pick in &picks {
+                all.subset_of(pick, &mut out);
+                let has = |id: i32| pick.contains(&(id as u32));
+                let want_spheres: Vec<_> = all.spheres.iter().filter(|s| has(s.id)).copied().collect();
+                let want_polygons: Vec<_> = all.polygons.iter().filter(|s| has(s.id)).copied().collect();
+                let want_bounds: Vec<_> = all.bounds.iter().filter(|s| has(s.id)).copied().collect();
+                let (want_solids, want_clips): (Vec<_>, Vec<_>) = all
+                    .solids
+                    .iter()
+                    .zip(&all.solid_clips)
+                    .filter(|(s, _)| has(s.id))
+                    .map(|(s, c)| (*s, *c))
+                    .unzip();
+                assert_eq!(out.spheres, want_spheres, "{pick:?}");
+                assert_eq!(out.polygons, want_polygons, "{pick:?}");
+                assert_eq!(out.solids, want_solids, "{pick:?}");
+                assert_eq!(out.solid_clips, want_clips, "{pick:?}");
+                assert_eq!(out.bounds, want_bounds, "{pick:?}");
+                assert_eq!(
+                    (&out.planes, &out.edges, &out.leaves, &out.ops),
+                    (&all.planes, &all.edges, &all.leaves, &all.ops)
+                );
+            }
+            kinds.push([all.spheres.len(), all.polygons.len(), all.solids.len(), all.planes.len()]);
+        }
+        // Something of each list was there to choose: the NFF scene's spheres, polygons and
+        // cones, the built-in scene's planes.
+        assert!(kinds[1][..3].iter().all(|&k| k > 0) && kinds[0][3] > 0, "{kinds:?}");
+    }
 }
