@@ -153,8 +153,31 @@ impl<R: Real> Aggregate<R> {
     #[inline]
     fn clipped_hit(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<(R, Normal<R>)> {
         let solid = &self.solids[object];
+        self.clipped(object, rb, tmin, |from| solid.first_hit_at(ray, from), |h| h.0)
+    }
+
+    /// [`Aggregate::clipped_hit`]'s distance alone ([`Csg::first_distance`]: no normal found),
+    /// for shadow rays.
+    #[inline]
+    fn clipped_distance(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<R> {
+        let solid = &self.solids[object];
+        self.clipped(object, rb, tmin, |from| solid.first_distance(ray, from), |&t| t)
+    }
+
+    /// The clip of [`Aggregate::clipped_hit`] around `first(from)`, a solid's first hit beyond
+    /// `from` (`distance` reads its distance): for an object clipped to its box, `from` is the
+    /// later of `tmin` and the box's entry, and a hit beyond the box's exit does not count.
+    #[inline(always)]
+    fn clipped<H>(
+        &self,
+        object: usize,
+        rb: &RayBoxes<R>,
+        tmin: R,
+        first: impl FnOnce(R) -> Option<H>,
+        distance: impl FnOnce(&H) -> R,
+    ) -> Option<H> {
         match self.clips[object] {
-            None => solid.first_hit_at(ray, tmin),
+            None => first(tmin),
             Some((lo, hi)) => {
                 let (near, far) = rb.interval(lo, hi);
                 let from = if near > tmin { near } else { tmin };
@@ -165,28 +188,7 @@ impl<R: Real> Aggregate<R> {
                 ) {
                     return None;
                 }
-                solid.first_hit_at(ray, from).filter(|h| h.0 <= far)
-            }
-        }
-    }
-
-    /// [`Aggregate::clipped_hit`]'s distance alone ([`Csg::first_distance`]: no normal found),
-    /// for shadow rays.
-    #[inline]
-    fn clipped_distance(&self, object: usize, ray: &Ray<R>, rb: &RayBoxes<R>, tmin: R) -> Option<R> {
-        let solid = &self.solids[object];
-        match self.clips[object] {
-            None => solid.first_distance(ray, tmin),
-            Some((lo, hi)) => {
-                let (near, far) = rb.interval(lo, hi);
-                let from = if near > tmin { near } else { tmin };
-                if !matches!(
-                    from.partial_cmp(&far),
-                    Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
-                ) {
-                    return None;
-                }
-                solid.first_distance(ray, from).filter(|&t| t <= far)
+                first(from).filter(|h| distance(h) <= far)
             }
         }
     }
