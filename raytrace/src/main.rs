@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use raytrace::aggregate::Accel;
 use raytrace::io::output::{check_outputs, depth_npy, ids_npy, png_bytes, stats_json, write_atomic};
+use raytrace::io::spd::Database;
 use raytrace::render::{Options, Technique, render_with_progress};
 use raytrace::scene::Scene;
 use raytrace::trace::Limits;
@@ -47,7 +48,7 @@ enum GenWhat {
 #[derive(clap::Args)]
 struct SpdArgs {
     /// Which database.
-    #[arg(value_parser = clap::builder::PossibleValuesParser::new(["balls", "gears", "mount", "rings", "teapot", "tree"]))]
+    #[arg(value_parser = clap::builder::PossibleValuesParser::new(Database::ALL.map(Database::name)))]
     database: String,
     /// Size factor (its meaning is the database's: levels, gears per side, layers, steps);
     /// the SPD default when omitted.
@@ -880,8 +881,7 @@ fn run_gen_balls(a: &BallsArgs) -> Result<(), String> {
 }
 
 fn run_gen_spd(a: &SpdArgs) -> Result<(), String> {
-    let db = raytrace::io::spd::Database::from_name(&a.database)
-        .ok_or_else(|| format!("unknown database '{}'", a.database))?;
+    let db = Database::from_name(&a.database).ok_or_else(|| format!("unknown database '{}'", a.database))?;
     require_extension(&a.output, "nff", "SPD databases are written as NFF")?;
     let size = a.size.unwrap_or_else(|| db.default_size());
     let text = db.generate(size)?;

@@ -125,6 +125,30 @@ impl<R: Real> Csg<R> {
         sweep(&mut ev[..n], op, emit);
     }
 
+    /// The first boundary beyond `tmin` (its normal left zero unless `NORMALS`) of a moved
+    /// primitive or of two lone solids combined, found without span lists; `None` for every
+    /// other solid (the list's way, or a primitive's own).
+    #[inline]
+    fn lone_first<const NORMALS: bool>(&self, ray: &Ray<R>, tmin: R) -> Option<Option<(R, V3<R>)>> {
+        match self {
+            Csg::Transform { .. } if self.is_lone() => {
+                Some(self.lone_span::<NORMALS>(ray).and_then(|s| first_boundary(&s, tmin)))
+            }
+            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b)
+                if a.is_lone() && b.is_lone() =>
+            {
+                let mut first = None;
+                self.lone_pair::<NORMALS>(a, b, ray, |s| {
+                    if first.is_none() {
+                        first = first_boundary(&s, tmin);
+                    }
+                });
+                Some(first)
+            }
+            _ => None,
+        }
+    }
+
     /// The distance of [`Csg::first_hit_at`]'s hit, bit for bit, with no normal found on the way
     /// (what a shadow ray asks).
     #[inline]
@@ -132,21 +156,10 @@ impl<R: Real> Csg<R> {
         match self {
             Csg::Prim(Prim::Sphere { .. }) | Csg::Polygon { .. } => self.first_hit_at(ray, tmin).map(|h| h.0),
             Csg::Prim(p) => first_boundary(&p.span_distances(ray)?, tmin).map(|h| h.0),
-            Csg::Transform { .. } if self.is_lone() => {
-                first_boundary(&self.lone_span::<false>(ray)?, tmin).map(|h| h.0)
-            }
-            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b)
-                if a.is_lone() && b.is_lone() =>
-            {
-                let mut first = None;
-                self.lone_pair::<false>(a, b, ray, |s| {
-                    if first.is_none() {
-                        first = first_boundary(&s, tmin).map(|h| h.0);
-                    }
-                });
-                first
-            }
-            _ => self.first_hit_at(ray, tmin).map(|h| h.0),
+            _ => match self.lone_first::<false>(ray, tmin) {
+                Some(first) => first.map(|h| h.0),
+                None => self.first_hit_at(ray, tmin).map(|h| h.0),
+            },
         }
     }
 
@@ -282,19 +295,7 @@ impl<R: Real> Csg<R> {
             }
             // A moved primitive (NFF's cylinders) or two of them combined (its cones: a cone cut
             // by a slab): their spans without a list, the same spans as the general path's.
-            Csg::Transform { .. } if self.is_lone() => {
-                let s = self.lone_span::<true>(ray)?;
-                first_boundary(&s, tmin).map(|(t, n)| (t, Normal::Known(n)))
-            }
-            Csg::Union(a, b) | Csg::Intersection(a, b) | Csg::Difference(a, b)
-                if a.is_lone() && b.is_lone() =>
-            {
-                let mut first = None;
-                self.lone_pair::<true>(a, b, ray, |s| {
-                    if first.is_none() {
-                        first = first_boundary(&s, tmin);
-                    }
-                });
+            _ if let Some(first) = self.lone_first::<true>(ray, tmin) => {
                 first.map(|(t, n)| (t, Normal::Known(n)))
             }
             _ => {

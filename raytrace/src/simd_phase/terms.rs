@@ -248,16 +248,17 @@ pub struct Terms<R: LaneReal> {
     /// [`MAX_LEAVES`] primitives, or with a transform above a combination.
     pub bounds: Vec<BoundTerms<R>>,
     /// Per object, where its terms are: the list (the top two bits: spheres, polygons, solids,
-    /// bounds) and the index in it; [`NO_SLOT`] for planes and objects without terms.
-    pub slots: Vec<u32>,
+    /// bounds) and the index in it; [`NO_SLOT`] for planes and objects without terms. Derived
+    /// from the lists ([`Terms::index_slots`], which `terms` calls); empty in a subset.
+    pub(crate) slots: Vec<u32>,
 }
 
 /// [`Terms::slots`]' value for an object that is in none of the culled lists.
-pub const NO_SLOT: u32 = u32::MAX;
+pub(crate) const NO_SLOT: u32 = u32::MAX;
 
 impl<R: LaneReal> Terms<R> {
     /// Fills [`Terms::slots`] from the lists, for `objects` objects.
-    pub fn index_slots(&mut self, objects: usize) {
+    pub(crate) fn index_slots(&mut self, objects: usize) {
         self.slots = vec![NO_SLOT; objects];
         let ids = [
             self.spheres.iter().map(|s| s.id).collect::<Vec<_>>(),
@@ -282,7 +283,8 @@ impl<R: LaneReal> Terms<R> {
     /// whole's order; the shared tables (edges, leaves, CSG programs) are copied only when `out`
     /// does not have them yet, so `out` is best kept from tile to tile. The kernels give a
     /// subset's ids exactly as the whole's for every ray that can only hit kept objects. The
-    /// work is the subset's size, not the scene's ([`Terms::slots`]).
+    /// work is the subset's size, not the scene's (each object's place in its list is indexed
+    /// when the terms are made).
     pub fn subset_of(&self, objects: &[u32], out: &mut Terms<R>) {
         if out.edges.len() != self.edges.len()
             || out.leaves.len() != self.leaves.len()
