@@ -11,7 +11,8 @@ use crate::ir::RedKind;
 pub enum Shape {
     /// One float, result of its type; `int_too`: an i32 as well (`abs`).
     FloatUnary { int_too: bool },
-    /// Arguments of one numeric type, result of that type; `float_only`: no integers (`mul_add`).
+    /// Arguments of one numeric type, result of that type; `float_only`: no integers (`mul_add`,
+    /// `pow`).
     SameType { float_only: bool },
     /// `select(c, a, b)`: a bool condition, two values of one type.
     Select,
@@ -63,6 +64,7 @@ pub const BUILTINS: &[Builtin] = &[
     call("min", 2, Shape::SameType { float_only: false }, "MinMax"),
     call("max", 2, Shape::SameType { float_only: false }, "MinMax"),
     call("mul_add", 3, Shape::SameType { float_only: true }, "Float"),
+    call("pow", 2, Shape::SameType { float_only: true }, "Float"),
     own("select", 3, Shape::Select),
     own("pcoord", 1, Shape::PCoord),
     own("extent", 1, Shape::Extent),
@@ -143,7 +145,7 @@ mod tests {
                 Shape::FloatUnary { .. } | Shape::PCoord | Shape::Extent | Shape::Reduction(_) => {
                     b.arity == 1
                 }
-                Shape::SameType { float_only } => b.arity == if float_only { 3 } else { 2 },
+                Shape::SameType { float_only } => b.arity == 2 || (float_only && b.arity == 3),
                 Shape::Select | Shape::Vec3New { .. } => b.arity == 3,
                 Shape::VpIndex => b.arity == 0,
                 Shape::Vector { .. } => b.arity == 1 || b.arity == 2,

@@ -22,6 +22,9 @@ pub trait Float: Copy {
     fn round(self) -> Self;
     /// `self * a + b` with one rounding.
     fn mul_add(self, a: Self, b: Self) -> Self;
+    /// `self` to the power `e`: `f32::powf` / `f64::powf`, lane by lane, so a lane's result is
+    /// the scalar one bit for bit (and no faster than it).
+    fn pow(self, e: Self) -> Self;
 }
 
 macro_rules! float_lanes {
@@ -34,9 +37,39 @@ macro_rules! float_lanes {
             #[inline(always)] fn trunc(self) -> Self { <$t>::trunc(self) }
             #[inline(always)] fn round(self) -> Self { <$t>::round_ties_even(self) }
             #[inline(always)] fn mul_add(self, a: Self, b: Self) -> Self { <$t>::mul_add(self, a, b) }
+            #[inline(always)] fn pow(self, e: Self) -> Self { Pow::pow(self, e) }
         }
     )*};
 }
+
+/// `pow` per type: the scalar `powf`, and lane by lane for lanes.
+trait Pow {
+    fn pow(self, e: Self) -> Self;
+}
+impl Pow for f32 {
+    #[inline(always)]
+    fn pow(self, e: f32) -> f32 {
+        self.powf(e)
+    }
+}
+impl Pow for f64 {
+    #[inline(always)]
+    fn pow(self, e: f64) -> f64 {
+        self.powf(e)
+    }
+}
+macro_rules! pow_lanes {
+    ($($t:ty),*) => {$(
+        impl Pow for $t {
+            #[inline]
+            fn pow(self, e: Self) -> Self {
+                let (x, e) = (self.to_array(), e.to_array());
+                <$t>::from_array(core::array::from_fn(|i| x[i].powf(e[i])))
+            }
+        }
+    )*};
+}
+pow_lanes!(Vf32, Vf64);
 float_lanes!(Vf32, Vf64, f32, f64);
 
 /// `min` and `max` built-ins. On floats they follow the lanes' instructions exactly, for uni

@@ -13,7 +13,7 @@ multic::kernel! {
         let a = x * k + y / 2. - -x;
         let b = sqrt(abs(a)) + floor(y) * ceil(x) - trunc(a) + round(y);
         let i = (a as i32) + 3;
-        let m = min(a, b) + max(x, y) + mul_add(x, y, 1.0);
+        let m = min(a, b) + max(x, y) + mul_add(x, y, 1.0) + pow(abs(y) * 0.1, x * 0.05);
         m + (i as f32) * 0.5 + select(x > y, 1.0, -1.0)
     }
 
@@ -202,7 +202,7 @@ fn arithmetic_matches_scalar() {
                 let a = x * 1.5 + y / 2.0 - -x;
                 let b = a.abs().sqrt() + y.floor() * x.ceil() - a.trunc() + y.round_ties_even();
                 let i = (a as i32) + 3;
-                let m = a.min(b) + x.max(y) + x.mul_add(y, 1.0);
+                let m = a.min(b) + x.max(y) + x.mul_add(y, 1.0) + (y.abs() * 0.1).powf(x * 0.05);
                 m + (i as f32) * 0.5 + if x > y { 1.0 } else { -1.0 }
             })
             .collect();
