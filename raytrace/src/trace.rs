@@ -223,15 +223,7 @@ impl<R: Real> Tracer<R> {
     /// [`crate::waves`] computes the same colour breadth first, from the same parts.
     pub fn shade(&self, ray: &Ray<R>, hit: &Hit<R>, depth: u32, weight: R, count: &mut RayCount) -> V3<R> {
         let s = self.surface(ray, hit);
-        let mut c = self.ambient_of(&s);
-        for light in 0..self.lights.len() {
-            let Some((l, dist, ndl)) = self.towards(&s, light) else { continue };
-            count.shadow += 1;
-            if self.scene.objects.occluded(&Ray { o: s.above, d: l }, s.tmin, dist) {
-                continue;
-            }
-            self.lit(&s, &mut c, ray.d, light, l, ndl);
-        }
+        let mut c = self.local(&s, ray.d, count);
         if depth >= self.limits.max_depth {
             return c;
         }
@@ -242,9 +234,52 @@ impl<R: Real> Tracer<R> {
         c
     }
 
+    /// The local colour of a surface seen along direction `d`: its ambient term and each light's
+    /// that a shadow ray finds unblocked, in light order.
+    pub(crate) fn local(&self, s: &Surface<R>, d: V3<R>, count: &mut RayCount) -> V3<R> {
+        let mut c = self.ambient_of(s);
+        for light in 0..self.lights.len() {
+            let Some((l, dist, ndl)) = self.towards(s, light) else { continue };
+            count.shadow += 1;
+            if self.scene.objects.occluded(&Ray { o: s.above, d: l }, s.tmin, dist) {
+                continue;
+            }
+            self.lit(s, &mut c, d, light, l, ndl);
+        }
+        c
+    }
+
     /// How many lights there are.
     pub(crate) fn light_count(&self) -> usize {
         self.lights.len()
+    }
+
+    /// The lights: position and colour.
+    pub(crate) fn lights(&self) -> &[(V3<R>, V3<R>)] {
+        &self.lights
+    }
+
+    /// The ambient light.
+    pub(crate) fn ambient(&self) -> V3<R> {
+        self.ambient
+    }
+
+    /// Object `object`'s material: colour, then the diffuse, specular, shininess, reflection,
+    /// transmission and index of refraction.
+    pub(crate) fn material_of(&self, object: usize) -> (V3<R>, [R; 6]) {
+        let m = &self.mats[self.obj_mat[object]];
+        (m.colour, [m.diffuse, m.specular, m.shininess, m.reflection, m.transmission, m.ior])
+    }
+
+    /// The interpolated vertex normal at `p` on object `object`, if it has vertex normals (not
+    /// yet turned to the ray's side).
+    pub(crate) fn smooth_normal(&self, object: usize, p: V3<R>) -> Option<V3<R>> {
+        self.smooth[object].as_ref().map(|s| s.at(p))
+    }
+
+    /// Whether any object has vertex normals.
+    pub(crate) fn any_smooth(&self) -> bool {
+        self.smooth.iter().any(Option::is_some)
     }
 
     /// The background colour (what a ray that hits nothing sees).

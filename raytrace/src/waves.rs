@@ -29,7 +29,7 @@ use multic::{Multi, Space};
 use crate::aggregate::{Hit, PACKET};
 use crate::geom::Ray;
 use crate::math::V3;
-use crate::simd_phase::{DEFER, LaneReal, RayTerms, ray_terms};
+use crate::simd_phase::{DEFER, HitLanes, LaneReal, RayTerms, ShadeTerms, ShadedLanes, ray_terms};
 use crate::trace::{RayCount, Surface, Tracer};
 
 /// How the secondary rays (shadows, reflections, refractions) are traced.
@@ -70,7 +70,8 @@ pub struct LaneUse {
     pub slots: u64,
     /// Kernel calls.
     pub calls: u64,
-    /// Rays it deferred to the scalar tracer.
+    /// Rays it deferred to the scalar tracer (for the shading kernel: hits, each shaded locally
+    /// by the scalar tracer because a shadow ray of it was deferred).
     pub deferred: u64,
 }
 
@@ -95,6 +96,11 @@ impl LaneUse {
 pub struct Waves<R: LaneReal> {
     /// The ray kernel's terms, or `None` where the queues are traced through the hierarchy.
     terms: Option<RayTerms<R>>,
+    /// The shading kernel's tables, with the ray kernel's terms.
+    shading: Option<ShadeTerms<R>>,
+    /// Whether some object has vertex normals (the hits' interpolated normals are then found
+    /// before the shading kernel runs).
+    smooth: bool,
 }
 
 impl<R: LaneReal> Waves<R> {
@@ -103,13 +109,43 @@ impl<R: LaneReal> Waves<R> {
     pub fn new(tracer: &Tracer<R>) -> Waves<R> {
         let objects = &tracer.scene.objects;
         let kernel = objects.bvh_info().is_none() || objects.len() <= RAY_KERNEL_MAX;
-        Waves { terms: kernel.then(|| ray_terms(objects)) }
+        Waves {
+            terms: kernel.then(|| ray_terms(objects)),
+            shading: kernel.then(|| shade_terms(tracer)),
+            smooth: tracer.any_smooth(),
+        }
     }
 
     /// Whether the queues are traced by the ray kernel in lanes.
     pub fn in_lanes(&self) -> bool {
         self.terms.is_some()
     }
+}
+
+/// The shading kernel's tables of `tracer`'s objects and lights.
+fn shade_terms<R: LaneReal>(tracer: &Tracer<R>) -> ShadeTerms<R> {
+    let objects = &tracer.scene.objects;
+    let mut t = ShadeTerms {
+        light_pos: tracer.lights().iter().map(|l| R::v3(l.0)).collect(),
+        light_colour: tracer.lights().iter().map(|l| R::v3(l.1)).collect(),
+        ambient: R::v3(tracer.ambient()),
+        threshold: R::of(tracer.limits().threshold),
+        eps16: R::of(16.0) * R::EPSILON,
+        ..ShadeTerms::default()
+    };
+    for object in 0..objects.len() {
+        let (colour, [diffuse, specular, shininess, reflection, transmission, ior]) =
+            tracer.material_of(object);
+        t.colours.push(R::v3(colour));
+        t.diffuse.push(diffuse);
+        t.specular.push(specular);
+        t.shininess.push(shininess);
+        t.reflection.push(reflection);
+        t.transmission.push(transmission);
+        t.ior.push(ior);
+        t.scales.push(objects.error_scale(object));
+    }
+    t
 }
 
 /// A queued ray: origin, direction, and the open interval of distances searched.
@@ -421,6 +457,10 @@ impl<R: LaneReal> Scratch<R> {
     /// One wave: the pending hits' shadow rays, their local colours, their branches traced to
     /// the next wave's hits.
     fn wave(&mut self, tracer: &Tracer<R>, waves: &Waves<R>, count: &mut RayCount) {
+        if let (Some(terms), Some(shading)) = (&waves.terms, &waves.shading) {
+            self.wave_in_lanes(tracer, waves, (terms, shading), count);
+            return;
+        }
         let max_depth = tracer.limits().max_depth;
         self.surfaces.clear();
         self.shadows.clear();
@@ -464,6 +504,12 @@ impl<R: LaneReal> Scratch<R> {
                 self.queue.push(Queued { ray: b.ray, tmin: s.tmin, tmax: R::INFINITY });
             }
         }
+        self.follow(tracer, waves);
+    }
+
+    /// The wave's queued branches (`self.queue`, made by `self.spawned`) traced to their
+    /// nearest hits: each one's node in the tree, and the hits pending for the next wave.
+    fn follow(&mut self, tracer: &Tracer<R>, waves: &Waves<R>) {
         self.trace_nearest(tracer, waves);
         self.next.clear();
         for k in 0..self.spawned.len() {
@@ -475,5 +521,83 @@ impl<R: LaneReal> Scratch<R> {
             }
         }
         core::mem::swap(&mut self.pending, &mut self.next);
+    }
+
+    /// One wave with its hits shaded by the shading kernel (`shade_hits`): each hit's surface,
+    /// shadow rays (traced in the kernel), local colour and branches in lanes; a hit with a
+    /// shadow ray the kernel deferred is shaded locally by the scalar tracer instead. Then the
+    /// branches are traced as [`Scratch::wave`] traces them.
+    fn wave_in_lanes(
+        &mut self,
+        tracer: &Tracer<R>,
+        waves: &Waves<R>,
+        (terms, shading): (&RayTerms<R>, &ShadeTerms<R>),
+        count: &mut RayCount,
+    ) {
+        let max_depth = tracer.limits().max_depth;
+        let n = self.pending.len();
+        let space = Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a wave fits a space");
+        let pd = &self.pending;
+        let v = |i: usize, f: fn(&Pending<R>) -> V3<R>| R::v3(f(&pd[i]));
+        let smooth: Vec<Option<V3<R>>> = if waves.smooth {
+            pd.iter().map(|p| tracer.smooth_normal(p.hit.object, p.ray.o + p.ray.d * p.hit.t)).collect()
+        } else {
+            Vec::new()
+        };
+        let hits = HitLanes {
+            o: Multi::from_fn(&space, |i| v(i, |p| p.ray.o)),
+            d: Multi::from_fn(&space, |i| v(i, |p| p.ray.d)),
+            t: Multi::from_fn(&space, |i| pd[i].hit.t),
+            n: Multi::from_fn(&space, |i| v(i, |p| p.hit.normal)),
+            obj: Multi::from_fn(&space, |i| pd[i].hit.object as i32),
+            w: Multi::from_fn(&space, |i| pd[i].weight),
+            ns: Multi::from_fn(&space, |i| R::v3(smooth.get(i).copied().flatten().unwrap_or_default())),
+            smooth: Multi::from_fn(&space, |i| smooth.get(i).is_some_and(Option::is_some)),
+        };
+        let mut out = ShadedLanes::new(&space);
+        R::run_shade(terms, shading, &space, &hits, &mut out);
+        let lanes = multic::LANES as u64;
+        let traced: u64 = out.flags.as_slice().iter().map(|&f| (f >> 3) as u64).sum();
+        self.lanes.rays += traced;
+        self.lanes.slots += (n as u64).div_ceil(lanes) * lanes * tracer.light_count() as u64;
+        self.lanes.calls += 1;
+        count.shadow += traced;
+        self.queue.clear();
+        self.spawned.clear();
+        let back = |m: &Multi<R::V>| m.to_vec().into_iter().map(R::from_v).collect::<Vec<_>>();
+        let (colour, above, refl, refr_o, refr_d) =
+            (back(&out.colour), back(&out.above), back(&out.refl), back(&out.refr_o), back(&out.refr_d));
+        let (err, kr) = (out.err.to_vec(), out.kr.to_vec());
+        for (i, p) in self.pending.iter().enumerate() {
+            let flags = out.flags.as_slice()[i];
+            let node = p.node as usize;
+            self.nodes[node].colour = if flags & 4 != 0 {
+                self.lanes.deferred += 1;
+                let s = tracer.surface(&p.ray, &p.hit);
+                tracer.local(&s, p.ray.d, &mut RayCount::default())
+            } else {
+                colour[i]
+            };
+            if p.depth >= max_depth {
+                continue;
+            }
+            let tmin = err[i];
+            let kt = shading.transmission[p.hit.object];
+            let refraction = Ray { o: refr_o[i], d: refr_d[i] };
+            let reflection = Ray { o: above[i], d: refl[i] };
+            for (slot, (bit, ray, k)) in [(1, refraction, kt), (2, reflection, kr[i])].into_iter().enumerate()
+            {
+                if flags & bit == 0 {
+                    continue;
+                }
+                count.secondary += 1;
+                count.refraction += u64::from(slot == 0);
+                self.nodes[node].k[slot] = k;
+                let weight = p.weight * k;
+                self.spawned.push(Spawned { parent: p.node, slot, depth: p.depth + 1, weight });
+                self.queue.push(Queued { ray, tmin, tmax: R::INFINITY });
+            }
+        }
+        self.follow(tracer, waves);
     }
 }

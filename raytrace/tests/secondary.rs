@@ -3,7 +3,7 @@
 //! ray at a time), bit for bit (ids, depths, colours) with the same ray counts, for every
 //! technique in both precisions, over scenes that exercise every path: spheres only (the
 //! paper's), planes, CSG and placed primitives, a tree too large for the lanes (deferred to the
-//! scalar tracer), polygons, scenes scaled and moved to where offsets matter, a mirror sphere
+//! scalar tracer), polygons, patches with vertex normals (SPD's teapot), scenes scaled and moved to where offsets matter, a mirror sphere
 //! around the eye (deep ray trees), and a scene under a hierarchy (traced ray by ray, still
 //! breadth first).
 
@@ -35,6 +35,8 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
          object g { sphere { centre 0.5 -0.2 -1.5 radius 0.6 } }\n",
     )
     .unwrap();
+    let teapot = raytrace::io::spd::Database::Teapot.generate(1).unwrap();
+    let teapot = raytrace::io::nff::parse(&teapot).unwrap();
     let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(3).unwrap()).unwrap();
     assert!(balls.objects.len() > raytrace::waves::RAY_KERNEL_MAX);
     balls = sized(balls, 64, 48);
@@ -47,6 +49,7 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
         ("NFF sample", sized(nff, 72, 54), true, false),
         ("deferred tree", sized(common::with_deferred_tree(), 96, 72), true, true),
         ("mirror around the eye", mirror, true, false),
+        ("teapot 1 (vertex normals)", sized(teapot, 48, 48), true, false),
         ("balls 3 (hierarchy)", balls, false, false),
     ]
 }

@@ -16,6 +16,8 @@ macro_rules! phase_kernels {
         #[doc = $doc]
         pub mod $m {
             use super::*;
+            // The shading kernel's tables of vectors name the type as the kernel language does.
+            use glam::$v;
 
             multic::kernel! {
                 /// The unit primary direction of pixel (x0, y0) + pcoord, as `Compiled::primary_dir`
@@ -515,14 +517,14 @@ macro_rules! phase_kernels {
                 /// object without terms in lanes: [`crate::aggregate::Aggregate::nearest`] of a ray from
                 /// anywhere, operation for operation (a shadow ray passes the light's distance as `tmax`:
                 /// any id but -1 means blocked). Objects are compared by distance, then by index.
-                pub fn nearest_ray(
+                fn ray_id(
                     spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
                     edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
                     widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
-                    far: uni $f, ids: mut multi i32,
-                ) {
+                    far: uni $f,
+                ) -> multi i32 {
                     let best = tmax;
                     let id = -1;
                     for k in 0..spheres.len() {
@@ -685,7 +687,119 @@ macro_rules! phase_kernels {
                             defer = true;
                         }
                     }
-                    ids = select(defer, DEFER, id);
+                    select(defer, DEFER, id)
+                }
+
+                /// `ray_id` of every ray, into `ids`.
+                pub fn nearest_ray(
+                    spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
+                    widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
+                    leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
+                    bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
+                    far: uni $f, ids: mut multi i32,
+                ) {
+                    ids = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
+                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far);
+                }
+
+                /// One wave's local shading in lanes: per hit (ray `o + d t` on object `obj`, unit normal
+                /// `n`, weight `w`; `ns` a patch's interpolated normal where `smooth`), `Tracer::surface`,
+                /// `ambient_of`, `towards`, `lit` and `branches` operation for operation, each light's
+                /// shadow ray traced by `ray_id` where the surface faces the light. Out: the local colour,
+                /// the point moved off the surface (`above`, where the reflection starts) and its error
+                /// (`err`, the branches' `tmin`), the reflection's direction and coefficient (`refl`,
+                /// `kr`), the refraction's ray (`refr_o`, `refr_d`), and `flags`: bit 0 a refraction,
+                /// bit 1 a reflection, bit 2 a shadow ray deferred (the colour is then the host's to
+                /// find), the shadow rays traced from bit 3 up.
+                pub fn shade_hits(
+                    spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
+                    widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
+                    leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
+                    bounds: uni &[RayBox<$f>],
+                    colours: uni &[$v], diffuse: uni &[$f], specular: uni &[$f], shininess: uni &[$f],
+                    reflection: uni &[$f], transmission: uni &[$f], ior: uni &[$f], scales: uni &[$f],
+                    light_pos: uni &[$v], light_colour: uni &[$v], ambient: uni $v, threshold: uni $f,
+                    eps16: uni $f, far: uni $f,
+                    o: multi $v, d: multi $v, t: multi $f, n: multi $v, obj: multi i32, w: multi $f,
+                    ns: multi $v, smooth: multi bool,
+                    colour: mut multi $v, above: mut multi $v, err: mut multi $f, refl: mut multi $v,
+                    kr: mut multi $f, refr_o: mut multi $v, refr_d: mut multi $v, flags: mut multi i32,
+                ) {
+                    // `surface`: the hit point, the normal facing the ray, the error bound and offset.
+                    let p = o + d * t;
+                    let entering = dot(n, d) <= 0.0;
+                    let nf = select(entering, n, -n);
+                    let e = eps16 * max(max(max(max(abs(p.x), abs(p.y)), abs(p.z)), scales[obj]), 1.0);
+                    let up = p + nf * e;
+                    let ng = nf;
+                    let sn = select(dot(ns, nf) < 0.0, -ns, ns);
+                    nf = select(smooth, sn, nf);
+                    // `ambient_of`.
+                    let mc = colours[obj];
+                    let md = diffuse[obj];
+                    let ms = specular[obj];
+                    let c = vec3(ambient.x * mc.x, ambient.y * mc.y, ambient.z * mc.z) * max(md, 0.2);
+                    let fl = 0;
+                    for li in 0..light_pos.len() {
+                        // `towards`, the shadow ray, then `lit` where it is not blocked.
+                        let to_l = light_pos[li] - up;
+                        let dist = length(to_l);
+                        let l = to_l * (1.0 / dist);
+                        let ndl = dot(nf, l);
+                        if !(ndl <= 0.0) {
+                            fl = fl + 8;
+                            let id = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge,
+                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far);
+                            if id == DEFER {
+                                fl = fl | 4;
+                            } else if id == -1 {
+                                let lc = light_colour[li];
+                                c = c + vec3(mc.x * lc.x, mc.y * lc.y, mc.z * lc.z) * (md * ndl);
+                                if ms > 0.0 {
+                                    let r = nf * (2.0 * ndl) - l;
+                                    let rv = -dot(r, d);
+                                    if rv > 0.0 {
+                                        let sp = ms * pow(rv, shininess[obj]);
+                                        c = c + vec3(lc.x * sp, lc.y * sp, lc.z * sp);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    // `branches`: the refraction (unless totally reflected) and the reflection.
+                    let cosi = -dot(nf, d);
+                    let rdir = d + nf * (2.0 * cosi);
+                    let k_r = reflection[obj];
+                    let mt = transmission[obj];
+                    let to = up;
+                    let td = d;
+                    if mt > 0.0 {
+                        let mi = ior[obj];
+                        let eta = select(entering, 1.0 / mi, mi);
+                        let k = 1.0 - eta * eta * (1.0 - cosi * cosi);
+                        if k < 0.0 {
+                            k_r = k_r + mt;
+                        } else if w * mt >= threshold {
+                            td = normalize(d * eta + nf * (eta * cosi - sqrt(k)));
+                            to = p + (-ng) * e;
+                            fl = fl | 1;
+                        }
+                    }
+                    let rd = d;
+                    if k_r > 0.0 && w * k_r >= threshold {
+                        rd = normalize(rdir);
+                        fl = fl | 2;
+                    }
+                    colour = c;
+                    above = up;
+                    err = e;
+                    refl = rd;
+                    kr = k_r;
+                    refr_o = to;
+                    refr_d = td;
+                    flags = fl;
                 }
             }
 
@@ -721,9 +835,29 @@ macro_rules! phase_kernels {
                     ids,
                 )
             }
+            fn run_shade(
+                t: &RayTerms<$f>,
+                s: &ShadeTerms<$f>,
+                space: &Space,
+                h: &HitLanes<$f>,
+                out: &mut ShadedLanes<$f>,
+            ) {
+                shade_hits(
+                    space, &t.spheres, &t.planes, &t.polygons, &t.edges, &t.solids, &t.solid_clips, t.widen,
+                    t.huge, &t.leaves, &t.leaf_spheres, &t.leaf_planes, &t.leaf_boxes, &t.ops, &t.bounds,
+                    &s.colours, &s.diffuse, &s.specular, &s.shininess, &s.reflection, &s.transmission, &s.ior,
+                    &s.scales, &s.light_pos, &s.light_colour, s.ambient, s.threshold, s.eps16,
+                    <$f>::INFINITY, &h.o, &h.d, &h.t, &h.n, &h.obj, &h.w, &h.ns, &h.smooth,
+                    &mut out.colour, &mut out.above, &mut out.err, &mut out.refl, &mut out.kr,
+                    &mut out.refr_o, &mut out.refr_d, &mut out.flags,
+                )
+            }
             type V = glam::$v;
             fn v3(v: V3<$f>) -> glam::$v {
                 glam::$v::new(v.x, v.y, v.z)
+            }
+            fn from_v(v: glam::$v) -> V3<$f> {
+                V3::new(v.x, v.y, v.z)
             }
             fn run_kernel(
                 scene: &Compiled<$f>,

@@ -53,6 +53,8 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
     type V: Copy + core::fmt::Debug + PartialEq + Default + Send + Sync + multic::Elem;
     /// The vector as glam's.
     fn v3(v: V3<Self>) -> Self::V;
+    /// glam's vector as ours.
+    fn from_v(v: Self::V) -> V3<Self>;
     /// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`.
     #[doc(hidden)]
     fn run_kernel(
@@ -73,6 +75,15 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
         rays: (&Multi<Self::V>, &Multi<Self::V>),
         span: (&Multi<Self>, &Multi<Self>),
         ids: &mut Multi<i32>,
+    );
+    /// The shading kernel (`shade_hits`) over a wave's hits on `space`.
+    #[doc(hidden)]
+    fn run_shade(
+        t: &RayTerms<Self>,
+        s: &ShadeTerms<Self>,
+        space: &Space,
+        hits: &HitLanes<Self>,
+        out: &mut ShadedLanes<Self>,
     );
 }
 

@@ -1,6 +1,8 @@
 //! The scene as the SIMD phase's kernels read it: per object kind, the terms of its
 //! intersection that do not depend on the pixel, computed once per frame.
 
+use multic::Multi;
+
 use super::LaneReal;
 /// A sphere as the kernels read it: the terms of the intersection that do not depend on the
 /// pixel, computed once in f32 exactly as the scalar tracer computes them per ray.
@@ -441,6 +443,100 @@ pub struct RayTerms<R: LaneReal> {
     /// The clip boxes of the objects without terms (infinite for an unbounded one): a ray that
     /// may meet one is deferred.
     pub bounds: Vec<RayBox<R>>,
+}
+
+/// What the shading kernel (`shade_hits`) reads of a scene besides its objects' ray terms: per
+/// object its material and error scale (indexed by object), the lights, and the constants of the
+/// shading.
+#[derive(Clone, Debug, Default)]
+pub struct ShadeTerms<R: LaneReal> {
+    /// Per object, its material's colour.
+    pub colours: Vec<R::V>,
+    /// Diffuse coefficient.
+    pub diffuse: Vec<R>,
+    /// Specular coefficient.
+    pub specular: Vec<R>,
+    /// Phong exponent.
+    pub shininess: Vec<R>,
+    /// Mirror reflection coefficient.
+    pub reflection: Vec<R>,
+    /// Transmission coefficient.
+    pub transmission: Vec<R>,
+    /// Index of refraction.
+    pub ior: Vec<R>,
+    /// Per object, its rounding error scale (`Aggregate::error_scale`).
+    pub scales: Vec<R>,
+    /// The lights' positions.
+    pub light_pos: Vec<R::V>,
+    /// The lights' colours.
+    pub light_colour: Vec<R::V>,
+    /// The ambient light.
+    pub ambient: R::V,
+    /// Hall & Greenberg's threshold.
+    pub threshold: R,
+    /// `16 epsilon`, `geom::surface_error`'s factor.
+    pub eps16: R,
+}
+
+/// A wave's hits as the shading kernel reads them: per hit its ray, distance, unit normal,
+/// object, weight, and a patch's interpolated normal where it has one.
+#[derive(Clone, Debug)]
+pub struct HitLanes<R: LaneReal> {
+    /// Ray origins.
+    pub o: Multi<R::V>,
+    /// Ray directions.
+    pub d: Multi<R::V>,
+    /// Hit distances.
+    pub t: Multi<R>,
+    /// Unit normals at the hits (outward).
+    pub n: Multi<R::V>,
+    /// Objects hit.
+    pub obj: Multi<i32>,
+    /// The rays' weights on their pixels.
+    pub w: Multi<R>,
+    /// The interpolated normal, where `smooth`.
+    pub ns: Multi<R::V>,
+    /// Whether the hit is on a patch with vertex normals.
+    pub smooth: Multi<bool>,
+}
+
+/// What the shading kernel gives per hit (see `shade_hits` in the kernels).
+#[derive(Clone, Debug)]
+pub struct ShadedLanes<R: LaneReal> {
+    /// The local colour (ambient, and each unblocked light's terms).
+    pub colour: Multi<R::V>,
+    /// The hit point moved off the surface to the ray's side.
+    pub above: Multi<R::V>,
+    /// The hit's rounding error bound (its secondary rays' `tmin`).
+    pub err: Multi<R>,
+    /// The reflection's direction.
+    pub refl: Multi<R::V>,
+    /// The reflection's coefficient (with a totally reflected transmission).
+    pub kr: Multi<R>,
+    /// The refraction's origin.
+    pub refr_o: Multi<R::V>,
+    /// The refraction's direction.
+    pub refr_d: Multi<R::V>,
+    /// Bit 0: a refraction; bit 1: a reflection; bit 2: a shadow ray deferred to the scalar
+    /// tracer (the colour is not the kernel's); from bit 3: the shadow rays traced.
+    pub flags: Multi<i32>,
+}
+
+impl<R: LaneReal> ShadedLanes<R> {
+    /// Outputs for the hits of `space`.
+    pub fn new(space: &multic::Space) -> ShadedLanes<R> {
+        let (v, f) = (Multi::splat(space, R::V::default()), Multi::splat(space, R::ZERO));
+        ShadedLanes {
+            colour: v.clone(),
+            above: v.clone(),
+            err: f.clone(),
+            refl: v.clone(),
+            kr: f,
+            refr_o: v.clone(),
+            refr_d: v,
+            flags: Multi::splat(space, 0),
+        }
+    }
 }
 
 #[cfg(test)]
