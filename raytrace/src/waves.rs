@@ -108,7 +108,9 @@ impl<R: LaneReal> Waves<R> {
     /// [`RAY_KERNEL_MAX`] under a hierarchy.
     pub fn new(tracer: &Tracer<R>) -> Waves<R> {
         let objects = &tracer.scene.objects;
-        let kernel = objects.bvh_info().is_none() || objects.len() <= RAY_KERNEL_MAX;
+        // (The kernel hands ids over as floats: exact below 2^24.)
+        let kernel =
+            (objects.bvh_info().is_none() || objects.len() <= RAY_KERNEL_MAX) && objects.len() < 1 << 24;
         Waves {
             terms: kernel.then(|| ray_terms(objects)),
             shading: kernel.then(|| shade_terms(tracer)),
@@ -246,6 +248,8 @@ pub struct Scratch<R: LaneReal> {
     spawned: Vec<Spawned<R>>,
     queue: Vec<Queued<R>>,
     ids: Vec<i32>,
+    /// Per queued ray, the distance of the hit the kernel found.
+    ts: Vec<R>,
     blocked: Vec<bool>,
     /// Per light, the object that blocked its last shadow ray traced through the hierarchy.
     hints: Vec<Option<u32>>,
@@ -272,13 +276,15 @@ impl<R: LaneReal> Scratch<R> {
         let (o, d) =
             (Multi::from_fn(&space, |i| R::v3(q[i].ray.o)), Multi::from_fn(&space, |i| R::v3(q[i].ray.d)));
         let (tmin, tmax) = (Multi::from_fn(&space, |i| q[i].tmin), Multi::from_fn(&space, |i| q[i].tmax));
-        let mut ids = Multi::splat(&space, -1);
-        R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), &mut ids);
+        let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, R::ZERO));
+        R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts));
         let lanes = multic::LANES as u64;
         self.lanes.rays += n as u64;
         self.lanes.slots += (n as u64).div_ceil(lanes) * lanes;
         self.lanes.calls += 1;
         self.ids.extend_from_slice(ids.as_slice());
+        self.ts.clear();
+        self.ts.extend(ts.to_vec());
         Some(())
     }
 
@@ -381,14 +387,14 @@ impl<R: LaneReal> Scratch<R> {
             self.nearest_through_hierarchy(tracer);
             return;
         }
-        for (&id, q) in self.ids.iter().zip(&self.queue) {
+        for ((&id, &t), q) in self.ids.iter().zip(&self.ts).zip(&self.queue) {
             self.hits.push(match id {
                 DEFER => {
                     self.lanes.deferred += 1;
                     objects.nearest(&q.ray, q.tmin)
                 }
                 // The hit on the object the kernel names, as the scalar tracer computes it.
-                id => usize::try_from(id).ok().and_then(|o| objects.hit_on(o, &q.ray, q.tmin)),
+                id => usize::try_from(id).ok().and_then(|o| objects.hit_at(o, &q.ray, q.tmin, t)),
             });
         }
     }

@@ -126,7 +126,13 @@ fn kernel_agrees<R: LaneReal>(flat: &Aggregate<R>, probes: &[Probe<R>]) -> usize
     let tmin = multic::Multi::from_fn(&space, |i| probes[i].1);
     let tmax = multic::Multi::from_fn(&space, |i| probes[i].2);
     let mut ids = multic::Multi::splat(&space, -1);
-    R::run_rays(&terms, &space, (&o, &d), (&tmin, &tmax), &mut ids);
+    R::run_rays(
+        &terms,
+        &space,
+        (&o, &d),
+        (&tmin, &tmax),
+        (&mut ids, &mut multic::Multi::splat(&space, R::ZERO)),
+    );
     let mut deferred = 0;
     for (&(ray, tmin, tmax), &id) in probes.iter().zip(ids.as_slice()) {
         if id == DEFER {

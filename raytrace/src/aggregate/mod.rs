@@ -331,6 +331,25 @@ impl<R: Real> Aggregate<R> {
         let (t, n) = self.hit_alone(object, ray, tmin)?;
         Some(Hit { t, object, normal: n.at(ray, t) })
     }
+
+    /// [`Aggregate::hit_on`], given the distance `t` of the hit, found by arithmetic that repeats
+    /// [`Aggregate::hit_alone`]'s operation for operation (the ray kernel's): a plain sphere's,
+    /// polygon's or half-space's normal follows from `t` (as its spans' does), so only the other
+    /// solids are searched again.
+    pub fn hit_at(&self, object: usize, ray: &Ray<R>, tmin: R, t: R) -> Option<Hit<R>> {
+        if self.clips[object].is_none() {
+            let normal = match &self.solids[object] {
+                &Csg::Prim(crate::geom::Prim::Sphere { c, r }) => Some(Normal::Sphere { c, r }),
+                &Csg::Prim(crate::geom::Prim::Plane { n, .. }) => Some(Normal::Known(n)),
+                Csg::Polygon { n, .. } => Some(Normal::Polygon(*n)),
+                _ => None,
+            };
+            if let Some(normal) = normal {
+                return Some(Hit { t, object, normal: normal.at(ray, t) });
+            }
+        }
+        self.hit_on(object, ray, tmin)
+    }
 }
 
 impl<R: PacketReal> Aggregate<R> {

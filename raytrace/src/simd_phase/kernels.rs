@@ -524,7 +524,7 @@ macro_rules! phase_kernels {
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
                     far: uni $f,
-                ) -> multi i32 {
+                ) -> multi $v {
                     let best = tmax;
                     let id = -1;
                     for k in 0..spheres.len() {
@@ -687,20 +687,24 @@ macro_rules! phase_kernels {
                             defer = true;
                         }
                     }
-                    select(defer, DEFER, id)
+                    // The id rides as a float (exact: `Waves` runs the kernel on fewer than 2^24 objects).
+                    vec3(best, select(defer, DEFER, id) as $f, 0.0)
                 }
 
-                /// `ray_id` of every ray, into `ids`.
+                /// `ray_id` of every ray: the object into `ids`, and where it is hit (the distance) into
+                /// `ts` (the ray's `tmax` when there is none).
                 pub fn nearest_ray(
                     spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
                     edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
                     widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
-                    far: uni $f, ids: mut multi i32,
+                    far: uni $f, ids: mut multi i32, ts: mut multi $f,
                 ) {
-                    ids = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
+                    let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
                         leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far);
+                    ids = hit.y as i32;
+                    ts = hit.x;
                 }
 
                 /// One wave's local shading in lanes: per hit (ray `o + d t` on object `obj`, unit normal
@@ -751,10 +755,10 @@ macro_rules! phase_kernels {
                         if !(ndl <= 0.0) {
                             fl = fl + 8;
                             let id = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge,
-                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far);
-                            if id == DEFER {
+                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far).y;
+                            if id == DEFER as $f {
                                 fl = fl | 4;
-                            } else if id == -1 {
+                            } else if id == -1.0 {
                                 let lc = light_colour[li];
                                 c = c + vec3(mc.x * lc.x, mc.y * lc.y, mc.z * lc.z) * (md * ndl);
                                 if ms > 0.0 {
@@ -809,7 +813,7 @@ macro_rules! phase_kernels {
                 space: &Space,
                 (o, d): (&Multi<glam::$v>, &Multi<glam::$v>),
                 (tmin, tmax): (&Multi<$f>, &Multi<$f>),
-                ids: &mut Multi<i32>,
+                (ids, ts): (&mut Multi<i32>, &mut Multi<$f>),
             ) {
                 nearest_ray(
                     space,
@@ -833,6 +837,7 @@ macro_rules! phase_kernels {
                     tmax,
                     <$f>::INFINITY,
                     ids,
+                    ts,
                 )
             }
             fn run_shade(

@@ -67,14 +67,14 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
     ) -> Vec<bool>;
     /// The ray kernel (`nearest_ray`) over the rays `o + d t`, `tmin < t < tmax`, on `space`:
     /// per ray its nearest object, -1 for none, [`DEFER`] for the scalar tracer to find, into
-    /// `ids`.
+    /// `ids`, and the distance it is hit at into `ts`.
     #[doc(hidden)]
     fn run_rays(
         t: &RayTerms<Self>,
         space: &Space,
         rays: (&Multi<Self::V>, &Multi<Self::V>),
         span: (&Multi<Self>, &Multi<Self>),
-        ids: &mut Multi<i32>,
+        out: (&mut Multi<i32>, &mut Multi<Self>),
     );
     /// The shading kernel (`shade_hits`) over a wave's hits on `space`.
     #[doc(hidden)]
