@@ -22,8 +22,9 @@ pub trait Float: Copy {
     fn round(self) -> Self;
     /// `self * a + b` with one rounding.
     fn mul_add(self, a: Self, b: Self) -> Self;
-    /// `self` to the power `e`: `f32::powf` / `f64::powf`, lane by lane, so a lane's result is
-    /// the scalar one bit for bit (and no faster than it).
+    /// `self` to the power `e`, each lane's result the scalar one bit for bit: in f32
+    /// [`crate::pow::pow_f32`] (in lanes, within one unit in the last place of the exact
+    /// power), in f64 `f64::powf` lane by lane (no faster than the scalar calls).
     fn pow(self, e: Self) -> Self;
 }
 
@@ -42,14 +43,20 @@ macro_rules! float_lanes {
     )*};
 }
 
-/// `pow` per type: the scalar `powf`, and lane by lane for lanes.
+/// `pow` per type: f32's in [`crate::pow`], f64's Rust's `powf` (lane by lane for lanes).
 trait Pow {
     fn pow(self, e: Self) -> Self;
 }
 impl Pow for f32 {
     #[inline(always)]
     fn pow(self, e: f32) -> f32 {
-        self.powf(e)
+        crate::pow::pow_f32(self, e)
+    }
+}
+impl Pow for Vf32 {
+    #[inline(always)]
+    fn pow(self, e: Vf32) -> Vf32 {
+        crate::pow::pow_f32_lanes(self, e)
     }
 }
 impl Pow for f64 {
@@ -69,7 +76,7 @@ macro_rules! pow_lanes {
         }
     )*};
 }
-pow_lanes!(Vf32, Vf64);
+pow_lanes!(Vf64);
 float_lanes!(Vf32, Vf64, f32, f64);
 
 /// `min` and `max` built-ins. On floats they follow the lanes' instructions exactly, for uni

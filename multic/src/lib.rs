@@ -60,6 +60,7 @@ pub mod exec;
 pub mod language {}
 pub mod lanes;
 pub mod multi;
+pub mod pow;
 pub mod reduce;
 pub mod router;
 pub mod scan;

@@ -45,14 +45,15 @@ pub trait Real:
     fn min(self, o: Self) -> Self;
     /// `self * a + b`, one rounding.
     fn mul_add(self, a: Self, b: Self) -> Self;
-    /// Power.
+    /// Power: in f32 `multic::pow::pow_f32` (the kernel language's `pow`, within one unit in
+    /// the last place), in f64 `f64::powf`.
     fn powf(self, e: Self) -> Self;
     /// Whether finite.
     fn is_finite(self) -> bool;
 }
 
 macro_rules! real {
-    ($t:ty) => {
+    ($t:ty, $pow:path) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -88,7 +89,7 @@ macro_rules! real {
             }
             #[inline(always)]
             fn powf(self, e: Self) -> Self {
-                <$t>::powf(self, e)
+                $pow(self, e)
             }
             #[inline(always)]
             fn is_finite(self) -> bool {
@@ -97,8 +98,8 @@ macro_rules! real {
         }
     };
 }
-real!(f32);
-real!(f64);
+real!(f32, multic::pow::pow_f32);
+real!(f64, f64::powf);
 
 /// A three-component vector of `R`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

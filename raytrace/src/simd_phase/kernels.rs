@@ -765,7 +765,9 @@ macro_rules! phase_kernels {
                                     let r = nf * (2.0 * ndl) - l;
                                     let rv = -dot(r, d);
                                     if rv > 0.0 {
-                                        let sp = ms * pow(rv, shininess[obj]);
+                                        // The lanes this branch leaves out get an ordinary base, so that
+                                        // `pow` stays on its polynomial path for the chunk.
+                                        let sp = ms * pow(select(rv > 0.0, rv, 1.0), shininess[obj]);
                                         c = c + vec3(lc.x * sp, lc.y * sp, lc.z * sp);
                                     }
                                 }
