@@ -26,7 +26,7 @@
 
 use multic::{Multi, Space};
 
-use crate::aggregate::{Hit, PACKET};
+use crate::aggregate::{Aggregate, Hit, PACKET};
 use crate::geom::Ray;
 use crate::math::V3;
 use crate::simd_phase::{DEFER, HitLanes, LaneReal, RayTerms, ShadeTerms, ShadedLanes, ray_terms};
@@ -150,6 +150,26 @@ fn shade_terms<R: LaneReal>(tracer: &Tracer<R>) -> ShadeTerms<R> {
     t
 }
 
+/// The hit on `object` that the ray kernel (`LaneReal::run_rays`) names for `ray`, beyond
+/// `tmin`, given its distance `t` and boundary `ev`, exactly as the scalar tracer computes it
+/// ([`Aggregate::hit_on`]): a solid's normal from the primitive whose end bounds it there (where
+/// no other end lies at that distance), a plain sphere's, polygon's or half-space's from the
+/// distance ([`Aggregate::hit_at`]), any other hit searched again.
+pub fn kernel_hit<R: LaneReal>(
+    objects: &Aggregate<R>,
+    terms: &RayTerms<R>,
+    object: usize,
+    (t, ev): (R, i32),
+    ray: &Ray<R>,
+    tmin: R,
+) -> Option<Hit<R>> {
+    let frame = usize::try_from(ev).ok().and_then(|e| Some((terms.leaf_frames.get(e / 2)?, e % 2 == 1)));
+    match frame.and_then(|(f, exit)| f.normal(ray, exit)) {
+        Some(normal) => Some(Hit { t, object, normal }),
+        None => objects.hit_at(object, ray, tmin, t),
+    }
+}
+
 /// A queued ray: origin, direction, and the open interval of distances searched.
 #[derive(Clone, Copy, Debug)]
 pub struct Queued<R> {
@@ -250,6 +270,8 @@ pub struct Scratch<R: LaneReal> {
     ids: Vec<i32>,
     /// Per queued ray, the distance of the hit the kernel found.
     ts: Vec<R>,
+    /// Per queued ray, the solid's boundary the kernel found (`LaneReal::run_rays`).
+    evs: Vec<i32>,
     blocked: Vec<bool>,
     /// Per light, the object that blocked its last shadow ray traced through the hierarchy.
     hints: Vec<Option<u32>>,
@@ -276,8 +298,9 @@ impl<R: LaneReal> Scratch<R> {
         let (o, d) =
             (Multi::from_fn(&space, |i| R::v3(q[i].ray.o)), Multi::from_fn(&space, |i| R::v3(q[i].ray.d)));
         let (tmin, tmax) = (Multi::from_fn(&space, |i| q[i].tmin), Multi::from_fn(&space, |i| q[i].tmax));
-        let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, R::ZERO));
-        R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts));
+        let (mut ids, mut ts, mut evs) =
+            (Multi::splat(&space, -1), Multi::splat(&space, R::ZERO), Multi::splat(&space, -1));
+        R::run_rays(terms, &space, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts, &mut evs));
         let lanes = multic::LANES as u64;
         self.lanes.rays += n as u64;
         self.lanes.slots += (n as u64).div_ceil(lanes) * lanes;
@@ -285,6 +308,8 @@ impl<R: LaneReal> Scratch<R> {
         self.ids.extend_from_slice(ids.as_slice());
         self.ts.clear();
         self.ts.extend(ts.to_vec());
+        self.evs.clear();
+        self.evs.extend_from_slice(evs.as_slice());
         Some(())
     }
 
@@ -387,14 +412,16 @@ impl<R: LaneReal> Scratch<R> {
             self.nearest_through_hierarchy(tracer);
             return;
         }
-        for ((&id, &t), q) in self.ids.iter().zip(&self.ts).zip(&self.queue) {
+        let Some(terms) = &waves.terms else { return };
+        for (((&id, &t), &ev), q) in self.ids.iter().zip(&self.ts).zip(&self.evs).zip(&self.queue) {
             self.hits.push(match id {
                 DEFER => {
                     self.lanes.deferred += 1;
                     objects.nearest(&q.ray, q.tmin)
                 }
-                // The hit on the object the kernel names, as the scalar tracer computes it.
-                id => usize::try_from(id).ok().and_then(|o| objects.hit_at(o, &q.ray, q.tmin, t)),
+                id => usize::try_from(id)
+                    .ok()
+                    .and_then(|o| kernel_hit(objects, terms, o, (t, ev), &q.ray, q.tmin)),
             });
         }
     }

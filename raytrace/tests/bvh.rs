@@ -47,7 +47,7 @@ fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
     while out.len() < n {
         let c = centre + rng.point(size);
         let r = size * 0.02 * (1.0 + 4.0 * rng.next());
-        let solid = match out.len() % 9 {
+        let solid = match out.len() % 10 {
             0..=2 => sphere(c, r),
             3 => {
                 let e = V3::new(rng.range(0.1, 1.0), rng.range(0.1, 1.0), rng.range(0.1, 1.0)) * r;
@@ -69,6 +69,19 @@ fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
                     x if x < 0.33 => Csg::Difference(Box::new(a), Box::new(b)),
                     x if x < 0.66 => Csg::Intersection(Box::new(a), Box::new(b)),
                     _ => Csg::Union(Box::new(a), Box::new(b)),
+                }
+            }
+            // Boxes sharing faces (boundaries at equal distances), one inside a difference that is
+            // itself subtracted (normals flipped twice).
+            8 => {
+                let e = V3::splat(r);
+                let a = Csg::Prim(Prim::Cuboid { lo: c - e, hi: c + e });
+                let b = Csg::Prim(Prim::Cuboid { lo: V3::new(c.x, c.y - r, c.z - r), hi: c + e * 2.0 });
+                let bite = Csg::Difference(Box::new(b), Box::new(sphere(c + e, r * 0.7)));
+                match rng.next() {
+                    x if x < 0.33 => Csg::Difference(Box::new(a), Box::new(bite)),
+                    x if x < 0.66 => Csg::Union(Box::new(a), Box::new(bite)),
+                    _ => Csg::Intersection(Box::new(a), Box::new(bite)),
                 }
             }
             // An exact copy of an earlier object: hits tie and the lower index must win.
@@ -125,25 +138,32 @@ fn kernel_agrees<R: LaneReal>(flat: &Aggregate<R>, probes: &[Probe<R>]) -> usize
     let d = multic::Multi::from_fn(&space, |i| R::v3(probes[i].0.d));
     let tmin = multic::Multi::from_fn(&space, |i| probes[i].1);
     let tmax = multic::Multi::from_fn(&space, |i| probes[i].2);
-    let mut ids = multic::Multi::splat(&space, -1);
-    R::run_rays(
-        &terms,
-        &space,
-        (&o, &d),
-        (&tmin, &tmax),
-        (&mut ids, &mut multic::Multi::splat(&space, R::ZERO)),
+    let (mut ids, mut ts, mut evs) = (
+        multic::Multi::splat(&space, -1),
+        multic::Multi::splat(&space, R::ZERO),
+        multic::Multi::splat(&space, -1),
     );
-    let mut deferred = 0;
-    for (&(ray, tmin, tmax), &id) in probes.iter().zip(ids.as_slice()) {
+    R::run_rays(&terms, &space, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts, &mut evs));
+    let (ts, evs) = (ts.to_vec(), evs.to_vec());
+    let (mut deferred, mut by_boundary) = (0, 0);
+    for (i, (&(ray, tmin, tmax), &id)) in probes.iter().zip(ids.as_slice()).enumerate() {
         if id == DEFER {
             deferred += 1;
         } else if tmax < R::INFINITY {
             assert_eq!(id != -1, flat.occluded(&ray, tmin, tmax), "shadow ray {ray:?} {tmin:?}..{tmax:?}");
         } else {
-            let want = flat.nearest(&ray, tmin).map_or(-1, |h| h.object as i32);
-            assert_eq!(id, want, "ray {ray:?} beyond {tmin:?}");
+            let want = flat.nearest(&ray, tmin);
+            assert_eq!(id, want.map_or(-1, |h| h.object as i32), "ray {ray:?} beyond {tmin:?}");
+            // The hit the breadth-first path makes of the kernel's answer: the scalar one, bits
+            // and all (distance, normal).
+            if let Ok(object) = usize::try_from(id) {
+                let got = raytrace::waves::kernel_hit(flat, &terms, object, (ts[i], evs[i]), &ray, tmin);
+                assert_eq!(bits(got), bits(want), "the hit of ray {ray:?} beyond {tmin:?} ({:?})", evs[i]);
+                by_boundary += usize::from(evs[i] >= 0);
+            }
         }
     }
+    assert!(by_boundary > 0, "no solid's hit found from its boundary");
     deferred
 }
 
@@ -342,4 +362,48 @@ fn a_huge_flat_scene_of_spheres_builds_and_agrees() {
         let ray = Ray { o: o.cast::<f32>(), d: (t - o).normalize().cast::<f32>() };
         assert_eq!(bits(flat.nearest(&ray, 0.0)), bits(bvh.nearest(&ray, 0.0)), "{ray:?}");
     }
+}
+
+/// Where two primitives of a tree end at the same distance (a union of a sphere with itself),
+/// the ray kernel names no boundary and the hit is searched again; where one primitive's end
+/// bounds the tree alone, it names that end. Either way the hit is the scalar tracer's.
+#[test]
+fn a_boundary_two_primitives_share_is_left_to_the_scalar_tracer() {
+    let s = || sphere(V3::new(0.0, 0.0, -5.0), 1.0);
+    let solids = [
+        Csg::Union(Box::new(s()), Box::new(s())),
+        Csg::Union(
+            Box::new(sphere(V3::new(3.0, 0.0, -5.0), 1.0)),
+            Box::new(sphere(V3::new(3.5, 0.0, -5.0), 1.0)),
+        ),
+    ];
+    let flat = Aggregate::<f32>::new(&solids, Accel::Exhaustive);
+    let terms = raytrace::simd_phase::ray_terms(&flat);
+    let rays: Vec<Ray<f32>> = (0..64)
+        .map(|i| {
+            let x = -0.6 + 4.6 * i as f64 / 63.0;
+            let d = V3::<f64>::new(x, 0.05, -5.0).normalize();
+            Ray { o: V3::new(0.0, 0.1, 0.0).cast(), d: d.cast() }
+        })
+        .collect();
+    let space = multic::Space::new_1d(rays.len()).unwrap();
+    let o = multic::Multi::from_fn(&space, |i| f32::v3(rays[i].o));
+    let d = multic::Multi::from_fn(&space, |i| f32::v3(rays[i].d));
+    let (tmin, tmax) = (multic::Multi::splat(&space, 0.0), multic::Multi::splat(&space, f32::INFINITY));
+    let (mut ids, mut ts, mut evs) = (
+        multic::Multi::splat(&space, -1),
+        multic::Multi::splat(&space, 0.0),
+        multic::Multi::splat(&space, -1),
+    );
+    f32::run_rays(&terms, &space, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts, &mut evs));
+    let mut seen = [0; 2];
+    for (i, ray) in rays.iter().enumerate() {
+        let (id, t, ev) = (ids.as_slice()[i], ts.get(i).unwrap(), evs.as_slice()[i]);
+        let Ok(object) = usize::try_from(id) else { continue };
+        seen[object] += 1;
+        assert_eq!(ev < 0, object == 0, "ray {i} on object {object}: boundary {ev}");
+        let got = raytrace::waves::kernel_hit(&flat, &terms, object, (t, ev), ray, 0.0);
+        assert_eq!(bits(got), bits(flat.nearest(ray, 0.0)), "ray {i}");
+    }
+    assert!(seen[0] > 5 && seen[1] > 5, "{seen:?}");
 }

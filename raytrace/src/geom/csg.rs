@@ -307,6 +307,26 @@ impl<R: Real> Csg<R> {
     }
 }
 
+/// The normal a CSG tree's primitive carries at its entry (or, `exit`, its exit) along `ray`, as
+/// [`Csg::spans`] finds it for the primitive moved by `to_local` (world to local) or not: what a
+/// tree's boundary there carries when no other primitive's end lies at the same distance (up to
+/// the flips of the differences above it). `None` where the primitive has no span.
+pub(crate) fn leaf_normal<R: Real>(
+    prim: &Prim<R>,
+    to_local: Option<&Affine<R>>,
+    ray: &Ray<R>,
+    exit: bool,
+) -> Option<V3<R>> {
+    let end = |s: Span<R>| if exit { s.n1 } else { s.n0 };
+    match to_local {
+        None => prim.span(ray).map(end),
+        Some(m) => {
+            let (local, len) = local_ray(m, ray)?;
+            prim.span(&local).map(|s| end(to_world_span::<R, true>(m, len, &s)))
+        }
+    }
+}
+
 /// `ray` in a moved solid's frame (`to_local`): its origin mapped, its direction mapped and made
 /// unit, and the factor `len` local distances exceed the world's by; `None` for a direction
 /// the map sends to zero or past the finite.

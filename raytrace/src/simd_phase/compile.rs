@@ -260,7 +260,7 @@ pub fn ray_terms<R: LaneReal>(objects: &Aggregate<R>) -> RayTerms<R> {
             }
             _ if leaf_count(solid).is_some_and(|n| n <= MAX_LEAVES) => {
                 let (first_leaf, first_op) = (t.leaves.len(), t.ops.len());
-                ray_program(solid, &mut t, first_leaf, 0);
+                ray_program(solid, &mut t, first_leaf, 0, false);
                 t.solid_clips.push(clip(i));
                 let end_leaf = t.leaves.len();
                 let single = end_leaf - first_leaf == 1;
@@ -272,11 +272,12 @@ pub fn ray_terms<R: LaneReal>(objects: &Aggregate<R>) -> RayTerms<R> {
     t
 }
 
-/// [`program`] for the ray kernel: the primitives' own parameters and frames.
-fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, slot: usize) {
+/// [`program`] for the ray kernel: the primitives' own parameters and frames (and, for the host,
+/// each one's [`LeafFrame`]; `flip`: the tree is subtracted an odd number of times).
+fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, slot: usize, flip: bool) {
     let combine = |t: &mut RayTerms<R>, a: &Csg<R>, b: &Csg<R>, kind: i32| {
-        ray_program(a, t, first_leaf, slot);
-        ray_program(b, t, first_leaf, slot + 1);
+        ray_program(a, t, first_leaf, slot, flip);
+        ray_program(b, t, first_leaf, slot + 1, flip ^ (kind == OP_DIFFERENCE));
         t.ops.push(CsgOp { kind, leaf: 0, slot });
     };
     let (prim, to_local) = match step(c) {
@@ -303,6 +304,7 @@ fn ray_program<R: LaneReal>(c: &Csg<R>, t: &mut RayTerms<R>, first_leaf: usize, 
     let row =
         |i: usize| to_local.map_or(R::V::default(), |m| R::v3(V3::new(m.m[i][0], m.m[i][1], m.m[i][2])));
     let tr = to_local.map_or(R::V::default(), |m| R::v3(m.t));
+    t.leaf_frames.push(LeafFrame { prim, to_local, flip });
     let leaf = t.leaves.len() - first_leaf;
     t.leaves.push(RayLeaf {
         kind,

@@ -527,6 +527,10 @@ macro_rules! phase_kernels {
                 ) -> multi $v {
                     let best = tmax;
                     let id = -1;
+                    // The winning solid's boundary: 2 (its first primitive + k) + end for primitive k's
+                    // entry (0) or exit (1); -1 for other objects, or where another primitive's end lies
+                    // at the same distance (the scalar tracer then finds the normal).
+                    let won = -1;
                     for k in 0..spheres.len() {
                         // `geom::sphere_roots` from this origin, then `csg::first_boundary` beyond `tmin`.
                         let s = spheres[k];
@@ -547,6 +551,7 @@ macro_rules! phase_kernels {
                             if q != 0.0 && (near_ok || (t1 > tmin && t1 < far)) && (t < best || (t == best && s.id < id)) {
                                 best = t;
                                 id = s.id;
+                                won = -1;
                             }
                         }
                     }
@@ -558,6 +563,7 @@ macro_rules! phase_kernels {
                         if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) {
                             best = t;
                             id = p.id;
+                            won = -1;
                         }
                     }
                     // `aggregate::RayBoxes` of this ray: the reciprocal direction (a zero component
@@ -602,10 +608,12 @@ macro_rules! phase_kernels {
                                 live = live || sp.x < far;
                             }
                             let t = far;
+                            let ev = 0;
                             if so.single {
                                 let t0 = los[0];
                                 let t1 = his[0];
                                 t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
+                                ev = select(t0 > from && t0 < far, 0, 1);
                             } else if live {
                                 // `csg::combine`'s sweep, pointwise, as in `nearest_object`.
                                 let after = [false; MAX_LEAVES];
@@ -635,12 +643,23 @@ macro_rules! phase_kernels {
                                         }
                                     }
                                     let edge = after[0] != before[0];
-                                    t = select(edge && v > from && v < t, v, t);
+                                    let take = edge && v > from && v < t;
+                                    t = select(take, v, t);
+                                    ev = select(take, c as i32, ev);
                                 }
                             }
                             if !bad && t < far && t <= cfar && (t < best || (t == best && so.id < id)) {
+                                let dup = false;
+                                for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                    let v = los[c / 2];
+                                    if c % 2 == 1 {
+                                        v = his[c / 2];
+                                    }
+                                    dup = dup || (v == t && (c as i32) != ev);
+                                }
                                 best = t;
                                 id = so.id;
+                                won = select(dup, -1, (2 * so.first_leaf) as i32 + ev);
                             }
                             defer = defer || bad;
                         }
@@ -668,6 +687,7 @@ macro_rules! phase_kernels {
                         if inside && dn != 0.0 && abs(t) < far && t > tmin && (t < best || (t == best && pg.id < id)) {
                             best = t;
                             id = pg.id;
+                            won = -1;
                         }
                     }
                     for k in 0..bounds.len() {
@@ -688,23 +708,24 @@ macro_rules! phase_kernels {
                         }
                     }
                     // The id rides as a float (exact: `Waves` runs the kernel on fewer than 2^24 objects).
-                    vec3(best, select(defer, DEFER, id) as $f, 0.0)
+                    vec3(best, select(defer, DEFER, id) as $f, won as $f)
                 }
 
-                /// `ray_id` of every ray: the object into `ids`, and where it is hit (the distance) into
-                /// `ts` (the ray's `tmax` when there is none).
+                /// `ray_id` of every ray: the object into `ids`, where it is hit (the distance) into `ts`
+                /// (the ray's `tmax` when there is none), and a solid's winning boundary into `evs`.
                 pub fn nearest_ray(
                     spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
                     edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
                     widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
-                    far: uni $f, ids: mut multi i32, ts: mut multi $f,
+                    far: uni $f, ids: mut multi i32, ts: mut multi $f, evs: mut multi i32,
                 ) {
                     let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
                         leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far);
                     ids = hit.y as i32;
                     ts = hit.x;
+                    evs = hit.z as i32;
                 }
 
                 /// One wave's local shading in lanes: per hit (ray `o + d t` on object `obj`, unit normal
@@ -815,7 +836,7 @@ macro_rules! phase_kernels {
                 space: &Space,
                 (o, d): (&Multi<glam::$v>, &Multi<glam::$v>),
                 (tmin, tmax): (&Multi<$f>, &Multi<$f>),
-                (ids, ts): (&mut Multi<i32>, &mut Multi<$f>),
+                (ids, ts, evs): (&mut Multi<i32>, &mut Multi<$f>, &mut Multi<i32>),
             ) {
                 nearest_ray(
                     space,
@@ -840,6 +861,7 @@ macro_rules! phase_kernels {
                     <$f>::INFINITY,
                     ids,
                     ts,
+                    evs,
                 )
             }
             fn run_shade(

@@ -67,14 +67,16 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
     ) -> Vec<bool>;
     /// The ray kernel (`nearest_ray`) over the rays `o + d t`, `tmin < t < tmax`, on `space`:
     /// per ray its nearest object, -1 for none, [`DEFER`] for the scalar tracer to find, into
-    /// `ids`, and the distance it is hit at into `ts`.
+    /// `ids`, the distance it is hit at into `ts`, and for a solid the primitive's end that
+    /// bounds it there into `evs` ([`RayTerms::leaf_frames`]`[e / 2]`, its entry for an even `e`,
+    /// its exit for an odd one; -1 for other objects and where another end lies at that distance).
     #[doc(hidden)]
     fn run_rays(
         t: &RayTerms<Self>,
         space: &Space,
         rays: (&Multi<Self::V>, &Multi<Self::V>),
         span: (&Multi<Self>, &Multi<Self>),
-        out: (&mut Multi<i32>, &mut Multi<Self>),
+        out: (&mut Multi<i32>, &mut Multi<Self>, &mut Multi<i32>),
     );
     /// The shading kernel (`shade_hits`) over a wave's hits on `space`.
     #[doc(hidden)]

@@ -443,6 +443,30 @@ pub struct RayTerms<R: LaneReal> {
     /// The clip boxes of the objects without terms (infinite for an unbounded one): a ray that
     /// may meet one is deferred.
     pub bounds: Vec<RayBox<R>>,
+    /// Per primitive of [`RayTerms::leaves`], what gives its normals on the host.
+    pub leaf_frames: Vec<LeafFrame<R>>,
+}
+
+/// A solid's primitive as the host finds its normal from the ray kernel's answer: the primitive,
+/// its world-to-local map when it is moved, and whether an odd number of differences subtract
+/// it (its normals then face the other way where it bounds the solid).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeafFrame<R: LaneReal> {
+    /// The primitive (none for a polygon inside a tree, which is never a boundary).
+    pub prim: Option<crate::geom::Prim<R>>,
+    /// World to local, when moved.
+    pub to_local: Option<crate::math::Affine<R>>,
+    /// Subtracted an odd number of times.
+    pub flip: bool,
+}
+
+impl<R: LaneReal> LeafFrame<R> {
+    /// The outward normal of the solid where this primitive's entry (exit, with `exit`) along
+    /// `ray` bounds it alone: the normal [`crate::geom::csg::Csg::spans`] gives that boundary.
+    pub fn normal(&self, ray: &crate::geom::Ray<R>, exit: bool) -> Option<crate::math::V3<R>> {
+        let n = crate::geom::csg::leaf_normal(self.prim.as_ref()?, self.to_local.as_ref(), ray, exit)?;
+        Some(if self.flip { -n } else { n })
+    }
 }
 
 /// What the shading kernel (`shade_hits`) reads of a scene besides its objects' ray terms: per
