@@ -333,7 +333,7 @@ impl<R: Real> Aggregate<R> {
     }
 
     /// [`Aggregate::hit_on`], given the distance `t` of the hit, found by arithmetic that repeats
-    /// [`Aggregate::hit_alone`]'s operation for operation (the ray kernel's): a plain sphere's,
+    /// `Aggregate::hit_alone`'s operation for operation (the ray kernel's): a plain sphere's,
     /// polygon's or half-space's normal follows from `t` (as its spans' does), so only the other
     /// solids are searched again.
     pub fn hit_at(&self, object: usize, ray: &Ray<R>, tmin: R, t: R) -> Option<Hit<R>> {
