@@ -2,23 +2,26 @@
 //!
 //! The scalar tracer shades depth first ([`Tracer::shade`]): each shadow ray, reflection and
 //! refraction is traced the moment it arises, one at a time. Here a tile's hits are shaded in
-//! waves instead. A wave's hits emit their shadow rays into one queue, which the ray kernel
-//! (`nearest_ray`, in the kernel language) traces in lanes; the unblocked lights' terms are added
-//! in light order; then the hits' refractions and reflections form the next wave's queue, traced
-//! by the same kernel for their nearest hits, until the maximum depth or Hall & Greenberg's
-//! threshold leaves the queue empty. Every ray's node in the tile's ray tree keeps its local
-//! colour and its two children; the tree is folded bottom-up at the end, each node adding its
-//! refraction's colour, then its reflection's, exactly as the recursion adds them.
+//! waves instead. One kernel in the language (`shade_hits`) shades a wave's hits in lanes: each
+//! hit's surface frame, each light's shadow ray (traced inside the kernel by the ray kernel's
+//! body, for the lanes whose surface faces the light), the unblocked lights' terms in light
+//! order, and the refraction and reflection rays; those form the next wave's queue, traced by the
+//! ray kernel (`nearest_ray`) for their nearest hits, until the maximum depth or Hall &
+//! Greenberg's threshold leaves the queue empty. Every ray's node in the tile's ray tree keeps
+//! its local colour and its two children; the tree is folded bottom-up at the end, each node
+//! adding its refraction's colour, then its reflection's, exactly as the recursion adds them.
 //!
-//! **The same image**: every step is [`Tracer`]'s own code (the same surface frame, light
-//! terms, branches and offsets), the kernel repeats the aggregate's arithmetic operation for
-//! operation (ids only: the hit on the object it names is recomputed by
-//! [`crate::aggregate::Aggregate::hit_on`]), colours are added in the same order, so each pixel
-//! is the depth-first one bit for bit (tested). A ray that may meet an object without terms in
-//! lanes is deferred to the scalar tracer, as the SIMD phase defers pixels.
+//! **The same image**: the kernels repeat [`Tracer`]'s arithmetic (the same surface frame, light
+//! terms, branches and offsets) and the aggregate's operation for operation; the hit on the
+//! object the ray kernel names is made of its answer as the scalar tracer makes it
+//! ([`kernel_hit`]); colours are added in the same order, so each pixel is the depth-first one
+//! bit for bit (tested). A ray that may meet an object without terms in lanes is deferred to the
+//! scalar tracer, as the SIMD phase defers pixels (a hit with such a shadow ray is shaded by the
+//! scalar tracer).
 //!
 //! Past [`RAY_KERNEL_MAX`] objects under a hierarchy, the kernel's exhaustive search over every
-//! object loses: the queues then go through the hierarchy's wide nodes in packets of a register's
+//! object loses: the hits are then shaded by the scalar tracer's parts, and the queues (shadow
+//! rays first, then the branches) go through the hierarchy's wide nodes in packets of a register's
 //! rays (in f32; in f64 one at a time, each node's eight children's boxes one vector test): a
 //! light's shadow rays together, that light's last blocker tried first, and the branches a
 //! register of the queue at a time ([`crate::aggregate::Aggregate::occluded_packet`],
