@@ -260,11 +260,16 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            for line in e.lines() {
-                eprintln!("raytrace: {line}");
-            }
+            report(&e);
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Says an error on stderr, line by line (nothing for an empty one: already said).
+fn report(e: &str) {
+    for line in e.lines() {
+        eprintln!("raytrace: {line}");
     }
 }
 
@@ -484,8 +489,11 @@ mod ranks {
         let mut plan = match plan_render(a) {
             Ok(plan) => plan,
             Err(e) => {
+                // Said before the workers hear of it: a worker then exits at once, and the
+                // launcher may stop this rank before it returns.
+                crate::report(&e);
                 link.broadcast(Opening::Refused.encode())?;
-                return Err(e);
+                return Err(String::new());
             }
         };
         let name = a.scene.as_ref().map(|p| p.display().to_string());
