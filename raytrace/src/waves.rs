@@ -287,14 +287,15 @@ pub struct Scratch<R: LaneReal> {
 
 impl<R: LaneReal> Scratch<R> {
     /// Per queued ray, its nearest object's id by the ray kernel, -1 for none, [`DEFER`] for
-    /// the scalar tracer to find, into `self.ids`: `None` where the queue is traced through
+    /// the scalar tracer to find, into `self.ids` (the hit's distance and boundary into
+    /// `self.ts`, `self.evs`); the kernel's terms, or `None` where the queue is traced through
     /// the hierarchy instead.
-    fn run_kernel(&mut self, waves: &Waves<R>) -> Option<()> {
+    fn run_kernel<'w>(&mut self, waves: &'w Waves<R>) -> Option<&'w RayTerms<R>> {
         let terms = waves.terms.as_ref()?;
         self.ids.clear();
         let n = self.queue.len();
         if n == 0 {
-            return Some(());
+            return Some(terms);
         }
         let space = Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a tile's queue fits a space");
         let q = &self.queue;
@@ -313,7 +314,7 @@ impl<R: LaneReal> Scratch<R> {
         self.ts.extend(ts.to_vec());
         self.evs.clear();
         self.evs.extend_from_slice(evs.as_slice());
-        Some(())
+        Some(terms)
     }
 
     /// Traces `rays` as a wave traces its queues, shadow rays (`shadow`: whether each is blocked)
@@ -411,11 +412,10 @@ impl<R: LaneReal> Scratch<R> {
     fn trace_nearest(&mut self, tracer: &Tracer<R>, waves: &Waves<R>) {
         let objects = &tracer.scene.objects;
         self.hits.clear();
-        if self.run_kernel(waves).is_none() {
+        let Some(terms) = self.run_kernel(waves) else {
             self.nearest_through_hierarchy(tracer);
             return;
-        }
-        let Some(terms) = &waves.terms else { return };
+        };
         for (((&id, &t), &ev), q) in self.ids.iter().zip(&self.ts).zip(&self.evs).zip(&self.queue) {
             self.hits.push(match id {
                 DEFER => {
