@@ -74,7 +74,10 @@ pub use exec::{Ctx, Neighbor, Outputs, Updates};
 /// The vector types kernels take and return as uni values (`uni Vec3`, `uni DVec3`), and the
 /// crate they come from, so an embedder needs no `glam` dependency of its own.
 pub use glam::{self, DVec3, Vec3};
-pub use lanes::{FlatLane, IsaInfo, LANES, Lane, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32, isa};
+pub use lanes::{
+    FlatLane, ISA_VAR, IsaInfo, LANES, Lane, Level, MAX_LANES, Vf32, Vf64, Vi32, Vmask, Vu32, dispatch, isa,
+    level,
+};
 pub use multi::{Elem, LenMismatch, Multi};
 pub use reduce::Reduction;
 pub use space::{BLOCK_VPS, MAX_VPS, Space, SpaceError};

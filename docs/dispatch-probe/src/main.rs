@@ -100,6 +100,114 @@ impl WithSimd for Pulp<'_> {
     }
 }
 
+
+/// A 16-lane chunk as a plain array: its loops compile to whatever vectors the function they are
+/// inlined into may use (one zmm with AVX-512, two ymm with AVX2, four xmm at baseline).
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct A([f32; 16]);
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct M([i32; 16]);
+impl A {
+    #[inline(always)]
+    fn splat(v: f32) -> A {
+        A([v; 16])
+    }
+    #[inline(always)]
+    fn zip(self, o: A, f: impl Fn(f32, f32) -> f32) -> A {
+        let mut r = [0f32; 16];
+        for i in 0..16 {
+            r[i] = f(self.0[i], o.0[i]);
+        }
+        A(r)
+    }
+    #[inline(always)]
+    fn cmp(self, o: A, f: impl Fn(f32, f32) -> bool) -> M {
+        let mut r = [0i32; 16];
+        for i in 0..16 {
+            r[i] = -(f(self.0[i], o.0[i]) as i32);
+        }
+        M(r)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> A {
+        let mut r = [0f32; 16];
+        for i in 0..16 {
+            r[i] = self.0[i].sqrt();
+        }
+        A(r)
+    }
+}
+impl M {
+    #[inline(always)]
+    fn and(self, o: M) -> M {
+        let mut r = [0i32; 16];
+        for i in 0..16 {
+            r[i] = self.0[i] & o.0[i];
+        }
+        M(r)
+    }
+    #[inline(always)]
+    fn select(self, a: A, b: A) -> A {
+        let mut r = [0f32; 16];
+        for i in 0..16 {
+            r[i] = if self.0[i] != 0 { a.0[i] } else { b.0[i] };
+        }
+        A(r)
+    }
+}
+
+#[inline(always)]
+fn arr_body(dx: &[f32], dy: &[f32], dz: &[f32], s: &Scene, out: &mut [f32]) {
+    for i in (0..dx.len()).step_by(16) {
+        let ld = |v: &[f32]| A(v[i..i + 16].try_into().unwrap());
+        let (x, y, z) = (ld(dx), ld(dy), ld(dz));
+        let mut best = A::splat(f32::INFINITY);
+        for k in 0..s.cx.len() {
+            let b = x.zip(A::splat(s.cx[k]), |a, b| a * b).zip(y.zip(A::splat(s.cy[k]), |a, b| a * b), |a, b| a + b)
+                .zip(z.zip(A::splat(s.cz[k]), |a, b| a * b), |a, b| a + b);
+            let c = s.cx[k] * s.cx[k] + s.cy[k] * s.cy[k] + s.cz[k] * s.cz[k] - s.r2[k];
+            let disc = b.zip(b, |a, b| a * b).zip(A::splat(c), |a, b| a - b);
+            let t = b.zip(disc.zip(A::splat(0.0), f32::max).sqrt(), |a, b| a - b);
+            let hit = disc.cmp(A::splat(0.0), |a, b| a >= b).and(t.cmp(A::splat(0.0), |a, b| a > b)).and(t.cmp(best, |a, b| a < b));
+            best = hit.select(t, best);
+        }
+        out[i..i + 16].copy_from_slice(&best.0);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma")]
+fn arr_avx512(dx: &[f32], dy: &[f32], dz: &[f32], s: &Scene, out: &mut [f32]) {
+    arr_body(dx, dy, dz, s, out)
+}
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn arr_avx2(dx: &[f32], dy: &[f32], dz: &[f32], s: &Scene, out: &mut [f32]) {
+    arr_body(dx, dy, dz, s, out)
+}
+fn arr_base(dx: &[f32], dy: &[f32], dz: &[f32], s: &Scene, out: &mut [f32]) {
+    arr_body(dx, dy, dz, s, out)
+}
+fn arr_isa() -> &'static str {
+    let forced = std::env::var("PROBE_ISA").ok();
+    match forced.as_deref() {
+        Some(f) => if f == "avx512" { "avx512" } else if f == "avx2" { "avx2" } else { "baseline" },
+        None if is_x86_feature_detected!("avx512f") => "avx512",
+        None if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") => "avx2",
+        None => "baseline",
+    }
+}
+fn with_arrays(isa: &str, dx: &[f32], dy: &[f32], dz: &[f32], s: &Scene, out: &mut [f32]) {
+    // SAFETY: the CPU was checked (or the choice forced by the user) in `arr_isa`.
+    match isa {
+        "avx512" => unsafe { arr_avx512(dx, dy, dz, s, out) },
+        "avx2" => unsafe { arr_avx2(dx, dy, dz, s, out) },
+        _ => arr_base(dx, dy, dz, s, out),
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
     v[v.len() / 2]
@@ -138,7 +246,8 @@ fn main() {
     let mut reference = vec![0f32; n];
     scalar(&dx, &dy, &dz, &s, &mut reference);
     let arch = Arch::new();
-    let (mut tw, mut tp, mut ts) = (vec![], vec![], vec![]);
+    let (mut tw, mut tp, mut ts, mut ta) = (vec![], vec![], vec![], vec![]);
+    let aisa = arr_isa();
     let mut lanes_p = 0;
     for _ in 0..15 {
         let mut o = vec![0f32; n];
@@ -153,9 +262,21 @@ fn main() {
         assert!(o.iter().zip(&reference).all(|(a, b)| a.to_bits() == b.to_bits()), "pulp differs");
         let mut o = vec![0f32; n];
         let t = Instant::now();
+        with_arrays(aisa, &dx, &dy, &dz, &s, &mut o);
+        ta.push(t.elapsed().as_secs_f64() * 1e3);
+        assert!(o.iter().zip(&reference).all(|(a, b)| a.to_bits() == b.to_bits()), "arrays differ");
+        let mut o = vec![0f32; n];
+        let t = Instant::now();
         scalar(&dx, &dy, &dz, &s, &mut o);
         ts.push(t.elapsed().as_secs_f64() * 1e3);
     }
     println!("build: {} f32 lanes (wide); pulp dispatched {} lanes ({:?})", L, lanes_p, arch);
-    println!("medians of 15, ms: scalar {:.2}, wide {:.2}, pulp {:.2}", median(ts), median(tw), median(tp));
+    println!("arrays of 16 dispatched to {aisa}");
+    println!(
+        "medians of 15, ms: scalar {:.2}, wide {:.2}, pulp {:.2}, arrays {:.2}",
+        median(ts),
+        median(tw),
+        median(tp),
+        median(ta)
+    );
 }

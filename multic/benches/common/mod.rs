@@ -1,26 +1,35 @@
-//! The `wide` vectors of the build's width, for the hand-written loops the benches compare
+//! The `wide` vectors of multic's chunk width, for the hand-written loops the benches compare
 //! multic against.
 #![allow(dead_code, unused_imports)]
 
-#[cfg(target_feature = "avx512f")]
-mod w {
-    pub type F = wide::f32x16;
-    pub type I = wide::i32x16;
-    pub type D = wide::f64x8;
+/// `wide`'s vectors by width.
+pub struct Width<const N: usize>;
+pub trait Pick {
+    type F;
+    type I;
+    type D;
 }
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-mod w {
-    pub type F = wide::f32x8;
-    pub type I = wide::i32x8;
-    pub type D = wide::f64x4;
+impl Pick for Width<4> {
+    type F = wide::f32x4;
+    type I = wide::i32x4;
+    type D = wide::f64x2;
 }
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-mod w {
-    pub type F = wide::f32x4;
-    pub type I = wide::i32x4;
-    pub type D = wide::f64x2;
+impl Pick for Width<8> {
+    type F = wide::f32x8;
+    type I = wide::i32x8;
+    type D = wide::f64x4;
 }
-pub use w::{D, F, I};
+impl Pick for Width<16> {
+    type F = wide::f32x16;
+    type I = wide::i32x16;
+    type D = wide::f64x8;
+}
+// As wide as multic's chunks: the build's widest with a `wide` backend; 16 with the dispatching
+// one, where `wide` compiles them for the build's instructions (SSE2 at baseline), as code
+// written by hand without dispatch would be.
+pub type F = <Width<{ multic::LANES }> as Pick>::F;
+pub type I = <Width<{ multic::LANES }> as Pick>::I;
+pub type D = <Width<{ multic::LANES }> as Pick>::D;
 
 pub mod raysphere;
 pub mod stencil;

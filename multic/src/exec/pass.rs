@@ -268,25 +268,32 @@ unsafe fn run_block<const SPLIT: bool, U: Updates, O: Outputs, R: Reduction, F>(
 where
     F: Fn(&Ctx<'_>, U::Slots<'_>) -> (O, R::Input),
 {
-    let mut acc = red.init();
-    let mut slot = 0;
-    // SAFETY: the caller runs each block once.
-    let mut held = unsafe { U::block(shared, b) };
-    for_chunks_of_block::<SPLIT>(
-        space,
-        b,
+    // The block runs in the copy of this code compiled for the chosen instruction set (the
+    // dispatching backend; with `wide`, here).
+    crate::lanes::dispatch(
         #[inline(always)]
-        |c| {
-            // SAFETY: each chunk is visited exactly once, by the block that owns it (the caller runs
-            // each block once).
-            let (v, input) = f(c, unsafe { U::slots(&mut held, c.chunk()) });
-            // SAFETY: as above.
-            unsafe { O::write(store, c.chunk(), v) };
-            red.accumulate(&mut acc, slot, c, input);
-            slot += 1;
+        || {
+            let mut acc = red.init();
+            let mut slot = 0;
+            // SAFETY: the caller runs each block once.
+            let mut held = unsafe { U::block(shared, b) };
+            for_chunks_of_block::<SPLIT>(
+                space,
+                b,
+                #[inline(always)]
+                |c| {
+                    // SAFETY: each chunk is visited exactly once, by the block that owns it (the
+                    // caller runs each block once).
+                    let (v, input) = f(c, unsafe { U::slots(&mut held, c.chunk()) });
+                    // SAFETY: as above.
+                    unsafe { O::write(store, c.chunk(), v) };
+                    red.accumulate(&mut acc, slot, c, input);
+                    slot += 1;
+                },
+            );
+            red.finish_block(acc)
         },
-    );
-    red.finish_block(acc)
+    )
 }
 
 /// Panics unless `m` belongs to `space`: the check a generated kernel makes of each multi

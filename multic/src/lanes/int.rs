@@ -52,7 +52,7 @@ impl Vi32 {
     #[inline(always)]
     #[must_use]
     pub fn to_f32(self) -> Vf32 {
-        Vf32(F32::from_i32x16_like(self.0))
+        Vf32(native::i32_to_f32(self.0))
     }
     /// Lane-wise absolute value (wrapping: `abs(i32::MIN) == i32::MIN`).
     #[inline(always)]
@@ -97,27 +97,5 @@ impl Vu32 {
     #[must_use]
     pub fn to_i32_bits(self) -> Vi32 {
         Vi32(bytemuck::cast(self.0))
-    }
-}
-
-/// Conversion from i32 lanes to f32 lanes, named the same whatever the width.
-pub(super) trait FromIntLanes {
-    fn from_i32x16_like(v: I32) -> Self;
-}
-impl FromIntLanes for F32 {
-    #[inline(always)]
-    fn from_i32x16_like(v: I32) -> Self {
-        #[cfg(target_feature = "avx512f")]
-        {
-            F32::from_i32x16(v)
-        }
-        #[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-        {
-            F32::from_i32x8(v)
-        }
-        #[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-        {
-            F32::from_i32x4(v)
-        }
     }
 }

@@ -29,19 +29,26 @@ mod f32;
 mod f64;
 mod int;
 mod mask;
-#[cfg(target_feature = "avx2")]
-#[cfg(not(target_feature = "avx512f"))]
-#[path = "avx2.rs"]
+// Which backend a build uses. `dispatch.rs` on x86-64 builds without AVX2 (an embedder's
+// default) or where `--cfg multic_lanes="dispatch"` asks for it; `wide` at the build's width
+// otherwise, or where `--cfg multic_lanes="wide"` asks for it.
+#[cfg(all(
+    target_arch = "x86_64",
+    not(multic_lanes = "wide"),
+    any(multic_lanes = "dispatch", not(target_feature = "avx2"))
+))]
+#[path = "dispatch.rs"]
 mod native;
-#[cfg(target_feature = "avx512f")]
-#[path = "avx512.rs"]
-mod native;
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-#[path = "baseline.rs"]
+#[cfg(not(all(
+    target_arch = "x86_64",
+    not(multic_lanes = "wide"),
+    any(multic_lanes = "dispatch", not(target_feature = "avx2"))
+)))]
+#[path = "wide.rs"]
 mod native;
 mod traits;
 
-pub use detect::{IsaInfo, isa};
+pub use detect::{ISA_VAR, IsaInfo, Level, dispatch, isa, level};
 pub use f32::Vf32;
 pub use f64::{Vf64, Vkey64};
 pub use int::{Vi32, Vu32};
@@ -73,23 +80,32 @@ mod tests {
 
     #[test]
     fn lanes_match_isa() {
-        // What the build's target features say, independently of the backend's constants.
-        let (lanes, name) = if cfg!(target_feature = "avx512f") {
-            (16, Some("avx512f"))
-        } else if cfg!(target_feature = "avx2") {
-            (8, Some("avx2"))
-        } else {
-            (4, None)
-        };
         let info = isa();
-        assert_eq!((info.lanes, LANES), (lanes, lanes));
-        if let Some(name) = name {
-            assert_eq!(info.isa, name);
+        if native::DISPATCH {
+            // Sixteen lanes whatever runs them, in registers of the chosen level's width.
+            assert_eq!((info.lanes, LANES, info.backend), (16, 16, "dispatch"));
+            assert_eq!(info.isa, level().name());
+            assert_eq!(info.register_lanes, level().register_lanes());
+            assert_eq!(info.fma, level().fma());
+            assert!(level().supported());
+        } else {
+            // What the build's target features say, independently of the backend's constants.
+            let (lanes, name) = if cfg!(target_feature = "avx512f") {
+                (16, Some("avx512f"))
+            } else if cfg!(target_feature = "avx2") {
+                (8, Some("avx2"))
+            } else {
+                (4, None)
+            };
+            assert_eq!((info.lanes, LANES, info.register_lanes, info.backend), (lanes, lanes, lanes, "wide"));
+            if let Some(name) = name {
+                assert_eq!(info.isa, name);
+            }
+            assert_eq!(info.fma, cfg!(target_feature = "fma"));
         }
-        assert_eq!(info.fma, cfg!(target_feature = "fma"));
-        // A build runs only on a CPU that has its instructions.
-        assert!(info.cpu_lanes >= info.lanes, "{info:?}");
-        assert_eq!(info.could_do_more(), info.cpu_lanes > lanes);
+        // Kernels run only with instructions the CPU has.
+        assert!(info.cpu_lanes >= info.register_lanes, "{info:?}");
+        assert_eq!(info.could_do_more(), info.cpu_lanes > info.register_lanes);
     }
 
     #[test]

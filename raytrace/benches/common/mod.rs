@@ -3,18 +3,28 @@
 use raytrace::simd_phase::SphereTerms;
 use raytrace::trace::Tracer;
 
-#[cfg(target_feature = "avx512f")]
-type F = wide::f32x16;
-#[cfg(target_feature = "avx512f")]
-type I = wide::i32x16;
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-type F = wide::f32x8;
-#[cfg(all(target_feature = "avx2", not(target_feature = "avx512f")))]
-type I = wide::i32x8;
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-type F = wide::f32x4;
-#[cfg(not(any(target_feature = "avx2", target_feature = "avx512f")))]
-type I = wide::i32x4;
+struct Width<const N: usize>;
+trait Pick {
+    type F;
+    type I;
+}
+impl Pick for Width<4> {
+    type F = wide::f32x4;
+    type I = wide::i32x4;
+}
+impl Pick for Width<8> {
+    type F = wide::f32x8;
+    type I = wide::i32x8;
+}
+impl Pick for Width<16> {
+    type F = wide::f32x16;
+    type I = wide::i32x16;
+}
+// As wide as multic's chunks: the build's widest with a `wide` backend; 16 with the dispatching
+// one, where `wide` compiles them for the build's instructions (SSE2 at baseline), as code
+// written by hand without dispatch would be.
+type F = <Width<{ multic::LANES }> as Pick>::F;
+type I = <Width<{ multic::LANES }> as Pick>::I;
 const LANES: usize = size_of::<F>() / 4;
 
 /// The kernel by hand: the same arithmetic, with the per-pixel offsets of the image plane taken
