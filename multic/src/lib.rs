@@ -10,7 +10,9 @@
 //!    division, and, or, xor, max, min, with a result that is bit-identical on every machine.
 //!
 //! A space of 1 to 3 extents, of any size, is chosen at run time and *folded* onto the
-//! machine: [`LANES`] SIMD lanes (16 with AVX-512, 8 with AVX2, 4 otherwise) times the space's
+//! machine: [`LANES`] SIMD lanes (16 with AVX-512, 8 with AVX2, 4 otherwise when built for the
+//! native CPU; 16 in a build without target flags, which compiles each kernel for AVX-512, AVX2
+//! and baseline x86-64 and runs the widest the CPU has: [`isa`], [`level`]) times the space's
 //! threads. Kernels ([`Space::map`]) run chunk by chunk on registers, with masked control flow
 //! ([`Ctx::where_`], [`Ctx::else_`]) narrowing the active set.
 //!

@@ -80,12 +80,6 @@ macro_rules! each {
                 let (a, b, c) = (self.0, o.0, p.0);
                 Arr([$(f(a[$i], b[$i], c[$i])),*])
             }
-            /// Bit `i` set where `f` holds of lane `i`.
-            #[inline(always)]
-            fn bits(self, f: impl Fn(T) -> bool) -> u32 {
-                let a = self.0;
-                0 $(| (u32::from(f(a[$i])) << $i))*
-            }
             /// Lane `i` is `f(i, lane)`.
             #[inline(always)]
             fn indexed<U>(self, f: impl Fn(usize, T) -> U) -> Arr<U, $n> {
@@ -186,10 +180,10 @@ macro_rules! common {
             pub fn select(self, t: Self, f: Self) -> Self {
                 self.zip3(t, f, |m, t, f| if ($to_bits(m) as $bits) < 0 { t } else { f })
             }
-            /// Bit `i` is lane `i`'s sign bit (as `movmsk`).
+            /// Bit `i` is lane `i`'s sign bit.
             #[inline(always)]
             pub fn to_bitmask(self) -> u32 {
-                self.bits(|m| ($to_bits(m) as $bits) < 0)
+                sign_bits::<{ core::mem::size_of::<$bits>() == 8 }>(bytemuck::cast_ref(&self.0))
             }
             #[inline(always)]
             pub fn any(self) -> bool {
@@ -336,6 +330,34 @@ impl F32 {
             }
         })
     }
+}
+
+/// The sign bits of 64 bytes of lanes (16 of 32 bits or 8 of 64), lane 0 in bit 0.
+///
+/// Written lane by lane, this is a shift of every lane to its bit and a horizontal or, which the
+/// compiler does not recognise as one `movmsk`; SSE's (which every x86-64 CPU has, so it is
+/// legal in every copy) gives it a quarter at a time, and in the wider copies the quarters are
+/// merged into the wide instruction.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
+    use core::arch::x86_64::{__m128, __m128d, _mm_movemask_pd, _mm_movemask_ps};
+    let mut m = 0_u32;
+    for q in 0..4 {
+        let quarter: &[u8; 16] = bytes[q * 16..q * 16 + 16].try_into().expect("16 bytes");
+        if WIDE {
+            // SAFETY: SSE2 is part of x86-64; the bytes are any 16-byte value.
+            let v: __m128d = unsafe { core::mem::transmute_copy(quarter) };
+            // SAFETY: as above.
+            m |= (unsafe { _mm_movemask_pd(v) } as u32) << (2 * q);
+        } else {
+            // SAFETY: as above.
+            let v: __m128 = unsafe { core::mem::transmute_copy(quarter) };
+            // SAFETY: as above.
+            m |= (unsafe { _mm_movemask_ps(v) } as u32) << (4 * q);
+        }
+    }
+    m
 }
 
 /// i32 lanes to f32, rounding to nearest.

@@ -1,20 +1,27 @@
 //! The machine's SIMD lanes: the one module of multic that names `wide` (and `core::arch`).
 //!
-//! One file per backend ([`avx512`](self) `avx512.rs`, `avx2.rs`, `baseline.rs`: `wide`'s vector types of
-//! the build's width and the loads it lacks), one per lane family (`f32.rs`, `int.rs`, `mask.rs`,
-//! `f64.rs`), the traits they share (`traits.rs`, with the shared implementations in
-//! `macros.rs`) and the ISA report (`detect.rs`).
+//! Two kinds of backend, chosen when multic is compiled:
+//! - **`wide`** (`wide.rs`: one file per width, `avx512.rs`, `avx2.rs`, `baseline.rs`, `wide`'s
+//!   vector types of the build's width and the loads it lacks), for builds with AVX2 in their
+//!   target features (the workspace's, `-C target-cpu=native`) or `--cfg multic_lanes="wide"`.
+//!   `LANES` follows the build: 16 f32 lanes with AVX-512F, 8 with AVX2, 4 otherwise (SSE2 or
+//!   NEON, or `wide`'s scalar fallback).
+//! - **Dispatching** (`dispatch.rs`), for x86-64 builds without AVX2 (a crate depending on multic
+//!   with no flags) or `--cfg multic_lanes="dispatch"`: `LANES` is 16, held as plain arrays, and
+//!   each kernel's block loop is compiled once per [`Level`] (AVX-512, AVX2 + FMA, baseline); the
+//!   widest the CPU runs is chosen once at run time, or the one `MULTIC_ISA` names ([`level`],
+//!   [`dispatch`]).
 //!
-//! A *chunk* is [`LANES`] virtual processors held in one SIMD register per value. The lane types
-//! ([`Vf32`], [`Vf64`], [`Vi32`], [`Vu32`], [`Vmask`]) are thin newtypes over `wide`'s vectors,
-//! so that another backend (a run-time dispatched one, say) can replace this module without
-//! touching the rest of the crate. Every method is `#[inline(always)]`: a kernel written with
-//! them compiles to the same instructions as one written with `wide` directly.
+//! One file per lane family (`f32.rs`, `int.rs`, `mask.rs`, `f64.rs`), the traits they share
+//! (`traits.rs`, with the shared implementations in `macros.rs`) and the ISA report and
+//! dispatch (`detect.rs`).
 //!
-//! `LANES` follows the build's ISA: 16 f32 lanes with AVX-512F, 8 with AVX2, 4 otherwise (SSE2 or
-//! NEON, or `wide`'s scalar fallback). `wide` picks instructions at compile time only, which is
-//! why the workspace builds with `-C target-cpu=native`; [`isa()`] says what a build uses and
-//! whether the CPU it runs on could do more.
+//! A *chunk* is [`LANES`] virtual processors held in one SIMD register per value (with
+//! dispatching, one to four registers of the chosen level). The lane types ([`Vf32`], [`Vf64`],
+//! [`Vi32`], [`Vu32`], [`Vmask`]) are thin newtypes over the backend's vectors, so the rest of
+//! the crate never names one. Every method is `#[inline(always)]`: a kernel written with them
+//! compiles to the same instructions as one written with the backend's vectors directly.
+//! [`isa()`] says what a build uses, how it was chosen and whether the CPU could do more.
 
 use core::fmt;
 use core::ops::{
