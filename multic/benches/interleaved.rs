@@ -63,9 +63,21 @@ fn main() {
             match i {
                 0 => dst.copy_from_slice(&src),
                 1 => stencil::wide(&src, &mut dst, ALPHA),
-                2 => space.update(&mut out, |c, o| *o = stencil_chunk(c, &m)),
-                3 => space.map_into(&mut out, |c| stencil_chunk(c, &m)),
-                4 => space.map_into(&mut out, |c| c.shifted(&m, [1, 1, 0], Edge::Wrap)),
+                2 => space.update(
+                    &mut out,
+                    #[inline(always)]
+                    |c, o| *o = stencil_chunk(c, &m),
+                ),
+                3 => space.map_into(
+                    &mut out,
+                    #[inline(always)]
+                    |c| stencil_chunk(c, &m),
+                ),
+                4 => space.map_into(
+                    &mut out,
+                    #[inline(always)]
+                    |c| c.shifted(&m, [1, 1, 0], Edge::Wrap),
+                ),
                 5 => m.shift_into(&[1, 1], Edge::Wrap, &mut out),
                 6 => stencil::dsl(&space, &m, &mut out, ALPHA),
                 _ => stencil::autovec(&src, &mut dst, W, H, ALPHA),
@@ -76,7 +88,11 @@ fn main() {
     }
     // The multic and wide stencils must agree (same arithmetic, same order).
     stencil::wide(&src, &mut dst, ALPHA);
-    space.map_into(&mut out, |c| stencil_chunk(c, &m));
+    space.map_into(
+        &mut out,
+        #[inline(always)]
+        |c| stencil_chunk(c, &m),
+    );
     assert_eq!(out.as_slice(), dst.as_slice(), "multic and wide stencils differ");
     stencil::dsl(&space, &m, &mut out, ALPHA);
     assert_eq!(out.as_slice(), dst.as_slice(), "kernel! and wide stencils differ");

@@ -13,7 +13,10 @@ impl<T: Elem> Multi<T> {
     /// `f` applied to every chunk: one fused pass.
     #[must_use]
     pub fn map<O: Outputs>(&self, f: impl Fn(T::Lanes) -> O + Sync) -> O::Multi {
-        self.space().map(|c| f(c.load(self)))
+        self.space().map(
+            #[inline(always)]
+            |c| f(c.load(self)),
+        )
     }
 
     /// `f` applied to the chunks of `self` and `other` together: one fused pass.
@@ -27,7 +30,10 @@ impl<T: Elem> Multi<T> {
         f: impl Fn(T::Lanes, U::Lanes) -> O + Sync,
     ) -> O::Multi {
         assert!(self.space() == other.space(), "zip_map: spaces of different shapes");
-        self.space().map(|c| f(c.load(self), c.load(other)))
+        self.space().map(
+            #[inline(always)]
+            |c| f(c.load(self), c.load(other)),
+        )
     }
 
     /// Per VP, `if_true` where `mask` holds, else `if_false`.
@@ -43,7 +49,10 @@ impl<T: Elem> Multi<T> {
             mask.space() == if_true.space() && mask.space() == if_false.space(),
             "select: spaces of different shapes"
         );
-        mask.space().map(|c| T::Lanes::select(c.load(mask), c.load(if_true), c.load(if_false)))
+        mask.space().map(
+            #[inline(always)]
+            |c| T::Lanes::select(c.load(mask), c.load(if_true), c.load(if_false)),
+        )
     }
 
     /// `self = value` on the VPs where `mask` holds; the others keep their values (masked
@@ -109,7 +118,7 @@ macro_rules! multi_binops {
         impl $tr<$t> for &Multi<$t> {
             type Output = Multi<$t>;
             fn $m(self, rhs: $t) -> Multi<$t> {
-                self.map(|a| a.$m(rhs))
+                self.map(#[inline(always)] |a| a.$m(rhs))
             }
         }
     )*};
@@ -137,19 +146,28 @@ multi_binops_mask!(BitAnd bitand, BitOr bitor, BitXor bitxor);
 impl Neg for &Multi<f32> {
     type Output = Multi<f32>;
     fn neg(self) -> Multi<f32> {
-        self.map(|a| -a)
+        self.map(
+            #[inline(always)]
+            |a| -a,
+        )
     }
 }
 impl Neg for &Multi<f64> {
     type Output = Multi<f64>;
     fn neg(self) -> Multi<f64> {
-        self.map(|a| -a)
+        self.map(
+            #[inline(always)]
+            |a| -a,
+        )
     }
 }
 impl Not for &Multi<bool> {
     type Output = Multi<bool>;
     fn not(self) -> Multi<bool> {
-        self.map(|a| !a)
+        self.map(
+            #[inline(always)]
+            |a| !a,
+        )
     }
 }
 

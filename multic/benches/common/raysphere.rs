@@ -94,31 +94,34 @@ pub fn wide(sph: &[Sphere], tw: &mut [F], iw: &mut [I]) {
 /// The same kernel with multic's fused-kernel API, written by hand.
 pub fn multic_fused(s: &Space, sph: &[Sphere]) -> (Multi<f32>, Multi<i32>) {
     let (sx, sy, ox, oy) = camera();
-    s.map(|c| {
-        let dx = (c.pcoord_f32(0) + 0.5).mul_add(Vf32::splat(sx), Vf32::splat(ox));
-        let dy = Vf32::splat(oy) - (c.pcoord_f32(1) + 0.5) * sy;
-        let d = multic::Vec3v::new(dx, dy, Vf32::splat(-1.0)).normalize();
-        let (mut best, mut id) = (Vf32::splat(f32::INFINITY), Vi32::splat(-1));
-        for (k, s) in sph.iter().enumerate() {
-            let bb = d.dot_uni(s.oc);
-            let fx = Vf32::splat(s.oc.x) - bb * d.x;
-            let fy = Vf32::splat(s.oc.y) - bb * d.y;
-            let fz = Vf32::splat(s.oc.z) - bb * d.z;
-            let disc = Vf32::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
-            let m = disc.ge(0.0);
-            if !c.any(m) {
-                continue;
+    s.map(
+        #[inline(always)]
+        |c| {
+            let dx = (c.pcoord_f32(0) + 0.5).mul_add(Vf32::splat(sx), Vf32::splat(ox));
+            let dy = Vf32::splat(oy) - (c.pcoord_f32(1) + 0.5) * sy;
+            let d = multic::Vec3v::new(dx, dy, Vf32::splat(-1.0)).normalize();
+            let (mut best, mut id) = (Vf32::splat(f32::INFINITY), Vi32::splat(-1));
+            for (k, s) in sph.iter().enumerate() {
+                let bb = d.dot_uni(s.oc);
+                let fx = Vf32::splat(s.oc.x) - bb * d.x;
+                let fy = Vf32::splat(s.oc.y) - bb * d.y;
+                let fz = Vf32::splat(s.oc.z) - bb * d.z;
+                let disc = Vf32::splat(s.r2) - fx.mul_add(fx, fy.mul_add(fy, fz * fz));
+                let m = disc.ge(0.0);
+                if !c.any(m) {
+                    continue;
+                }
+                let sq = disc.sqrt();
+                let q = Vf32::select(bb.lt(0.0), bb - sq, bb + sq);
+                let t0 = Vf32::splat(s.c) / q;
+                let t = Vf32::select(t0.gt(EPS), t0, q);
+                let hit = m & t.gt(EPS) & t.lt(best);
+                best = Vf32::select(hit, t, best);
+                id = Vi32::select(hit, Vi32::splat(k as i32), id);
             }
-            let sq = disc.sqrt();
-            let q = Vf32::select(bb.lt(0.0), bb - sq, bb + sq);
-            let t0 = Vf32::splat(s.c) / q;
-            let t = Vf32::select(t0.gt(EPS), t0, q);
-            let hit = m & t.gt(EPS) & t.lt(best);
-            best = Vf32::select(hit, t, best);
-            id = Vi32::select(hit, Vi32::splat(k as i32), id);
-        }
-        (best, id)
-    })
+            (best, id)
+        },
+    )
 }
 
 multic::kernel! {

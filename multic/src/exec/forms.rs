@@ -17,7 +17,13 @@ impl Space {
     /// # Ok::<(), multic::SpaceError>(())
     /// ```
     pub fn map<O: Outputs>(&self, f: impl Fn(&Ctx<'_>) -> O + Sync) -> O::Multi {
-        self.run((), &(), |c, ()| (f(c), ())).0
+        self.run(
+            (),
+            &(),
+            #[inline(always)]
+            |c, ()| (f(c), ()),
+        )
+        .0
     }
 
     /// Runs a kernel that updates `m` in place, chunk by chunk.
@@ -26,10 +32,15 @@ impl Space {
     /// If `m` belongs to a space of another shape.
     pub fn update<T: Elem>(&self, m: &mut Multi<T>, f: impl Fn(&Ctx<'_>, &mut T::Lanes) + Sync) {
         assert!(m.space() == self, "update: the multi belongs to another space");
-        self.run(m, &(), |c, slot| {
-            f(c, slot);
-            ((), ())
-        });
+        self.run(
+            m,
+            &(),
+            #[inline(always)]
+            |c, slot| {
+                f(c, slot);
+                ((), ())
+            },
+        );
     }
 
     /// Runs a fused kernel and stores its output into an existing multi value (no allocation):
@@ -38,16 +49,25 @@ impl Space {
     /// # Panics
     /// If `out` belongs to a space of another shape.
     pub fn map_into<T: Elem>(&self, out: &mut Multi<T>, f: impl Fn(&Ctx<'_>) -> T::Lanes + Sync) {
-        self.update(out, |c, o| *o = f(c));
+        self.update(
+            out,
+            #[inline(always)]
+            |c, o| *o = f(c),
+        );
     }
 
     /// Runs a kernel for its side effects on captured state only (no outputs); for a kernel whose
     /// result is a reduction, use [`Space::reduce`].
     pub fn for_each(&self, f: impl Fn(&Ctx<'_>) + Sync) {
-        self.run((), &(), |c, ()| {
-            f(c);
-            ((), ())
-        });
+        self.run(
+            (),
+            &(),
+            #[inline(always)]
+            |c, ()| {
+                f(c);
+                ((), ())
+            },
+        );
     }
 
     /// Runs a fused kernel that stores outputs and feeds a reduction in the same pass. The
@@ -59,7 +79,12 @@ impl Space {
         red: &R,
         f: impl Fn(&Ctx<'_>) -> (O, R::Input) + Sync,
     ) -> (O::Multi, R::Output) {
-        self.run((), red, |c, ()| f(c))
+        self.run(
+            (),
+            red,
+            #[inline(always)]
+            |c, ()| f(c),
+        )
     }
 
     /// Runs a kernel whose only result is a reduction: `f` returns the reduction's per-chunk
@@ -73,6 +98,12 @@ impl Space {
     /// # Ok::<(), multic::SpaceError>(())
     /// ```
     pub fn reduce<R: Reduction>(&self, red: &R, f: impl Fn(&Ctx<'_>) -> R::Input + Sync) -> R::Output {
-        self.run((), red, |c, ()| ((), f(c))).1
+        self.run(
+            (),
+            red,
+            #[inline(always)]
+            |c, ()| ((), f(c)),
+        )
+        .1
     }
 }

@@ -191,6 +191,14 @@ impl Space {
     /// # Ok::<(), multic::SpaceError>(())
     /// ```
     ///
+    /// **Lanes chosen at run time.** With the dispatching backend (a build without AVX2 in its
+    /// target features: [`crate::isa`]), each block runs in a copy of the pass compiled for the
+    /// CPU's widest instruction set, and a kernel gets those instructions only where it is
+    /// inlined into that copy: mark a closure of more than a few operations `#[inline(always)]`
+    /// (`s.run(.., #[inline(always)] |c, y| ..)`, as the kernel language's are), or it is
+    /// compiled once, for baseline x86-64 (BENCHMARKS.md, "Lanes chosen at run time"). The same
+    /// holds for [`Space::map`], [`Space::update`] and the other forms.
+    ///
     /// # Panics
     /// If an updated value belongs to a space of another shape.
     pub fn run<U: Updates, O: Outputs, R: Reduction>(
