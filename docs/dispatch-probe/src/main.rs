@@ -1,5 +1,7 @@
 //! Issue 18 probe: one kernel (nearest of M spheres for N rays from one eye, f32) as `wide` at the build's
-//! width (multic's way) and as `pulp` dispatched at run time, against a scalar reference.
+//! width (multic's fixed backend), as `pulp` dispatched at run time, and as arrays of 16 lanes
+//! compiled per instruction set and dispatched (multic's dispatching backend), against a scalar
+//! reference.
 use pulp::{Arch, Simd, WithSimd};
 use std::time::Instant;
 
