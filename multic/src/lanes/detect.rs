@@ -254,42 +254,15 @@ mod copies {
             }
         };
     }
-    copy!(
-        avx2,
-        avx2_supported,
-        "avx",
-        "avx2",
-        "fma",
-        "bmi1",
-        "bmi2",
-        "lzcnt",
-        "popcnt",
-        "f16c",
-        "sse3",
-        "ssse3",
-        "sse4.1",
-        "sse4.2"
-    );
-    copy!(
-        avx512,
-        avx512_supported,
-        "avx512f",
-        "avx512bw",
-        "avx512cd",
-        "avx512dq",
-        "avx512vl",
-        "avx",
-        "avx2",
-        "fma",
-        "bmi1",
-        "bmi2",
-        "lzcnt",
-        "popcnt",
-        "f16c",
-        "sse3",
-        "ssse3",
-        "sse4.1",
-        "sse4.2"
+    // x86-64-v3's features make the AVX2 copy; v4 adds AVX-512's to the same list.
+    macro_rules! levels {
+        ($($v3:tt),*) => {
+            copy!(avx2, avx2_supported, $($v3),*);
+            copy!(avx512, avx512_supported, "avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl", $($v3),*);
+        };
+    }
+    levels!(
+        "avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "popcnt", "f16c", "sse3", "ssse3", "sse4.1", "sse4.2"
     );
 }
 
