@@ -2,10 +2,11 @@
 //!
 //! `wide` chooses its instructions when multic is compiled, so a build for baseline x86-64 (what
 //! a crate depending on multic gets without flags) would run SSE2's 4 lanes on any CPU. Here a
-//! chunk is always 16 lanes, and every operation is a loop over them with no intrinsic in it: the
-//! compiler turns the loops into the vectors of the function they are inlined into. The runtime
-//! runs each block of a kernel through one of three copies of its block loop
-//! ([`super::level`], `exec/walk.rs`), compiled with AVX-512 (one 512-bit register per value),
+//! chunk is always 16 lanes, and every operation is written out lane by lane with no intrinsic
+//! in it (but SSE's `movmsk`, which every x86-64 CPU has): the compiler turns the lanes into the
+//! vectors of the function they are inlined into. The runtime runs each block of a kernel
+//! through one of three copies of its block loop ([`super::dispatch`], from `run_block` in
+//! `exec/pass.rs`), compiled with AVX-512 (one 512-bit register per value),
 //! AVX2 and FMA (two 256-bit registers) or no extra features (four SSE2 registers), and picks the
 //! copy the CPU can run once, at the first kernel. The arithmetic is the same in every copy (IEEE
 //! operations, `mul_add` a single rounding whether an instruction or the C library computes it),
@@ -336,8 +337,9 @@ impl F32 {
 ///
 /// Written lane by lane, this is a shift of every lane to its bit and a horizontal or, which the
 /// compiler does not recognise as one `movmsk`; SSE's (which every x86-64 CPU has, so it is
-/// legal in every copy) gives it a quarter at a time, and in the wider copies the quarters are
-/// merged into the wide instruction.
+/// legal in every copy) gives it a quarter at a time, and the compiler merges some of the
+/// quarters into one wide instruction in the wider copies (the SIMD phase's bench binary: 133
+/// 256-bit `vmovmskps` beside 292 of 128 bits).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
