@@ -14,6 +14,11 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
 fi
 corpus=$PWD/fuzz/corpus
 FUZZ_SEEDS_OUT=$corpus cargo test -q -p raytrace --test fuzz_seeds
+# cargo-fuzz's own RUSTFLAGS replace the workspace's `-C target-cpu=native`, which would make
+# multic's dispatching backend (three copies of every kernel: minutes more to compile under
+# the fuzzer's instrumentation). The fuzz targets are the parsers and a tiny render, whatever
+# the lanes: keep `wide`'s baseline backend (cargo-fuzz appends RUSTFLAGS to its own).
+export RUSTFLAGS="${RUSTFLAGS:-} --cfg multic_lanes=\"wide\""
 for target in scene_lang nff; do
     echo "== $target for $secs s"
     cargo +nightly fuzz run --fuzz-dir fuzz "$target" "$corpus/$target" -- \
