@@ -77,14 +77,19 @@ fn child_digest() {
     }
 }
 
-/// The digest and the reported ISA from a child run with `MULTIC_ISA=level`.
-fn run_child(level: Level) -> (String, String) {
-    let out = std::process::Command::new(std::env::current_exe().expect("test binary"))
+/// The digest and the reported ISA from a child run with `MULTIC_ISA=level`, or with no
+/// `MULTIC_ISA` at all (as an embedder's program runs) for `None`.
+fn run_child(level: Option<Level>) -> (String, String) {
+    let mut child = std::process::Command::new(std::env::current_exe().expect("test binary"));
+    child
         .args(["--exact", "child_digest", "--nocapture", "--test-threads", "1"])
-        .env(multic::ISA_VAR, level.name())
-        .env("MULTIC_DISPATCH_CHILD", "1")
-        .output()
-        .expect("run the test binary again");
+        .env("MULTIC_DISPATCH_CHILD", "1");
+    match level {
+        Some(level) => child.env(multic::ISA_VAR, level.name()),
+        None => child.env_remove(multic::ISA_VAR),
+    };
+    let out = child.output().expect("run the test binary again");
+    let level = level.map_or("no MULTIC_ISA", Level::name);
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
@@ -103,7 +108,7 @@ fn run_child(level: Level) -> (String, String) {
 fn every_copy_the_cpu_runs_gives_the_same_bits() {
     let info = multic::isa();
     let levels: Vec<Level> = Level::ALL.into_iter().filter(|l| l.supported()).collect();
-    let runs: Vec<(Level, (String, String))> = levels.iter().map(|&l| (l, run_child(l))).collect();
+    let runs: Vec<(Level, (String, String))> = levels.iter().map(|&l| (l, run_child(Some(l)))).collect();
     for (level, (digest, isa)) in &runs {
         if info.backend == "dispatch" {
             // The child ran the copy it was asked for.
@@ -111,6 +116,12 @@ fn every_copy_the_cpu_runs_gives_the_same_bits() {
         }
         assert_eq!(digest, &runs[0].1.0, "{level} differs from {}", runs[0].0);
     }
+    // Nothing forced: the widest copy the CPU runs, with the same bits.
+    let (unforced, isa) = run_child(None);
+    if info.backend == "dispatch" {
+        assert_eq!(isa, levels.last().expect("baseline always runs").name());
+    }
+    assert_eq!(unforced, runs[0].1.0);
     // The digest is this process's own too (whatever MULTIC_ISA the suite runs under).
     assert_eq!(format!("{:016x}", digest()), runs[0].1.0);
 }
