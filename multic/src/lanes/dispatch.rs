@@ -433,23 +433,8 @@ pub fn widen_f32(v: F32) -> (F64H, F64H) {
     (Arr(*lo.expect("16 lanes")), Arr(*hi.expect("16 lanes")))
 }
 
-#[inline(always)]
-pub fn mul_add_f32(a: F32, b: F32, c: F32) -> F32 {
-    a.mul_add(b, c)
-}
-#[inline(always)]
-pub fn mul_add_f64h(a: F64H, b: F64H, c: F64H) -> F64H {
-    a.mul_add(b, c)
-}
-#[inline(always)]
-pub fn round_f32(v: F32, mode: Round) -> F32 {
-    match mode {
-        Round::Floor => v.floor(),
-        Round::Ceil => v.ceil(),
-        Round::Trunc => v.trunc(),
-        Round::TiesEven => v.round_ties_even(),
-    }
-}
+// The arrays have `wide`'s names for these, so the shared forms serve.
+wide_fma_and_rounding!(pub);
 
 /// This backend compiles kernels once per instruction set ([`super::dispatch`]).
 pub const DISPATCH: bool = true;

@@ -209,7 +209,6 @@ macro_rules! int_shifts {
 /// A backend's fused multiply-add and roundings as `wide`'s own instructions: the whole story on
 /// builds with FMA and SSE4.1 (or NEON); the baseline wraps them for builds without
 /// (`baseline.rs`). Expects `F32`, `F64H` and `Round` in scope.
-#[allow(unused_macros)]
 macro_rules! wide_fma_and_rounding {
     ($vis:vis) => {
         /// `a * b + c` with one rounding where the build has FMA (`wide`'s `mul_add`).
