@@ -125,7 +125,7 @@ impl<T: Elem> Multi<T> {
     /// The value at VP `index`, or `None` past the end.
     #[must_use]
     pub fn get(&self, index: usize) -> Option<T> {
-        (index < self.space.len()).then(|| self.data[index / LANES].extract(index % LANES))
+        (index < self.space.len()).then(|| self.data[index / LANES].get_lane(index % LANES))
     }
 
     /// Sets the value at VP `index`.
@@ -134,10 +134,7 @@ impl<T: Elem> Multi<T> {
     /// If `index >= len()`.
     pub fn set(&mut self, index: usize, v: T) {
         assert!(index < self.space.len(), "set: VP {index} out of {}", self.space.len());
-        let c = &mut self.data[index / LANES];
-        let mut a = c.to_array();
-        a[index % LANES] = v;
-        *c = T::Lanes::from_array(a);
+        self.data[index / LANES].set_lane(index % LANES, v);
     }
 
     /// The space this value belongs to.

@@ -119,6 +119,16 @@ macro_rules! vec3_lanes {
                 $V { x: $F::select(m, t.x, f.x), y: $F::select(m, t.y, f.y), z: $F::select(m, t.z, f.z) }
             }
             #[inline(always)]
+            fn get_lane(&self, i: usize) -> glam::$G {
+                glam::$G::new(self.x.get_lane(i), self.y.get_lane(i), self.z.get_lane(i))
+            }
+            #[inline(always)]
+            fn set_lane(&mut self, i: usize, e: glam::$G) {
+                self.x.set_lane(i, e.x);
+                self.y.set_lane(i, e.y);
+                self.z.set_lane(i, e.z);
+            }
+            #[inline(always)]
             fn load_ref(r: &Self) -> Self {
                 $V { x: Lane::load_ref(&r.x), y: Lane::load_ref(&r.y), z: Lane::load_ref(&r.z) }
             }

@@ -47,6 +47,49 @@ proptest! {
         prop_assert_eq!(m.get(s.len()), None);
         prop_assert_eq!(m.get(s.len() - 1).map(f32::to_bits), Some(v[s.len() - 1].to_bits()));
     }
+
+    #[test]
+    fn get_and_set_touch_one_vp(shape in shape(3000), seed in any::<u64>()) {
+        // Every element type: reads of each VP, then writes at random VPs mirrored on a plain
+        // vector; the values (bits, for floats) must be the vector's.
+        let s = Space::new(&shape).unwrap();
+        let mut r = Rng::new(seed);
+        let f32s = |r: &mut Rng| r.f32_any();
+        let f64s = |r: &mut Rng| r.f64_any();
+        let vec3 = |r: &mut Rng| glam::Vec3::new(r.f32_any(), r.f32_any(), r.f32_any());
+        let dvec3 = |r: &mut Rng| glam::DVec3::new(r.f64_any(), r.f64_any(), r.f64_any());
+        check_get_set(&s, &mut r, f32s, |v: &f32| v.to_bits().to_string())?;
+        check_get_set(&s, &mut r, f64s, |v: &f64| v.to_bits().to_string())?;
+        check_get_set(&s, &mut r, Rng::i32_any, i32::to_string)?;
+        check_get_set(&s, &mut r, Rng::u32_any, u32::to_string)?;
+        check_get_set(&s, &mut r, |r| r.bool(0.5), bool::to_string)?;
+        check_get_set(&s, &mut r, vec3, |v: &glam::Vec3| format!("{:?}", v.to_array().map(f32::to_bits)))?;
+        check_get_set(&s, &mut r, dvec3, |v: &glam::DVec3| format!("{:?}", v.to_array().map(f64::to_bits)))?;
+    }
+}
+
+/// `Multi::get` and `Multi::set` against a plain vector of `s.len()` values drawn by `draw`,
+/// compared by `key` (bits for floats, so NaNs compare).
+fn check_get_set<T: multic::Elem>(
+    s: &Space,
+    r: &mut Rng,
+    mut draw: impl FnMut(&mut Rng) -> T,
+    key: impl Fn(&T) -> String,
+) -> Result<(), TestCaseError> {
+    let mut want: Vec<T> = (0..s.len()).map(|_| draw(r)).collect();
+    let mut m = Multi::from_slice(s, &want).unwrap();
+    for (i, w) in want.iter().enumerate() {
+        prop_assert_eq!(m.get(i).map(|g| key(&g)), Some(key(w)), "get VP {}", i);
+    }
+    prop_assert!(m.get(s.len()).is_none());
+    for _ in 0..2 * LANES {
+        let (i, v) = (r.below(s.len() as u64) as usize, draw(r));
+        m.set(i, v);
+        want[i] = v;
+    }
+    let got: Vec<String> = m.to_vec().iter().map(&key).collect();
+    prop_assert_eq!(got, want.iter().map(&key).collect::<Vec<_>>());
+    Ok(())
 }
 
 #[test]

@@ -299,6 +299,14 @@ impl Lane for Vf64 {
         Vf64::to_array(self)
     }
     #[inline(always)]
+    fn get_lane(&self, i: usize) -> f64 {
+        bytemuck::cast_ref::<Self, [f64; LANES]>(self)[i]
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, e: f64) {
+        bytemuck::cast_mut::<Self, [f64; LANES]>(self)[i] = e;
+    }
+    #[inline(always)]
     fn load_ref(r: &Self) -> Self {
         let a: &[f64; LANES] = bytemuck::cast_ref(r);
         Vf64 { lo: native::loadu_f64h(&a[..HALF]), hi: native::loadu_f64h(&a[HALF..]) }

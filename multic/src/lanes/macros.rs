@@ -131,6 +131,14 @@ macro_rules! lane_common {
                 $ty(m.select(if_true.0, if_false.0))
             }
             #[inline(always)]
+            fn get_lane(&self, i: usize) -> $elem {
+                bytemuck::cast_ref::<Self, [$elem; LANES]>(self)[i]
+            }
+            #[inline(always)]
+            fn set_lane(&mut self, i: usize, e: $elem) {
+                bytemuck::cast_mut::<Self, [$elem; LANES]>(self)[i] = e;
+            }
+            #[inline(always)]
             fn load_ref(r: &Self) -> Self {
                 $ty(native::$loadu(bytemuck::cast_ref(r)))
             }

@@ -137,6 +137,14 @@ impl Lane for Vmask {
         Vmask::to_array(self)
     }
     #[inline(always)]
+    fn get_lane(&self, i: usize) -> bool {
+        bytemuck::cast_ref::<Self, [i32; LANES]>(self)[i] != 0
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, e: bool) {
+        bytemuck::cast_mut::<Self, [i32; LANES]>(self)[i] = -i32::from(e);
+    }
+    #[inline(always)]
     fn load_ref(r: &Self) -> Self {
         Vmask(native::loadu_i32(bytemuck::cast_ref(r)))
     }

@@ -22,6 +22,20 @@ pub trait Lane: Copy + Send + Sync + Default + fmt::Debug + 'static {
     fn extract(self, i: usize) -> Self::Elem {
         self.to_array()[i]
     }
+    /// Lane `i` read where the chunk is stored, without copying the chunk (panics if
+    /// `i >= LANES`).
+    #[inline(always)]
+    fn get_lane(&self, i: usize) -> Self::Elem {
+        self.extract(i)
+    }
+    /// Sets lane `i` where the chunk is stored, leaving the other lanes (panics if
+    /// `i >= LANES`).
+    #[inline(always)]
+    fn set_lane(&mut self, i: usize, e: Self::Elem) {
+        let mut a = self.to_array();
+        a[i] = e;
+        *self = Self::from_array(a);
+    }
     /// Lanes from a function of the lane index.
     #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> Self::Elem) -> Self {
