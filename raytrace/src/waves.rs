@@ -7,9 +7,12 @@
 //! body, for the lanes whose surface faces the light), the unblocked lights' terms in light
 //! order, and the refraction and reflection rays; those form the next wave's queue, traced by the
 //! ray kernel (`nearest_ray`) for their nearest hits, until the maximum depth or Hall &
-//! Greenberg's threshold leaves the queue empty. Every ray's node in the tile's ray tree keeps
-//! its local colour and its two children; the tree is folded bottom-up at the end, each node
-//! adding its refraction's colour, then its reflection's, exactly as the recursion adds them.
+//! Greenberg's threshold leaves the queue empty. A wave's hits stay in the kernels' lanes from the
+//! ray kernel that finds them to the shading kernel (only the branches the shading gives are
+//! gathered, straight from its outputs into the ray kernel's). Every hit's node in the tile's ray
+//! tree keeps its local colour and its two children (another hit's node, or "met nothing": the
+//! background); the tree is folded bottom-up at the end, each node adding its refraction's
+//! colour, then its reflection's, exactly as the recursion adds them.
 //!
 //! **The same image**: the kernels repeat [`Tracer`]'s arithmetic (the same surface frame, light
 //! terms, branches and offsets) and the aggregate's operation for operation; the hit on the
@@ -230,7 +233,10 @@ struct Node<R> {
     k: [R; 2],
 }
 
+/// No branch.
 const NONE: u32 = u32::MAX;
+/// A branch traced that met nothing (the background's colour).
+const MISS: u32 = u32::MAX - 1;
 
 /// A hit waiting to be shaded: its node, the ray and hit, depth and weight.
 #[derive(Clone, Copy, Debug)]
@@ -281,6 +287,10 @@ pub struct Scratch<R: LaneReal> {
     /// Per light, the queued shadow rays towards it (their places in the queue).
     members: Vec<Vec<u32>>,
     hits: Vec<Option<Hit<R>>>,
+    /// The hits a wave in lanes found for the next.
+    found: Vec<Found<R>>,
+    /// Per branch of a wave in lanes, the hit it leaves.
+    sources: Vec<u32>,
     /// The lanes' use so far.
     pub lanes: LaneUse,
 }
@@ -454,23 +464,29 @@ impl<R: LaneReal> Scratch<R> {
         self.nodes.clear();
         self.pending.clear();
         out.clear();
-        for (ray, hit) in prims {
-            out.push(tracer.background());
-            if let Some(hit) = hit {
-                let node = self.push_node(tracer.background());
-                self.pending.push(Pending { node, ray: *ray, hit: *hit, depth: 0, weight: R::ONE });
+        out.extend(prims.iter().map(|_| tracer.background()));
+        if let (Some(terms), Some(shading)) = (&waves.terms, &waves.shading) {
+            self.shade_in_lanes(tracer, waves, (terms, shading), prims, count);
+        } else {
+            for (ray, hit) in prims {
+                if let Some(hit) = hit {
+                    let node = self.push_node(tracer.background());
+                    self.pending.push(Pending { node, ray: *ray, hit: *hit, depth: 0, weight: R::ONE });
+                }
             }
-        }
-        while !self.pending.is_empty() {
-            self.wave(tracer, waves, count);
+            while !self.pending.is_empty() {
+                self.wave(tracer, waves, count);
+            }
         }
         // The fold: children were made after their parents, so they are whole by then.
         for i in (0..self.nodes.len()).rev() {
             let n = self.nodes[i];
             let mut c = n.colour;
             for slot in 0..2 {
-                if n.child[slot] != NONE {
-                    c += self.nodes[n.child[slot] as usize].colour * n.k[slot];
+                match n.child[slot] {
+                    NONE => {}
+                    MISS => c += tracer.background() * n.k[slot],
+                    child => c += self.nodes[child as usize].colour * n.k[slot],
                 }
             }
             self.nodes[i].colour = c;
@@ -493,10 +509,6 @@ impl<R: LaneReal> Scratch<R> {
     /// One wave: the pending hits' shadow rays, their local colours, their branches traced to
     /// the next wave's hits.
     fn wave(&mut self, tracer: &Tracer<R>, waves: &Waves<R>, count: &mut RayCount) {
-        if let (Some(terms), Some(shading)) = (&waves.terms, &waves.shading) {
-            self.wave_in_lanes(tracer, waves, (terms, shading), count);
-            return;
-        }
         let max_depth = tracer.limits().max_depth;
         self.surfaces.clear();
         self.shadows.clear();
@@ -559,81 +571,185 @@ impl<R: LaneReal> Scratch<R> {
         core::mem::swap(&mut self.pending, &mut self.next);
     }
 
-    /// One wave with its hits shaded by the shading kernel (`shade_hits`): each hit's surface,
-    /// shadow rays (traced in the kernel), local colour and branches in lanes; a hit with a
-    /// shadow ray the kernel deferred is shaded locally by the scalar tracer instead. Then the
-    /// branches are traced as [`Scratch::wave`] traces them.
-    fn wave_in_lanes(
+    /// [`Scratch::shade`] with the ray kernel's and the shading kernel's terms: every wave's
+    /// hits stay in lanes ([`HitLanes`]) from the kernel that found them to the one that shades
+    /// them. Each wave: the hits shaded by `shade_hits` (a hit with a shadow ray the kernel
+    /// deferred is shaded locally by the scalar tracer instead), their branches gathered from
+    /// its outputs into the ray kernel's lanes and traced, and the hits the kernel names made
+    /// ([`kernel_hit`]) into the next wave's lanes.
+    fn shade_in_lanes(
         &mut self,
         tracer: &Tracer<R>,
         waves: &Waves<R>,
         (terms, shading): (&RayTerms<R>, &ShadeTerms<R>),
+        prims: &[(Ray<R>, Option<Hit<R>>)],
         count: &mut RayCount,
     ) {
-        let max_depth = tracer.limits().max_depth;
-        let n = self.pending.len();
-        let space = Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a wave fits a space");
-        let pd = &self.pending;
-        let v = |i: usize, f: fn(&Pending<R>) -> V3<R>| R::v3(f(&pd[i]));
-        let smooth: Vec<Option<V3<R>>> = if waves.smooth {
-            pd.iter().map(|p| tracer.smooth_normal(p.hit.object, p.ray.o + p.ray.d * p.hit.t)).collect()
-        } else {
-            Vec::new()
-        };
-        let hits = HitLanes {
-            o: Multi::from_fn(&space, |i| v(i, |p| p.ray.o)),
-            d: Multi::from_fn(&space, |i| v(i, |p| p.ray.d)),
-            t: Multi::from_fn(&space, |i| pd[i].hit.t),
-            n: Multi::from_fn(&space, |i| v(i, |p| p.hit.normal)),
-            obj: Multi::from_fn(&space, |i| pd[i].hit.object as i32),
-            w: Multi::from_fn(&space, |i| pd[i].weight),
-            ns: Multi::from_fn(&space, |i| R::v3(smooth.get(i).copied().flatten().unwrap_or_default())),
-            smooth: Multi::from_fn(&space, |i| smooth.get(i).is_some_and(Option::is_some)),
-        };
-        let mut out = ShadedLanes::new(&space);
-        R::run_shade(terms, shading, &space, &hits, &mut out);
-        let lanes = multic::LANES as u64;
-        let traced: u64 = out.flags.as_slice().iter().map(|&f| (f >> 3) as u64).sum();
-        self.lanes.rays += traced;
-        self.lanes.slots += (n as u64).div_ceil(lanes) * lanes * tracer.light_count() as u64;
-        self.lanes.calls += 1;
-        count.shadow += traced;
-        self.queue.clear();
-        self.spawned.clear();
-        let back = |m: &Multi<R::V>| m.to_vec().into_iter().map(R::from_v).collect::<Vec<_>>();
-        let (colour, above, refl, refr_o, refr_d) =
-            (back(&out.colour), back(&out.above), back(&out.refl), back(&out.refr_o), back(&out.refr_d));
-        let (err, kr) = (out.err.to_vec(), out.kr.to_vec());
-        for (i, p) in self.pending.iter().enumerate() {
-            let flags = out.flags.as_slice()[i];
-            let node = p.node as usize;
-            self.nodes[node].colour = if flags & 4 != 0 {
-                self.lanes.deferred += 1;
-                let s = tracer.surface(&p.ray, &p.hit);
-                tracer.local(&s, p.ray.d, &mut RayCount::default())
-            } else {
-                colour[i]
-            };
-            if p.depth >= max_depth {
-                continue;
-            }
-            let tmin = err[i];
-            let kt = shading.transmission[p.hit.object];
-            let refraction = Ray { o: refr_o[i], d: refr_d[i] };
-            let reflection = Ray { o: above[i], d: refl[i] };
-            for (slot, (bit, ray, k)) in [(1, refraction, kt), (2, reflection, kr[i])].into_iter().enumerate()
-            {
-                if flags & bit == 0 {
-                    continue;
-                }
-                count.secondary += 1;
-                count.refraction += u64::from(slot == 0);
-                self.nodes[node].k[slot] = k;
-                let weight = p.weight * k;
-                self.spawned.push(Spawned { parent: p.node, slot, depth: p.depth + 1, weight });
-                self.queue.push(Queued { ray, tmin, tmax: R::INFINITY });
+        // The roots: the first wave's hits, whose nodes come first, one per hit in order. (A
+        // wave's hits' nodes are made in the wave's order as they are shaded, so hit `i`'s is
+        // the wave's first node + `i`.)
+        self.found.clear();
+        for (i, (_, hit)) in prims.iter().enumerate() {
+            if let Some(hit) = hit {
+                self.found.push(Found { from: i as u32, hit: *hit });
             }
         }
-        self.follow(tracer, waves);
+        let mut wave = {
+            let found = &self.found;
+            let Some(space) = wave_space(found.len()) else { return };
+            let ray = |k: usize| &prims[found[k].from as usize].0;
+            HitLanes::of_found(&space, found, |k| (R::v3(ray(k).o), R::v3(ray(k).d)), |_| R::ONE)
+        };
+        let objects = &tracer.scene.objects;
+        let max_depth = tracer.limits().max_depth;
+        let lanes = multic::LANES as u64;
+        for depth in 0.. {
+            let (space, h) = (wave.t.space().clone(), &mut wave);
+            let n = space.len();
+            if waves.smooth {
+                for i in 0..n {
+                    let (o, d, t) = (R::from_v(at(&h.o, i)), R::from_v(at(&h.d, i)), at(&h.t, i));
+                    let ns = tracer.smooth_normal(at(&h.obj, i) as usize, o + d * t);
+                    h.ns.set(i, R::v3(ns.unwrap_or_default()));
+                    h.smooth.set(i, ns.is_some());
+                }
+            }
+            let mut out = ShadedLanes::new(&space);
+            R::run_shade(terms, shading, &space, h, &mut out);
+            let traced: u64 = out.flags.as_slice().iter().map(|&f| (f >> 3) as u64).sum();
+            self.lanes.rays += traced;
+            self.lanes.slots += (n as u64).div_ceil(lanes) * lanes * tracer.light_count() as u64;
+            self.lanes.calls += 1;
+            count.shadow += traced;
+            // The local colours, and the branches to trace.
+            self.spawned.clear();
+            self.sources.clear();
+            for (i, &fl) in out.flags.as_slice().iter().enumerate() {
+                let colour = if fl & 4 != 0 {
+                    self.lanes.deferred += 1;
+                    let (ray, hit) = h.hit(i);
+                    let s = tracer.surface(&ray, &hit);
+                    tracer.local(&s, ray.d, &mut RayCount::default())
+                } else {
+                    R::from_v(at(&out.colour, i))
+                };
+                let node = self.nodes.len();
+                self.nodes.push(Node { colour, child: [NONE; 2], k: [R::ZERO; 2] });
+                if depth >= max_depth || fl & 3 == 0 {
+                    continue;
+                }
+                let w = at(&h.w, i);
+                for slot in 0..2 {
+                    if fl & (1 << slot) == 0 {
+                        continue;
+                    }
+                    let k =
+                        if slot == 0 { shading.transmission[at(&h.obj, i) as usize] } else { at(&out.kr, i) };
+                    count.secondary += 1;
+                    count.refraction += u64::from(slot == 0);
+                    self.nodes[node].k[slot] = k;
+                    self.spawned.push(Spawned { parent: node as u32, slot, depth: depth + 1, weight: w * k });
+                    self.sources.push(i as u32);
+                }
+            }
+            // The branches in the ray kernel's lanes, straight from the shading kernel's.
+            let Some(bspace) = wave_space(self.spawned.len()) else { break };
+            let (sp, src) = (&self.spawned, &self.sources);
+            let pick = |j: usize, refr: &Multi<R::V>, refl: &Multi<R::V>| {
+                at(if sp[j].slot == 0 { refr } else { refl }, src[j] as usize)
+            };
+            let o = Multi::from_fn(&bspace, |j| pick(j, &out.refr_o, &out.above));
+            let d = Multi::from_fn(&bspace, |j| pick(j, &out.refr_d, &out.refl));
+            let tmin = Multi::from_fn(&bspace, |j| at(&out.err, src[j] as usize));
+            let tmax = Multi::splat(&bspace, R::INFINITY);
+            let (mut ids, mut ts, mut evs) =
+                (Multi::splat(&bspace, -1), Multi::splat(&bspace, R::ZERO), Multi::splat(&bspace, -1));
+            R::run_rays(terms, &bspace, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts, &mut evs));
+            let m = bspace.len() as u64;
+            self.lanes.rays += m;
+            self.lanes.slots += m.div_ceil(lanes) * lanes;
+            self.lanes.calls += 1;
+            // Each branch as its parent's child (a hit's node is made when it is shaded); the hits
+            // the kernel names, for the next wave.
+            self.found.clear();
+            let (ids, evs) = (ids.as_slice(), evs.as_slice());
+            let next_base = self.nodes.len();
+            for (j, sp) in self.spawned.iter().enumerate() {
+                let ray = Ray { o: R::from_v(at(&o, j)), d: R::from_v(at(&d, j)) };
+                let hit = match ids[j] {
+                    -1 => None,
+                    DEFER => {
+                        self.lanes.deferred += 1;
+                        objects.nearest(&ray, at(&tmin, j))
+                    }
+                    id => kernel_hit(objects, terms, id as usize, (at(&ts, j), evs[j]), &ray, at(&tmin, j)),
+                };
+                self.nodes[sp.parent as usize].child[sp.slot] = match hit {
+                    Some(hit) => {
+                        self.found.push(Found { from: j as u32, hit });
+                        (next_base + self.found.len() - 1) as u32
+                    }
+                    None => MISS,
+                };
+            }
+            let Some(next) = wave_space(self.found.len()) else { break };
+            let (found, sp) = (&self.found, &self.spawned);
+            let from = |k: usize| found[k].from as usize;
+            wave = HitLanes::of_found(
+                &next,
+                found,
+                |k| (at(&o, from(k)), at(&d, from(k))),
+                |k| sp[from(k)].weight,
+            );
+        }
+    }
+}
+
+/// A space of `n` rays or hits on the calling thread (`None` for none).
+fn wave_space(n: usize) -> Option<Space> {
+    (n > 0).then(|| Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a wave fits a space"))
+}
+
+/// Lane `i` of `m` (in its space).
+#[inline]
+fn at<T: multic::Elem>(m: &Multi<T>, i: usize) -> T {
+    m.get(i).expect("a lane of the wave")
+}
+
+/// A hit found for the next wave: where its ray is (a primary pixel or a branch of the wave
+/// before), and the hit.
+#[derive(Clone, Copy, Debug)]
+struct Found<R> {
+    from: u32,
+    hit: Hit<R>,
+}
+
+impl<R: LaneReal> HitLanes<R> {
+    /// The hits `found` in the shading kernel's lanes on `space` (one VP per hit), each one's
+    /// ray origin and direction given by `ray` and its weight by `weight`.
+    fn of_found(
+        space: &Space,
+        found: &[Found<R>],
+        ray: impl Fn(usize) -> (R::V, R::V),
+        weight: impl Fn(usize) -> R,
+    ) -> HitLanes<R> {
+        HitLanes {
+            o: Multi::from_fn(space, |k| ray(k).0),
+            d: Multi::from_fn(space, |k| ray(k).1),
+            t: Multi::from_fn(space, |k| found[k].hit.t),
+            n: Multi::from_fn(space, |k| R::v3(found[k].hit.normal)),
+            obj: Multi::from_fn(space, |k| found[k].hit.object as i32),
+            w: Multi::from_fn(space, weight),
+            ns: Multi::splat(space, R::V::default()),
+            smooth: Multi::splat(space, false),
+        }
+    }
+
+    /// Hit `i`'s ray and hit, as the scalar tracer has them.
+    fn hit(&self, i: usize) -> (Ray<R>, Hit<R>) {
+        let ray = Ray { o: R::from_v(at(&self.o, i)), d: R::from_v(at(&self.d, i)) };
+        let hit =
+            Hit { t: at(&self.t, i), object: at(&self.obj, i) as usize, normal: R::from_v(at(&self.n, i)) };
+        (ray, hit)
     }
 }
