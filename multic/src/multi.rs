@@ -106,12 +106,37 @@ impl<T: Elem> Multi<T> {
 
     /// VP `i` holds `f(i)`.
     #[must_use]
-    pub fn from_fn(space: &Space, mut f: impl FnMut(usize) -> T) -> Multi<T> {
+    pub fn from_fn(space: &Space, f: impl FnMut(usize) -> T) -> Multi<T> {
+        let mut m = Multi { space: space.clone(), data: Vec::with_capacity(space.chunks()) };
+        m.set_from_fn(space, f);
+        m
+    }
+
+    /// This value moved onto `space`, keeping its storage (no allocation unless `space` has
+    /// more chunks than the storage has ever held), as `Vec::resize` in VP order: VP `i` keeps
+    /// its value for `i` below both lengths, and the VPs past the old length hold `fill`. For
+    /// buffers a caller refills space after space (a kernel's outputs, wave after wave).
+    pub fn resize(&mut self, space: &Space, fill: T) {
+        let (old, new) = (self.space.len(), space.len());
+        // The old tail chunk's padding lanes that become VPs.
+        for i in old..new.min(self.data.len() * LANES) {
+            self.data[i / LANES].set_lane(i % LANES, fill);
+        }
+        self.data.resize(space.chunks(), T::Lanes::splat(fill));
+        self.space = space.clone();
+    }
+
+    /// [`Multi::from_fn`] into this value's storage: VP `i` of `space` holds `f(i)`, with no
+    /// allocation unless `space` has more chunks than the storage has ever held.
+    pub fn set_from_fn(&mut self, space: &Space, mut f: impl FnMut(usize) -> T) {
         let n = space.len();
-        let data = (0..space.chunks())
-            .map(|c| T::Lanes::from_fn(|l| if c * LANES + l < n { f(c * LANES + l) } else { T::default() }))
-            .collect();
-        Multi { space: space.clone(), data }
+        self.data.clear();
+        self.data.extend(
+            (0..space.chunks()).map(|c| {
+                T::Lanes::from_fn(|l| if c * LANES + l < n { f(c * LANES + l) } else { T::default() })
+            }),
+        );
+        self.space = space.clone();
     }
 
     /// The values in VP order.

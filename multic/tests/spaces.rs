@@ -4,7 +4,7 @@
 mod common;
 
 use common::{Rng, awkward_shapes, shape};
-use multic::{LANES, Multi, Space, SpaceError, Vf32};
+use multic::{LANES, Lane, Multi, Space, SpaceError, Vf32};
 use proptest::prelude::*;
 
 proptest! {
@@ -65,6 +65,34 @@ proptest! {
         check_get_set(&s, &mut r, |r| r.bool(0.5), bool::to_string)?;
         check_get_set(&s, &mut r, vec3, |v: &glam::Vec3| format!("{:?}", v.to_array().map(f32::to_bits)))?;
         check_get_set(&s, &mut r, dvec3, |v: &glam::DVec3| format!("{:?}", v.to_array().map(f64::to_bits)))?;
+    }
+
+    #[test]
+    fn resize_and_refill_keep_vp_order(a in shape(600), b in shape(600), seed in any::<u64>()) {
+        // `resize` against `Vec::resize` in VP order, through a shrink and a growth (the old
+        // tail chunk's padding lanes must come back as the fill), then `set_from_fn` against
+        // `from_fn`.
+        let (sa, sb) = (Space::new(&a).unwrap(), Space::new(&b).unwrap());
+        let mut r = Rng::new(seed);
+        let mut want: Vec<i32> = (0..sa.len()).map(|_| r.i32_any()).collect();
+        let mut m = Multi::from_slice(&sa, &want).unwrap();
+        // Padding lanes dirtied as a kernel may leave them.
+        let live = sa.len();
+        for (c, chunk) in m.chunks_mut().iter_mut().enumerate() {
+            for l in (0..LANES).filter(|l| c * LANES + l >= live) {
+                chunk.set_lane(l, r.i32_any());
+            }
+        }
+        for (s, fill) in [(&sb, 7), (&sa, -3), (&sb, 11)] {
+            m.resize(s, fill);
+            want.resize(s.len(), fill);
+            prop_assert_eq!(m.space(), s);
+            prop_assert_eq!(m.to_vec(), want.clone());
+        }
+        let f = |i: usize| (i as i32).wrapping_mul(-7919);
+        m.set_from_fn(&sa, f);
+        prop_assert_eq!(m.to_vec(), Multi::from_fn(&sa, f).to_vec());
+        prop_assert_eq!(m.space(), &sa);
     }
 }
 
