@@ -291,6 +291,8 @@ pub struct Scratch<R: LaneReal> {
     found: Vec<Found<R>>,
     /// Per branch of a wave in lanes, the hit it leaves.
     sources: Vec<u32>,
+    /// A wave in lanes' buffers (boxed: the scratch of a tracer without kernels stays small).
+    bufs: Option<Box<LaneBufs<R>>>,
     /// The lanes' use so far.
     pub lanes: LaneUse,
 }
@@ -594,17 +596,19 @@ impl<R: LaneReal> Scratch<R> {
                 self.found.push(Found { from: i as u32, hit: *hit });
             }
         }
-        let mut wave = {
-            let found = &self.found;
-            let Some(space) = wave_space(found.len()) else { return };
-            let ray = |k: usize| &prims[found[k].from as usize].0;
-            HitLanes::of_found(&space, found, |k| (R::v3(ray(k).o), R::v3(ray(k).d)), |_| R::ONE)
-        };
+        let Some(space) = wave_space(self.found.len()) else { return };
+        // Kept from wave to wave and part to part: a fresh kernel output per wave cost more than
+        // the kernels' own arithmetic on the built-in scene (BENCHMARKS.md).
+        let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&space)));
+        let found = &self.found;
+        let ray = |k: usize| &prims[found[k].from as usize].0;
+        b.hits.set_found(&space, found, |k| (R::v3(ray(k).o), R::v3(ray(k).d)), |_| R::ONE);
         let objects = &tracer.scene.objects;
         let max_depth = tracer.limits().max_depth;
         let lanes = multic::LANES as u64;
         for depth in 0.. {
-            let (space, h) = (wave.t.space().clone(), &mut wave);
+            let LaneBufs { hits: h, shaded: out, o, d, tmin, tmax, ids, ts, evs } = &mut *b;
+            let space = h.t.space().clone();
             let n = space.len();
             if waves.smooth {
                 for i in 0..n {
@@ -614,8 +618,8 @@ impl<R: LaneReal> Scratch<R> {
                     h.smooth.set(i, ns.is_some());
                 }
             }
-            let mut out = ShadedLanes::new(&space);
-            R::run_shade(terms, shading, &space, h, &mut out);
+            out.resize(&space);
+            R::run_shade(terms, shading, &space, h, out);
             let traced: u64 = out.flags.as_slice().iter().map(|&f| (f >> 3) as u64).sum();
             self.lanes.rays += traced;
             self.lanes.slots += (n as u64).div_ceil(lanes) * lanes * tracer.light_count() as u64;
@@ -658,13 +662,15 @@ impl<R: LaneReal> Scratch<R> {
             let pick = |j: usize, refr: &Multi<R::V>, refl: &Multi<R::V>| {
                 at(if sp[j].slot == 0 { refr } else { refl }, src[j] as usize)
             };
-            let o = Multi::from_fn(&bspace, |j| pick(j, &out.refr_o, &out.above));
-            let d = Multi::from_fn(&bspace, |j| pick(j, &out.refr_d, &out.refl));
-            let tmin = Multi::from_fn(&bspace, |j| at(&out.err, src[j] as usize));
-            let tmax = Multi::splat(&bspace, R::INFINITY);
-            let (mut ids, mut ts, mut evs) =
-                (Multi::splat(&bspace, -1), Multi::splat(&bspace, R::ZERO), Multi::splat(&bspace, -1));
-            R::run_rays(terms, &bspace, (&o, &d), (&tmin, &tmax), (&mut ids, &mut ts, &mut evs));
+            o.set_from_fn(&bspace, |j| pick(j, &out.refr_o, &out.above));
+            d.set_from_fn(&bspace, |j| pick(j, &out.refr_d, &out.refl));
+            tmin.set_from_fn(&bspace, |j| at(&out.err, src[j] as usize));
+            tmax.resize(&bspace, R::INFINITY);
+            // (The kernel sets every answer.)
+            ids.resize(&bspace, -1);
+            ts.resize(&bspace, R::ZERO);
+            evs.resize(&bspace, -1);
+            R::run_rays(terms, &bspace, (o, d), (tmin, tmax), (ids, ts, evs));
             let m = bspace.len() as u64;
             self.lanes.rays += m;
             self.lanes.slots += m.div_ceil(lanes) * lanes;
@@ -672,17 +678,17 @@ impl<R: LaneReal> Scratch<R> {
             // Each branch as its parent's child (a hit's node is made when it is shaded); the hits
             // the kernel names, for the next wave.
             self.found.clear();
-            let (ids, evs) = (ids.as_slice(), evs.as_slice());
+            let (id_of, ev_of) = (ids.as_slice(), evs.as_slice());
             let next_base = self.nodes.len();
             for (j, sp) in self.spawned.iter().enumerate() {
-                let ray = Ray { o: R::from_v(at(&o, j)), d: R::from_v(at(&d, j)) };
-                let hit = match ids[j] {
+                let ray = Ray { o: R::from_v(at(o, j)), d: R::from_v(at(d, j)) };
+                let hit = match id_of[j] {
                     -1 => None,
                     DEFER => {
                         self.lanes.deferred += 1;
-                        objects.nearest(&ray, at(&tmin, j))
+                        objects.nearest(&ray, at(tmin, j))
                     }
-                    id => kernel_hit(objects, terms, id as usize, (at(&ts, j), evs[j]), &ray, at(&tmin, j)),
+                    id => kernel_hit(objects, terms, id as usize, (at(ts, j), ev_of[j]), &ray, at(tmin, j)),
                 };
                 self.nodes[sp.parent as usize].child[sp.slot] = match hit {
                     Some(hit) => {
@@ -695,12 +701,51 @@ impl<R: LaneReal> Scratch<R> {
             let Some(next) = wave_space(self.found.len()) else { break };
             let (found, sp) = (&self.found, &self.spawned);
             let from = |k: usize| found[k].from as usize;
-            wave = HitLanes::of_found(
-                &next,
-                found,
-                |k| (at(&o, from(k)), at(&d, from(k))),
-                |k| sp[from(k)].weight,
-            );
+            h.set_found(&next, found, |k| (at(o, from(k)), at(d, from(k))), |k| sp[from(k)].weight);
+        }
+        self.bufs = Some(b);
+    }
+}
+
+/// The lanes a wave in lanes fills, kept from wave to wave: the hits, the shading kernel's
+/// outputs, and the branches' rays and the ray kernel's answers.
+#[derive(Debug)]
+struct LaneBufs<R: LaneReal> {
+    hits: HitLanes<R>,
+    shaded: ShadedLanes<R>,
+    o: Multi<R::V>,
+    d: Multi<R::V>,
+    tmin: Multi<R>,
+    tmax: Multi<R>,
+    ids: Multi<i32>,
+    ts: Multi<R>,
+    evs: Multi<i32>,
+}
+
+impl<R: LaneReal> LaneBufs<R> {
+    fn new(space: &Space) -> LaneBufs<R> {
+        let (v, f) = (Multi::splat(space, R::V::default()), Multi::splat(space, R::ZERO));
+        let i = Multi::splat(space, -1);
+        LaneBufs {
+            hits: HitLanes {
+                o: v.clone(),
+                d: v.clone(),
+                t: f.clone(),
+                n: v.clone(),
+                obj: i.clone(),
+                w: f.clone(),
+                ns: v.clone(),
+                smooth: Multi::splat(space, false),
+            },
+            shaded: ShadedLanes::new(space),
+            o: v.clone(),
+            d: v,
+            tmin: f.clone(),
+            // Only ever infinite (the branches search the whole ray), so resizing keeps it so.
+            tmax: Multi::splat(space, R::INFINITY),
+            ids: i.clone(),
+            ts: f,
+            evs: i,
         }
     }
 }
@@ -725,24 +770,23 @@ struct Found<R> {
 }
 
 impl<R: LaneReal> HitLanes<R> {
-    /// The hits `found` in the shading kernel's lanes on `space` (one VP per hit), each one's
-    /// ray origin and direction given by `ray` and its weight by `weight`.
-    fn of_found(
+    /// The hits `found` into these lanes, on `space` (one VP per hit), each one's ray origin
+    /// and direction given by `ray` and its weight by `weight`; no interpolated normals.
+    fn set_found(
+        &mut self,
         space: &Space,
         found: &[Found<R>],
         ray: impl Fn(usize) -> (R::V, R::V),
         weight: impl Fn(usize) -> R,
-    ) -> HitLanes<R> {
-        HitLanes {
-            o: Multi::from_fn(space, |k| ray(k).0),
-            d: Multi::from_fn(space, |k| ray(k).1),
-            t: Multi::from_fn(space, |k| found[k].hit.t),
-            n: Multi::from_fn(space, |k| R::v3(found[k].hit.normal)),
-            obj: Multi::from_fn(space, |k| found[k].hit.object as i32),
-            w: Multi::from_fn(space, weight),
-            ns: Multi::splat(space, R::V::default()),
-            smooth: Multi::splat(space, false),
-        }
+    ) {
+        self.o.set_from_fn(space, |k| ray(k).0);
+        self.d.set_from_fn(space, |k| ray(k).1);
+        self.t.set_from_fn(space, |k| found[k].hit.t);
+        self.n.set_from_fn(space, |k| R::v3(found[k].hit.normal));
+        self.obj.set_from_fn(space, |k| found[k].hit.object as i32);
+        self.w.set_from_fn(space, weight);
+        self.ns.resize(space, R::V::default());
+        self.smooth.resize(space, false);
     }
 
     /// Hit `i`'s ray and hit, as the scalar tracer has them.

@@ -547,6 +547,17 @@ pub struct ShadedLanes<R: LaneReal> {
 }
 
 impl<R: LaneReal> ShadedLanes<R> {
+    /// These outputs moved onto `space`, keeping their storage (the kernel sets every one).
+    pub fn resize(&mut self, space: &multic::Space) {
+        let (v, f) = (R::V::default(), R::ZERO);
+        for m in [&mut self.colour, &mut self.above, &mut self.refl, &mut self.refr_o, &mut self.refr_d] {
+            m.resize(space, v);
+        }
+        self.err.resize(space, f);
+        self.kr.resize(space, f);
+        self.flags.resize(space, 0);
+    }
+
     /// Outputs for the hits of `space`.
     pub fn new(space: &multic::Space) -> ShadedLanes<R> {
         let (v, f) = (Multi::splat(space, R::V::default()), Multi::splat(space, R::ZERO));
