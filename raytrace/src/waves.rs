@@ -597,8 +597,8 @@ impl<R: LaneReal> Scratch<R> {
             }
         }
         let Some(space) = wave_space(self.found.len()) else { return };
-        // Kept from wave to wave and part to part: a fresh kernel output per wave cost more than
-        // the kernels' own arithmetic on the built-in scene (BENCHMARKS.md).
+        // Kept from wave to wave and part to part: fresh aligned allocations for every output of
+        // every wave were the largest share of the host's time in a profile (BENCHMARKS.md).
         let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&space)));
         let found = &self.found;
         let ray = |k: usize| &prims[found[k].from as usize].0;
