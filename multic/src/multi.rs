@@ -129,13 +129,15 @@ impl<T: Elem> Multi<T> {
     /// [`Multi::from_fn`] into this value's storage: VP `i` of `space` holds `f(i)`, with no
     /// allocation unless `space` has more chunks than the storage has ever held.
     pub fn set_from_fn(&mut self, space: &Space, mut f: impl FnMut(usize) -> T) {
-        let n = space.len();
         self.data.clear();
-        self.data.extend(
-            (0..space.chunks()).map(|c| {
-                T::Lanes::from_fn(|l| if c * LANES + l < n { f(c * LANES + l) } else { T::default() })
-            }),
-        );
+        self.data.resize(space.chunks(), T::Lanes::splat(T::default()));
+        // Lane by lane where the chunks are stored (building each chunk from an array first
+        // went through the stack twice for a vector's three components).
+        for (c, chunk) in self.data.iter_mut().enumerate() {
+            for l in 0..LANES.min(space.len() - c * LANES) {
+                chunk.set_lane(l, f(c * LANES + l));
+            }
+        }
         self.space = space.clone();
     }
 
