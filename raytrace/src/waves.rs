@@ -287,10 +287,6 @@ pub struct Scratch<R: LaneReal> {
     /// Per light, the queued shadow rays towards it (their places in the queue).
     members: Vec<Vec<u32>>,
     hits: Vec<Option<Hit<R>>>,
-    /// The hits a wave in lanes found for the next.
-    found: Vec<Found<R>>,
-    /// Per branch of a wave in lanes, the hit it leaves.
-    sources: Vec<u32>,
     /// A wave in lanes' buffers (boxed: the scratch of a tracer without kernels stays small).
     bufs: Option<Box<LaneBufs<R>>>,
     /// The lanes' use so far.
@@ -590,19 +586,23 @@ impl<R: LaneReal> Scratch<R> {
         // The roots: the first wave's hits, whose nodes come first, one per hit in order. (A
         // wave's hits' nodes are made in the wave's order as they are shaded, so hit `i`'s is
         // the wave's first node + `i`.)
-        self.found.clear();
-        for (i, (_, hit)) in prims.iter().enumerate() {
-            if let Some(hit) = hit {
-                self.found.push(Found { from: i as u32, hit: *hit });
-            }
-        }
-        let Some(space) = wave_space(self.found.len()) else { return };
+        let Some(most) = wave_space(prims.len()) else { return };
         // Kept from wave to wave and part to part: fresh aligned allocations for every output of
         // every wave were the largest share of the host's time in a profile (BENCHMARKS.md).
-        let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&space)));
-        let found = &self.found;
-        let ray = |k: usize| &prims[found[k].from as usize].0;
-        b.hits.set_found(&space, found, |k| (R::v3(ray(k).o), R::v3(ray(k).d)), |_| R::ONE);
+        let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&most)));
+        b.hits.resize(&most);
+        let mut roots = 0;
+        for (ray, hit) in prims {
+            if let Some(hit) = hit {
+                b.hits.set(roots, ray, hit, R::ONE);
+                roots += 1;
+            }
+        }
+        let Some(space) = wave_space(roots) else {
+            self.bufs = Some(b);
+            return;
+        };
+        b.hits.resize(&space);
         let objects = &tracer.scene.objects;
         let max_depth = tracer.limits().max_depth;
         let lanes = multic::LANES as u64;
@@ -625,9 +625,13 @@ impl<R: LaneReal> Scratch<R> {
             self.lanes.slots += (n as u64).div_ceil(lanes) * lanes * tracer.light_count() as u64;
             self.lanes.calls += 1;
             count.shadow += traced;
-            // The local colours, and the branches to trace.
+            // The local colours, and the branches to trace, written into the ray kernel's lanes
+            // as they are found (at most two a hit; cut to their number after).
             self.spawned.clear();
-            self.sources.clear();
+            let most = wave_space(2 * n).expect("a wave has hits");
+            o.resize(&most, R::V::default());
+            d.resize(&most, R::V::default());
+            tmin.resize(&most, R::ZERO);
             for (i, &fl) in out.flags.as_slice().iter().enumerate() {
                 let colour = if fl & 4 != 0 {
                     self.lanes.deferred += 1;
@@ -638,33 +642,40 @@ impl<R: LaneReal> Scratch<R> {
                     R::from_v(at(&out.colour, i))
                 };
                 let node = self.nodes.len();
-                self.nodes.push(Node { colour, child: [NONE; 2], k: [R::ZERO; 2] });
-                if depth >= max_depth || fl & 3 == 0 {
-                    continue;
-                }
-                let w = at(&h.w, i);
-                for slot in 0..2 {
-                    if fl & (1 << slot) == 0 {
-                        continue;
+                let mut k = [R::ZERO; 2];
+                if depth < max_depth && fl & 3 != 0 {
+                    let (w, e) = (at(&h.w, i), at(&out.err, i));
+                    for (slot, ks_out) in k.iter_mut().enumerate() {
+                        if fl & (1 << slot) == 0 {
+                            continue;
+                        }
+                        let (bo, bd, ks) = if slot == 0 {
+                            let kt = shading.transmission[at(&h.obj, i) as usize];
+                            (at(&out.refr_o, i), at(&out.refr_d, i), kt)
+                        } else {
+                            (at(&out.above, i), at(&out.refl, i), at(&out.kr, i))
+                        };
+                        count.secondary += 1;
+                        count.refraction += u64::from(slot == 0);
+                        *ks_out = ks;
+                        let j = self.spawned.len();
+                        o.set(j, bo);
+                        d.set(j, bd);
+                        tmin.set(j, e);
+                        self.spawned.push(Spawned {
+                            parent: node as u32,
+                            slot,
+                            depth: depth + 1,
+                            weight: w * ks,
+                        });
                     }
-                    let k =
-                        if slot == 0 { shading.transmission[at(&h.obj, i) as usize] } else { at(&out.kr, i) };
-                    count.secondary += 1;
-                    count.refraction += u64::from(slot == 0);
-                    self.nodes[node].k[slot] = k;
-                    self.spawned.push(Spawned { parent: node as u32, slot, depth: depth + 1, weight: w * k });
-                    self.sources.push(i as u32);
                 }
+                self.nodes.push(Node { colour, child: [NONE; 2], k });
             }
-            // The branches in the ray kernel's lanes, straight from the shading kernel's.
             let Some(bspace) = wave_space(self.spawned.len()) else { break };
-            let (sp, src) = (&self.spawned, &self.sources);
-            let pick = |j: usize, refr: &Multi<R::V>, refl: &Multi<R::V>| {
-                at(if sp[j].slot == 0 { refr } else { refl }, src[j] as usize)
-            };
-            o.set_from_fn(&bspace, |j| pick(j, &out.refr_o, &out.above));
-            d.set_from_fn(&bspace, |j| pick(j, &out.refr_d, &out.refl));
-            tmin.set_from_fn(&bspace, |j| at(&out.err, src[j] as usize));
+            o.resize(&bspace, R::V::default());
+            d.resize(&bspace, R::V::default());
+            tmin.resize(&bspace, R::ZERO);
             tmax.resize(&bspace, R::INFINITY);
             // (The kernel sets every answer.)
             ids.resize(&bspace, -1);
@@ -676,10 +687,12 @@ impl<R: LaneReal> Scratch<R> {
             self.lanes.slots += m.div_ceil(lanes) * lanes;
             self.lanes.calls += 1;
             // Each branch as its parent's child (a hit's node is made when it is shaded); the hits
-            // the kernel names, for the next wave.
-            self.found.clear();
-            let (id_of, ev_of) = (ids.as_slice(), evs.as_slice());
+            // the kernel names written into the hits' lanes for the next wave as they are made
+            // (this wave's are read no more; at most one a branch, cut to their number after).
             let next_base = self.nodes.len();
+            h.resize(&bspace);
+            let mut hits = 0;
+            let (id_of, ev_of) = (ids.as_slice(), evs.as_slice());
             for (j, sp) in self.spawned.iter().enumerate() {
                 let ray = Ray { o: R::from_v(at(o, j)), d: R::from_v(at(d, j)) };
                 let hit = match id_of[j] {
@@ -692,16 +705,15 @@ impl<R: LaneReal> Scratch<R> {
                 };
                 self.nodes[sp.parent as usize].child[sp.slot] = match hit {
                     Some(hit) => {
-                        self.found.push(Found { from: j as u32, hit });
-                        (next_base + self.found.len() - 1) as u32
+                        h.set(hits, &ray, &hit, sp.weight);
+                        hits += 1;
+                        (next_base + hits - 1) as u32
                     }
                     None => MISS,
                 };
             }
-            let Some(next) = wave_space(self.found.len()) else { break };
-            let (found, sp) = (&self.found, &self.spawned);
-            let from = |k: usize| found[k].from as usize;
-            h.set_found(&next, found, |k| (at(o, from(k)), at(d, from(k))), |k| sp[from(k)].weight);
+            let Some(next) = wave_space(hits) else { break };
+            h.resize(&next);
         }
         self.bufs = Some(b);
     }
@@ -761,32 +773,29 @@ fn at<T: multic::Elem>(m: &Multi<T>, i: usize) -> T {
     m.get(i).expect("a lane of the wave")
 }
 
-/// A hit found for the next wave: where its ray is (a primary pixel or a branch of the wave
-/// before), and the hit.
-#[derive(Clone, Copy, Debug)]
-struct Found<R> {
-    from: u32,
-    hit: Hit<R>,
-}
-
 impl<R: LaneReal> HitLanes<R> {
-    /// The hits `found` into these lanes, on `space` (one VP per hit), each one's ray origin
-    /// and direction given by `ray` and its weight by `weight`; no interpolated normals.
-    fn set_found(
-        &mut self,
-        space: &Space,
-        found: &[Found<R>],
-        ray: impl Fn(usize) -> (R::V, R::V),
-        weight: impl Fn(usize) -> R,
-    ) {
-        self.o.set_from_fn(space, |k| ray(k).0);
-        self.d.set_from_fn(space, |k| ray(k).1);
-        self.t.set_from_fn(space, |k| found[k].hit.t);
-        self.n.set_from_fn(space, |k| R::v3(found[k].hit.normal));
-        self.obj.set_from_fn(space, |k| found[k].hit.object as i32);
-        self.w.set_from_fn(space, weight);
-        self.ns.resize(space, R::V::default());
+    /// These lanes moved onto `space` (as [`Multi::resize`]: the hits below both lengths kept).
+    /// The interpolated normals are kept too: they are set for every hit of a wave before it is
+    /// shaded where the scene has any, and stay zero where it has none.
+    fn resize(&mut self, space: &Space) {
+        let v = R::V::default();
+        for m in [&mut self.o, &mut self.d, &mut self.n, &mut self.ns] {
+            m.resize(space, v);
+        }
+        self.t.resize(space, R::ZERO);
+        self.w.resize(space, R::ZERO);
+        self.obj.resize(space, -1);
         self.smooth.resize(space, false);
+    }
+
+    /// Sets hit `i`: `ray`'s `hit`, at weight `w`.
+    fn set(&mut self, i: usize, ray: &Ray<R>, hit: &Hit<R>, w: R) {
+        self.o.set(i, R::v3(ray.o));
+        self.d.set(i, R::v3(ray.d));
+        self.t.set(i, hit.t);
+        self.n.set(i, R::v3(hit.normal));
+        self.obj.set(i, hit.object as i32);
+        self.w.set(i, w);
     }
 
     /// Hit `i`'s ray and hit, as the scalar tracer has them.
