@@ -587,8 +587,8 @@ impl<R: LaneReal> Scratch<R> {
         // wave's hits' nodes are made in the wave's order as they are shaded, so hit `i`'s is
         // the wave's first node + `i`.)
         let Some(most) = wave_space(prims.len()) else { return };
-        // Kept from wave to wave and part to part: fresh aligned allocations for every output of
-        // every wave were the largest share of the host's time in a profile (BENCHMARKS.md).
+        // Kept from wave to wave and part to part (fresh ones for every output of every wave
+        // measured about 5% slower on the built-in scene, BENCHMARKS.md).
         let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&most)));
         b.hits.resize(&most);
         let mut roots = 0;
