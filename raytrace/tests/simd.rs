@@ -1,6 +1,6 @@
 //! The SIMD phase (a kernel in multic's language) against the scalar tracer's primary phase:
-//! the same nearest object on every pixel, and the same distance to it (computed bit for bit as
-//! the scalar tracer does; the MIMD phase makes the hit from it).
+//! the same nearest object on every pixel (it decides by the same distances, computed bit for bit
+//! as the scalar tracer does; the MIMD phase recomputes the hit on that object).
 
 use raytrace::scene::random;
 use raytrace::scene::{Compiled, Scene};
