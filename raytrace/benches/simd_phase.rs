@@ -30,9 +30,9 @@ fn phase(c: &mut Criterion) {
     g.sample_size(20);
     for threads in [1, 2] {
         let space = Space::new_2d(384, 384).unwrap().with_threads(threads).unwrap();
-        let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, f32::INFINITY));
+        let mut ids = Multi::splat(&space, -1);
         g.bench_function(format!("kernel_{threads}thread"), |b| {
-            b.iter(|| black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, (&mut ids, &mut ts))));
+            b.iter(|| black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids)));
         });
         // The render's pool: the SIMD phase runs on it like the MIMD phase after it.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -40,11 +40,11 @@ fn phase(c: &mut Criterion) {
             b.iter(|| pool.install(|| black_box(simd::primary(&tracer.scene, None, 32).unwrap())));
         });
     }
-    let (mut ids, mut ts) = (vec![0i32; 384 * 384], vec![0f32; 384 * 384]);
+    let mut ids = vec![0i32; 384 * 384];
     let mut live = vec![false; 12 * 12];
     g.bench_function("wide_1thread", |b| {
         b.iter(|| {
-            wide_phase(&tracer, spheres, (&mut ids, &mut ts), 32, &mut live);
+            wide_phase(&tracer, spheres, &mut ids, 32, &mut live);
             black_box((&ids, &live));
         });
     });
@@ -60,7 +60,7 @@ fn phase(c: &mut Criterion) {
     });
     g.finish();
     let p = simd::primary(&tracer.scene, Some(1), 32).unwrap();
-    wide_phase(&tracer, spheres, (&mut ids, &mut ts), 32, &mut live);
+    wide_phase(&tracer, spheres, &mut ids, 32, &mut live);
     assert_eq!(p.ids.as_slice(), ids.as_slice(), "kernel and wide ids differ");
     assert_eq!(p.live, live, "kernel and wide live tiles differ");
 }

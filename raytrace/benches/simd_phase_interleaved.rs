@@ -27,13 +27,13 @@ fn main() {
     let terms = simd::terms(&tracer.scene);
     let spheres = &terms.spheres;
     let space = Space::new_2d(384, 384).unwrap().with_threads(1).unwrap();
-    let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, f32::INFINITY));
-    let (mut wide_ids, mut wide_ts) = (vec![0i32; 384 * 384], vec![0f32; 384 * 384]);
+    let mut ids = Multi::splat(&space, -1);
+    let mut wide_ids = vec![0i32; 384 * 384];
     let mut live = vec![false; 12 * 12];
     // The same rays in f64 lanes (the tracer's f64 arithmetic): half the VPs per register.
     let tracer64 = Tracer::<f64>::new(&scene, Limits::default());
     let terms64 = simd::terms(&tracer64.scene);
-    let (mut ids64, mut ts64) = (Multi::splat(&space, -1), Multi::splat(&space, f64::INFINITY));
+    let mut ids64 = Multi::splat(&space, -1);
     let names = ["wide, by hand", "kernel", "kernel, fresh output", "kernel, f64 lanes"];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); names.len()];
     for _ in 0..rounds {
@@ -41,15 +41,14 @@ fn main() {
             let start = Instant::now();
             match i {
                 0 => {
-                    wide_phase(&tracer, spheres, (&mut wide_ids, &mut wide_ts), 32, &mut live);
-                    black_box((&wide_ids, &wide_ts, &live));
+                    wide_phase(&tracer, spheres, &mut wide_ids, 32, &mut live);
+                    black_box((&wide_ids, &live));
                 }
                 1 => {
-                    black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, (&mut ids, &mut ts)));
+                    black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids));
                 }
                 3 => {
-                    let out = (&mut ids64, &mut ts64);
-                    black_box(simd::primary_into(&tracer64.scene, &terms64, &space, 32, out));
+                    black_box(simd::primary_into(&tracer64.scene, &terms64, &space, 32, &mut ids64));
                 }
                 _ => {
                     black_box(simd::primary(&tracer.scene, Some(1), 32).unwrap());
@@ -58,8 +57,8 @@ fn main() {
             t.push(start.elapsed().as_secs_f64() * 1e6);
         }
     }
-    let (kept_live, _) = simd::primary_into(&tracer.scene, &terms, &space, 32, (&mut ids, &mut ts));
-    wide_phase(&tracer, spheres, (&mut wide_ids, &mut wide_ts), 32, &mut live);
+    let (kept_live, _) = simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids);
+    wide_phase(&tracer, spheres, &mut wide_ids, 32, &mut live);
     assert_eq!(ids.as_slice(), wide_ids.as_slice(), "kernel and wide ids differ");
     assert_eq!(kept_live, live, "kernel and wide live tiles differ");
     let med: Vec<f64> = times.iter().map(|v| median(v)).collect();
@@ -82,11 +81,11 @@ fn builtin_scene(rounds: usize) {
     let terms = simd::terms(&tracer.scene);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let space = Space::new_2d(w, h).unwrap().with_threads(1).unwrap();
-    let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, f32::INFINITY));
+    let mut ids = Multi::splat(&space, -1);
     let mut times = [Vec::new(), Vec::new()];
     for _ in 0..rounds {
         let start = Instant::now();
-        black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, (&mut ids, &mut ts)));
+        black_box(simd::primary_into(&tracer.scene, &terms, &space, 32, &mut ids));
         times[0].push(start.elapsed().as_secs_f64() * 1e6);
         let start = Instant::now();
         let mut count = raytrace::trace::RayCount::default();

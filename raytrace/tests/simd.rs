@@ -7,12 +7,12 @@ use raytrace::scene::{Compiled, Scene};
 use raytrace::simd_phase::{self as simd, LaneReal};
 use raytrace::trace::{Limits, RayCount, Tracer};
 
-/// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object or on the
-/// distance it hands over with it, and pixels that hit something.
+/// Pixels where the kernel and `Tracer::<f32>::primary` disagree on the object, and pixels that
+/// hit something.
 fn mismatches<R: LaneReal>(scene: &Scene, threads: Option<usize>) -> (usize, usize) {
     let tracer = Tracer::<R>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
-    let (ids, ts) = (p.ids.to_vec(), p.ts.to_vec());
+    let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
     // The live-tile map: a 16 x 16 tile is live when any of its pixels hits.
     let (tx, ty) = p.tiles;
@@ -29,7 +29,7 @@ fn mismatches<R: LaneReal>(scene: &Scene, threads: Option<usize>) -> (usize, usi
         for x in 0..w {
             let (_, hit) = tracer.primary(x, y, &mut count);
             let want = hit.map_or(-1, |h| h.object as i32);
-            if ids[y * w + x] != want || hit.is_some_and(|h| ts[y * w + x] != h.t) {
+            if ids[y * w + x] != want {
                 bad += 1;
             }
         }
@@ -169,26 +169,22 @@ fn mixed_scene(seed: u64, size: usize) -> Scene {
 }
 
 /// Pixels deferred to the MIMD phase, and pixels whose id disagrees with the scalar tracer's
-/// (where not deferred) or on the distance it hands over with it, or whose nearest object is one
-/// of `bounded` (no kernel in lanes) but was not deferred.
+/// (where not deferred) or whose nearest object is one of `bounded` (no kernel in lanes) but was
+/// not deferred.
 fn mixed_mismatches<R: LaneReal>(scene: &Scene, threads: Option<usize>, bounded: &[usize]) -> (usize, usize) {
     let tracer = Tracer::<R>::new(scene, Limits::default());
     let p = simd::primary(&tracer.scene, threads, 16).unwrap();
-    let (ids, ts) = (p.ids.to_vec(), p.ts.to_vec());
+    let ids = p.ids.to_vec();
     let (w, h) = (scene.camera.width, scene.camera.height);
     let (mut deferred, mut bad) = (0, 0);
     let mut count = RayCount::default();
     for y in 0..h {
         for x in 0..w {
-            let hit = tracer.primary(x, y, &mut count).1;
-            let want = hit.map_or(-1, |h| h.object as i32);
+            let want = tracer.primary(x, y, &mut count).1.map_or(-1, |h| h.object as i32);
             let got = ids[y * w + x];
             if got == simd::DEFER {
                 deferred += 1;
-            } else if got != want
-                || (want >= 0 && bounded.contains(&(want as usize)))
-                || hit.is_some_and(|h| ts[y * w + x] != h.t)
-            {
+            } else if got != want || (want >= 0 && bounded.contains(&(want as usize))) {
                 bad += 1;
             }
         }

@@ -28,13 +28,12 @@ type I = <Width<{ multic::LANES }> as Pick>::I;
 const LANES: usize = size_of::<F>() / 4;
 
 /// The kernel by hand: the same arithmetic, with the per-pixel offsets of the image plane taken
-/// from per-column and per-row tables (computed in f64 and rounded, as the tracer does), each
-/// pixel's object and hit distance (`ids`, `ts`, as the kernel hands them over), and the live
-/// tiles of `tile` x `tile` pixels.
+/// from per-column and per-row tables (computed in f64 and rounded, as the tracer does), and the
+/// live tiles of `tile` x `tile` pixels.
 pub fn wide_phase(
     tracer: &Tracer<f32>,
     spheres: &[SphereTerms<f32>],
-    (ids, ts): (&mut [i32], &mut [f32]),
+    ids: &mut [i32],
     tile: usize,
     live: &mut [bool],
 ) {
@@ -79,7 +78,6 @@ pub fn wide_phase(
             let a = id.to_array();
             let n = LANES.min(w - x0);
             ids[y * w + x0..y * w + x0 + n].copy_from_slice(&a[..n]);
-            ts[y * w + x0..y * w + x0 + n].copy_from_slice(&best.to_array()[..n]);
             for (l, &i) in a[..n].iter().enumerate() {
                 live[(y / tile) * tx + (x0 + l) / tile] |= i >= 0;
             }

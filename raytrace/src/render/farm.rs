@@ -183,7 +183,7 @@ pub fn master(
         bvh,
         secondary: opts.secondary,
         lanes,
-        handoff_bytes_per_pixel: opts.technique.farm_handoff_bytes_per_pixel(),
+        handoff_bytes_per_pixel: opts.technique.handoff_bytes_per_pixel(),
         cluster: Some(ClusterStats {
             ranks: link.ranks(),
             workers: loads

@@ -1,10 +1,8 @@
 //! The paper's heterogeneous technique: the SIMD phase over the whole image, then the MIMD phase
-//! over the live tiles only. The SIMD phase hands over per pixel its object's id and the
-//! distance of its hit (8 bytes in f32, 12 in f64; the direction follows from the pixel): a
-//! plain object's hit is made from the distance, any other is recomputed exactly on that one
-//! object, so shading sees the same hits as the homogeneous technique and the images are
-//! bit-identical. Across processes the master sends the ids alone (render/farm.rs), and the
-//! workers recompute every hit.
+//! over the live tiles only. The SIMD phase hands over one object id per pixel (4 bytes; the
+//! direction follows from the pixel, and the hit itself is recomputed exactly for that one
+//! object), so shading sees the same hits as the homogeneous technique and the images are
+//! bit-identical.
 
 use std::time::Instant;
 
@@ -19,7 +17,7 @@ use crate::waves::LaneUse;
 /// culled objects where that pays, else the whole image at once over every object.
 /// Each pixel's object id (row-major, as the kernels write it) and which tiles any primary ray
 /// hits.
-pub(super) fn simd<R: LaneReal>(tracer: &Tracer<R>, tiles: &Tiles) -> Result<simd_phase::Primary<R>, String> {
+pub(super) fn simd<R: LaneReal>(tracer: &Tracer<R>, tiles: &Tiles) -> Result<simd_phase::Primary, String> {
     if simd_phase::culls(&tracer.scene) {
         simd_phase::primary_culled(&tracer.scene, &simd_phase::terms(&tracer.scene), tiles.side)
     } else {
@@ -39,12 +37,8 @@ impl<'t, R: LaneReal> Worker<'t, R> {
         Worker { shader: Shader::new(tracer, opts.secondary) }
     }
 
-    /// Shades a tile, `id_at(x, y)` giving each pixel's id and, where known, its hit's distance.
-    fn shade(
-        &self,
-        view: &mut TileView<'_>,
-        id_at: impl Fn(usize, usize) -> (ObjectId, Option<R>),
-    ) -> TileDone {
+    /// Shades a tile, `id_at(x, y)` giving each pixel's id.
+    fn shade(&self, view: &mut TileView<'_>, id_at: impl Fn(usize, usize) -> ObjectId) -> TileDone {
         let mut count = RayCount::default();
         self.shader.shade_from_ids(view, id_at, &mut count);
         TileDone { rays: count, degenerate: false, primary_ms: 0.0, secondary_ms: 0.0 }
@@ -58,7 +52,7 @@ impl<R: LaneReal> TileJob for Worker<'_, R> {
         if ids.len() != r.w * r.h {
             return Err(format!("a {}x{} tile came with {} object ids", r.w, r.h, ids.len()));
         }
-        Ok(self.shade(view, |x, y| (ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]), None)))
+        Ok(self.shade(view, |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0])))
     }
 
     fn lanes(&self) -> Option<LaneUse> {
@@ -77,16 +71,19 @@ pub(super) fn render<R: LaneReal>(
     let tiles = Tiles::new(w, scene.camera.height, opts.tile);
     let t0 = Instant::now();
     let found = simd(&tracer, &tiles)?;
-    let (ids, ts) = (found.ids.as_slice(), &found.ts);
+    let ids = found.ids.as_slice();
     let t1 = Instant::now();
     let worker = Worker::new(&tracer, opts);
     let mut frame = Frame::background(scene);
     let live: Vec<_> =
         frame.tile_views(&tiles).into_iter().zip(&found.live).filter_map(|(v, &l)| l.then_some(v)).collect();
     let degenerate = tiles.count() - live.len();
-    let totals = over_tiles(live, progress, |view| {
-        Ok(worker.shade(view, |x, y| (ObjectId::from_lane(ids[y * w + x]), ts.get(y * w + x))))
-    })?;
+    let totals =
+        over_tiles(
+            live,
+            progress,
+            |view| Ok(worker.shade(view, |x, y| ObjectId::from_lane(ids[y * w + x]))),
+        )?;
     let mut rays = totals.rays;
     rays.primary = (w * scene.camera.height) as u64;
     Ok(Rendered {

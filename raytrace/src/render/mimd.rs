@@ -182,30 +182,24 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         Some(all)
     }
 
-    /// Shades a tile given each pixel's nearest object from a SIMD phase and, where it handed
-    /// it over, the distance of its hit: the hit on that one object, exactly as the scalar
-    /// tracer computes it (made from the distance for a plain object,
-    /// [`crate::aggregate::Aggregate::hit_at`]; the whole primary ray, for a pixel the SIMD
-    /// phase deferred), and the shading every technique shares.
+    /// Shades a tile given each pixel's nearest object from a SIMD phase: the hit on that one
+    /// object, exactly as the scalar tracer computes it (the whole primary ray, for a pixel the
+    /// SIMD phase deferred), and the shading every technique shares.
     pub fn shade_from_ids(
         &self,
         view: &mut TileView<'_>,
-        id_at: impl Fn(usize, usize) -> (ObjectId, Option<R>),
+        id_at: impl Fn(usize, usize) -> ObjectId,
         count: &mut RayCount,
     ) {
         let tracer = self.tracer;
-        let objects = &tracer.scene.objects;
         self.shade_by_parts(view, count, |x, y, count| {
-            let (id, t) = id_at(x, y);
+            let id = id_at(x, y);
             if id.is_deferred() {
                 count.deferred += 1;
                 tracer.primary(x, y, count)
             } else {
                 let ray = Ray { o: tracer.scene.eye, d: tracer.scene.primary_dir(x, y) };
-                let hit = id.index().and_then(|object| match t {
-                    Some(t) => objects.hit_at(object, &ray, R::ZERO, t),
-                    None => objects.hit_on(object, &ray, R::ZERO),
-                });
+                let hit = id.index().and_then(|object| tracer.scene.objects.hit_on(object, &ray, R::ZERO));
                 (ray, hit)
             }
         });

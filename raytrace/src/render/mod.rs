@@ -44,21 +44,9 @@ pub enum Technique {
 }
 
 impl Technique {
-    /// Bytes per pixel its primary phase hands to its secondary phase through memory in one
-    /// process, in `precision` (the heterogeneous technique's object id and hit distance; the
-    /// others keep each tile's hits in the worker). Across processes the ids go alone
-    /// ([`Technique::farm_handoff_bytes_per_pixel`]).
-    pub fn handoff_bytes_per_pixel(self, precision: Precision) -> usize {
-        let t = match precision {
-            Precision::F32 => size_of::<f32>(),
-            Precision::F64 => size_of::<f64>(),
-        };
-        if self == Technique::Heterogeneous { size_of::<crate::scene::ObjectId>() + t } else { 0 }
-    }
-
-    /// Bytes per pixel the master sends its worker ranks with each tile (the heterogeneous
-    /// technique's object ids; the workers recompute the hits).
-    pub fn farm_handoff_bytes_per_pixel(self) -> usize {
+    /// Bytes per pixel its primary phase hands to its secondary phase through memory (an object
+    /// id for the heterogeneous technique; the others keep each tile's hits in the worker).
+    pub fn handoff_bytes_per_pixel(self) -> usize {
         if self == Technique::Heterogeneous { size_of::<crate::scene::ObjectId>() } else { 0 }
     }
 
@@ -198,7 +186,7 @@ pub fn render_with_progress(
         bvh,
         secondary: opts.secondary,
         lanes,
-        handoff_bytes_per_pixel: opts.technique.handoff_bytes_per_pixel(opts.precision),
+        handoff_bytes_per_pixel: opts.technique.handoff_bytes_per_pixel(),
         cluster: None,
     };
     Ok((frame, stats))

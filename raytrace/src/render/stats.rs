@@ -41,11 +41,10 @@ pub struct Stats {
     /// With [`Secondary::Lanes`] over a scene without a hierarchy, how full the ray kernel's
     /// lanes were; `None` when no kernel traced secondary rays.
     pub lanes: Option<LaneUse>,
-    /// Bytes per pixel the primary phase hands to the secondary phase through memory: for the
-    /// heterogeneous technique an object id and the hit's distance (8 in f32, 12 in f64; the
-    /// direction follows from the pixel), 4 across processes (the ids alone), where the paper
-    /// stored direction, id and t ([`PAPER_HANDOFF_BYTES`]); 0 for the others, which keep each
-    /// tile's hits in the worker.
+    /// Bytes per pixel the primary phase hands to the secondary phase through memory: 4 for
+    /// the heterogeneous technique (an object id; the direction follows from the pixel and the
+    /// hit is recomputed for that one object), where the paper stored direction, id and t
+    /// ([`PAPER_HANDOFF_BYTES`]); 0 for the others, which keep each tile's hits in the worker.
     pub handoff_bytes_per_pixel: usize,
     /// Across processes (MPI ranks): what each worker rank did, and how idle the master was;
     /// `None` for a render in one process.

@@ -49,14 +49,11 @@ impl<R: LaneReal> TileJob for Worker<'_, R> {
             simd_phase::primary_tile(scene, &self.terms, (r.x0, r.y0), (r.w, r.h))
         }
         .map_err(|e| format!("SIMD phase: {e}"))?;
-        let (ids, ts) = (ids.0.as_slice(), &ids.1);
+        let ids = ids.as_slice();
         let t1 = Instant::now();
         self.shader.shade_from_ids(
             view,
-            |x, y| {
-                let i = (y - r.y0) * r.w + x - r.x0;
-                (ObjectId::from_lane(ids[i]), ts.get(i))
-            },
+            |x, y| ObjectId::from_lane(ids[(y - r.y0) * r.w + x - r.x0]),
             &mut count,
         );
         count.primary = (r.w * r.h) as u64;

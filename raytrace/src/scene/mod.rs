@@ -21,8 +21,7 @@ use crate::math::{Affine, V3};
 pub const F32_REACH: f64 = 1.8e19;
 
 /// Most pixels an image may have (8192 x 8192): a frame costs 20 bytes a pixel, a render with
-/// its outputs' encodings about 32 (38 for the heterogeneous technique in f64, which hands over
-/// a distance per pixel; measured at 1024 x 1024).
+/// its outputs' encodings about 29.
 pub const MAX_PIXELS: usize = 1 << 26;
 
 /// A pinhole camera.
@@ -170,7 +169,7 @@ impl Scene {
             errs.push(format!("image size {}x{} is outside 1..=32768 per side", c.width, c.height));
         } else if c.width * c.height > MAX_PIXELS {
             errs.push(format!(
-                "image size {}x{} has more than {MAX_PIXELS} pixels (8192 x 8192); a render takes about 32 bytes a pixel",
+                "image size {}x{} has more than {MAX_PIXELS} pixels (8192 x 8192); a render takes about 29 bytes a pixel",
                 c.width, c.height
             ));
         }

@@ -55,7 +55,7 @@ macro_rules! phase_kernels {
                 pub fn nearest_sphere(
                     spheres: uni &[SphereTerms<$f>], forward: uni $v, right: uni $v, up: uni $v,
                     width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni $f, tile: uni usize,
-                    ids: mut multi i32, ts: mut multi $f,
+                    ids: mut multi i32,
                 ) -> uni Vec<bool> {
                     let d = primary_dir(forward, right, up, width, height, x0, y0);
                     let best = far;
@@ -83,7 +83,6 @@ macro_rules! phase_kernels {
                         }
                     }
                     ids = id;
-                    ts = best;
                     (|= id >= 0 per tile, tile)
                 }
 
@@ -339,7 +338,7 @@ macro_rules! phase_kernels {
                     bounds: uni &[BoundTerms<$f>], eye: uni $v, forward: uni $v,
                     right: uni $v, up: uni $v,
                     width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni $f, tile: uni usize,
-                    ids: mut multi i32, ts: mut multi $f,
+                    ids: mut multi i32,
                 ) -> uni Vec<bool> {
                     let d = primary_dir(forward, right, up, width, height, x0, y0);
                     let best = far;
@@ -510,7 +509,6 @@ macro_rules! phase_kernels {
                         }
                     }
                     ids = select(defer, DEFER, id);
-                    ts = best;
                     (|= (defer || id >= 0) per tile, tile)
                 }
 
@@ -896,14 +894,14 @@ macro_rules! phase_kernels {
                 space: &Space,
                 (x0, y0): (usize, usize),
                 tile: usize,
-                (ids, ts): (&mut Multi<i32>, &mut Multi<$f>),
+                ids: &mut Multi<i32>,
             ) -> Vec<bool> {
                 let v3 = <$f as LaneReal>::v3;
                 let (f, r, u) = (v3(scene.forward), v3(scene.right), v3(scene.up));
                 let (w, h) = (scene.width as f64, scene.height as f64);
                 let (x0, y0, far) = (x0 as f64, y0 as f64, <$f>::INFINITY);
                 if t.spheres_only() {
-                    nearest_sphere(space, &t.spheres, f, r, u, w, h, x0, y0, far, tile, ids, ts)
+                    nearest_sphere(space, &t.spheres, f, r, u, w, h, x0, y0, far, tile, ids)
                 } else {
                     nearest_object(
                         space,
@@ -936,7 +934,6 @@ macro_rules! phase_kernels {
                         far,
                         tile,
                         ids,
-                        ts,
                     )
                 }
             }

@@ -24,10 +24,9 @@
 //! a packet traversal of the hierarchy by the tile's frustum). Culling is conservative, so the
 //! ids are the same as the whole scene's kernel's.
 //!
-//! The phase hands over each pixel's object id and the distance of its hit (the MIMD phase makes
-//! a plain object's hit from the distance, and recomputes any other on that one object), and
-//! writes them into buffers the caller may keep from frame to frame ([`primary_into`]): a fresh
-//! output costs its page faults (BENCHMARKS.md, the SIMD phase).
+//! The phase hands over only the object ids (the MIMD phase recomputes the hit on that one
+//! object), and writes them into a buffer the caller may keep from frame to frame
+//! ([`primary_into`]): a fresh output costs its page faults (BENCHMARKS.md, the SIMD phase).
 
 mod compile;
 mod kernels;
@@ -56,8 +55,7 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
     fn v3(v: V3<Self>) -> Self::V;
     /// glam's vector as ours.
     fn from_v(v: Self::V) -> V3<Self>;
-    /// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`: each
-    /// pixel's object into `ids`, the distance it is hit at into `ts`.
+    /// The kernel the terms call for, on `space`, whose VP (0, 0) is pixel `origin`.
     #[doc(hidden)]
     fn run_kernel(
         scene: &Compiled<Self>,
@@ -65,7 +63,7 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
         space: &Space,
         origin: (usize, usize),
         tile: usize,
-        out: (&mut Multi<i32>, &mut Multi<Self>),
+        ids: &mut Multi<i32>,
     ) -> Vec<bool>;
     /// The ray kernel (`nearest_ray`) over the rays `o + d t`, `tmin < t < tmax`, on `space`:
     /// per ray its nearest object, -1 for none, [`DEFER`] for the scalar tracer to find, into
@@ -93,15 +91,10 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
 
 /// What the SIMD phase hands over to the MIMD phase.
 #[derive(Clone, Debug)]
-pub struct Primary<R: LaneReal> {
+pub struct Primary {
     /// Per pixel (row-major from the top left), the nearest object, -1 for none, [`DEFER`] for
     /// the MIMD phase to find.
     pub ids: Multi<i32>,
-    /// Per pixel, the distance along its primary ray to that object's hit (infinite for none;
-    /// meaningless where deferred): the scalar tracer's distance bit for bit, since the kernels
-    /// repeat its arithmetic, so the MIMD phase makes a plain object's hit from it
-    /// ([`crate::aggregate::Aggregate::hit_at`]) instead of searching the object again.
-    pub ts: Multi<R>,
     /// Per tile (row-major), whether any primary ray in it hits an object (or is deferred): the
     /// tiles that are not degenerate.
     pub live: Vec<bool>,
@@ -118,38 +111,38 @@ pub fn primary<R: LaneReal>(
     scene: &Compiled<R>,
     threads: Option<usize>,
     tile: usize,
-) -> Result<Primary<R>, SpaceError> {
+) -> Result<Primary, SpaceError> {
     let mut space = Space::new_2d(scene.width, scene.height)?;
     if let Some(t) = threads {
         space = space.with_threads(t)?;
     }
-    let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, R::INFINITY));
-    let (live, tiles) = primary_into(scene, &terms(scene), &space, tile, (&mut ids, &mut ts));
-    Ok(Primary { ids, ts, live, tiles })
+    let mut ids = Multi::splat(&space, -1);
+    let (live, tiles) = primary_into(scene, &terms(scene), &space, tile, &mut ids);
+    Ok(Primary { ids, live, tiles })
 }
 
-/// [`primary`] into `ids` and `ts`, buffers of a space of the image's pixels that the caller
-/// may keep from frame to frame, on that space's threads, with the scene's [`terms`]: the
-/// live-tile map and the tiles across and down.
+/// [`primary`] into `ids`, a buffer of a space of the image's pixels that the caller may keep
+/// from frame to frame, on that space's threads, with the scene's [`terms`]: the live-tile map
+/// and the tiles across and down.
 ///
 /// # Panics
-/// When a buffer does not belong to `space` or `space` is not the image's.
+/// When `ids` does not belong to `space` or `space` is not the image's.
 pub fn primary_into<R: LaneReal>(
     scene: &Compiled<R>,
     terms: &Terms<R>,
     space: &Space,
     tile: usize,
-    out: (&mut Multi<i32>, &mut Multi<R>),
+    ids: &mut Multi<i32>,
 ) -> (Vec<bool>, (usize, usize)) {
     assert_eq!(space.extents(), [scene.width, scene.height], "the space is not the image's");
     let tiles = Tiles::new(scene.width, scene.height, tile);
-    let live = R::run_kernel(scene, terms, space, (0, 0), tiles.side, out);
+    let live = R::run_kernel(scene, terms, space, (0, 0), tiles.side, ids);
     (live, (tiles.across(), tiles.down()))
 }
 
 /// The SIMD phase of one `w` x `h` tile whose top-left pixel is `(x0, y0)`, on the calling
-/// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids and distances per pixel
-/// of the tile, row-major, as [`Primary::ids`] and [`Primary::ts`].
+/// thread: the tiled-simd technique (SIMD inside each MIMD worker). Ids per pixel of the tile,
+/// row-major, as [`Primary::ids`].
 ///
 /// # Errors
 /// When the tile is empty.
@@ -158,11 +151,11 @@ pub fn primary_tile<R: LaneReal>(
     terms: &Terms<R>,
     origin: (usize, usize),
     (w, h): (usize, usize),
-) -> Result<(Multi<i32>, Multi<R>), SpaceError> {
+) -> Result<Multi<i32>, SpaceError> {
     let space = Space::new_2d(w, h)?.with_threads(1)?;
-    let (mut ids, mut ts) = (Multi::splat(&space, -1), Multi::splat(&space, R::INFINITY));
-    R::run_kernel(scene, terms, &space, origin, w.max(h), (&mut ids, &mut ts));
-    Ok((ids, ts))
+    let mut ids = Multi::splat(&space, -1);
+    R::run_kernel(scene, terms, &space, origin, w.max(h), &mut ids);
+    Ok(ids)
 }
 
 /// The fewest objects for which the SIMD phase culls by the hierarchy ([`culls`]): below, the
@@ -225,7 +218,7 @@ pub fn primary_tile_culled<R: LaneReal>(
     cull: &mut Cull<R>,
     origin: (usize, usize),
     size: (usize, usize),
-) -> Result<(Multi<i32>, Multi<R>), SpaceError> {
+) -> Result<Multi<i32>, SpaceError> {
     let t = cull.terms(scene, terms, origin, size);
     primary_tile(scene, t, origin, size)
 }
@@ -239,10 +232,10 @@ pub fn primary_culled<R: LaneReal>(
     scene: &Compiled<R>,
     terms: &Terms<R>,
     tile: usize,
-) -> Result<Primary<R>, SpaceError> {
+) -> Result<Primary, SpaceError> {
     let space = Space::new_2d(scene.width, scene.height)?;
     let cells = Tiles::new(scene.width, scene.height, CULL_SIDE);
-    let parts: Vec<(Multi<i32>, Multi<R>)> = (0..cells.count())
+    let parts: Vec<Multi<i32>> = (0..cells.count())
         .into_par_iter()
         .map_init(Cull::default, |cull, i| {
             let r = cells.rect(i);
@@ -251,22 +244,16 @@ pub fn primary_culled<R: LaneReal>(
         .collect::<Result<_, _>>()?;
     let w = scene.width;
     let mut all = vec![-1i32; w * scene.height];
-    let mut all_t = vec![R::INFINITY; w * scene.height];
-    for (i, (ids, ts)) in parts.iter().enumerate() {
+    for (i, part) in parts.iter().enumerate() {
         let r = cells.rect(i);
-        for (row, src) in ids.as_slice().chunks(r.w).enumerate() {
+        for (row, src) in part.as_slice().chunks(r.w).enumerate() {
             let start = (r.y0 + row) * w + r.x0;
             all[start..start + r.w].copy_from_slice(src);
-        }
-        for (row, src) in ts.to_vec().chunks(r.w).enumerate() {
-            let start = (r.y0 + row) * w + r.x0;
-            all_t[start..start + r.w].copy_from_slice(src);
         }
     }
     let tiles = Tiles::new(scene.width, scene.height, tile);
     let live =
         (0..tiles.count()).map(|i| tiles.rect(i).pixels().any(|(x, y)| all[y * w + x] != -1)).collect();
     let ids = Multi::from_slice(&space, &all).expect("the ids have the image's size");
-    let ts = Multi::from_slice(&space, &all_t).expect("the distances have the image's size");
-    Ok(Primary { ids, ts, live, tiles: (tiles.across(), tiles.down()) })
+    Ok(Primary { ids, live, tiles: (tiles.across(), tiles.down()) })
 }

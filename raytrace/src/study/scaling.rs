@@ -170,9 +170,7 @@ pub fn run(plan: &Plan, progress: Progress<'_>) -> Result<Outcome, String> {
                     let space =
                         multic::Space::new_2d(flat.width, flat.height).expect("the image fits a space");
                     let mut ids = multic::Multi::splat(&space, -1);
-                    let mut ts = multic::Multi::splat(&space, f32::INFINITY);
-                    let out = (&mut ids, &mut ts);
-                    std::hint::black_box(simd_phase::primary_into(&flat, &terms_f, &space, 32, out));
+                    std::hint::black_box(simd_phase::primary_into(&flat, &terms_f, &space, 32, &mut ids));
                 })
             });
             let opts = Options {
