@@ -588,7 +588,7 @@ impl<R: LaneReal> Scratch<R> {
         // the wave's first node + `i`.)
         let Some(most) = wave_space(prims.len()) else { return };
         // Kept from wave to wave and part to part (fresh ones for every output of every wave
-        // measured about 5% slower on the built-in scene, BENCHMARKS.md).
+        // measured slower: BENCHMARKS.md, "A wave kept in lanes").
         let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&most)));
         b.hits.resize(&most);
         let mut roots = 0;
