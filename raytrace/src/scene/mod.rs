@@ -8,7 +8,7 @@ mod tiles;
 
 pub use compiled::Compiled;
 pub use id::ObjectId;
-pub use tiles::{Rect, Tiles};
+pub use tiles::{BlockPixels, Rect, Tiles};
 
 use crate::geom::Prim;
 use crate::geom::bounds::bounding_box;

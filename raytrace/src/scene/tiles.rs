@@ -37,17 +37,45 @@ impl Rect {
     /// rectangle's right or bottom edge skip what falls outside. Every pixel once. Any run of
     /// 4, 8 or 16 pixels aligned in a whole block is a 2 x 2, 4 x 2 or 4 x 4 square: the
     /// neighbourhoods a packet of secondary rays keeps together.
-    pub fn pixels_in_blocks(self) -> impl Iterator<Item = (usize, usize)> {
-        let (x1, y1) = (self.x0 + self.w, self.y0 + self.h);
-        (self.y0..y1).step_by(4).flat_map(move |by| {
-            (self.x0..x1).step_by(4).flat_map(move |bx| {
-                // Morton code z = y1 x1 y0 x0 (bits) within the block.
-                (0..16usize).filter_map(move |z| {
-                    let (x, y) = (bx + (z & 1 | (z >> 1) & 2), by + ((z >> 1) & 1 | (z >> 2) & 2));
-                    (x < x1 && y < y1).then_some((x, y))
-                })
-            })
-        })
+    pub fn pixels_in_blocks(self) -> BlockPixels {
+        BlockPixels { rect: self, bx: self.x0, by: self.y0, z: 0 }
+    }
+}
+
+/// [`Rect::pixels_in_blocks`]: the next pixel is `z` (a Morton code, y1 x1 y0 x0 in bits) of the
+/// block whose top left is `(bx, by)`. (A plain state machine: the chain of `flat_map`s it
+/// replaced cost about 1% of a one-thread render of the built-in scene in a profile.)
+#[derive(Clone, Debug)]
+pub struct BlockPixels {
+    rect: Rect,
+    bx: usize,
+    by: usize,
+    z: usize,
+}
+
+impl Iterator for BlockPixels {
+    type Item = (usize, usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<(usize, usize)> {
+        let (x1, y1) = (self.rect.x0 + self.rect.w, self.rect.y0 + self.rect.h);
+        while self.by < y1 && self.rect.w > 0 {
+            let z = self.z;
+            let (x, y) = (self.bx + (z & 1 | (z >> 1) & 2), self.by + ((z >> 1) & 1 | (z >> 2) & 2));
+            self.z += 1;
+            if self.z == 16 {
+                self.z = 0;
+                self.bx += 4;
+                if self.bx >= x1 {
+                    self.bx = self.rect.x0;
+                    self.by += 4;
+                }
+            }
+            if x < x1 && y < y1 {
+                return Some((x, y));
+            }
+        }
+        None
     }
 }
 
