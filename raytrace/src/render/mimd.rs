@@ -94,7 +94,7 @@ pub(super) fn over_tiles(
 /// The most pixels shaded breadth first together (a quarter of a 32 x 32 tile). Smaller parts
 /// keep a wave's lanes, queues and tree in the caches: on the built-in scene, both cores, 21
 /// interleaved rounds, 256 against 1,024 rendered 48.7 against 51.1 ms (medians; minima 39.5
-/// against 41.5), 512 about as 1,024, 128 about as 256 (BENCHMARKS.md, "A wave kept in lanes").
+/// against 41.5), 512 about as 1,024, 128 about as 256 (BENCHMARKS.md, "A wave's host work").
 const WAVE_PIXELS: usize = 256;
 
 /// The MIMD phase's shading of tiles: depth first one ray at a time, or breadth first with the
