@@ -33,6 +33,25 @@ impl Frame {
         }
     }
 
+    /// A frame the size of the scene's image whose every pixel its tiles' views will write
+    /// ([`TileView::set`], [`TileView::fill_background`]) before anything reads it: until then
+    /// each pixel is zero (black, object 0, depth 0). Fresh zeroed memory, which the system maps
+    /// page by page as it is first written: the workers writing their tiles take those page
+    /// faults on their own threads, beside their work, instead of one thread taking them all
+    /// before the work starts, as filling a [`Frame::background`] does (20 bytes a pixel: 6 MB
+    /// for 640 x 480, about 4 ms of one thread's page faults on the machine measured,
+    /// BENCHMARKS.md).
+    pub fn unwritten(scene: &Scene) -> Frame {
+        let n = scene.camera.width * scene.camera.height;
+        Frame {
+            width: scene.camera.width,
+            height: scene.camera.height,
+            rgb: bytemuck::zeroed_vec(n),
+            ids: bytemuck::zeroed_vec(n),
+            depth: bytemuck::zeroed_vec(n),
+        }
+    }
+
     /// The fraction of pixels whose primary ray hits an object.
     pub fn occupancy(&self) -> f64 {
         self.ids.iter().filter(|i| i.is_object()).count() as f64 / self.ids.len() as f64
@@ -142,14 +161,26 @@ impl<'a> TileView<'a> {
     }
 
     /// Sets pixel `(x, y)` (image coordinates, inside the tile): its colour (rounded to f32) and
-    /// its primary ray's first hit, object and distance, if any.
+    /// its primary ray's first hit, object and distance, if any (else [`ObjectId::NONE`] and
+    /// +inf).
     #[inline]
     pub fn set<R: Real>(&mut self, (x, y): (usize, usize), colour: V3<R>, hit: Option<(usize, R)>) {
         let (i, j) = (y - self.rect.y0, x - self.rect.x0);
         self.rgb[i][j] = [colour.x.f64() as f32, colour.y.f64() as f32, colour.z.f64() as f32];
-        if let Some((object, t)) = hit {
-            self.ids[i][j] = ObjectId::object(object);
-            self.depth[i][j] = t.f64() as f32;
+        (self.ids[i][j], self.depth[i][j]) = match hit {
+            Some((object, t)) => (ObjectId::object(object), t.f64() as f32),
+            None => (ObjectId::NONE, f32::INFINITY),
+        };
+    }
+
+    /// Sets every pixel of the tile to the scene's background, hit by nothing (as
+    /// [`Frame::background`] starts them).
+    pub fn fill_background(&mut self, scene: &Scene) {
+        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        for ((rgb, ids), depth) in self.rgb.iter_mut().zip(&mut self.ids).zip(&mut self.depth) {
+            rgb.fill(b);
+            ids.fill(ObjectId::NONE);
+            depth.fill(f32::INFINITY);
         }
     }
 
@@ -162,6 +193,42 @@ impl<'a> TileView<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A frame of unwritten pixels, its tiles written by `set` (half the pixels hit, half not)
+    /// or `fill_background`, holds every pixel's colour, id and depth as written, the pixels no
+    /// ray hit and the filled tiles' as the scene's background (checked pixel by pixel against
+    /// the values each pixel was given).
+    #[test]
+    fn an_unwritten_frame_is_whole_once_its_views_are_written() {
+        let mut scene = Scene::default_scene();
+        (scene.camera.width, scene.camera.height) = (13, 7);
+        let bg = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        let tiles = Tiles::new(13, 7, 4);
+        let mut frame = Frame::unwritten(&scene);
+        for (i, mut v) in frame.tile_views(&tiles).into_iter().enumerate() {
+            if i % 3 == 2 {
+                v.fill_background(&scene);
+                continue;
+            }
+            for (x, y) in v.rect.pixels() {
+                let hit = ((x + y) % 2 == 0).then_some((x, y as f32 + 0.5));
+                v.set((x, y), V3::new(x as f32, y as f32, 0.5), hit);
+            }
+        }
+        for i in 0..tiles.count() {
+            for (x, y) in tiles.rect(i).pixels() {
+                let p = y * 13 + x;
+                let want = if i % 3 == 2 {
+                    (bg, ObjectId::NONE, f32::INFINITY)
+                } else if (x + y) % 2 == 0 {
+                    ([x as f32, y as f32, 0.5], ObjectId::object(x), y as f32 + 0.5)
+                } else {
+                    ([x as f32, y as f32, 0.5], ObjectId::NONE, f32::INFINITY)
+                };
+                assert_eq!((frame.rgb[p], frame.ids[p], frame.depth[p]), want, "pixel ({x}, {y})");
+            }
+        }
+    }
 
     /// Every pixel belongs to exactly one tile, whatever the side (sides that divide the image,
     /// that do not, and that exceed it), and a view writes only its own pixels.

@@ -74,16 +74,19 @@ pub(super) fn render<R: LaneReal>(
     let ids = found.ids.as_slice();
     let t1 = Instant::now();
     let worker = Worker::new(&tracer, opts);
-    let mut frame = Frame::background(scene);
-    let live: Vec<_> =
-        frame.tile_views(&tiles).into_iter().zip(&found.live).filter_map(|(v, &l)| l.then_some(v)).collect();
-    let degenerate = tiles.count() - live.len();
-    let totals =
-        over_tiles(
-            live,
-            progress,
-            |view| Ok(worker.shade(view, |x, y| ObjectId::from_lane(ids[y * w + x]))),
-        )?;
+    // The live tiles shaded, the others (no primary ray hits anything in them) only filled with
+    // the background, on the same pool threads: the frame's pages are first written there.
+    let mut frame = Frame::unwritten(scene);
+    let views: Vec<_> = frame.tile_views(&tiles).into_iter().zip(found.live.iter().copied()).collect();
+    let degenerate = found.live.iter().filter(|&&live| !live).count();
+    let totals = over_tiles(views, progress, |(view, live)| {
+        if *live {
+            Ok(worker.shade(view, |x, y| ObjectId::from_lane(ids[y * w + x])))
+        } else {
+            view.fill_background(scene);
+            Ok(TileDone { rays: RayCount::default(), degenerate: true, primary_ms: 0.0, secondary_ms: 0.0 })
+        }
+    })?;
     let mut rays = totals.rays;
     rays.primary = (w * scene.camera.height) as u64;
     Ok(Rendered {

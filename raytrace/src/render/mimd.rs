@@ -49,7 +49,8 @@ pub(super) fn render_tiles<R: LaneReal>(
     let tracer = Tracer::<R>::with_accel(scene, opts.limits, opts.accel);
     let job = job(&tracer, opts);
     let tiles = Tiles::new(scene.camera.width, scene.camera.height, opts.tile);
-    let mut frame = Frame::background(scene);
+    // Every tile's job writes each of its pixels.
+    let mut frame = Frame::unwritten(scene);
     let totals = over_tiles(frame.tile_views(&tiles), progress, |view| job.run(view, &[]))?;
     Ok(Rendered::of_tiles(frame, &tiles, totals)
         .with_bvh(tracer.scene.objects.bvh_info())
@@ -64,12 +65,13 @@ pub(super) struct Totals {
     pub secondary_ms: f64,
 }
 
-/// Runs `work` for every tile on the current pool, each writing its own pixels in place,
-/// reporting progress as tiles finish; the reports summed in tile order.
-pub(super) fn over_tiles(
-    tiles: Vec<TileView<'_>>,
+/// Runs `work` for every tile (its view, and whatever else the technique pairs with it) on the
+/// current pool, each writing its own pixels in place, reporting progress as tiles finish; the
+/// reports summed in tile order.
+pub(super) fn over_tiles<T: Send>(
+    tiles: Vec<T>,
     progress: &(dyn Fn(usize, usize) + Sync),
-    work: impl Fn(&mut TileView<'_>) -> Result<TileDone, String> + Sync,
+    work: impl Fn(&mut T) -> Result<TileDone, String> + Sync,
 ) -> Result<Totals, String> {
     let total = tiles.len();
     let finished = AtomicUsize::new(0);

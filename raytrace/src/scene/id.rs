@@ -6,7 +6,10 @@
 ///
 /// Four bytes, as the kernels write it: an index as itself, none as -1, deferred as -2
 /// ([`ObjectId::lane`], [`ObjectId::from_lane`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+///
+/// (`Zeroable` for a frame's storage in fresh zeroed memory, [`crate::render::Frame::unwritten`],
+/// whose every pixel is written before it is read: zero is object 0.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, bytemuck::Zeroable)]
 #[repr(transparent)]
 pub struct ObjectId(i32);
 
