@@ -68,7 +68,8 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
     /// If `s` holds fewer than `LANES` elements.
     fn load_unaligned(s: &[Self::Stored]) -> Self;
     /// Lane `l` from `s[start + l]` where bit `l` of `bits` is set, and from `fill` elsewhere;
-    /// lanes not selected are not read, so `start` may lie outside `s`.
+    /// lanes not selected are not read where they lie outside `s`, so `start` may lie outside
+    /// `s`.
     ///
     /// # Panics
     /// If a selected lane's index lies outside `s`.
@@ -77,6 +78,12 @@ pub unsafe trait FlatLane: Lane + bytemuck::Pod {
         let bits = bits & ((1_u64 << LANES) - 1) as u32;
         if bits == 0 {
             return fill;
+        }
+        if let Some(chunk) = usize::try_from(start).ok().and_then(|i| s.get(i..i + LANES)) {
+            // Every lane's element lies inside `s`, the unselected ones too (a shifted read at a
+            // row's end: the next row's values): one load and a select, vectors in every
+            // backend, where a masked load is lane by lane in the dispatching one.
+            return Vmask::from_bitmask(bits).select(Self::load_unaligned(chunk), fill);
         }
         let lo = start + bits.trailing_zeros() as isize;
         let hi = start + bits.ilog2() as isize;
