@@ -19,11 +19,16 @@ pub struct Frame {
     pub depth: Vec<f32>,
 }
 
+/// The scene's background as a pixel stores it (rounded to f32).
+fn background_rgb(scene: &Scene) -> [f32; 3] {
+    [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32]
+}
+
 impl Frame {
     /// A frame of background pixels that no ray hit, the size of the scene's image.
     pub fn background(scene: &Scene) -> Frame {
         let (w, h) = (scene.camera.width, scene.camera.height);
-        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        let b = background_rgb(scene);
         Frame {
             width: w,
             height: h,
@@ -103,7 +108,7 @@ impl TilePixels {
     /// Background pixels for `rect`, as [`Frame::background`] starts.
     pub fn background(scene: &Scene, rect: Rect) -> TilePixels {
         let n = rect.w * rect.h;
-        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        let b = background_rgb(scene);
         TilePixels { rect, rgb: vec![b; n], ids: vec![ObjectId::NONE; n], depth: vec![f32::INFINITY; n] }
     }
 
@@ -176,7 +181,7 @@ impl<'a> TileView<'a> {
     /// Sets every pixel of the tile to the scene's background, hit by nothing (as
     /// [`Frame::background`] starts them).
     pub fn fill_background(&mut self, scene: &Scene) {
-        let b = [scene.background.x as f32, scene.background.y as f32, scene.background.z as f32];
+        let b = background_rgb(scene);
         for ((rgb, ids), depth) in self.rgb.iter_mut().zip(&mut self.ids).zip(&mut self.depth) {
             rgb.fill(b);
             ids.fill(ObjectId::NONE);
