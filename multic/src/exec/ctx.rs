@@ -166,15 +166,21 @@ impl<'s> Ctx<'s> {
         let inside = |a: usize| {
             if o[a] >= 0 { o[a] as usize <= self.hi[a] } else { o[a].unsigned_abs() <= self.lo[a] }
         };
-        if self.in_row && inside(0) && inside(1) && inside(2) {
+        let edge: T::Lanes;
+        let chunk = if self.in_row && inside(0) && inside(1) && inside(2) {
             let idx = (self.vp_base() as isize + nb.linear) as usize;
             debug_assert!(idx + LANES <= nb.flat.len());
             // SAFETY: every lane's neighbour lies inside the space (the margins just checked), so
             // the last lane's, `idx + LANES - 1`, is below `space.len() <= flat.len()`.
-            let chunk = unsafe { core::slice::from_raw_parts(nb.flat.as_ptr().add(idx), LANES) };
-            return T::Lanes::load_unaligned(chunk);
-        }
-        self.shifted_edge(nb.flat, nb.offset, &nb.edge)
+            unsafe { core::slice::from_raw_parts(nb.flat.as_ptr().add(idx), LANES) }
+        } else {
+            edge = self.shifted_edge(nb.flat, nb.offset, &nb.edge);
+            bytemuck::cast_slice(core::slice::from_ref(&edge))
+        };
+        // One load from either place: the two paths meet as a pointer, not as a chunk of lanes.
+        // (Where they met as lanes, the dispatching backend's arrays went through a stack slot,
+        // stored and read back at every shifted read: its in-cache stencil 1.4x slower.)
+        T::Lanes::load_unaligned(chunk)
     }
 
     /// [`Ctx::shifted`] for chunks whose neighbours cross the border of the space: for a chunk
