@@ -81,8 +81,23 @@ pub fn pow_f32(x: f32, e: f32) -> f32 {
 }
 
 /// `x` to the power `e` in every lane, each lane [`pow_f32`] of its own values bit for bit.
+///
+/// Out of line (a kernel calls it rather than inlining its ~150 operations), and with the
+/// dispatching backend it enters the copy of its code for the chosen instruction set itself
+/// ([`crate::lanes::dispatch`]): a function the kernels' copies call is compiled once, for the
+/// build's baseline, so without this a kernel's `pow` ran in SSE2 with a library call for each
+/// lane's every fused multiply-add.
 #[must_use]
 pub fn pow_f32_lanes(x: Vf32, e: Vf32) -> Vf32 {
+    crate::lanes::dispatch(
+        #[inline(always)]
+        || pow_lanes(x, e),
+    )
+}
+
+/// [`pow_f32_lanes`]'s body, inlined into each instruction set's copy.
+#[inline(always)]
+fn pow_lanes(x: Vf32, e: Vf32) -> Vf32 {
     let ord: Vmask = x.ge(f32::MIN_POSITIVE) & x.lt(f32::INFINITY) & e.is_finite();
     let (xs, es) = (Vf32::select(ord, x, Vf32::splat(1.0)), Vf32::select(ord, e, Vf32::splat(0.0)));
     let bits = xs.to_bits();

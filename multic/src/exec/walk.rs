@@ -103,8 +103,14 @@ fn walk(
 }
 
 /// The kernel on the space's partial last chunk, kept out of line so that the full chunks'
-/// call site is the only one the kernel is inlined into.
+/// call site is the only one the kernel is inlined into. Being out of line, it is compiled
+/// once, for the build's baseline; with the dispatching backend it enters the chosen
+/// instruction set's copy of itself ([`crate::lanes::dispatch`]), or the last chunk of every
+/// space would run its kernel in SSE2.
 #[inline(never)]
 fn tail_chunk(f: &mut impl FnMut(&Ctx<'_>), c: &Ctx<'_>) {
-    f(c);
+    crate::lanes::dispatch(
+        #[inline(always)]
+        || f(c),
+    );
 }
