@@ -22,6 +22,10 @@ fn pcoord_slow(space: &Space, base: usize, axis: usize) -> Vi32 {
 #[derive(Clone, Copy)]
 pub struct Ctx<'s> {
     pub(super) space: &'s Space,
+    /// The space's extents, by value: read from the space once per walk, so that a shifted
+    /// read's shape check is against values the compiler keeps in registers (loaded through
+    /// `space`, they were loaded again after every store of the kernel's).
+    pub(super) extents: [usize; 3],
     pub(super) chunk: usize,
     pub(super) coord: [usize; 3],
     pub(super) in_row: bool,
@@ -156,7 +160,7 @@ impl<'s> Ctx<'s> {
         // The unchecked load below relies on the neighbour's values covering this space.
         // (Element by element: an array comparison can become a call to `bcmp`.)
         let e = &nb.extents;
-        if e[0] != self.space.extent(0) || e[1] != self.space.extent(1) || e[2] != self.space.extent(2) {
+        if e[0] != self.extents[0] || e[1] != self.extents[1] || e[2] != self.extents[2] {
             another_shape();
         }
         // The common case: every lane's neighbour lies inside the space, so lane l reads VP
@@ -201,7 +205,7 @@ impl<'s> Ctx<'s> {
     {
         let edge = *edge;
         if self.in_row {
-            let [w, h, d] = [self.space.extent(0), self.space.extent(1), self.space.extent(2)];
+            let [w, h, d] = self.extents;
             let (y, z) = (self.coord[1] as isize + offset[1], self.coord[2] as isize + offset[2]);
             let row = match (resolve(y, h, &edge), resolve(z, d, &edge)) {
                 (Some(y), Some(z)) => (z * h + y) * w,

@@ -80,6 +80,7 @@ fn walk(
             let (lo_x, hi_x) = if in_row { (x, width - LANES - x) } else { (0, 0) };
             f(&Ctx {
                 space,
+                extents: [width, height, depth],
                 chunk: c,
                 coord: [x, coord[1], coord[2]],
                 in_row,
