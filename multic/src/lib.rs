@@ -57,6 +57,7 @@
 #[doc(hidden)]
 pub mod builtins;
 pub mod comm;
+pub mod copies;
 pub mod exec;
 #[doc = include_str!("../../docs/LANGUAGE.md")]
 pub mod language {}

@@ -12,7 +12,7 @@
 mod common;
 
 use common::Rng;
-use multic::{Level, Multi, Space};
+use multic::{Level, Multi, Space, copies};
 
 multic::kernel! {
     fn mixed(x: multi f32, y: multi f32) -> (multi f32, multi i32, multi f64, uni f32, uni i32) {
@@ -72,58 +72,25 @@ fn digest() -> u64 {
 /// Run by the parent with `MULTIC_ISA` set: prints the digest for it to read.
 #[test]
 fn child_digest() {
-    if std::env::var_os("MULTIC_DISPATCH_CHILD").is_some() {
-        println!("digest={:016x} isa={}", digest(), multic::isa().isa);
+    if copies::is_child() {
+        copies::report(digest());
     }
-}
-
-/// The digest and the reported ISA from a child run with `MULTIC_ISA=level`, or with no
-/// `MULTIC_ISA` at all (as an embedder's program runs) for `None`.
-fn run_child(level: Option<Level>) -> (String, String) {
-    let mut child = std::process::Command::new(std::env::current_exe().expect("test binary"));
-    child
-        .args(["--exact", "child_digest", "--nocapture", "--test-threads", "1"])
-        .env("MULTIC_DISPATCH_CHILD", "1");
-    match level {
-        Some(level) => child.env(multic::ISA_VAR, level.name()),
-        None => child.env_remove(multic::ISA_VAR),
-    };
-    let out = child.output().expect("run the test binary again");
-    let level = level.map_or("no MULTIC_ISA", Level::name);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "child at {level} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // The harness prints the test's name on the same line, before the test's own output.
-    let field = |key: &str| {
-        let at = text.find(key).unwrap_or_else(|| panic!("no {key} in:\n{text}")) + key.len();
-        text[at..].split_whitespace().next().unwrap_or_default().to_owned()
-    };
-    (field("digest="), field("isa="))
 }
 
 #[test]
 fn every_copy_the_cpu_runs_gives_the_same_bits() {
-    let info = multic::isa();
-    let levels: Vec<Level> = Level::ALL.into_iter().filter(|l| l.supported()).collect();
-    let runs: Vec<(Level, (String, String))> = levels.iter().map(|&l| (l, run_child(Some(l)))).collect();
-    for (level, (digest, isa)) in &runs {
-        if info.backend == "dispatch" {
-            // The child ran the copy it was asked for.
-            assert_eq!(isa, level.name());
+    let dispatching = multic::isa().backend == "dispatch";
+    let runs = copies::run_each("child_digest");
+    let widest = Level::ALL.into_iter().rev().find(|l| l.supported()).expect("baseline always runs");
+    for run in &runs {
+        if dispatching {
+            // The child ran the copy it was asked for; nothing forced, the widest.
+            assert_eq!(run.isa, run.forced.unwrap_or(widest).name());
         }
-        assert_eq!(digest, &runs[0].1.0, "{level} differs from {}", runs[0].0);
+        assert_eq!(run.digest, runs[0].digest, "{:?} differs from {:?}", run.forced, runs[0].forced);
     }
-    // Nothing forced: the widest copy the CPU runs, with the same bits.
-    let (unforced, isa) = run_child(None);
-    if info.backend == "dispatch" {
-        assert_eq!(isa, levels.last().expect("baseline always runs").name());
-    }
-    assert_eq!(unforced, runs[0].1.0);
     // The digest is this process's own too (whatever MULTIC_ISA the suite runs under).
-    assert_eq!(format!("{:016x}", digest()), runs[0].1.0);
+    assert_eq!(format!("{:016x}", digest()), runs[0].digest);
 }
 
 #[test]

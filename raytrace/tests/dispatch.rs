@@ -8,7 +8,7 @@
 //! hierarchy forced and exhaustive search) bit for bit: colours, object ids and depths. With a
 //! `wide` backend (the native build) there is one copy, and the children still agree.
 
-use multic::Level;
+use multic::{Level, copies};
 use raytrace::aggregate::Accel;
 use raytrace::render::{Frame, Options, Precision, Technique, render};
 use raytrace::scene::Scene;
@@ -49,53 +49,25 @@ fn digest() -> u64 {
 /// Run by the parent with `MULTIC_ISA` set: prints the digest for it to read.
 #[test]
 fn child_digest() {
-    if std::env::var_os("RAYTRACE_DISPATCH_CHILD").is_some() {
-        println!("digest={:016x} isa={}", digest(), multic::isa().isa);
+    if copies::is_child() {
+        copies::report(digest());
     }
-}
-
-/// The digest and the reported ISA from a child run with `MULTIC_ISA=level`, or with no
-/// `MULTIC_ISA` at all (as a user's run is) for `None`.
-fn run_child(level: Option<Level>) -> (String, String) {
-    let mut child = std::process::Command::new(std::env::current_exe().expect("test binary"));
-    child
-        .args(["--exact", "child_digest", "--nocapture", "--test-threads", "1"])
-        .env("RAYTRACE_DISPATCH_CHILD", "1");
-    match level {
-        Some(level) => child.env(multic::ISA_VAR, level.name()),
-        None => child.env_remove(multic::ISA_VAR),
-    };
-    let out = child.output().expect("run the test binary again");
-    let level = level.map_or("no MULTIC_ISA", Level::name);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "child at {level} failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    // The harness prints the test's name on the same line, before the test's own output.
-    let field = |key: &str| {
-        let at = text.find(key).unwrap_or_else(|| panic!("no {key} in:\n{text}")) + key.len();
-        text[at..].split_whitespace().next().unwrap_or_default().to_owned()
-    };
-    (field("digest="), field("isa="))
 }
 
 #[test]
 fn every_copy_the_cpu_runs_renders_the_same_bits() {
     let dispatching = multic::isa().backend == "dispatch";
-    let levels: Vec<Level> = Level::ALL.into_iter().filter(|l| l.supported()).collect();
-    let runs: Vec<(Level, (String, String))> = levels.iter().map(|&l| (l, run_child(Some(l)))).collect();
-    for (level, (digest, isa)) in &runs {
+    let runs = copies::run_each("child_digest");
+    let widest = Level::ALL.into_iter().rev().find(|l| l.supported()).expect("baseline always runs");
+    for run in &runs {
         if dispatching {
-            // The child ran the copy it was asked for.
-            assert_eq!(isa, level.name());
+            // The child ran the copy it was asked for; nothing forced, the widest.
+            assert_eq!(run.isa, run.forced.unwrap_or(widest).name());
         }
-        assert_eq!(digest, &runs[0].1.0, "{level} renders differently from {}", runs[0].0);
+        assert_eq!(
+            run.digest, runs[0].digest,
+            "{:?} renders differently from {:?}",
+            run.forced, runs[0].forced
+        );
     }
-    let (unforced, isa) = run_child(None);
-    if dispatching {
-        assert_eq!(isa, levels.last().expect("baseline always runs").name());
-    }
-    assert_eq!(unforced, runs[0].1.0, "the unforced run renders differently");
 }
