@@ -4,8 +4,8 @@
 //! With the dispatching backend every kernel is compiled once per instruction set and a process
 //! picks one copy, once; comparing the copies takes one process per copy. Write two tests: a
 //! child, which does nothing unless [`is_child`], and then prints its results' digest with
-//! [`report`]; and a parent, which calls [`run_each`] with the child's name and compares the
-//! digests. With a `wide` backend there is one copy, and the runs still compare separate
+//! [`report`]; and a parent, which calls [`assert_all_agree`] (or [`run_each`], to compare the
+//! digests itself) with the child's name. With a `wide` backend there is one copy, and the runs still compare separate
 //! processes.
 //!
 //! ```no_run
@@ -18,8 +18,7 @@
 //!
 //! #[test]
 //! fn every_copy_gives_the_same_bits() {
-//!     let runs = multic::copies::run_each("child");
-//!     assert!(runs.iter().all(|r| r.digest == runs[0].digest));
+//!     let _digest = multic::copies::assert_all_agree("child");
 //! }
 //! ```
 
@@ -62,6 +61,26 @@ pub fn report(digest: u64) {
 pub fn run_each(child: &str) -> Vec<ChildRun> {
     let levels = Level::ALL.into_iter().filter(|l| l.supported()).map(Some);
     levels.chain([None]).map(|forced| run_child(child, forced)).collect()
+}
+
+/// [`run_each`], checked: every child ran the copy it was asked for (the widest the CPU runs
+/// where nothing was forced; with a `wide` backend, the build's one) and reported the same
+/// digest. Returns that digest.
+///
+/// # Panics
+/// As [`run_each`], and where two runs' digests or a run's copy differ, naming them.
+#[must_use]
+#[track_caller]
+pub fn assert_all_agree(child: &str) -> String {
+    let runs = run_each(child);
+    let info = crate::isa();
+    let widest = Level::ALL.into_iter().rev().find(|l| l.supported()).unwrap_or(Level::Baseline);
+    for run in &runs {
+        let want = if info.backend == "dispatch" { run.forced.unwrap_or(widest).name() } else { info.isa };
+        assert_eq!(run.isa, want, "the child forced to {:?} ran another copy", run.forced);
+        assert_eq!(run.digest, runs[0].digest, "{:?} differs from {:?}", run.forced, runs[0].forced);
+    }
+    runs[0].digest.clone()
 }
 
 fn run_child(child: &str, forced: Option<Level>) -> ChildRun {

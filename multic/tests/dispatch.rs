@@ -79,18 +79,9 @@ fn child_digest() {
 
 #[test]
 fn every_copy_the_cpu_runs_gives_the_same_bits() {
-    let dispatching = multic::isa().backend == "dispatch";
-    let runs = copies::run_each("child_digest");
-    let widest = Level::ALL.into_iter().rev().find(|l| l.supported()).expect("baseline always runs");
-    for run in &runs {
-        if dispatching {
-            // The child ran the copy it was asked for; nothing forced, the widest.
-            assert_eq!(run.isa, run.forced.unwrap_or(widest).name());
-        }
-        assert_eq!(run.digest, runs[0].digest, "{:?} differs from {:?}", run.forced, runs[0].forced);
-    }
+    let digest_of_all = copies::assert_all_agree("child_digest");
     // The digest is this process's own too (whatever MULTIC_ISA the suite runs under).
-    assert_eq!(format!("{:016x}", digest()), runs[0].digest);
+    assert_eq!(format!("{:016x}", digest()), digest_of_all);
 }
 
 #[test]

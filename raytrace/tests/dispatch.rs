@@ -8,7 +8,7 @@
 //! hierarchy forced and exhaustive search) bit for bit: colours, object ids and depths. With a
 //! `wide` backend (the native build) there is one copy, and the children still agree.
 
-use multic::{Level, copies};
+use multic::copies;
 use raytrace::aggregate::Accel;
 use raytrace::render::{Frame, Options, Precision, Technique, render};
 use raytrace::scene::Scene;
@@ -56,18 +56,5 @@ fn child_digest() {
 
 #[test]
 fn every_copy_the_cpu_runs_renders_the_same_bits() {
-    let dispatching = multic::isa().backend == "dispatch";
-    let runs = copies::run_each("child_digest");
-    let widest = Level::ALL.into_iter().rev().find(|l| l.supported()).expect("baseline always runs");
-    for run in &runs {
-        if dispatching {
-            // The child ran the copy it was asked for; nothing forced, the widest.
-            assert_eq!(run.isa, run.forced.unwrap_or(widest).name());
-        }
-        assert_eq!(
-            run.digest, runs[0].digest,
-            "{:?} renders differently from {:?}",
-            run.forced, runs[0].forced
-        );
-    }
+    let _ = copies::assert_all_agree("child_digest");
 }
