@@ -4,9 +4,9 @@
 //! With the dispatching backend every kernel is compiled once per instruction set and a process
 //! picks one copy, once; comparing the copies takes one process per copy. Write two tests: a
 //! child, which does nothing unless [`is_child`], and then prints its results' digest with
-//! [`report`]; and a parent, which calls [`assert_all_agree`] (or [`run_each`], to compare the
-//! digests itself) with the child's name. With a `wide` backend there is one copy, and the runs still compare separate
-//! processes.
+//! [`report`] (a [`Digest`] of its outputs' bits serves); and a parent, which calls
+//! [`assert_all_agree`] (or [`run_each`], to compare the digests itself) with the child's name.
+//! With a `wide` backend there is one copy, and the runs still compare separate processes.
 //!
 //! ```no_run
 //! #[test]
@@ -26,6 +26,28 @@ use crate::lanes::{ISA_VAR, Level};
 
 /// Set in a child run's environment.
 const CHILD_VAR: &str = "MULTIC_COPIES_CHILD";
+
+/// FNV-1a over 64-bit words: a digest of a child's outputs, fed their bits.
+#[derive(Clone, Copy, Debug)]
+pub struct Digest(u64);
+
+impl Default for Digest {
+    fn default() -> Digest {
+        Digest(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Digest {
+    /// Feeds one word (a value's bits, widened).
+    pub fn eat(&mut self, bits: u64) {
+        self.0 = (self.0 ^ bits).wrapping_mul(0x0100_0000_01b3);
+    }
+    /// The digest of everything fed so far.
+    #[must_use]
+    pub fn value(self) -> u64 {
+        self.0
+    }
+}
 
 /// What one child run printed.
 #[derive(Clone, Debug, PartialEq, Eq)]

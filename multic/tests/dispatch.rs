@@ -56,17 +56,13 @@ fn digest() -> u64 {
     let (x, y) = inputs(n * 3);
     let (x, y) = (Multi::from_fn(&space, |i| x[i]), Multi::from_fn(&space, |i| y[i]));
     let (r, n, w, total, big) = mixed(&space, &x, &y);
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    let mut eat = |bits: u64| {
-        h ^= bits;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    };
-    r.to_vec().iter().for_each(|v| eat(u64::from(v.to_bits())));
-    n.to_vec().iter().for_each(|v| eat(*v as u32 as u64));
-    w.to_vec().iter().for_each(|v| eat(v.to_bits()));
-    eat(u64::from(total.to_bits()));
-    eat(big as u32 as u64);
-    h
+    let mut h = copies::Digest::default();
+    r.to_vec().iter().for_each(|v| h.eat(u64::from(v.to_bits())));
+    n.to_vec().iter().for_each(|v| h.eat(*v as u32 as u64));
+    w.to_vec().iter().for_each(|v| h.eat(v.to_bits()));
+    h.eat(u64::from(total.to_bits()));
+    h.eat(big as u32 as u64);
+    h.value()
 }
 
 /// Run by the parent with `MULTIC_ISA` set: prints the digest for it to read.

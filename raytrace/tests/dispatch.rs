@@ -1,8 +1,8 @@
 //! The ray tracer on every copy of the kernels the CPU runs: the same bits from each.
 //!
-//! With multic's dispatching backend (the ray tracer built without AVX2 in its target features,
-//! as `.ci/run` builds it with `RUSTFLAGS=""`), every kernel is compiled once per instruction
-//! set and `MULTIC_ISA` forces the copy a process runs. This binary runs itself once per level
+//! With multic's dispatching backend (the ray tracer built without AVX2 in its target features:
+//! `RUSTFLAGS="" cargo test -p raytrace --test dispatch`, about 10 minutes to build here, so not
+//! in `.ci/run`), every kernel is compiled once per instruction set and `MULTIC_ISA` forces the copy a process runs. This binary runs itself once per level
 //! the CPU has, and once with nothing forced, and compares a digest of renders of the built-in
 //! scene (every technique in lanes, f32 and f64, the secondary rays in lanes and scalar, the
 //! hierarchy forced and exhaustive search) bit for bit: colours, object ids and depths. With a
@@ -19,11 +19,7 @@ fn digest() -> u64 {
     let mut scene = Scene::default_scene();
     scene.camera.width = 96;
     scene.camera.height = 72;
-    let mut h = 0xcbf2_9ce4_8422_2325_u64;
-    let mut eat = |bits: u64| {
-        h ^= bits;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    };
+    let mut h = copies::Digest::default();
     let mut runs = Vec::new();
     for technique in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
         for precision in [Precision::F32, Precision::F64] {
@@ -38,12 +34,12 @@ fn digest() -> u64 {
     for o in &runs {
         let frame: Frame = render(&scene, o).expect("the built-in scene renders").0;
         for (rgb, (id, depth)) in frame.rgb.iter().zip(frame.ids.iter().zip(&frame.depth)) {
-            rgb.iter().for_each(|c| eat(u64::from(c.to_bits())));
-            eat(u64::from(id.lane() as u32));
-            eat(u64::from(depth.to_bits()));
+            rgb.iter().for_each(|c| h.eat(u64::from(c.to_bits())));
+            h.eat(u64::from(id.lane() as u32));
+            h.eat(u64::from(depth.to_bits()));
         }
     }
-    h
+    h.value()
 }
 
 /// Run by the parent with `MULTIC_ISA` set: prints the digest for it to read.
