@@ -14,6 +14,11 @@
 //! background); the tree is folded bottom-up at the end, each node adding its refraction's
 //! colour, then its reflection's, exactly as the recursion adds them.
 //!
+//! Where a SIMD phase named each pixel's object (the heterogeneous and tiled-simd techniques), a
+//! tile's primary rays come from a kernel too (`primary_rays`, [`Scratch::shade_named`]): a block
+//! of pixels' directions and their hits on the objects named, in lanes, straight into the first
+//! wave's.
+//!
 //! **The same image**: the kernels repeat [`Tracer`]'s arithmetic (the same surface frame, light
 //! terms, branches and offsets) and the aggregate's operation for operation; the hit on the
 //! object the ray kernel names is made of its answer as the scalar tracer makes it
@@ -35,6 +40,7 @@ use multic::{Multi, Space};
 use crate::aggregate::{Aggregate, Hit, PACKET};
 use crate::geom::Ray;
 use crate::math::V3;
+use crate::scene::ObjectId;
 use crate::simd_phase::{DEFER, HitLanes, LaneReal, RayTerms, ShadeTerms, ShadedLanes, ray_terms};
 use crate::trace::{RayCount, Surface, Tracer};
 
@@ -476,7 +482,13 @@ impl<R: LaneReal> Scratch<R> {
                 self.wave(tracer, waves, count);
             }
         }
-        // The fold: children were made after their parents, so they are whole by then.
+        self.fold_into(tracer, out, prims.iter().map(|(_, hit)| hit.is_some()));
+    }
+
+    /// The tree folded bottom-up, then the roots' colours (the first nodes, one per hit in
+    /// order) into the pixels of `out` that `hit` says have one.
+    fn fold_into(&mut self, tracer: &Tracer<R>, out: &mut [V3<R>], hit: impl Iterator<Item = bool>) {
+        // Children were made after their parents, so they are whole by then.
         for i in (0..self.nodes.len()).rev() {
             let n = self.nodes[i];
             let mut c = n.colour;
@@ -489,14 +501,81 @@ impl<R: LaneReal> Scratch<R> {
             }
             self.nodes[i].colour = c;
         }
-        // The roots are the first nodes, one per hit in order.
         let mut root = 0;
-        for (px, (_, hit)) in out.iter_mut().zip(prims) {
-            if hit.is_some() {
+        for (px, hit) in out.iter_mut().zip(hit) {
+            if hit {
                 *px = self.nodes[root].colour;
                 root += 1;
             }
         }
+    }
+
+    /// [`Scratch::shade`] of the primary rays of the `w` x `h` pixels from pixel `(x0, y0)`, row
+    /// by row, given each one's nearest object by a SIMD phase (`id_at`), where the waves run in
+    /// lanes (else `false`, and nothing done). The rays and their first hits come from a kernel
+    /// (`primary_rays`: the ray kernel's search from the eye, each lane against the one object
+    /// the SIMD phase named): a pixel's hit is made of its answer ([`kernel_hit`]) where it is
+    /// that object's, else by the scalar tracer ([`Aggregate::hit_on`], as the MIMD phase
+    /// recomputes every first hit without lanes); a pixel the SIMD phase deferred gets the scalar
+    /// tracer's whole primary ray. Each pixel's colour into `out` and first hit into `hits`,
+    /// exactly as [`Scratch::shade`] gives them for the same rays and hits. (Measured against
+    /// making the directions and hits one at a time: BENCHMARKS.md, "The primary hits in lanes,
+    /// again".)
+    #[allow(clippy::too_many_arguments)]
+    pub fn shade_named(
+        &mut self,
+        tracer: &Tracer<R>,
+        waves: &Waves<R>,
+        (x0, y0, w, h): (usize, usize, usize, usize),
+        id_at: &impl Fn(usize, usize) -> ObjectId,
+        out: &mut Vec<V3<R>>,
+        hits: &mut Vec<Option<Hit<R>>>,
+        count: &mut RayCount,
+    ) -> bool {
+        let (Some(terms), Some(shading)) = (&waves.terms, &waves.shading) else { return false };
+        self.nodes.clear();
+        out.clear();
+        hits.clear();
+        let Some(block) = Space::new_2d(w, h).and_then(|s| s.with_threads(1)).ok() else { return true };
+        let n = block.len();
+        let most = wave_space(n).expect("a block has pixels");
+        let mut b = self.lane_bufs(&most);
+        let LaneBufs { hits: roots, d: dirs, ids, ts, evs, want, .. } = &mut *b;
+        want.set_from_fn(&block, |i| id_at(x0 + i % w, y0 + i / w).lane());
+        dirs.resize(&block, R::V::default());
+        ids.resize(&block, -1);
+        ts.resize(&block, R::ZERO);
+        evs.resize(&block, -1);
+        R::run_primary(terms, &tracer.scene, &block, (x0, y0), want, dirs, (ids, ts, evs));
+        let objects = &tracer.scene.objects;
+        let (named, id_of, ev_of) = (want.as_slice(), ids.as_slice(), evs.as_slice());
+        let mut found = 0;
+        for i in 0..n {
+            let (x, y) = (x0 + i % w, y0 + i / w);
+            let id = ObjectId::from_lane(named[i]);
+            let (ray, hit) = if id.is_deferred() {
+                count.deferred += 1;
+                tracer.primary(x, y, count)
+            } else {
+                let ray = Ray { o: tracer.scene.eye, d: R::from_v(at(dirs, i)) };
+                let hit = id.index().and_then(|object| match id_of[i] {
+                    k if k == object as i32 => {
+                        kernel_hit(objects, terms, object, (at(ts, i), ev_of[i]), &ray, R::ZERO)
+                    }
+                    _ => objects.hit_on(object, &ray, R::ZERO),
+                });
+                (ray, hit)
+            };
+            if let Some(hit) = &hit {
+                roots.set(found, &ray, hit, R::ONE);
+                found += 1;
+            }
+            hits.push(hit);
+        }
+        self.waves_in_lanes(tracer, waves, (terms, shading), b, found, count);
+        out.extend(hits.iter().map(|_| tracer.background()));
+        self.fold_into(tracer, out, hits.iter().map(Option::is_some));
+        true
     }
 
     fn push_node(&mut self, colour: V3<R>) -> u32 {
@@ -583,14 +662,8 @@ impl<R: LaneReal> Scratch<R> {
         prims: &[(Ray<R>, Option<Hit<R>>)],
         count: &mut RayCount,
     ) {
-        // The roots: the first wave's hits, whose nodes come first, one per hit in order. (A
-        // wave's hits' nodes are made in the wave's order as they are shaded, so hit `i`'s is
-        // the wave's first node + `i`.)
         let Some(most) = wave_space(prims.len()) else { return };
-        // Kept from wave to wave and part to part (fresh ones for every output of every wave
-        // measured slower: BENCHMARKS.md, "A wave kept in lanes").
-        let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(&most)));
-        b.hits.resize(&most);
+        let mut b = self.lane_bufs(&most);
         let mut roots = 0;
         for (ray, hit) in prims {
             if let Some(hit) = hit {
@@ -598,6 +671,30 @@ impl<R: LaneReal> Scratch<R> {
                 roots += 1;
             }
         }
+        self.waves_in_lanes(tracer, waves, (terms, shading), b, roots, count);
+    }
+
+    /// The lane buffers, the hits' on `most` (kept from wave to wave and part to part: fresh
+    /// ones for every output of every wave measured slower, BENCHMARKS.md, "A wave kept in
+    /// lanes").
+    fn lane_bufs(&mut self, most: &Space) -> Box<LaneBufs<R>> {
+        let mut b = self.bufs.take().unwrap_or_else(|| Box::new(LaneBufs::new(most)));
+        b.hits.resize(most);
+        b
+    }
+
+    /// The waves from the first one's `roots` hits (`b.hits` below `roots`), whose nodes come
+    /// first, one per hit in order. (A wave's hits' nodes are made in the wave's order as they
+    /// are shaded, so hit `i`'s is the wave's first node + `i`.) `b` is kept for the next call.
+    fn waves_in_lanes(
+        &mut self,
+        tracer: &Tracer<R>,
+        waves: &Waves<R>,
+        (terms, shading): (&RayTerms<R>, &ShadeTerms<R>),
+        mut b: Box<LaneBufs<R>>,
+        roots: usize,
+        count: &mut RayCount,
+    ) {
         let Some(space) = wave_space(roots) else {
             self.bufs = Some(b);
             return;
@@ -607,7 +704,7 @@ impl<R: LaneReal> Scratch<R> {
         let max_depth = tracer.limits().max_depth;
         let lanes = multic::LANES as u64;
         for depth in 0.. {
-            let LaneBufs { hits: h, shaded: out, o, d, tmin, tmax, ids, ts, evs } = &mut *b;
+            let LaneBufs { hits: h, shaded: out, o, d, tmin, tmax, ids, ts, evs, .. } = &mut *b;
             let space = h.t.space().clone();
             let n = space.len();
             if waves.smooth {
@@ -732,6 +829,8 @@ struct LaneBufs<R: LaneReal> {
     ids: Multi<i32>,
     ts: Multi<R>,
     evs: Multi<i32>,
+    /// A block's objects the SIMD phase named ([`Scratch::shade_named`]).
+    want: Multi<i32>,
 }
 
 impl<R: LaneReal> LaneBufs<R> {
@@ -757,7 +856,8 @@ impl<R: LaneReal> LaneBufs<R> {
             tmax: Multi::splat(space, R::INFINITY),
             ids: i.clone(),
             ts: f,
-            evs: i,
+            evs: i.clone(),
+            want: i,
         }
     }
 }

@@ -42,6 +42,8 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
     balls = sized(balls, 64, 48);
     vec![
         ("built-in", small(), true, false),
+        // Edge tiles of 13 x 5 pixels: blocks of rays that fill no whole register.
+        ("built-in 61 x 37", sized(Scene::default_scene(), 61, 37), true, false),
         ("built-in x 1e-3", small().transformed(1e-3, V3::splat(0.0)), true, false),
         ("built-in moved 1e4", small().transformed(1.0, V3::splat(1e4)), true, false),
         ("12 spheres", spheres(12, 4), true, false),

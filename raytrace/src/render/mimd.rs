@@ -197,6 +197,11 @@ impl<'a, R: LaneReal> Shader<'a, R> {
         count: &mut RayCount,
     ) {
         let tracer = self.tracer;
+        if let Some(waves) = &self.waves
+            && self.shade_named_blocks(view, waves, &id_at, count)
+        {
+            return;
+        }
         self.shade_by_parts(view, count, |x, y, count| {
             let id = id_at(x, y);
             if id.is_deferred() {
@@ -208,6 +213,45 @@ impl<'a, R: LaneReal> Shader<'a, R> {
                 (ray, hit)
             }
         });
+    }
+}
+
+impl<R: LaneReal> Shader<'_, R> {
+    /// [`Shader::shade_from_ids`] where the waves run in lanes (else `false`, nothing done):
+    /// the tile in blocks of whole rows of at most [`WAVE_PIXELS`] pixels (a row that holds more
+    /// in pieces), each block's primary rays traced in lanes ([`Scratch::shade_named`]).
+    fn shade_named_blocks(
+        &self,
+        view: &mut TileView<'_>,
+        waves: &Waves<R>,
+        id_at: &impl Fn(usize, usize) -> ObjectId,
+        count: &mut RayCount,
+    ) -> bool {
+        let r = view.rect;
+        let (bw, bh) = (r.w.min(WAVE_PIXELS), (WAVE_PIXELS / r.w.max(1)).clamp(1, r.h.max(1)));
+        let slot = &self.scratch[rayon::current_thread_index().unwrap_or(0) % self.scratch.len()];
+        let mut scratch = slot.lock().unwrap_or_else(PoisonError::into_inner);
+        let (mut colours, mut hits) = (Vec::with_capacity(WAVE_PIXELS), Vec::with_capacity(WAVE_PIXELS));
+        for by in (0..r.h).step_by(bh) {
+            for bx in (0..r.w).step_by(bw) {
+                let (x0, y0, w, h) = (r.x0 + bx, r.y0 + by, bw.min(r.w - bx), bh.min(r.h - by));
+                if !scratch.shade_named(
+                    self.tracer,
+                    waves,
+                    (x0, y0, w, h),
+                    id_at,
+                    &mut colours,
+                    &mut hits,
+                    count,
+                ) {
+                    return false;
+                }
+                for (i, (&c, hit)) in colours.iter().zip(&hits).enumerate() {
+                    view.set((x0 + i % w, y0 + i / w), c, hit.map(|h| (h.object, h.t)));
+                }
+            }
+        }
+        true
     }
 }
 

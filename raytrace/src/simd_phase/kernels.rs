@@ -523,7 +523,7 @@ macro_rules! phase_kernels {
                     widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
-                    far: uni $f,
+                    far: uni $f, every: uni bool, want: multi i32,
                 ) -> multi $v {
                     let best = tmax;
                     let id = -1;
@@ -538,7 +538,7 @@ macro_rules! phase_kernels {
                         let b = -dot(d, f);
                         let g = f + d * b;
                         let disc = s.r2 - dot(g, g);
-                        if disc >= 0.0 {
+                        if disc >= 0.0 && (every || s.id == want) {
                             let fl = length(f);
                             let cc = (fl - s.r) * (fl + s.r);
                             let sq = sqrt(disc);
@@ -560,7 +560,7 @@ macro_rules! phase_kernels {
                         let p = planes[k];
                         let dn = dot(d, p.n);
                         let t = (p.k - dot(p.n, o)) / dn;
-                        if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) {
+                        if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) && (every || p.id == want) {
                             best = t;
                             id = p.id;
                             won = -1;
@@ -579,6 +579,7 @@ macro_rules! phase_kernels {
                         // As in `nearest_object`: every primitive's span from this origin, then the nearest
                         // boundary within the solid's clip box beyond `tmin`.
                         let so = solids[k];
+                        if every || so.id == want {
                         let cb = solid_clips[k];
                         let ax = select(d.x >= 0.0, (cb.lo.x - o.x) * jx, (cb.hi.x - o.x) * jx);
                         let bx = select(d.x >= 0.0, (cb.hi.x - o.x) * jx, (cb.lo.x - o.x) * jx);
@@ -663,6 +664,7 @@ macro_rules! phase_kernels {
                             }
                             defer = defer || bad;
                         }
+                        }
                     }
                     for k in 0..polygons.len() {
                         // `csg::polygon_hit` from this origin.
@@ -674,7 +676,7 @@ macro_rules! phase_kernels {
                         let py = dot(p, pg.ey);
                         let inside = false;
                         // As in `nearest_object`: the edges only where they can matter.
-                        if dn != 0.0 && abs(t) < far && t > tmin && t <= best && py >= pg.ylo && py < pg.yhi {
+                        if dn != 0.0 && abs(t) < far && t > tmin && t <= best && py >= pg.ylo && py < pg.yhi && (every || pg.id == want) {
                             for e in pg.first..pg.end {
                                 let ed = edges[e];
                                 let above_i = ed.yi > py;
@@ -693,7 +695,8 @@ macro_rules! phase_kernels {
                     for k in 0..bounds.len() {
                         // An object without terms: its hits lie inside its clip box's widened interval
                         // (`Aggregate::clip_box`), so the ray is deferred where that interval meets
-                        // `tmin..=best`.
+                        // `tmin..=best` (where every object is searched).
+                        if every {
                         let bb = bounds[k];
                         let ax = select(d.x >= 0.0, (bb.lo.x - o.x) * jx, (bb.hi.x - o.x) * jx);
                         let bx = select(d.x >= 0.0, (bb.hi.x - o.x) * jx, (bb.lo.x - o.x) * jx);
@@ -705,6 +708,7 @@ macro_rules! phase_kernels {
                         let cfar = min(min(bx, by), bz) * grow + slack;
                         if !(cnear > cfar) && !(cfar < tmin) && !(cnear > best) {
                             defer = true;
+                        }
                         }
                     }
                     // The id rides as a float (exact: `Waves` runs the kernel on fewer than 2^24 objects).
@@ -722,7 +726,30 @@ macro_rules! phase_kernels {
                     far: uni $f, ids: mut multi i32, ts: mut multi $f, evs: mut multi i32,
                 ) {
                     let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
-                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far);
+                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far, true, -1);
+                    ids = hit.y as i32;
+                    ts = hit.x;
+                    evs = hit.z as i32;
+                }
+
+                /// The primary rays of a block of pixels, pixel (x0, y0) + pcoord (`Compiled::primary_dir`,
+                /// as the SIMD phase makes them), each traced from the eye beyond 0 by `ray_id` against
+                /// the one object `want` (the SIMD phase's answer; none for -1 or `DEFER`): each ray's
+                /// direction into `dirs`, and the hit on it (`Aggregate::hit_on`'s: its id, or -1, its
+                /// distance and boundary) into `ids`, `ts` and `evs`, as `nearest_ray` gives them.
+                pub fn primary_rays(
+                    spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
+                    edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
+                    widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
+                    leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
+                    bounds: uni &[RayBox<$f>], eye: uni $v, forward: uni $v, right: uni $v, up: uni $v,
+                    width: uni f64, height: uni f64, x0: uni f64, y0: uni f64, far: uni $f, want: multi i32,
+                    dirs: mut multi $v, ids: mut multi i32, ts: mut multi $f, evs: mut multi i32,
+                ) {
+                    let d = primary_dir(forward, right, up, width, height, x0, y0);
+                    let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
+                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, eye, d, 0.0, far, far, false, want);
+                    dirs = d;
                     ids = hit.y as i32;
                     ts = hit.x;
                     evs = hit.z as i32;
@@ -776,7 +803,7 @@ macro_rules! phase_kernels {
                         if !(ndl <= 0.0) {
                             fl = fl + 8;
                             let id = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge,
-                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far).y;
+                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far, true, -1).y;
                             if id == DEFER as $f {
                                 fl = fl | 4;
                             } else if id == -1.0 {
@@ -862,6 +889,23 @@ macro_rules! phase_kernels {
                     ids,
                     ts,
                     evs,
+                )
+            }
+            fn run_primary(
+                t: &RayTerms<$f>,
+                scene: &Compiled<$f>,
+                space: &Space,
+                (x0, y0): (usize, usize),
+                want: &Multi<i32>,
+                dirs: &mut Multi<glam::$v>,
+                (ids, ts, evs): (&mut Multi<i32>, &mut Multi<$f>, &mut Multi<i32>),
+            ) {
+                let v3 = <$f as LaneReal>::v3;
+                primary_rays(
+                    space, &t.spheres, &t.planes, &t.polygons, &t.edges, &t.solids, &t.solid_clips, t.widen,
+                    t.huge, &t.leaves, &t.leaf_spheres, &t.leaf_planes, &t.leaf_boxes, &t.ops, &t.bounds,
+                    v3(scene.eye), v3(scene.forward), v3(scene.right), v3(scene.up), scene.width as f64,
+                    scene.height as f64, x0 as f64, y0 as f64, <$f>::INFINITY, want, dirs, ids, ts, evs,
                 )
             }
             fn run_shade(

@@ -78,6 +78,22 @@ pub trait LaneReal: Real + crate::aggregate::PacketReal + Default + multic::Elem
         span: (&Multi<Self>, &Multi<Self>),
         out: (&mut Multi<i32>, &mut Multi<Self>, &mut Multi<i32>),
     );
+    /// The primary rays of the pixels of `space` (a 2-D block whose VP (0, 0) is pixel
+    /// `origin`), each traced from the eye against the one object `want` names (a SIMD phase's
+    /// answer; none for -1 or [`DEFER`]) by the ray kernel's search (`primary_rays`): each
+    /// ray's direction into `dirs` ([`Compiled::primary_dir`]'s bits), and the hit on that
+    /// object into `ids` (the object, or -1), `ts` and `evs` as [`LaneReal::run_rays`] gives
+    /// them.
+    #[doc(hidden)]
+    fn run_primary(
+        t: &RayTerms<Self>,
+        scene: &Compiled<Self>,
+        space: &Space,
+        origin: (usize, usize),
+        want: &Multi<i32>,
+        dirs: &mut Multi<Self::V>,
+        out: (&mut Multi<i32>, &mut Multi<Self>, &mut Multi<i32>),
+    );
     /// The shading kernel (`shade_hits`) over a wave's hits on `space`.
     #[doc(hidden)]
     fn run_shade(
