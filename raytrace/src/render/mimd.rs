@@ -214,9 +214,7 @@ impl<'a, R: LaneReal> Shader<'a, R> {
             }
         });
     }
-}
 
-impl<R: LaneReal> Shader<'_, R> {
     /// [`Shader::shade_from_ids`] where the waves run in lanes (else `false`, nothing done):
     /// the tile in blocks of whole rows of at most [`WAVE_PIXELS`] pixels (a row that holds more
     /// in pieces), each block's primary rays traced in lanes ([`Scratch::shade_named`]).
