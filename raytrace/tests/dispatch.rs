@@ -3,7 +3,7 @@
 //! With multic's dispatching backend (the ray tracer built without AVX2 in its target features:
 //! `RUSTFLAGS="" cargo test -p raytrace --test dispatch`), every kernel is compiled once per
 //! instruction set and `MULTIC_ISA` forces the copy a process runs. `.ci/run` builds it
-//! unoptimised (10 minutes at the test profile's opt-level 2, under 2 at 0), which needs larger
+//! unoptimised (10 minutes at the test profile's opt-level 2, about 3.5 at 0), which needs larger
 //! thread stacks (`RUST_MIN_STACK`, 16 MiB or more). This binary runs itself once per level
 //! the CPU has, and once with nothing forced, and compares a digest of renders of the built-in
 //! scene (every technique in lanes, f32 and f64, the secondary rays in lanes and scalar, the
