@@ -516,7 +516,10 @@ macro_rules! phase_kernels {
                 /// `tmax` (-1 for none), or [`DEFER`] where the ray may meet, no farther than that, an
                 /// object without terms in lanes: [`crate::aggregate::Aggregate::nearest`] of a ray from
                 /// anywhere, operation for operation (a shadow ray passes the light's distance as `tmax`:
-                /// any id but -1 means blocked). Objects are compared by distance, then by index.
+                /// any id but -1 means blocked). Objects are compared by distance, then by index. Unless
+                /// `every`, only object `want` is searched (no object for -1), and no object without terms
+                /// defers the ray: the hit on that object alone, as `Aggregate::hit_on` finds it (an
+                /// object whose test no lane of a register wants is skipped for the register).
                 fn ray_id(
                     spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
                     edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
@@ -580,90 +583,90 @@ macro_rules! phase_kernels {
                         // boundary within the solid's clip box beyond `tmin`.
                         let so = solids[k];
                         if every || so.id == want {
-                        let cb = solid_clips[k];
-                        let ax = select(d.x >= 0.0, (cb.lo.x - o.x) * jx, (cb.hi.x - o.x) * jx);
-                        let bx = select(d.x >= 0.0, (cb.hi.x - o.x) * jx, (cb.lo.x - o.x) * jx);
-                        let ay = select(d.y >= 0.0, (cb.lo.y - o.y) * jy, (cb.hi.y - o.y) * jy);
-                        let by = select(d.y >= 0.0, (cb.hi.y - o.y) * jy, (cb.lo.y - o.y) * jy);
-                        let az = select(d.z >= 0.0, (cb.lo.z - o.z) * jz, (cb.hi.z - o.z) * jz);
-                        let bz = select(d.z >= 0.0, (cb.hi.z - o.z) * jz, (cb.lo.z - o.z) * jz);
-                        let cn = ax;
-                        cn = select(ay > cn, ay, cn);
-                        cn = select(az > cn, az, cn);
-                        let cf = bx;
-                        cf = select(by < cf, by, cf);
-                        cf = select(bz < cf, bz, cf);
-                        let cnear = cn * shrink - slack;
-                        let cfar = cf * grow + slack;
-                        let from = select(cnear > tmin, cnear, tmin);
-                        if from <= cfar && from < best {
-                            let los = [0.0 as $f; MAX_LEAVES];
-                            let his = [0.0 as $f; MAX_LEAVES];
-                            let bad = false;
-                            let live = false;
-                            for l in so.first_leaf..so.end_leaf {
-                                let sp = leaf_span_at(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, o, d, far);
-                                los[l - so.first_leaf] = sp.x;
-                                his[l - so.first_leaf] = sp.y;
-                                bad = bad || sp.x != sp.x || sp.y != sp.y;
-                                live = live || sp.x < far;
-                            }
-                            let t = far;
-                            let ev = 0;
-                            if so.single {
-                                let t0 = los[0];
-                                let t1 = his[0];
-                                t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
-                                ev = select(t0 > from && t0 < far, 0, 1);
-                            } else if live {
-                                // `csg::combine`'s sweep, pointwise, as in `nearest_object`.
-                                let after = [false; MAX_LEAVES];
-                                let before = [false; MAX_LEAVES];
-                                for c in 0..2 * (so.end_leaf - so.first_leaf) {
-                                    let v = los[c / 2];
-                                    if c % 2 == 1 {
-                                        v = his[c / 2];
-                                    }
-                                    for p in so.first_op..so.end_op {
-                                        let op = ops[p];
-                                        let st = op.slot;
-                                        if op.kind == OP_LEAF {
-                                            let a = los[op.leaf];
-                                            let b = his[op.leaf];
-                                            after[st] = a <= v && v < b;
-                                            before[st] = a < v && v <= b;
-                                        } else if op.kind == OP_UNION {
-                                            after[st] = after[st] || after[st + 1];
-                                            before[st] = before[st] || before[st + 1];
-                                        } else if op.kind == OP_INTERSECTION {
-                                            after[st] = after[st] && after[st + 1];
-                                            before[st] = before[st] && before[st + 1];
-                                        } else {
-                                            after[st] = after[st] && !after[st + 1];
-                                            before[st] = before[st] && !before[st + 1];
+                            let cb = solid_clips[k];
+                            let ax = select(d.x >= 0.0, (cb.lo.x - o.x) * jx, (cb.hi.x - o.x) * jx);
+                            let bx = select(d.x >= 0.0, (cb.hi.x - o.x) * jx, (cb.lo.x - o.x) * jx);
+                            let ay = select(d.y >= 0.0, (cb.lo.y - o.y) * jy, (cb.hi.y - o.y) * jy);
+                            let by = select(d.y >= 0.0, (cb.hi.y - o.y) * jy, (cb.lo.y - o.y) * jy);
+                            let az = select(d.z >= 0.0, (cb.lo.z - o.z) * jz, (cb.hi.z - o.z) * jz);
+                            let bz = select(d.z >= 0.0, (cb.hi.z - o.z) * jz, (cb.lo.z - o.z) * jz);
+                            let cn = ax;
+                            cn = select(ay > cn, ay, cn);
+                            cn = select(az > cn, az, cn);
+                            let cf = bx;
+                            cf = select(by < cf, by, cf);
+                            cf = select(bz < cf, bz, cf);
+                            let cnear = cn * shrink - slack;
+                            let cfar = cf * grow + slack;
+                            let from = select(cnear > tmin, cnear, tmin);
+                            if from <= cfar && from < best {
+                                let los = [0.0 as $f; MAX_LEAVES];
+                                let his = [0.0 as $f; MAX_LEAVES];
+                                let bad = false;
+                                let live = false;
+                                for l in so.first_leaf..so.end_leaf {
+                                    let sp = leaf_span_at(leaves[l], leaf_spheres, leaf_planes, leaf_boxes, o, d, far);
+                                    los[l - so.first_leaf] = sp.x;
+                                    his[l - so.first_leaf] = sp.y;
+                                    bad = bad || sp.x != sp.x || sp.y != sp.y;
+                                    live = live || sp.x < far;
+                                }
+                                let t = far;
+                                let ev = 0;
+                                if so.single {
+                                    let t0 = los[0];
+                                    let t1 = his[0];
+                                    t = select(t0 > from && t0 < far, t0, select(t1 > from && t1 < far, t1, far));
+                                    ev = select(t0 > from && t0 < far, 0, 1);
+                                } else if live {
+                                    // `csg::combine`'s sweep, pointwise, as in `nearest_object`.
+                                    let after = [false; MAX_LEAVES];
+                                    let before = [false; MAX_LEAVES];
+                                    for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                        let v = los[c / 2];
+                                        if c % 2 == 1 {
+                                            v = his[c / 2];
                                         }
+                                        for p in so.first_op..so.end_op {
+                                            let op = ops[p];
+                                            let st = op.slot;
+                                            if op.kind == OP_LEAF {
+                                                let a = los[op.leaf];
+                                                let b = his[op.leaf];
+                                                after[st] = a <= v && v < b;
+                                                before[st] = a < v && v <= b;
+                                            } else if op.kind == OP_UNION {
+                                                after[st] = after[st] || after[st + 1];
+                                                before[st] = before[st] || before[st + 1];
+                                            } else if op.kind == OP_INTERSECTION {
+                                                after[st] = after[st] && after[st + 1];
+                                                before[st] = before[st] && before[st + 1];
+                                            } else {
+                                                after[st] = after[st] && !after[st + 1];
+                                                before[st] = before[st] && !before[st + 1];
+                                            }
+                                        }
+                                        let edge = after[0] != before[0];
+                                        let take = edge && v > from && v < t;
+                                        t = select(take, v, t);
+                                        ev = select(take, c as i32, ev);
                                     }
-                                    let edge = after[0] != before[0];
-                                    let take = edge && v > from && v < t;
-                                    t = select(take, v, t);
-                                    ev = select(take, c as i32, ev);
                                 }
-                            }
-                            if !bad && t < far && t <= cfar && (t < best || (t == best && so.id < id)) {
-                                let dup = false;
-                                for c in 0..2 * (so.end_leaf - so.first_leaf) {
-                                    let v = los[c / 2];
-                                    if c % 2 == 1 {
-                                        v = his[c / 2];
+                                if !bad && t < far && t <= cfar && (t < best || (t == best && so.id < id)) {
+                                    let dup = false;
+                                    for c in 0..2 * (so.end_leaf - so.first_leaf) {
+                                        let v = los[c / 2];
+                                        if c % 2 == 1 {
+                                            v = his[c / 2];
+                                        }
+                                        dup = dup || (v == t && (c as i32) != ev);
                                     }
-                                    dup = dup || (v == t && (c as i32) != ev);
+                                    best = t;
+                                    id = so.id;
+                                    won = select(dup, -1, (2 * so.first_leaf) as i32 + ev);
                                 }
-                                best = t;
-                                id = so.id;
-                                won = select(dup, -1, (2 * so.first_leaf) as i32 + ev);
+                                defer = defer || bad;
                             }
-                            defer = defer || bad;
-                        }
                         }
                     }
                     for k in 0..polygons.len() {
@@ -697,18 +700,18 @@ macro_rules! phase_kernels {
                         // (`Aggregate::clip_box`), so the ray is deferred where that interval meets
                         // `tmin..=best` (where every object is searched).
                         if every {
-                        let bb = bounds[k];
-                        let ax = select(d.x >= 0.0, (bb.lo.x - o.x) * jx, (bb.hi.x - o.x) * jx);
-                        let bx = select(d.x >= 0.0, (bb.hi.x - o.x) * jx, (bb.lo.x - o.x) * jx);
-                        let ay = select(d.y >= 0.0, (bb.lo.y - o.y) * jy, (bb.hi.y - o.y) * jy);
-                        let by = select(d.y >= 0.0, (bb.hi.y - o.y) * jy, (bb.lo.y - o.y) * jy);
-                        let az = select(d.z >= 0.0, (bb.lo.z - o.z) * jz, (bb.hi.z - o.z) * jz);
-                        let bz = select(d.z >= 0.0, (bb.hi.z - o.z) * jz, (bb.lo.z - o.z) * jz);
-                        let cnear = max(max(ax, ay), az) * shrink - slack;
-                        let cfar = min(min(bx, by), bz) * grow + slack;
-                        if !(cnear > cfar) && !(cfar < tmin) && !(cnear > best) {
-                            defer = true;
-                        }
+                            let bb = bounds[k];
+                            let ax = select(d.x >= 0.0, (bb.lo.x - o.x) * jx, (bb.hi.x - o.x) * jx);
+                            let bx = select(d.x >= 0.0, (bb.hi.x - o.x) * jx, (bb.lo.x - o.x) * jx);
+                            let ay = select(d.y >= 0.0, (bb.lo.y - o.y) * jy, (bb.hi.y - o.y) * jy);
+                            let by = select(d.y >= 0.0, (bb.hi.y - o.y) * jy, (bb.lo.y - o.y) * jy);
+                            let az = select(d.z >= 0.0, (bb.lo.z - o.z) * jz, (bb.hi.z - o.z) * jz);
+                            let bz = select(d.z >= 0.0, (bb.hi.z - o.z) * jz, (bb.lo.z - o.z) * jz);
+                            let cnear = max(max(ax, ay), az) * shrink - slack;
+                            let cfar = min(min(bx, by), bz) * grow + slack;
+                            if !(cnear > cfar) && !(cfar < tmin) && !(cnear > best) {
+                                defer = true;
+                            }
                         }
                     }
                     // The id rides as a float (exact: `Waves` runs the kernel on fewer than 2^24 objects).
