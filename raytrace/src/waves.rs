@@ -536,7 +536,11 @@ impl<R: LaneReal> Scratch<R> {
         self.nodes.clear();
         out.clear();
         hits.clear();
-        let Some(block) = Space::new_2d(w, h).and_then(|s| s.with_threads(1)).ok() else { return true };
+        if w * h == 0 {
+            return true;
+        }
+        // (At most a tile's pixels: a space of any such size exists.)
+        let block = Space::new_2d(w, h).and_then(|s| s.with_threads(1)).expect("a tile's block fits a space");
         let n = block.len();
         let most = wave_space(n).expect("a block has pixels");
         let mut b = self.lane_bufs(&most);
