@@ -553,6 +553,7 @@ impl<R: LaneReal> Scratch<R> {
         R::run_primary(terms, &tracer.scene, &block, (x0, y0), want, dirs, (ids, ts, evs));
         let objects = &tracer.scene.objects;
         let (named, id_of, ev_of) = (want.as_slice(), ids.as_slice(), evs.as_slice());
+        let (dc, tsc) = (dirs.chunks(), ts.chunks());
         let mut found = 0;
         for i in 0..n {
             let (x, y) = (x0 + i % w, y0 + i / w);
@@ -561,10 +562,10 @@ impl<R: LaneReal> Scratch<R> {
                 count.deferred += 1;
                 tracer.primary(x, y, count)
             } else {
-                let ray = Ray { o: tracer.scene.eye, d: R::from_v(at(dirs, i)) };
+                let ray = Ray { o: tracer.scene.eye, d: R::from_v(lane(dc, i)) };
                 let hit = id.index().and_then(|object| match id_of[i] {
                     k if k == object as i32 => {
-                        kernel_hit(objects, terms, object, (at(ts, i), ev_of[i]), &ray, R::ZERO)
+                        kernel_hit(objects, terms, object, (lane(tsc, i), ev_of[i]), &ray, R::ZERO)
                     }
                     _ => objects.hit_on(object, &ray, R::ZERO),
                 });
@@ -733,46 +734,48 @@ impl<R: LaneReal> Scratch<R> {
             o.resize(&most, R::V::default());
             d.resize(&most, R::V::default());
             tmin.resize(&most, R::ZERO);
-            for (i, &fl) in out.flags.as_slice().iter().enumerate() {
+            let (flags, err, kr) = (out.flags.as_slice(), out.err.chunks(), out.kr.chunks());
+            let (weights, objs) = (h.w.chunks(), h.obj.as_slice());
+            let (bo, bd, bt) = (o.chunks_mut(), d.chunks_mut(), tmin.chunks_mut());
+            let branching = depth < max_depth;
+            let (mut spawned, mut refracted) = (0, 0);
+            self.nodes.reserve(n);
+            for (i, &fl) in flags.iter().enumerate() {
                 let colour = if fl & 4 != 0 {
                     self.lanes.deferred += 1;
                     let (ray, hit) = h.hit(i);
                     let s = tracer.surface(&ray, &hit);
                     tracer.local(&s, ray.d, &mut RayCount::default())
                 } else {
-                    R::from_v(at(&out.colour, i))
+                    R::from_v(lane(out.colour.chunks(), i))
                 };
-                let node = self.nodes.len();
+                let node = self.nodes.len() as u32;
                 let mut k = [R::ZERO; 2];
-                if depth < max_depth && fl & 3 != 0 {
-                    let (w, e) = (at(&h.w, i), at(&out.err, i));
-                    for (slot, ks_out) in k.iter_mut().enumerate() {
-                        if fl & (1 << slot) == 0 {
-                            continue;
-                        }
-                        let (bo, bd, ks) = if slot == 0 {
-                            let kt = shading.transmission[at(&h.obj, i) as usize];
-                            (at(&out.refr_o, i), at(&out.refr_d, i), kt)
-                        } else {
-                            (at(&out.above, i), at(&out.refl, i), at(&out.kr, i))
-                        };
-                        count.secondary += 1;
-                        count.refraction += u64::from(slot == 0);
-                        *ks_out = ks;
-                        let j = self.spawned.len();
-                        o.set(j, bo);
-                        d.set(j, bd);
-                        tmin.set(j, e);
-                        self.spawned.push(Spawned {
-                            parent: node as u32,
-                            slot,
-                            depth: depth + 1,
-                            weight: w * ks,
-                        });
+                if branching && fl & 3 != 0 {
+                    let (w, e) = (lane(weights, i), lane(err, i));
+                    let mut branch = |slot: usize, (ro, rd): (R::V, R::V), ks: R| {
+                        let j = spawned;
+                        set_lane(bo, j, ro);
+                        set_lane(bd, j, rd);
+                        set_lane(bt, j, e);
+                        self.spawned.push(Spawned { parent: node, slot, depth: depth + 1, weight: w * ks });
+                        spawned += 1;
+                        ks
+                    };
+                    if fl & 1 != 0 {
+                        let kt = shading.transmission[objs[i] as usize];
+                        k[0] = branch(0, (lane(out.refr_o.chunks(), i), lane(out.refr_d.chunks(), i)), kt);
+                        refracted += 1;
+                    }
+                    if fl & 2 != 0 {
+                        k[1] =
+                            branch(1, (lane(out.above.chunks(), i), lane(out.refl.chunks(), i)), lane(kr, i));
                     }
                 }
                 self.nodes.push(Node { colour, child: [NONE; 2], k });
             }
+            count.secondary += spawned as u64;
+            count.refraction += refracted;
             let Some(bspace) = wave_space(self.spawned.len()) else { break };
             o.resize(&bspace, R::V::default());
             d.resize(&bspace, R::V::default());
@@ -794,17 +797,22 @@ impl<R: LaneReal> Scratch<R> {
             h.resize(&bspace);
             let mut hits = 0;
             let (id_of, ev_of) = (ids.as_slice(), evs.as_slice());
+            let (oc, dc, tc, tsc) = (o.chunks(), d.chunks(), tmin.chunks(), ts.chunks());
             for (j, sp) in self.spawned.iter().enumerate() {
-                let ray = Ray { o: R::from_v(at(o, j)), d: R::from_v(at(d, j)) };
-                let hit = match id_of[j] {
-                    -1 => None,
-                    DEFER => {
-                        self.lanes.deferred += 1;
-                        objects.nearest(&ray, at(tmin, j))
-                    }
-                    id => kernel_hit(objects, terms, id as usize, (at(ts, j), ev_of[j]), &ray, at(tmin, j)),
+                let id = id_of[j];
+                let child = &mut self.nodes[sp.parent as usize].child[sp.slot];
+                if id == -1 {
+                    *child = MISS;
+                    continue;
+                }
+                let ray = Ray { o: R::from_v(lane(oc, j)), d: R::from_v(lane(dc, j)) };
+                let hit = if id == DEFER {
+                    self.lanes.deferred += 1;
+                    objects.nearest(&ray, lane(tc, j))
+                } else {
+                    kernel_hit(objects, terms, id as usize, (lane(tsc, j), ev_of[j]), &ray, lane(tc, j))
                 };
-                self.nodes[sp.parent as usize].child[sp.slot] = match hit {
+                *child = match hit {
                     Some(hit) => {
                         h.set(hits, &ray, &hit, sp.weight);
                         hits += 1;
@@ -871,6 +879,18 @@ fn wave_space(n: usize) -> Option<Space> {
     (n > 0).then(|| Space::new_1d(n).and_then(|s| s.with_threads(1)).expect("a wave fits a space"))
 }
 
+/// Element `i` of the values stored in `chunks` (a [`Multi`]'s, in VP order).
+#[inline(always)]
+fn lane<L: multic::Lane>(chunks: &[L], i: usize) -> L::Elem {
+    chunks[i / multic::LANES].get_lane(i % multic::LANES)
+}
+
+/// Sets element `i` of the values stored in `chunks` (a [`Multi`]'s, in VP order).
+#[inline(always)]
+fn set_lane<L: multic::Lane>(chunks: &mut [L], i: usize, v: L::Elem) {
+    chunks[i / multic::LANES].set_lane(i % multic::LANES, v);
+}
+
 /// Lane `i` of `m` (in its space).
 #[inline]
 fn at<T: multic::Elem>(m: &Multi<T>, i: usize) -> T {
@@ -893,13 +913,14 @@ impl<R: LaneReal> HitLanes<R> {
     }
 
     /// Sets hit `i`: `ray`'s `hit`, at weight `w`.
+    #[inline]
     fn set(&mut self, i: usize, ray: &Ray<R>, hit: &Hit<R>, w: R) {
-        self.o.set(i, R::v3(ray.o));
-        self.d.set(i, R::v3(ray.d));
-        self.t.set(i, hit.t);
-        self.n.set(i, R::v3(hit.normal));
-        self.obj.set(i, hit.object as i32);
-        self.w.set(i, w);
+        set_lane(self.o.chunks_mut(), i, R::v3(ray.o));
+        set_lane(self.d.chunks_mut(), i, R::v3(ray.d));
+        set_lane(self.t.chunks_mut(), i, hit.t);
+        set_lane(self.n.chunks_mut(), i, R::v3(hit.normal));
+        set_lane(self.obj.chunks_mut(), i, hit.object as i32);
+        set_lane(self.w.chunks_mut(), i, w);
     }
 
     /// Hit `i`'s ray and hit, as the scalar tracer has them.
