@@ -176,7 +176,7 @@ pub fn kernel_hit<R: LaneReal>(
     tmin: R,
 ) -> Option<Hit<R>> {
     let frame = usize::try_from(ev).ok().and_then(|e| Some((terms.leaf_frames.get(e / 2)?, e % 2 == 1)));
-    match frame.and_then(|(f, exit)| f.normal(ray, exit)) {
+    match frame.and_then(|(f, exit)| f.normal(ray, exit, t)) {
         Some(normal) => Some(Hit { t, object, normal }),
         None => objects.hit_at(object, ray, tmin, t),
     }

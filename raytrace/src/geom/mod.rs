@@ -21,7 +21,7 @@ pub use cone::cone_span;
 pub use cuboid::box_span;
 pub use cylinder::cylinder_span;
 pub use plane::plane_span;
-pub use sphere::{sphere_roots, sphere_span};
+pub use sphere::{sphere_normal, sphere_roots, sphere_span};
 
 use crate::math::{Real, V3};
 

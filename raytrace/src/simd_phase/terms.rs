@@ -462,9 +462,15 @@ pub struct LeafFrame<R: LaneReal> {
 
 impl<R: LaneReal> LeafFrame<R> {
     /// The outward normal of the solid where this primitive's entry (exit, with `exit`) along
-    /// `ray` bounds it alone: the normal [`crate::geom::csg::Csg::spans`] gives that boundary.
-    pub fn normal(&self, ray: &crate::geom::Ray<R>, exit: bool) -> Option<crate::math::V3<R>> {
-        let n = crate::geom::csg::leaf_normal(self.prim.as_ref()?, self.to_local.as_ref(), ray, exit)?;
+    /// `ray`, at distance `t` (the ray kernel's, which is the span's), bounds it alone: the
+    /// normal [`crate::geom::csg::Csg::spans`] gives that boundary. A sphere in place has it from
+    /// `t` alone (its span's normals are `geom::sphere_normal` at its ends); any other
+    /// primitive's span is found again.
+    pub fn normal(&self, ray: &crate::geom::Ray<R>, exit: bool, t: R) -> Option<crate::math::V3<R>> {
+        let n = match (self.prim.as_ref()?, &self.to_local) {
+            (&crate::geom::Prim::Sphere { c, r }, None) => crate::geom::sphere_normal(ray, c, r, t),
+            (prim, to_local) => crate::geom::csg::leaf_normal(prim, to_local.as_ref(), ray, exit)?,
+        };
         Some(if self.flip { -n } else { n })
     }
 }
