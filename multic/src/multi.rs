@@ -126,6 +126,28 @@ impl<T: Elem> Multi<T> {
         self.space = space.clone();
     }
 
+    /// [`Multi::splat`] into this value's storage: every VP of `space` holds `v`, with no
+    /// allocation unless `space` has more chunks than the storage has ever held.
+    pub fn fill(&mut self, space: &Space, v: T) {
+        self.data.clear();
+        self.data.resize(space.chunks(), T::Lanes::splat(v));
+        self.space = space.clone();
+    }
+
+    /// These values, in VP order, seen from `space`: a space of any shape with as many VPs (a
+    /// 2-D block's VPs as a 1-D list of them, row after row, say). Nothing is copied: VP order
+    /// is the storage's order whatever the shape.
+    ///
+    /// # Errors
+    /// [`LenMismatch`] (and nothing changed) unless `space.len() == self.len()`.
+    pub fn reshape(&mut self, space: &Space) -> Result<(), LenMismatch> {
+        if space.len() != self.space.len() {
+            return Err(LenMismatch { expected: space.len(), found: self.space.len() });
+        }
+        self.space = space.clone();
+        Ok(())
+    }
+
     /// [`Multi::from_fn`] into this value's storage: VP `i` of `space` holds `f(i)`, with no
     /// allocation unless `space` has more chunks than the storage has ever held.
     pub fn set_from_fn(&mut self, space: &Space, mut f: impl FnMut(usize) -> T) {

@@ -93,6 +93,35 @@ proptest! {
         m.set_from_fn(&sa, f);
         prop_assert_eq!(m.to_vec(), Multi::from_fn(&sa, f).to_vec());
         prop_assert_eq!(m.space(), &sa);
+        // `fill` against `splat`, from storage of another size.
+        m.fill(&sb, 5);
+        prop_assert_eq!(m.to_vec(), vec![5; sb.len()]);
+        prop_assert_eq!(m.space(), &sb);
+    }
+
+    #[test]
+    fn reshape_keeps_vp_order(a in shape(600), seed in any::<u64>()) {
+        // The same VPs seen as a 1-D list and as every other shape of as many VPs (here: the
+        // list, its factor pairs, and back); a space of another size is refused untouched.
+        let sa = Space::new(&a).unwrap();
+        let n = sa.len();
+        let mut r = Rng::new(seed);
+        let want: Vec<i32> = (0..n).map(|_| r.i32_any()).collect();
+        let mut m = Multi::from_slice(&sa, &want).unwrap();
+        let mut shapes = vec![vec![n]];
+        shapes.extend((1..=n).filter(|k| n % k == 0).map(|k| vec![k, n / k]));
+        shapes.push(a.clone());
+        for shape in &shapes {
+            let s = Space::new(shape).unwrap();
+            m.reshape(&s).unwrap();
+            prop_assert_eq!(m.space(), &s);
+            prop_assert_eq!(m.to_vec(), want.clone());
+            prop_assert_eq!(m.get(n - 1), Some(want[n - 1]));
+        }
+        let other = Space::new_1d(n + 1).unwrap();
+        let err = m.reshape(&other).unwrap_err();
+        prop_assert_eq!((err.expected, err.found), (n + 1, n));
+        prop_assert_eq!(m.space(), &sa);
     }
 }
 
