@@ -143,6 +143,7 @@ fn shade_terms<R: LaneReal>(tracer: &Tracer<R>) -> ShadeTerms<R> {
         light_pos: tracer.lights().iter().map(|l| R::v3(l.0)).collect(),
         light_colour: tracer.lights().iter().map(|l| R::v3(l.1)).collect(),
         ambient: R::v3(tracer.ambient()),
+        background: R::v3(tracer.background()),
         threshold: R::of(tracer.limits().threshold),
         eps16: R::of(16.0) * R::EPSILON,
         ..ShadeTerms::default()
@@ -517,10 +518,13 @@ impl<R: LaneReal> Scratch<R> {
     /// the SIMD phase named): a pixel's hit is made of its answer ([`kernel_hit`]) where it is
     /// that object's, else by the scalar tracer ([`Aggregate::hit_on`], as the MIMD phase
     /// recomputes every first hit without lanes); a pixel the SIMD phase deferred gets the scalar
-    /// tracer's whole primary ray. Each pixel's colour into `out` and first hit into `hits`,
-    /// exactly as [`Scratch::shade`] gives them for the same rays and hits. (Measured against
-    /// making the directions and hits one at a time: BENCHMARKS.md, "The primary hits in lanes,
-    /// again".)
+    /// tracer's whole primary ray. The kernel's lanes are the first wave's hits as they stand,
+    /// in pixel order (a pixel without a hit keeps its lane as no object, and the shading kernel
+    /// gives it the background): the host adds each hit's normal. Each pixel's colour into `out`
+    /// and first hit (object and distance) into `hits`, exactly as [`Scratch::shade`] gives them
+    /// for the same rays and hits. (Measured against making the directions and hits one at a
+    /// time, and against gathering the hits into lanes of their own: BENCHMARKS.md, "The
+    /// primary hits in lanes, again" and "The first wave in pixel order".)
     #[allow(clippy::too_many_arguments)]
     pub fn shade_named(
         &mut self,
@@ -529,7 +533,7 @@ impl<R: LaneReal> Scratch<R> {
         (x0, y0, w, h): (usize, usize, usize, usize),
         id_at: &impl Fn(usize, usize) -> ObjectId,
         out: &mut Vec<V3<R>>,
-        hits: &mut Vec<Option<Hit<R>>>,
+        hits: &mut Vec<Option<(usize, R)>>,
         count: &mut RayCount,
     ) -> bool {
         let (Some(terms), Some(shading)) = (&waves.terms, &waves.shading) else { return false };
@@ -544,42 +548,60 @@ impl<R: LaneReal> Scratch<R> {
         let n = block.len();
         let most = wave_space(n).expect("a block has pixels");
         let mut b = self.lane_bufs(&most);
-        let LaneBufs { hits: roots, d: dirs, ids, ts, evs, want, .. } = &mut *b;
+        let LaneBufs { hits: h, d: dirs, ids, ts, evs, want, .. } = &mut *b;
         want.set_from_fn(&block, |i| id_at(x0 + i % w, y0 + i / w).lane());
-        dirs.resize(&block, R::V::default());
-        ids.resize(&block, -1);
-        ts.resize(&block, R::ZERO);
+        // The kernel's directions, answers and distances are the first wave's hits, in pixel
+        // order (a pixel without a hit keeps its lane, as no object: the shading kernel gives it
+        // the background), so only each hit's normal is the host's to add.
+        core::mem::swap(dirs, &mut h.d);
+        core::mem::swap(ids, &mut h.obj);
+        core::mem::swap(ts, &mut h.t);
+        h.d.resize(&block, R::V::default());
+        h.obj.resize(&block, -1);
+        h.t.resize(&block, R::ZERO);
         evs.resize(&block, -1);
-        R::run_primary(terms, &tracer.scene, &block, (x0, y0), want, dirs, (ids, ts, evs));
+        R::run_primary(terms, &tracer.scene, &block, (x0, y0), want, &mut h.d, (&mut h.obj, &mut h.t, evs));
+        let same = "a block and its wave have as many VPs";
+        h.d.reshape(&most).expect(same);
+        h.obj.reshape(&most).expect(same);
+        h.t.reshape(&most).expect(same);
+        h.o.fill(&most, R::v3(tracer.scene.eye));
+        h.w.fill(&most, R::ONE);
+        h.resize(&most);
         let objects = &tracer.scene.objects;
-        let (named, id_of, ev_of) = (want.as_slice(), ids.as_slice(), evs.as_slice());
-        let (dc, tsc) = (dirs.chunks(), ts.chunks());
-        let mut found = 0;
+        let (named, ev_of) = (want.as_slice(), evs.as_slice());
         for i in 0..n {
-            let (x, y) = (x0 + i % w, y0 + i / w);
             let id = ObjectId::from_lane(named[i]);
-            let (ray, hit) = if id.is_deferred() {
-                count.deferred += 1;
-                tracer.primary(x, y, count)
-            } else {
-                let ray = Ray { o: tracer.scene.eye, d: R::from_v(lane(dc, i)) };
-                let hit = id.index().and_then(|object| match id_of[i] {
-                    k if k == object as i32 => {
-                        kernel_hit(objects, terms, object, (lane(tsc, i), ev_of[i]), &ray, R::ZERO)
-                    }
-                    _ => objects.hit_on(object, &ray, R::ZERO),
-                });
-                (ray, hit)
+            let hit = match id.index() {
+                Some(object) => {
+                    let ray = Ray { o: tracer.scene.eye, d: R::from_v(lane(h.d.chunks(), i)) };
+                    let hit = if lane(h.obj.chunks(), i) == object as i32 {
+                        kernel_hit(objects, terms, object, (lane(h.t.chunks(), i), ev_of[i]), &ray, R::ZERO)
+                    } else {
+                        objects.hit_on(object, &ray, R::ZERO)
+                    };
+                    // (The ray is the lanes' already.)
+                    h.set_hit(i, hit.as_ref());
+                    hit
+                }
+                None if id.is_deferred() => {
+                    count.deferred += 1;
+                    let (ray, hit) = tracer.primary(x0 + i % w, y0 + i / w, count);
+                    set_lane(h.o.chunks_mut(), i, R::v3(ray.o));
+                    set_lane(h.d.chunks_mut(), i, R::v3(ray.d));
+                    h.set_hit(i, hit.as_ref());
+                    hit
+                }
+                None => {
+                    h.set_hit(i, None);
+                    None
+                }
             };
-            if let Some(hit) = &hit {
-                roots.set(found, &ray, hit, R::ONE);
-                found += 1;
-            }
-            hits.push(hit);
+            hits.push(hit.map(|h| (h.object, h.t)));
         }
-        self.waves_in_lanes(tracer, waves, (terms, shading), b, found, count);
+        self.waves_in_lanes(tracer, waves, (terms, shading), b, n, count);
         out.extend(hits.iter().map(|_| tracer.background()));
-        self.fold_into(tracer, out, hits.iter().map(Option::is_some));
+        self.fold_into(tracer, out, hits.iter().map(|_| true));
         true
     }
 
@@ -715,7 +737,10 @@ impl<R: LaneReal> Scratch<R> {
             if waves.smooth {
                 for i in 0..n {
                     let (o, d, t) = (R::from_v(at(&h.o, i)), R::from_v(at(&h.d, i)), at(&h.t, i));
-                    let ns = tracer.smooth_normal(at(&h.obj, i) as usize, o + d * t);
+                    // (A lane without a hit has none.)
+                    let ns = usize::try_from(at(&h.obj, i))
+                        .ok()
+                        .and_then(|obj| tracer.smooth_normal(obj, o + d * t));
                     h.ns.set(i, R::v3(ns.unwrap_or_default()));
                     h.smooth.set(i, ns.is_some());
                 }
@@ -921,6 +946,20 @@ impl<R: LaneReal> HitLanes<R> {
         set_lane(self.n.chunks_mut(), i, R::v3(hit.normal));
         set_lane(self.obj.chunks_mut(), i, hit.object as i32);
         set_lane(self.w.chunks_mut(), i, w);
+    }
+
+    /// Sets hit `i`'s distance, normal and object to `hit`'s, or to no object for none (its
+    /// ray and weight as they are).
+    #[inline]
+    fn set_hit(&mut self, i: usize, hit: Option<&Hit<R>>) {
+        match hit {
+            Some(hit) => {
+                set_lane(self.t.chunks_mut(), i, hit.t);
+                set_lane(self.n.chunks_mut(), i, R::v3(hit.normal));
+                set_lane(self.obj.chunks_mut(), i, hit.object as i32);
+            }
+            None => set_lane(self.obj.chunks_mut(), i, -1),
+        }
     }
 
     /// Hit `i`'s ray and hit, as the scalar tracer has them.

@@ -245,7 +245,7 @@ impl<'a, R: LaneReal> Shader<'a, R> {
                     return false;
                 }
                 for (i, (&c, hit)) in colours.iter().zip(&hits).enumerate() {
-                    view.set((x0 + i % w, y0 + i / w), c, hit.map(|h| (h.object, h.t)));
+                    view.set((x0 + i % w, y0 + i / w), c, *hit);
                 }
             }
         }

@@ -775,26 +775,32 @@ macro_rules! phase_kernels {
                     bounds: uni &[RayBox<$f>],
                     colours: uni &[$v], diffuse: uni &[$f], specular: uni &[$f], shininess: uni &[$f],
                     reflection: uni &[$f], transmission: uni &[$f], ior: uni &[$f], scales: uni &[$f],
-                    light_pos: uni &[$v], light_colour: uni &[$v], ambient: uni $v, threshold: uni $f,
+                    light_pos: uni &[$v], light_colour: uni &[$v], ambient: uni $v, background: uni $v, threshold: uni $f,
                     eps16: uni $f, far: uni $f,
                     o: multi $v, d: multi $v, t: multi $f, n: multi $v, obj: multi i32, w: multi $f,
                     ns: multi $v, smooth: multi bool,
                     colour: mut multi $v, above: mut multi $v, err: mut multi $f, refl: mut multi $v,
                     kr: mut multi $f, refr_o: mut multi $v, refr_d: mut multi $v, flags: mut multi i32,
                 ) {
+                    // A lane without a hit (`obj` -1: a pixel whose primary ray met nothing, in a first
+                    // wave kept in pixel order) reads object 0's terms, traces nothing and branches
+                    // nowhere, and its colour is the background. (Guarding the whole body instead
+                    // would mask every step of every lane.)
+                    let live = obj >= 0;
+                    let ob = max(obj, 0);
                     // `surface`: the hit point, the normal facing the ray, the error bound and offset.
                     let p = o + d * t;
                     let entering = dot(n, d) <= 0.0;
                     let nf = select(entering, n, -n);
-                    let e = eps16 * max(max(max(max(abs(p.x), abs(p.y)), abs(p.z)), scales[obj]), 1.0);
+                    let e = eps16 * max(max(max(max(abs(p.x), abs(p.y)), abs(p.z)), scales[ob]), 1.0);
                     let up = p + nf * e;
                     let ng = nf;
                     let sn = select(dot(ns, nf) < 0.0, -ns, ns);
                     nf = select(smooth, sn, nf);
                     // `ambient_of`.
-                    let mc = colours[obj];
-                    let md = diffuse[obj];
-                    let ms = specular[obj];
+                    let mc = colours[ob];
+                    let md = diffuse[ob];
+                    let ms = specular[ob];
                     let c = vec3(ambient.x * mc.x, ambient.y * mc.y, ambient.z * mc.z) * max(md, 0.2);
                     let fl = 0;
                     for li in 0..light_pos.len() {
@@ -803,7 +809,7 @@ macro_rules! phase_kernels {
                         let dist = length(to_l);
                         let l = to_l * (1.0 / dist);
                         let ndl = dot(nf, l);
-                        if !(ndl <= 0.0) {
+                        if live && !(ndl <= 0.0) {
                             fl = fl + 8;
                             let id = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge,
                                 leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far, true, -1).y;
@@ -818,7 +824,7 @@ macro_rules! phase_kernels {
                                     if rv > 0.0 {
                                         // The lanes this branch leaves out get an ordinary base, so that
                                         // `pow` stays on its polynomial path for the chunk.
-                                        let sp = ms * pow(select(rv > 0.0, rv, 1.0), shininess[obj]);
+                                        let sp = ms * pow(select(rv > 0.0, rv, 1.0), shininess[ob]);
                                         c = c + vec3(lc.x * sp, lc.y * sp, lc.z * sp);
                                     }
                                 }
@@ -828,12 +834,12 @@ macro_rules! phase_kernels {
                     // `branches`: the refraction (unless totally reflected) and the reflection.
                     let cosi = -dot(nf, d);
                     let rdir = d + nf * (2.0 * cosi);
-                    let k_r = reflection[obj];
-                    let mt = transmission[obj];
+                    let k_r = reflection[ob];
+                    let mt = transmission[ob];
                     let to = up;
                     let td = d;
-                    if mt > 0.0 {
-                        let mi = ior[obj];
+                    if live && mt > 0.0 {
+                        let mi = ior[ob];
                         let eta = select(entering, 1.0 / mi, mi);
                         let k = 1.0 - eta * eta * (1.0 - cosi * cosi);
                         if k < 0.0 {
@@ -845,11 +851,11 @@ macro_rules! phase_kernels {
                         }
                     }
                     let rd = d;
-                    if k_r > 0.0 && w * k_r >= threshold {
+                    if live && k_r > 0.0 && w * k_r >= threshold {
                         rd = normalize(rdir);
                         fl = fl | 2;
                     }
-                    colour = c;
+                    colour = select(live, c, background);
                     above = up;
                     err = e;
                     refl = rd;
@@ -922,7 +928,7 @@ macro_rules! phase_kernels {
                     space, &t.spheres, &t.planes, &t.polygons, &t.edges, &t.solids, &t.solid_clips, t.widen,
                     t.huge, &t.leaves, &t.leaf_spheres, &t.leaf_planes, &t.leaf_boxes, &t.ops, &t.bounds,
                     &s.colours, &s.diffuse, &s.specular, &s.shininess, &s.reflection, &s.transmission, &s.ior,
-                    &s.scales, &s.light_pos, &s.light_colour, s.ambient, s.threshold, s.eps16,
+                    &s.scales, &s.light_pos, &s.light_colour, s.ambient, s.background, s.threshold, s.eps16,
                     <$f>::INFINITY, &h.o, &h.d, &h.t, &h.n, &h.obj, &h.w, &h.ns, &h.smooth,
                     &mut out.colour, &mut out.above, &mut out.err, &mut out.refl, &mut out.kr,
                     &mut out.refr_o, &mut out.refr_d, &mut out.flags,

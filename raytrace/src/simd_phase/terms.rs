@@ -502,6 +502,8 @@ pub struct ShadeTerms<R: LaneReal> {
     pub light_colour: Vec<R::V>,
     /// The ambient light.
     pub ambient: R::V,
+    /// The background's colour (a lane without a hit).
+    pub background: R::V,
     /// Hall & Greenberg's threshold.
     pub threshold: R,
     /// `16 epsilon`, `geom::surface_error`'s factor.
