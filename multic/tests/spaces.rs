@@ -109,7 +109,7 @@ proptest! {
         let want: Vec<i32> = (0..n).map(|_| r.i32_any()).collect();
         let mut m = Multi::from_slice(&sa, &want).unwrap();
         let mut shapes = vec![vec![n]];
-        shapes.extend((1..=n).filter(|k| n % k == 0).map(|k| vec![k, n / k]));
+        shapes.extend((1..=n).filter(|k| n.is_multiple_of(*k)).map(|k| vec![k, n / k]));
         shapes.push(a.clone());
         for shape in &shapes {
             let s = Space::new(shape).unwrap();
