@@ -710,9 +710,10 @@ impl<R: LaneReal> Scratch<R> {
         b
     }
 
-    /// The waves from the first one's `roots` hits (`b.hits` below `roots`), whose nodes come
-    /// first, one per hit in order. (A wave's hits' nodes are made in the wave's order as they
-    /// are shaded, so hit `i`'s is the wave's first node + `i`.) `b` is kept for the next call.
+    /// The waves from the first one's `roots` hits (`b.hits` below `roots`; a lane of no object
+    /// among them is the background's, with no branch), whose nodes come first, one per hit in
+    /// order. (A wave's hits' nodes are made in the wave's order as they are shaded, so hit
+    /// `i`'s is the wave's first node + `i`.) `b` is kept for the next call.
     fn waves_in_lanes(
         &mut self,
         tracer: &Tracer<R>,

@@ -761,7 +761,8 @@ macro_rules! phase_kernels {
                 /// One wave's local shading in lanes: per hit (ray `o + d t` on object `obj`, unit normal
                 /// `n`, weight `w`; `ns` a patch's interpolated normal where `smooth`), `Tracer::surface`,
                 /// `ambient_of`, `towards`, `lit` and `branches` operation for operation, each light's
-                /// shadow ray traced by `ray_id` where the surface faces the light. Out: the local colour,
+                /// shadow ray traced by `ray_id` where the surface faces the light (a lane without a hit,
+                /// `obj` -1, gets `background`, no shadow ray and no branch). Out: the local colour,
                 /// the point moved off the surface (`above`, where the reflection starts) and its error
                 /// (`err`, the branches' `tmin`), the reflection's direction and coefficient (`refl`,
                 /// `kr`), the refraction's ray (`refr_o`, `refr_d`), and `flags`: bit 0 a refraction,
@@ -775,8 +776,8 @@ macro_rules! phase_kernels {
                     bounds: uni &[RayBox<$f>],
                     colours: uni &[$v], diffuse: uni &[$f], specular: uni &[$f], shininess: uni &[$f],
                     reflection: uni &[$f], transmission: uni &[$f], ior: uni &[$f], scales: uni &[$f],
-                    light_pos: uni &[$v], light_colour: uni &[$v], ambient: uni $v, background: uni $v, threshold: uni $f,
-                    eps16: uni $f, far: uni $f,
+                    light_pos: uni &[$v], light_colour: uni &[$v], ambient: uni $v, background: uni $v,
+                    threshold: uni $f, eps16: uni $f, far: uni $f,
                     o: multi $v, d: multi $v, t: multi $f, n: multi $v, obj: multi i32, w: multi $f,
                     ns: multi $v, smooth: multi bool,
                     colour: mut multi $v, above: mut multi $v, err: mut multi $f, refl: mut multi $v,

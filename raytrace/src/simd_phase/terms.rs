@@ -522,7 +522,8 @@ pub struct HitLanes<R: LaneReal> {
     pub t: Multi<R>,
     /// Unit normals at the hits (outward).
     pub n: Multi<R::V>,
-    /// Objects hit.
+    /// Objects hit (-1 for none: a lane of a first wave kept in pixel order whose pixel's ray
+    /// met nothing, which the shading kernel gives the background).
     pub obj: Multi<i32>,
     /// The rays' weights on their pixels.
     pub w: Multi<R>,
