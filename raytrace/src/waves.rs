@@ -599,8 +599,13 @@ impl<R: LaneReal> Scratch<R> {
             };
             hits.push(hit.map(|h| (h.object, h.t)));
         }
-        self.waves_in_lanes(tracer, waves, (terms, shading), b, n, count);
         out.extend(hits.iter().map(|_| tracer.background()));
+        if hits.iter().all(Option::is_none) {
+            // Nothing to shade (nor, in a scene without objects, any terms to read).
+            self.bufs = Some(b);
+            return true;
+        }
+        self.waves_in_lanes(tracer, waves, (terms, shading), b, n, count);
         self.fold_into(tracer, out, hits.iter().map(|_| true));
         true
     }

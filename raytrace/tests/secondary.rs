@@ -119,3 +119,32 @@ fn lanes_and_scalar_secondary_rays_give_the_same_image() {
         assert_eq!(deferred > 0, defers, "{name}: {deferred} rays deferred");
     }
 }
+
+/// A scene without objects (the fuzzer's find: a first wave kept in pixel order once ran the
+/// shading kernel on lanes of no object, reading object 0's terms, which such a scene has not)
+/// renders the background, hit by nothing, with every technique, both precisions and both
+/// secondary paths; so does a scene whose objects no primary ray meets.
+#[test]
+fn scenes_whose_rays_meet_nothing_render_the_background() {
+    let empty = "camera { eye 0 0 30 look_at 0 0 0 up 0 1 0 fov 40 resolution 6 4 }\n\
+                 light { position 5 5 30 colour 1 1 1 }\n\
+                 material m { colour 1 1 1 diffuse 1 reflection 0.5 }\n";
+    let behind = format!("{empty}object m {{ sphere {{ centre 0 0 60 radius 1 }} }}\n");
+    for src in [empty.to_string(), behind] {
+        let scene = raytrace::io::scene_lang::parse(&src).unwrap();
+        let background = Frame::background(&scene);
+        for technique in [Technique::Homogeneous, Technique::Heterogeneous, Technique::TiledSimd] {
+            for precision in [Precision::F32, Precision::F64] {
+                for secondary in [Secondary::Lanes, Secondary::Scalar] {
+                    let opts = Options { technique, precision, secondary, ..Options::default() };
+                    let (f, _) = render(&scene, &opts).unwrap();
+                    let what = format!("{} {precision:?} {secondary:?}", technique.name());
+                    assert_eq!(f.rgb, background.rgb, "{what}");
+                    assert_eq!(f.ids, background.ids, "{what}");
+                    assert_eq!(f.depth.len(), background.depth.len(), "{what}");
+                    assert!(f.depth.iter().all(|d| *d == f32::INFINITY), "{what}");
+                }
+            }
+        }
+    }
+}
