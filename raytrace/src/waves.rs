@@ -742,9 +742,13 @@ impl<R: LaneReal> Scratch<R> {
             let n = space.len();
             if waves.smooth {
                 for i in 0..n {
-                    let (o, d, t) = (R::from_v(at(&h.o, i)), R::from_v(at(&h.d, i)), at(&h.t, i));
+                    let (o, d, t) = (
+                        R::from_v(lane(h.o.chunks(), i)),
+                        R::from_v(lane(h.d.chunks(), i)),
+                        lane(h.t.chunks(), i),
+                    );
                     // (A lane without a hit has none.)
-                    let ns = usize::try_from(at(&h.obj, i))
+                    let ns = usize::try_from(lane(h.obj.chunks(), i))
                         .ok()
                         .and_then(|obj| tracer.smooth_normal(obj, o + d * t));
                     h.ns.set(i, R::v3(ns.unwrap_or_default()));
@@ -922,12 +926,6 @@ fn set_lane<L: multic::Lane>(chunks: &mut [L], i: usize, v: L::Elem) {
     chunks[i / multic::LANES].set_lane(i % multic::LANES, v);
 }
 
-/// Lane `i` of `m` (in its space).
-#[inline]
-fn at<T: multic::Elem>(m: &Multi<T>, i: usize) -> T {
-    m.get(i).expect("a lane of the wave")
-}
-
 impl<R: LaneReal> HitLanes<R> {
     /// These lanes moved onto `space` (as [`Multi::resize`]: the hits below both lengths kept).
     /// The interpolated normals are kept too: they are set for every hit of a wave before it is
@@ -970,9 +968,12 @@ impl<R: LaneReal> HitLanes<R> {
 
     /// Hit `i`'s ray and hit, as the scalar tracer has them.
     fn hit(&self, i: usize) -> (Ray<R>, Hit<R>) {
-        let ray = Ray { o: R::from_v(at(&self.o, i)), d: R::from_v(at(&self.d, i)) };
-        let hit =
-            Hit { t: at(&self.t, i), object: at(&self.obj, i) as usize, normal: R::from_v(at(&self.n, i)) };
+        let ray = Ray { o: R::from_v(lane(self.o.chunks(), i)), d: R::from_v(lane(self.d.chunks(), i)) };
+        let hit = Hit {
+            t: lane(self.t.chunks(), i),
+            object: lane(self.obj.chunks(), i) as usize,
+            normal: R::from_v(lane(self.n.chunks(), i)),
+        };
         (ray, hit)
     }
 }
