@@ -355,6 +355,21 @@ impl Checker<'_> {
             let i = self.router_index(i, "a gather's index");
             return IrExpr { k: IrKind::Gather { table, idx: Box::new(i), elem }, ty: Ty::multi(elem), sp };
         }
+        // A uni index is Rust's: a usize (an integer literal or a range's variable becomes one).
+        if let ElemTy::Known(e) = i.ty.el
+            && e != Elem::Usize
+        {
+            let hint = if matches!(e, Elem::I32 | Elem::U32 | Elem::I64 | Elem::U64) {
+                " (write `i as usize`)"
+            } else {
+                ""
+            };
+            self.err(
+                i.sp,
+                format!("a uni index is a usize, as Rust indexes, found {}{hint}", i.ty.describe()),
+            );
+            return IrExpr { k: IrKind::Zero, ty: Ty::err(), sp };
+        }
         IrExpr {
             k: IrKind::Index(Box::new(b), Box::new(i)),
             ty: Ty { qual: Qualifier::Uni, el: ElemTy::Opaque(None) },
