@@ -41,6 +41,55 @@ fn sphere(c: V3<f64>, r: f64) -> Csg<f64> {
     Csg::Prim(Prim::Sphere { c, r })
 }
 
+/// A random unit axis, or half the time a coordinate axis (either way along it).
+fn axis(rng: &mut Rng) -> V3<f64> {
+    let k = (rng.next() * 6.0) as usize;
+    match k {
+        0..=2 => rng.unit(),
+        _ => {
+            let mut a = [0.0; 3];
+            a[k - 3] = if rng.next() < 0.5 { 1.0 } else { -1.0 };
+            V3::new(a[0], a[1], a[2])
+        }
+    }
+}
+
+/// NFF's truncated cone as its reader builds it: the cone from `base` along `axis` (radius `r`
+/// there, `r_top < r` at the other end) extended to its tip, cut by the slab between the ends.
+fn truncated_cone(base: V3<f64>, axis: V3<f64>, r: f64, r_top: f64) -> Csg<f64> {
+    let full = axis * (r / (r - r_top));
+    let cone = Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(base, full, r));
+    let slab = Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(base, axis, r));
+    Csg::Intersection(Box::new(cone), Box::new(slab))
+}
+
+/// Points of a placed primitive worth aiming at, in its own frame: the ends' centres (a cone's
+/// tip), points of the ends' rims, the side half way up (a cylinder's and a cone's), the centre.
+const PLACED_TARGETS: [[f64; 3]; 7] = [
+    [0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [0.0, 1.0, -1.0],
+    [1.0, 0.5, 0.0],
+    [0.5, 0.5, 0.0],
+    [0.0, 0.5, 0.0],
+];
+
+/// [`PLACED_TARGETS`] of a placed primitive, in the world, or of an intersection's placed
+/// operands (a truncated cone's cone and slab).
+fn placed_targets(s: &Csg<f64>, out: &mut Vec<V3<f64>>) {
+    match s {
+        Csg::Transform { to_world, .. } => {
+            out.extend(PLACED_TARGETS.map(|[x, y, z]| to_world.point(V3::new(x, y, z))));
+        }
+        Csg::Intersection(a, b) => {
+            placed_targets(a, out);
+            placed_targets(b, out);
+        }
+        _ => {}
+    }
+}
+
 /// A soup of `n` objects of every kind within `size` of `centre`, with duplicates (exact ties).
 fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
     let mut out: Vec<Csg<f64>> = Vec::new();
@@ -53,8 +102,13 @@ fn soup(rng: &mut Rng, n: usize, centre: V3<f64>, size: f64) -> Vec<Csg<f64>> {
                 let e = V3::new(rng.range(0.1, 1.0), rng.range(0.1, 1.0), rng.range(0.1, 1.0)) * r;
                 Csg::Prim(Prim::Cuboid { lo: c - e, hi: c + e })
             }
-            4 => Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(c, rng.unit() * (2.0 * r), r * 0.5)),
-            5 => Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(c, rng.unit() * (2.0 * r), r)),
+            // Placed cylinders and cones (NFF's), about random axes and the coordinate axes (where
+            // rays along an axis or level with a cap are exact), and truncated cones.
+            4 => Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(c, axis(rng) * (2.0 * r), r * 0.5)),
+            5 => match rng.next() {
+                x if x < 0.5 => Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(c, axis(rng) * (2.0 * r), r)),
+                _ => truncated_cone(c, axis(rng) * (2.0 * r), r, r * rng.range(0.2, 0.9)),
+            },
             6 => {
                 let verts = vec![c + rng.point(r), c + rng.point(r), c + rng.point(r)];
                 match newell_normal(&verts) {
@@ -110,6 +164,7 @@ fn targets(rng: &mut Rng, solids: &[Csg<f64>], eye: V3<f64>) -> Vec<V3<f64>> {
                 out.push(V3::new(hi.x, lo.y, rng.range(lo.z, hi.z)));
             }
             Csg::Polygon { verts, .. } => out.extend(verts.iter().copied()),
+            Csg::Transform { .. } | Csg::Intersection(..) => placed_targets(s, &mut out),
             _ => {}
         }
     }
@@ -318,6 +373,34 @@ fn scenes(seed: u64) -> Vec<Case> {
         let eyes = vec![centre + V3::new(0.3, 0.2, 4.0) * size, centre + rng.point(0.5 * size), centre];
         out.push((solids, eyes));
     }
+    // Placed cylinders and cones along the y axis and level with it, seen from eyes on the axes
+    // and level with the caps and rims: rays exactly along a solid's axis (no direction in its
+    // cross-section), exactly level with a cap (no direction along the axis), and along a cone's
+    // side (its quadratic's leading term zero).
+    let y = V3::new(0.0, 1.0, 0.0);
+    let x = V3::new(1.0, 0.0, 0.0);
+    let solids = vec![
+        Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(V3::new(0.0, 0.0, 0.0), y * 2.0, 2.0)),
+        Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(V3::new(0.0, 4.0, 0.0), y * 2.0, 2.0)),
+        truncated_cone(V3::new(0.0, 8.0, 0.0), y * 2.0, 2.0, 1.0),
+        Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(V3::new(4.0, 0.0, 0.0), x * 2.0, 1.0)),
+        Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(V3::new(4.0, 4.0, 0.0), x * 2.0, 2.0)),
+        truncated_cone(V3::new(4.0, 8.0, 0.0), -x * 2.0, 2.0, 0.5),
+        Csg::Prim(Prim::Cylinder).moved(&Affine::axis_frame(V3::new(0.0, 12.0, 0.0), y * 2.0, 2.0)),
+        truncated_cone(V3::new(0.0, 14.0, 0.0), y * 2.0, 2.0, 1.0),
+        Csg::Prim(Prim::Plane { n: y, k: -3.0 }),
+    ];
+    let eyes = vec![
+        V3::new(0.0, 20.0, 0.0),
+        V3::new(0.0, -2.0, 0.0),
+        V3::new(9.0, 0.0, 0.0),
+        V3::new(-3.0, 2.0, 0.0),
+        V3::new(0.0, 4.0, 7.0),
+        V3::new(6.0, 3.0, 0.0),
+        V3::new(0.0, 6.0, 2.0),
+        V3::new(-4.0, 10.0, 0.0),
+    ];
+    out.push((solids, eyes));
     out
 }
 

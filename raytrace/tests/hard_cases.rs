@@ -407,3 +407,83 @@ fn far_spurious_hits_of_a_placed_cone_are_clipped() {
     let ids = raytrace::simd_phase::primary(&c, Some(1), 8).unwrap();
     assert!(ids.ids.to_vec().iter().all(|&i| i == -1), "the kernel reports a spurious hit");
 }
+
+/// A ray straight at a placed cone's tip: the side has no normal there (its gradient vanishes),
+/// and the hit gets the axis, out of the tip, in both precisions, scalar and in packets. (The
+/// side's formula gave NaN there, and the NaN secondary rays made of it once sent the
+/// hierarchy's traversal round its empty slots for ever.)
+#[test]
+fn a_cone_tip_has_a_normal() {
+    use raytrace::aggregate::{Accel, Aggregate};
+    use raytrace::math::Affine;
+    fn check<R: raytrace::aggregate::PacketReal>() {
+        // Cones from (4, 4, 0) along +x to the tip (6, 4, 0), and along +y to (0, 6, 0).
+        let solids = [
+            Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(
+                V3::new(4.0, 4.0, 0.0),
+                V3::new(2.0, 0.0, 0.0),
+                2.0,
+            )),
+            Csg::Prim(Prim::Cone).moved(&Affine::axis_frame(
+                V3::new(0.0, 4.0, 0.0),
+                V3::new(0.0, 2.0, 0.0),
+                2.0,
+            )),
+        ];
+        for (object, o, d, axis) in [
+            (0, [6.0, 3.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]),
+            (0, [9.0, 4.0, 0.0], [-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            (1, [0.0, 9.0, 0.0], [0.0, -1.0, 0.0], [0.0, 1.0, 0.0]),
+        ] {
+            let r = ray::<R>(o, d);
+            for accel in [Accel::Exhaustive, Accel::Bvh] {
+                let objects = Aggregate::<R>::new(&solids, accel);
+                let packet = [(r, R::ZERO, R::INFINITY); 3];
+                let mut hits = Vec::new();
+                objects.nearest_packet(&packet, &mut hits);
+                for h in [objects.nearest(&r, R::ZERO), hits[1]] {
+                    let h = h.expect("the tip is hit");
+                    assert_eq!(h.object, object);
+                    assert_eq!([h.normal.x, h.normal.y, h.normal.z].map(Real::f64), axis, "{accel:?}, {r:?}");
+                }
+            }
+        }
+    }
+    check::<f32>();
+    check::<f64>();
+}
+
+/// A ray with a NaN or an infinite coordinate meets nothing, by exhaustive search and through
+/// the hierarchy alike, one at a time or in packets beside ordinary rays, and every search
+/// returns (a hierarchy's box tests cannot place such a ray: every comparison fails).
+#[test]
+fn rays_that_are_not_finite_meet_nothing() {
+    use raytrace::aggregate::{Accel, Aggregate};
+    let solids: Vec<Csg<f64>> = (0..40)
+        .map(|i| Csg::Prim(Prim::Sphere { c: V3::new(f64::from(i % 8), f64::from(i / 8), -5.0), r: 0.4 }))
+        .chain([Csg::Prim(Prim::Plane { n: V3::new(0.0, 1.0, 0.0), k: -1.0 })])
+        .collect();
+    let good = ray::<f32>([3.0, 2.0, 0.0], [0.0, 0.0, -1.0]);
+    let nan = f64::NAN;
+    let bad = [
+        ray::<f32>([3.0, 2.0, 0.0], [nan, nan, nan]),
+        ray::<f32>([nan, 2.0, 0.0], [0.0, 0.0, -1.0]),
+        Ray { o: V3::new(f32::INFINITY, 2.0, 0.0), d: V3::new(-1.0, 0.0, 0.0) },
+        Ray { o: V3::new(3.0, 2.0, 0.0), d: V3::new(0.0, f32::NEG_INFINITY, 0.0) },
+    ];
+    for accel in [Accel::Exhaustive, Accel::Bvh] {
+        let objects = Aggregate::<f32>::new(&solids, accel);
+        assert!(objects.nearest(&good, 0.0).is_some() && objects.occluded(&good, 0.0, f32::INFINITY));
+        for r in bad {
+            assert!(objects.nearest(&r, 0.0).is_none(), "{accel:?}: {r:?}");
+            assert!(!objects.occluded(&r, 0.0, f32::INFINITY), "{accel:?}: {r:?}");
+            let packet = [(good, 0.0, f32::INFINITY), (r, 0.0, f32::INFINITY), (good, 0.0, f32::INFINITY)];
+            let mut hits = Vec::new();
+            objects.nearest_packet(&packet, &mut hits);
+            assert!(hits[0].is_some() && hits[1].is_none() && hits[2].is_some(), "{accel:?}: {r:?}");
+            for hint in [None, Some(0), Some(40)] {
+                assert_eq!(objects.occluded_packet(&packet, hint).0, 0b101, "{accel:?}: {r:?}, {hint:?}");
+            }
+        }
+    }
+}

@@ -4,8 +4,8 @@
 //! technique in both precisions, over scenes that exercise every path: spheres only (the
 //! paper's), planes, CSG and placed primitives, a tree too large for the lanes (deferred to the
 //! scalar tracer), polygons, patches with vertex normals (SPD's teapot), scenes scaled and moved to where offsets matter, a mirror sphere
-//! around the eye (deep ray trees), and a scene under a hierarchy (traced ray by ray, still
-//! breadth first).
+//! around the eye (deep ray trees), and scenes under a hierarchy (traced in packets, still
+//! breadth first: spheres, patches with vertex normals, glass).
 
 use raytrace::math::V3;
 use raytrace::render::{Frame, Options, Precision, Secondary, Technique, render};
@@ -40,6 +40,14 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
     let mut balls = raytrace::io::nff::parse(&raytrace::io::spd::balls(3).unwrap()).unwrap();
     assert!(balls.objects.len() > raytrace::waves::RAY_KERNEL_MAX);
     balls = sized(balls, 64, 48);
+    // Under a hierarchy too: patches with vertex normals, and glass (refraction).
+    let spd = |db: raytrace::io::spd::Database, size| {
+        let s = raytrace::io::nff::parse(&db.generate(size).unwrap()).unwrap();
+        assert!(s.objects.len() > raytrace::waves::RAY_KERNEL_MAX);
+        sized(s, 48, 48)
+    };
+    let (teapot_3, mount_4) =
+        (spd(raytrace::io::spd::Database::Teapot, 3), spd(raytrace::io::spd::Database::Mount, 4));
     vec![
         ("built-in", small(), true, false),
         // Edge tiles of 13 x 5 pixels: blocks of rays that fill no whole register.
@@ -53,6 +61,8 @@ fn scenes() -> Vec<(&'static str, Scene, bool, bool)> {
         ("mirror around the eye", mirror, true, false),
         ("teapot 1 (vertex normals)", sized(teapot, 48, 48), true, false),
         ("balls 3 (hierarchy)", balls, false, false),
+        ("teapot 3 (hierarchy, vertex normals)", teapot_3, false, false),
+        ("mount 4 (hierarchy, glass)", mount_4, false, false),
     ]
 }
 

@@ -13,6 +13,7 @@
 //! the objects' own, and ties go to the lower object index as in scene order.
 
 mod build;
+mod placed;
 mod wide;
 
 pub use build::{MAX_LEAF, WIDTH};
@@ -87,6 +88,9 @@ pub struct Aggregate<R> {
     scales: Vec<R>,
     /// Per object, the padded box its hits are clipped to ([`Aggregate::clip_box`]).
     clips: Vec<Option<([R; 3], [R; 3])>>,
+    /// Per object, its form in a packet's lanes where it is a placed cylinder or cone (plain
+    /// spheres and polygons have theirs in `PacketBoxes`).
+    placed: Vec<Option<placed::Placed<R>>>,
     bvh: Option<Hierarchy<R>>,
 }
 
@@ -133,7 +137,8 @@ impl<R: Real> Aggregate<R> {
             };
             Hierarchy { wide, unbounded, info }
         });
-        Aggregate { solids, scales, clips, bvh }
+        let placed = solids.iter().map(placed::Placed::of).collect();
+        Aggregate { solids, scales, clips, placed, bvh }
     }
 
     /// The box object `object`'s hits are clipped to, if any: its padded bounding box (as the
@@ -238,8 +243,12 @@ impl<R: Real> Aggregate<R> {
         self.scales[object]
     }
 
-    /// The nearest hit beyond `tmin`; on equal distances, the object first in scene order.
+    /// The nearest hit beyond `tmin`; on equal distances, the object first in scene order. A
+    /// ray that is not [`traceable`] meets nothing.
     pub fn nearest(&self, ray: &Ray<R>, tmin: R) -> Option<Hit<R>> {
+        if !traceable(ray) {
+            return None;
+        }
         let rb = RayBoxes::new(ray);
         if let Some(h) = &self.bvh {
             let mut best: Option<(R, u32, Normal<R>)> = None;
@@ -264,7 +273,8 @@ impl<R: Real> Aggregate<R> {
         best.map(|(t, object, n)| Hit { t, object, normal: n.at(ray, t) })
     }
 
-    /// Whether anything lies on the ray between `tmin` and `tmax`.
+    /// Whether anything lies on the ray between `tmin` and `tmax` (nothing, for a ray that is
+    /// not [`traceable`]).
     pub fn occluded(&self, ray: &Ray<R>, tmin: R, tmax: R) -> bool {
         self.occluded_by(ray, tmin, tmax, None).is_some()
     }
@@ -274,6 +284,9 @@ impl<R: Real> Aggregate<R> {
     /// shadow cache keeps), then the search. Whether one is found does not depend on the hint;
     /// which one may.
     pub fn occluded_by(&self, ray: &Ray<R>, tmin: R, tmax: R, hint: Option<u32>) -> Option<u32> {
+        if !traceable(ray) {
+            return None;
+        }
         let rb = RayBoxes::new(ray);
         let blocks = |o: u32| self.clipped_distance(o as usize, ray, &rb, tmin).is_some_and(|t| t < tmax);
         if let Some(o) = hint.filter(|&o| (o as usize) < self.solids.len() && blocks(o)) {
@@ -352,23 +365,40 @@ impl<R: Real> Aggregate<R> {
     }
 }
 
+/// Whether a ray can be searched for: its origin and direction finite. One that is not (a NaN
+/// from a degenerate normal, say) meets nothing, by either search: a hierarchy's box tests
+/// cannot place it (every comparison with a NaN fails, and a node's empty slots would be met).
+#[inline]
+pub fn traceable<R: Real>(ray: &Ray<R>) -> bool {
+    [ray.o.x, ray.o.y, ray.o.z, ray.d.x, ray.d.y, ray.d.z].iter().all(|v| v.is_finite())
+}
+
+/// The mask of the traceable rays of a packet.
+fn traceable_lanes<R: Real>(rays: &[(Ray<R>, R, R)]) -> u32 {
+    rays.iter().enumerate().fold(0, |m, (j, (ray, _, _))| m | u32::from(traceable(ray)) << j)
+}
+
 impl<R: PacketReal> Aggregate<R> {
     /// Object `object`'s first hit for every ray of the packet at once, where its kind has a
-    /// test in lanes (plain spheres and polygons, whose hits are never clipped): which lanes hit
-    /// it beyond their `tmin`, where, and what gives the normal. `None`: ray by ray.
+    /// test in lanes (plain spheres and polygons, whose hits are never clipped; placed cylinders
+    /// and cones, clipped to their boxes): which lanes hit it beyond their `tmin`, where, and
+    /// what gives the normal (`None`: the solid's own search, [`Aggregate::hit_alone`], for
+    /// the one hit kept). `None`: ray by ray.
     #[inline]
-    fn first_in_lanes(&self, object: u32, p: &PacketBoxes<R>) -> Option<(Vmask, R::L, Normal<R>)> {
-        if self.clips[object as usize].is_some() {
-            return None;
+    fn first_in_lanes(&self, object: u32, p: &PacketBoxes<R>) -> Option<(Vmask, R::L, Option<Normal<R>>)> {
+        let object = object as usize;
+        if let Some(clip) = self.clips[object] {
+            let (has, t) = self.placed[object].as_ref()?.first(p, clip);
+            return Some((has, t, None));
         }
-        match &self.solids[object as usize] {
+        match &self.solids[object] {
             &Csg::Prim(crate::geom::Prim::Sphere { c, r }) => {
                 let (has, t) = p.sphere_first(c, r);
-                Some((has, t, Normal::Sphere { c, r }))
+                Some((has, t, Some(Normal::Sphere { c, r })))
             }
             Csg::Polygon { verts, n } => {
                 let (has, t) = p.polygon_first(verts, *n);
-                Some((has, t, Normal::Polygon(*n)))
+                Some((has, t, Some(Normal::Polygon(*n))))
             }
             _ => None,
         }
@@ -384,27 +414,38 @@ impl<R: PacketReal> Aggregate<R> {
             out.extend(rays.iter().map(|(ray, tmin, _)| self.nearest(ray, *tmin)));
             return;
         };
-        let mut best: wide::Best<R, Normal<R>> = [None; PACKET];
+        let mut best: wide::Best<R, Option<Normal<R>>> = [None; PACKET];
+        let traced = traceable_lanes(rays);
         // The unbounded objects first, each ray's box terms made only when there are some.
         if !h.unbounded.is_empty() {
-            for (j, (ray, tmin, _)) in rays.iter().enumerate() {
+            for (j, (ray, tmin, _)) in rays.iter().enumerate().filter(|&(j, _)| traced >> j & 1 != 0) {
                 let rb = RayBoxes::new(ray);
                 for &object in &h.unbounded {
                     if let Some((t, n)) = self.clipped_hit(object as usize, ray, &rb, *tmin)
                         && best[j].is_none_or(|b| t < b.0)
                     {
-                        best[j] = Some((t, object, n));
+                        best[j] = Some((t, object, Some(n)));
                     }
                 }
             }
         }
         let p = PacketBoxes::new(rays);
         let in_lanes = |o: u32| self.first_in_lanes(o, &p);
-        let hit = |o: u32, j: usize| self.hit_alone(o as usize, &rays[j].0, rays[j].1);
+        let hit =
+            |o: u32, j: usize| self.hit_alone(o as usize, &rays[j].0, rays[j].1).map(|(t, n)| (t, Some(n)));
         let boxes = |j: usize| RayBoxes::new(&rays[j].0);
-        h.wide.nearest_packet(&p, wide::lanes_of(rays.len()), &mut best, in_lanes, hit, boxes);
-        out.extend(rays.iter().zip(&best).map(|((ray, _, _), b)| {
-            b.map(|(t, object, n)| Hit { t, object: object as usize, normal: n.at(ray, t) })
+        h.wide.nearest_packet(&p, traced, &mut best, in_lanes, hit, boxes);
+        out.extend(rays.iter().zip(&best).map(|((ray, tmin, _), b)| {
+            b.map(|(t, object, n)| {
+                // A solid found in lanes: its normal from its own search (the same distance).
+                let n = n.or_else(|| {
+                    let again = self.hit_alone(object as usize, ray, *tmin);
+                    debug_assert!(again.is_some_and(|h| h.0 == t), "object {object}'s hit in lanes, again");
+                    again.map(|h| h.1)
+                });
+                let normal = n.map_or(V3::splat(R::ZERO), |n| n.at(ray, t));
+                Hit { t, object: object as usize, normal }
+            })
         }));
     }
 
@@ -429,20 +470,21 @@ impl<R: PacketReal> Aggregate<R> {
             let (ray, tmin, tmax) = &rays[j];
             self.distance_alone(o as usize, ray, *tmin).is_some_and(|t| t < *tmax)
         };
-        let all = wide::lanes_of(rays.len());
+        let all = traceable_lanes(rays);
         let p = PacketBoxes::new(rays);
         let lanes = |o: u32, m: u32| self.first_in_lanes(o, &p).map(|(has, t, _)| p.blocked_by((has, t), m));
         // The hint on every ray (in lanes where its kind has a test there), then the unbounded
         // objects on the rays it leaves.
         let (mut blocked, mut by) = (0u32, None);
         if let Some(o) = hint.filter(|&o| (o as usize) < self.solids.len()) {
-            blocked = lanes(o, all)
-                .unwrap_or_else(|| (0..rays.len()).filter(|&j| blocks(o, j)).fold(0, |m, j| m | 1 << j));
+            blocked = lanes(o, all).unwrap_or_else(|| {
+                (0..rays.len()).filter(|&j| all >> j & 1 != 0 && blocks(o, j)).fold(0, |m, j| m | 1 << j)
+            });
             by = (blocked != 0).then_some(o);
         }
         if !h.unbounded.is_empty() {
             for j in 0..rays.len() {
-                if blocked >> j & 1 != 0 {
+                if (blocked | !all) >> j & 1 != 0 {
                     continue;
                 }
                 if let Some(o) = h.unbounded.iter().copied().find(|&o| blocks(o, j)) {

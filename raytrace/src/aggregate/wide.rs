@@ -230,6 +230,8 @@ pub trait PacketReal: Real {
     fn lanes_mul_add(a: Self::L, b: Self::L, c: Self::L) -> Self::L;
     /// Lane-wise square root.
     fn lanes_sqrt(a: Self::L) -> Self::L;
+    /// Lane-wise absolute value.
+    fn lanes_abs(a: Self::L) -> Self::L;
     /// The lanes as an array.
     fn to_lanes(a: Self::L) -> [Self; PACKET];
     /// Lanes neither infinite nor NaN.
@@ -270,6 +272,10 @@ macro_rules! packet_real {
             #[inline(always)]
             fn lanes_sqrt(a: $v) -> $v {
                 a.sqrt()
+            }
+            #[inline(always)]
+            fn lanes_abs(a: $v) -> $v {
+                a.abs()
             }
             #[inline(always)]
             fn to_lanes(a: $v) -> [$f; PACKET] {
@@ -364,9 +370,19 @@ impl<R: PacketReal> PacketBoxes<R> {
     /// best distances so far), with the widened entry distances.
     #[inline(always)]
     fn test_within(&self, n: &Node<R>, i: usize, active: u32, tmax: R::L) -> (u32, R::L) {
+        let (lo, hi) = self.interval(n.lo.map(|l| l[i]), n.hi.map(|h| h[i]));
+        let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
+        let b = R::select(R::lanes_lt(hi, tmax), hi, tmax);
+        (R::lanes_le(a, b).bitmask() & active, lo)
+    }
+
+    /// Per lane, [`RayBoxes::interval`]: the widened interval `(near, far)` of the ray inside
+    /// the box `lo..hi`, operation for operation.
+    #[inline(always)]
+    pub(super) fn interval(&self, lo: [R; 3], hi: [R; 3]) -> (R::L, R::L) {
         let (mut near, mut far) = (R::splat(R::ZERO), R::splat(R::ZERO));
         for k in 0..3 {
-            let (lo, hi) = (R::splat(n.lo[k][i]), R::splat(n.hi[k][i]));
+            let (lo, hi) = (R::splat(lo[k]), R::splat(hi[k]));
             let np = R::select(self.lo_near[k], lo, hi);
             let fp = R::select(self.lo_near[k], hi, lo);
             let a = (np - self.o[k]) * self.inv[k];
@@ -378,11 +394,13 @@ impl<R: PacketReal> PacketBoxes<R> {
                 far = R::select(R::lanes_lt(b, far), b, far);
             }
         }
-        let lo = near * self.shrink - self.slack;
-        let hi = far * self.grow + self.slack;
-        let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
-        let b = R::select(R::lanes_lt(hi, tmax), hi, tmax);
-        (R::lanes_le(a, b).bitmask() & active, lo)
+        (near * self.shrink - self.slack, far * self.grow + self.slack)
+    }
+
+    /// The rays' origins and directions, and the distances their searches start from.
+    #[inline(always)]
+    pub(super) fn rays(&self) -> ([R::L; 3], [R::L; 3], R::L) {
+        (self.o, self.d, self.tmin)
     }
 
     /// Per lane, the sphere `c`, `r`'s first root beyond the ray's `tmin` (`geom::sphere_roots`

@@ -22,7 +22,10 @@ pub(super) fn cone_span_with<R: Real, const NORMALS: bool>(ray: &Ray<R>) -> Opti
             return V3::splat(R::ZERO);
         }
         let p = o + d * t;
-        V3::new(p.x, R::ONE - p.y, p.z).normalize()
+        let n = V3::new(p.x, R::ONE - p.y, p.z);
+        // At the tip (where the side has no normal) the axis, out of the tip.
+        let len = n.length();
+        if len > R::ZERO { n * (R::ONE / len) } else { V3::new(R::ZERO, R::ONE, R::ZERO) }
     };
     // The line inside the solid cone {sqrt(x^2 + z^2) <= 1 - y}: where the quadratic is <= 0
     // and on the lower nappe (y <= 1), then within the slab.
