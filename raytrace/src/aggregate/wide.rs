@@ -59,20 +59,22 @@ struct Entry<R> {
     count: u32,
 }
 
-/// A traversal stack: [`INLINE_STACK`] entries in place, the rest (rarely any) on the heap.
-struct Stack<R> {
-    inline: [Entry<R>; INLINE_STACK],
+/// A traversal stack of `E`s: [`INLINE_STACK`] entries in place, the rest (rarely any) on the
+/// heap. (The packets' traversals once kept a bound's worth in place, `WIDTH * MAX_DEPTH`
+/// entries zeroed for every packet: 6% of a render's time went to that `memset`.)
+struct Stack<E> {
+    inline: [E; INLINE_STACK],
     len: usize,
-    spill: Vec<Entry<R>>,
+    spill: Vec<E>,
 }
 
-impl<R: Real> Stack<R> {
-    fn new() -> Self {
-        let e = Entry { near: R::ZERO, link: 0, count: 0 };
-        Stack { inline: [e; INLINE_STACK], len: 0, spill: Vec::new() }
+impl<E: Copy> Stack<E> {
+    /// An empty stack (`fill` only fills the slots not yet pushed).
+    fn new(fill: E) -> Self {
+        Stack { inline: [fill; INLINE_STACK], len: 0, spill: Vec::new() }
     }
     #[inline]
-    fn push(&mut self, e: Entry<R>) {
+    fn push(&mut self, e: E) {
         if self.len < INLINE_STACK {
             self.inline[self.len] = e;
             self.len += 1;
@@ -81,7 +83,7 @@ impl<R: Real> Stack<R> {
         }
     }
     #[inline]
-    fn pop(&mut self) -> Option<Entry<R>> {
+    fn pop(&mut self) -> Option<E> {
         if let Some(e) = self.spill.pop() {
             return Some(e);
         }
@@ -543,7 +545,7 @@ impl<R: Real> Wide<R> {
         mut best: Option<(R, u32, H)>,
         mut hit: impl FnMut(u32) -> Option<(R, H)>,
     ) -> Option<(R, u32, H)> {
-        let mut stack = Stack::new();
+        let mut stack = Stack::new(Entry { near: R::ZERO, link: 0, count: 0 });
         stack.push(Entry { near: tmin, link, count });
         while let Some(e) = stack.pop() {
             let bound = best.as_ref().map_or(R::INFINITY, |b| b.0);
@@ -624,7 +626,7 @@ impl<R: Real> Wide<R> {
         tmax: R,
         mut hit: impl FnMut(u32) -> bool,
     ) -> Option<u32> {
-        let mut stack = Stack::new();
+        let mut stack = Stack::new(Entry { near: R::ZERO, link: 0, count: 0 });
         stack.push(Entry { near: tmin, link, count });
         while let Some(e) = stack.pop() {
             if e.count > 0 {
@@ -668,14 +670,10 @@ impl<R: PacketReal> Wide<R> {
         active &= lanes_of(p.len);
         let (tmins, tmaxs) = (R::to_lanes(p.tmin), R::to_lanes(p.tmax));
         let (mut blocked, mut by) = (0u32, None);
-        // Entries: (link, count, rays that met its box); a node pushes at most `WIDTH`, so the
-        // stack never holds more than `WIDTH` per level of the tree.
-        let mut stack = [(0u32, 0u32, 0u32); WIDTH * MAX_DEPTH];
-        stack[0] = (0, 0, active);
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let (link, count, rays) = stack[top];
+        // Entries: (link, count, rays that met its box).
+        let mut stack = Stack::new((0u32, 0u32, 0u32));
+        stack.push((0, 0, active));
+        while let Some((link, count, rays)) = stack.pop() {
             let mut rays = rays & active;
             if rays == 0 {
                 continue;
@@ -734,8 +732,7 @@ impl<R: PacketReal> Wide<R> {
                 // An empty slot's box is inside out: no ray meets it.
                 let m = p.test(node, i, rays);
                 if m != 0 {
-                    stack[top] = (node.link[i], node.count[i], m);
-                    top += 1;
+                    stack.push((node.link[i], node.count[i], m));
                 }
             }
         }
@@ -779,12 +776,9 @@ impl<R: PacketReal> Wide<R> {
         let better = |t: R, o: u32, b: &Option<(R, u32, H)>| {
             b.as_ref().is_none_or(|b| t < b.0 || (t == b.0 && o < b.1))
         };
-        let mut stack = [(0u32, 0u32, 0u32); WIDTH * MAX_DEPTH];
-        stack[0] = (0, 0, active);
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let (link, count, rays) = stack[top];
+        let mut stack = Stack::new((0u32, 0u32, 0u32));
+        stack.push((0, 0, active));
+        while let Some((link, count, rays)) = stack.pop() {
             if count == 0 && rays.count_ones() <= SOLO_RAYS {
                 let mut m = rays;
                 while m != 0 {
@@ -847,8 +841,7 @@ impl<R: PacketReal> Wide<R> {
                 k += 1;
             }
             for &(_, i, m) in &kids[..k] {
-                stack[top] = (node.link[i], node.count[i], m);
-                top += 1;
+                stack.push((node.link[i], node.count[i], m));
             }
         }
     }
