@@ -372,7 +372,10 @@ impl<R: PacketReal> PacketBoxes<R> {
     /// best distances so far), with the widened entry distances.
     #[inline(always)]
     fn test_within(&self, n: &Node<R>, i: usize, active: u32, tmax: R::L) -> (u32, R::L) {
-        let (lo, hi) = self.interval(n.lo.map(|l| l[i]), n.hi.map(|h| h[i]));
+        // (Each corner read from the node in place: `n.lo.map(..)` copied the node's boxes to the
+        // stack for every child.)
+        let corner = |c: &[[R; WIDTH]; 3]| [c[0][i], c[1][i], c[2][i]];
+        let (lo, hi) = self.interval(corner(&n.lo), corner(&n.hi));
         let a = R::select(R::lanes_gt(lo, self.tmin), lo, self.tmin);
         let b = R::select(R::lanes_lt(hi, tmax), hi, tmax);
         (R::lanes_le(a, b).bitmask() & active, lo)
