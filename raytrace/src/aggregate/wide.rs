@@ -854,6 +854,38 @@ impl<R: PacketReal> Wide<R> {
 mod tests {
     use super::*;
 
+    /// The stack is last in, first out across its spill to the heap, against a `Vec`: pushes
+    /// and pops interleaved, deep past the in-place slots and back, more than once.
+    #[test]
+    fn the_stack_is_last_in_first_out_past_its_slots() {
+        let mut stack = Stack::new((0u32, 0u32, 0u32));
+        let mut reference = Vec::new();
+        let mut next = 0u32;
+        // Every fifth push popped at once: up to 2.4x the slots and down to 10 entries, up to 1.85x
+        // and down to 14, then empty.
+        for (pushes, pops) in
+            [(3 * INLINE_STACK, 2 * INLINE_STACK + 6), (2 * INLINE_STACK, INLINE_STACK + 20)]
+        {
+            for _ in 0..pushes {
+                next += 1;
+                stack.push((next, next * 7, !next));
+                reference.push((next, next * 7, !next));
+                if next % 5 == 0 {
+                    assert_eq!(stack.pop(), reference.pop());
+                }
+            }
+            for _ in 0..pops {
+                let e = reference.pop();
+                assert!(e.is_some());
+                assert_eq!(stack.pop(), e);
+            }
+        }
+        while let Some(e) = reference.pop() {
+            assert_eq!(stack.pop(), Some(e));
+        }
+        assert_eq!(stack.pop(), None);
+    }
+
     #[test]
     fn padding_grows_with_the_magnitude() {
         let b = Bounds { lo: [1e4, 0.0, 0.0], hi: [1e4 + 1.0, 1.0, 1.0] };
