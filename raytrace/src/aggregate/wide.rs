@@ -870,7 +870,7 @@ mod tests {
                 next += 1;
                 stack.push((next, next * 7, !next));
                 reference.push((next, next * 7, !next));
-                if next % 5 == 0 {
+                if next.is_multiple_of(5) {
                     assert_eq!(stack.pop(), reference.pop());
                 }
             }
