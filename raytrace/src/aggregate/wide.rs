@@ -61,7 +61,7 @@ struct Entry<R> {
 
 /// A traversal stack of `E`s: [`INLINE_STACK`] entries in place, the rest (rarely any) on the
 /// heap. (The packets' traversals once kept a bound's worth in place, `WIDTH * MAX_DEPTH`
-/// entries zeroed for every packet: 6% of a render's time went to that `memset`.)
+/// entries zeroed for every packet: 5% of an SPD mount render went to that `memset`.)
 struct Stack<E> {
     inline: [E; INLINE_STACK],
     len: usize,
