@@ -519,14 +519,18 @@ macro_rules! phase_kernels {
                 /// any id but -1 means blocked). Objects are compared by distance, then by index. Unless
                 /// `every`, only object `want` is searched (no object for -1), and no object without terms
                 /// defers the ray: the hit on that object alone, as `Aggregate::hit_on` finds it (an
-                /// object whose test no lane of a register wants is skipped for the register).
+                /// object whose test no lane of a register wants is skipped for the register). Where
+                /// `any` (a shadow ray), a ray is searched no further once an object blocks it: its id
+                /// is then that object's, not always the nearest's, and once every lane of a register
+                /// is blocked the register skips the guarded part of each remaining object's test (what
+                /// comes before the guard, a sphere's discriminant or a plane's distance, still runs).
                 fn ray_id(
                     spheres: uni &[RaySphere<$f>], planes: uni &[RayPlane<$f>], polygons: uni &[RayPolygon<$f>],
                     edges: uni &[EdgeTerms<$f>], solids: uni &[SolidTerms], solid_clips: uni &[RayBox<$f>],
                     widen: uni $f, huge: uni $f, leaves: uni &[RayLeaf<$f>], leaf_spheres: uni &[RaySphere<$f>],
                     leaf_planes: uni &[RayPlane<$f>], leaf_boxes: uni &[RayBox<$f>], ops: uni &[CsgOp],
                     bounds: uni &[RayBox<$f>], o: multi $v, d: multi $v, tmin: multi $f, tmax: multi $f,
-                    far: uni $f, every: uni bool, want: multi i32,
+                    far: uni $f, every: uni bool, want: multi i32, any: uni bool,
                 ) -> multi $v {
                     let best = tmax;
                     let id = -1;
@@ -541,7 +545,7 @@ macro_rules! phase_kernels {
                         let b = -dot(d, f);
                         let g = f + d * b;
                         let disc = s.r2 - dot(g, g);
-                        if disc >= 0.0 && (every || s.id == want) {
+                        if disc >= 0.0 && (every || s.id == want) && (!any || id == -1) {
                             let fl = length(f);
                             let cc = (fl - s.r) * (fl + s.r);
                             let sq = sqrt(disc);
@@ -563,7 +567,7 @@ macro_rules! phase_kernels {
                         let p = planes[k];
                         let dn = dot(d, p.n);
                         let t = (p.k - dot(p.n, o)) / dn;
-                        if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) && (every || p.id == want) {
+                        if dn != 0.0 && t > tmin && t < far && (t < best || (t == best && p.id < id)) && (every || p.id == want) && (!any || id == -1) {
                             best = t;
                             id = p.id;
                             won = -1;
@@ -582,7 +586,7 @@ macro_rules! phase_kernels {
                         // As in `nearest_object`: every primitive's span from this origin, then the nearest
                         // boundary within the solid's clip box beyond `tmin`.
                         let so = solids[k];
-                        if every || so.id == want {
+                        if (every || so.id == want) && (!any || id == -1) {
                             let cb = solid_clips[k];
                             let ax = select(d.x >= 0.0, (cb.lo.x - o.x) * jx, (cb.hi.x - o.x) * jx);
                             let bx = select(d.x >= 0.0, (cb.hi.x - o.x) * jx, (cb.lo.x - o.x) * jx);
@@ -679,7 +683,7 @@ macro_rules! phase_kernels {
                         let py = dot(p, pg.ey);
                         let inside = false;
                         // As in `nearest_object`: the edges only where they can matter.
-                        if dn != 0.0 && abs(t) < far && t > tmin && t <= best && py >= pg.ylo && py < pg.yhi && (every || pg.id == want) {
+                        if dn != 0.0 && abs(t) < far && t > tmin && t <= best && py >= pg.ylo && py < pg.yhi && (every || pg.id == want) && (!any || id == -1) {
                             for e in pg.first..pg.end {
                                 let ed = edges[e];
                                 let above_i = ed.yi > py;
@@ -699,7 +703,7 @@ macro_rules! phase_kernels {
                         // An object without terms: its hits lie inside its clip box's widened interval
                         // (`Aggregate::clip_box`), so the ray is deferred where that interval meets
                         // `tmin..=best` (where every object is searched).
-                        if every {
+                        if every && (!any || id == -1) {
                             let bb = bounds[k];
                             let ax = select(d.x >= 0.0, (bb.lo.x - o.x) * jx, (bb.hi.x - o.x) * jx);
                             let bx = select(d.x >= 0.0, (bb.hi.x - o.x) * jx, (bb.lo.x - o.x) * jx);
@@ -729,7 +733,7 @@ macro_rules! phase_kernels {
                     far: uni $f, ids: mut multi i32, ts: mut multi $f, evs: mut multi i32,
                 ) {
                     let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
-                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far, true, -1);
+                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, o, d, tmin, tmax, far, true, -1, false);
                     ids = hit.y as i32;
                     ts = hit.x;
                     evs = hit.z as i32;
@@ -751,7 +755,7 @@ macro_rules! phase_kernels {
                 ) {
                     let d = primary_dir(forward, right, up, width, height, x0, y0);
                     let hit = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge, leaves,
-                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, eye, d, 0.0, far, far, false, want);
+                        leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, eye, d, 0.0, far, far, false, want, false);
                     dirs = d;
                     ids = hit.y as i32;
                     ts = hit.x;
@@ -813,7 +817,7 @@ macro_rules! phase_kernels {
                         if live && !(ndl <= 0.0) {
                             fl = fl + 8;
                             let id = ray_id(spheres, planes, polygons, edges, solids, solid_clips, widen, huge,
-                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far, true, -1).y;
+                                leaves, leaf_spheres, leaf_planes, leaf_boxes, ops, bounds, up, l, e, dist, far, true, -1, true).y;
                             if id == DEFER as $f {
                                 fl = fl | 4;
                             } else if id == -1.0 {
