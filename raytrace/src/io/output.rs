@@ -123,11 +123,67 @@ pub fn check_outputs(outputs: &[(&Path, &str)], inputs: &[&Path]) -> Result<(), 
     Ok(())
 }
 
-/// Linear to sRGB, 8 bits, clamped.
-fn srgb8(v: f32) -> u8 {
+/// Linear to sRGB, 8 bits, clamped (NaN to 0): the definition, one `powf` a call. The PNG
+/// writer reads [`srgb8`] instead, made from this.
+fn srgb8_exact(v: f32) -> u8 {
     let v = v.clamp(0.0, 1.0);
     let s = if v <= 0.003_130_8 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 };
     (s * 255.0 + 0.5) as u8
+}
+
+/// [`srgb8_exact`]'s steps, made from it once: per code `k` of 1 to 255, the least `f32` it
+/// takes to `k` or more (`steps[k - 1]`; `steps[255]` is infinite), found by bisection over the
+/// bit patterns of the floats in [0, 1] (which order as the floats do); and per bucket of the
+/// floats in [0, 1) that share their top 16 bits, the code of the bucket's least float (a bucket
+/// spans 1/128 of its binade, less than a code's width anywhere: a bucket holds one step at most,
+/// tested).
+struct SrgbTable {
+    steps: [f32; 256],
+    start: Vec<u8>,
+}
+
+/// The bits below a bucket's.
+const SRGB_BUCKET_SHIFT: u32 = 16;
+
+fn srgb_table() -> &'static SrgbTable {
+    static TABLE: std::sync::OnceLock<SrgbTable> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut steps = [f32::INFINITY; 256];
+        for (k, step) in (1..=255u8).zip(&mut steps) {
+            // srgb8_exact(lo) < k <= srgb8_exact(hi) throughout.
+            let (mut lo, mut hi) = (0.0f32.to_bits(), 1.0f32.to_bits());
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if srgb8_exact(f32::from_bits(mid)) >= k { hi = mid } else { lo = mid }
+            }
+            *step = f32::from_bits(hi);
+        }
+        let buckets = 1.0f32.to_bits() >> SRGB_BUCKET_SHIFT;
+        let start = (0..buckets)
+            .map(|b| {
+                let least = f32::from_bits(b << SRGB_BUCKET_SHIFT);
+                steps[..255].partition_point(|&s| s <= least) as u8
+            })
+            .collect();
+        SrgbTable { steps, start }
+    })
+}
+
+/// [`srgb8_exact`] by its table: how many of its steps `v` reaches (none for NaN), that is its
+/// bucket's first code, and one more if `v` reaches the bucket's step. The same code for every
+/// `f32`, since `srgb8_exact` does not decrease on [0, 1] (checked for every float with glibc's
+/// `powf` when this was written: BENCHMARKS.md, "The PNG writer's sRGB table").
+#[inline]
+fn srgb8(v: f32) -> u8 {
+    if !(v > 0.0) {
+        return 0;
+    }
+    if v >= 1.0 {
+        return 255;
+    }
+    let t = srgb_table();
+    let code = t.start[(v.to_bits() >> SRGB_BUCKET_SHIFT) as usize];
+    code + u8::from(v >= t.steps[usize::from(code)])
 }
 
 /// The frame as PNG bytes (sRGB, 8 bits per channel).
@@ -264,6 +320,39 @@ pub fn depth_npy(frame: &Frame) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table gives the definition's code at each step and just below it, at the cases a
+    /// clamp or a NaN decides, and at every 4099th float of [0, 1] and 1.1 beyond; no bucket
+    /// holds two steps.
+    #[test]
+    fn srgb_table_matches_its_definition() {
+        for (k, &s) in (1..=255u8).zip(&srgb_table().steps) {
+            let below = f32::from_bits(s.to_bits() - 1);
+            assert_eq!((srgb8(s), srgb8_exact(s)), (k, k), "step {k} at {s:e}");
+            assert_eq!((srgb8(below), srgb8_exact(below)), (k - 1, k - 1), "below step {k}, {below:e}");
+        }
+        let cases: [(f32, u8); 10] = [
+            (0.0, 0),
+            (-0.0, 0),
+            (-1.0, 0),
+            (f32::NEG_INFINITY, 0),
+            (f32::NAN, 0),
+            (0.5, 188),
+            (0.003_130_8, 10),
+            (1.0, 255),
+            (2.0, 255),
+            (f32::INFINITY, 255),
+        ];
+        for (v, code) in cases {
+            assert_eq!((srgb8(v), srgb8_exact(v)), (code, code), "{v}");
+        }
+        let start = &srgb_table().start;
+        assert!(start.windows(2).all(|w| w[1] - w[0] <= 1), "a bucket holds more than one step");
+        for bits in (0..=1.1f32.to_bits()).step_by(4099) {
+            let v = f32::from_bits(bits);
+            assert_eq!(srgb8(v), srgb8_exact(v), "{v:e}");
+        }
+    }
 
     /// A temporary file listed as being written is removed by `stop_writing`, and nothing is
     /// left listed.
