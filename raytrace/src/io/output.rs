@@ -175,7 +175,8 @@ fn srgb_table() -> &'static SrgbTable {
 /// `powf` when this was written: BENCHMARKS.md, "The PNG writer's sRGB table").
 #[inline]
 fn srgb8(v: f32) -> u8 {
-    if !(v > 0.0) {
+    // (NaN, zeros and negatives.)
+    if v.is_nan() || v <= 0.0 {
         return 0;
     }
     if v >= 1.0 {
