@@ -347,8 +347,9 @@ mod tests {
         for (v, code) in cases {
             assert_eq!((srgb8(v), srgb8_exact(v)), (code, code), "{v}");
         }
-        let start = &srgb_table().start;
-        assert!(start.windows(2).all(|w| w[1] - w[0] <= 1), "a bucket holds more than one step");
+        // Each bucket's first code against the next one's (1.0's, 255, after the last).
+        let starts: Vec<u8> = srgb_table().start.iter().copied().chain([255]).collect();
+        assert!(starts.windows(2).all(|w| w[1] - w[0] <= 1), "a bucket holds more than one step");
         for bits in (0..=1.1f32.to_bits()).step_by(4099) {
             let v = f32::from_bits(bits);
             assert_eq!(srgb8(v), srgb8_exact(v), "{v:e}");
