@@ -3,7 +3,8 @@
 //! `wide` chooses its instructions when multic is compiled, so a build for baseline x86-64 (what
 //! a crate depending on multic gets without flags) would run SSE2's 4 lanes on any CPU. Here a
 //! chunk is always 16 lanes, and every operation is written out lane by lane with no intrinsic
-//! in it (but SSE's `movmsk`, which every x86-64 CPU has): the compiler turns the lanes into the
+//! in it (but SSE's `movmsk`, which every x86-64 CPU has, and AVX-512's `vpmovd2m` where its
+//! copy runs, both for a mask's sign bits): the compiler turns the lanes into the
 //! vectors of the function they are inlined into. The runtime runs each block of a kernel
 //! through one of three copies of its block loop ([`super::dispatch`], from `run_block` in
 //! `exec/pass.rs`), compiled with AVX-512 (one 512-bit register per value),
@@ -338,12 +339,20 @@ impl F32 {
 /// Written lane by lane, this is a shift of every lane to its bit and a horizontal or, which the
 /// compiler does not recognise as one `movmsk`; SSE's (which every x86-64 CPU has, so it is
 /// legal in every copy) gives it a quarter at a time, and the compiler merges some of the
-/// quarters into one wide instruction in the wider copies (the SIMD phase's bench binary: 133
-/// 256-bit `vmovmskps` beside 292 of 128 bits).
+/// quarters into one wide instruction in the AVX2 copy (the SIMD phase's bench binary: 133
+/// 256-bit `vmovmskps` beside 292 of 128 bits). In the AVX-512 copy the quarters cost a chain
+/// of extracts and ors after each compare (the 50 spheres' kernel 1.3x the native build's
+/// time), so where that copy is chosen one AVX-512 instruction reads them instead, which the
+/// compiler folds into the compare's mask register (a load and a branch that always goes one
+/// way; [`sign_bits_avx512`]).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
     use core::arch::x86_64::{__m128, __m128d, _mm_movemask_pd, _mm_movemask_ps};
+    if super::detect::AVX512_CHOSEN.load(core::sync::atomic::Ordering::Relaxed) {
+        // SAFETY: the AVX-512 copy is chosen only where the CPU runs it.
+        return unsafe { sign_bits_avx512::<WIDE>(bytes) };
+    }
     let mut m = 0_u32;
     for q in 0..4 {
         let quarter: &[u8; 16] = bytes[q * 16..q * 16 + 16].try_into().expect("16 bytes");
@@ -360,6 +369,20 @@ fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
         }
     }
     m
+}
+
+/// [`sign_bits`] in one AVX-512 instruction, inlined into the AVX-512 copy (elsewhere a call).
+///
+/// # Safety
+/// The CPU must run AVX-512F and AVX-512DQ.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn sign_bits_avx512<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
+    use core::arch::x86_64::{_mm512_loadu_si512, _mm512_movepi32_mask, _mm512_movepi64_mask};
+    // SAFETY: 64 readable bytes; the caller vouches for the features.
+    let v = unsafe { _mm512_loadu_si512(bytes.as_ptr().cast()) };
+    if WIDE { u32::from(_mm512_movepi64_mask(v)) } else { u32::from(_mm512_movepi32_mask(v)) }
 }
 
 /// i32 lanes to f32, rounding to nearest.
