@@ -349,7 +349,7 @@ impl F32 {
 #[inline(always)]
 fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
     use core::arch::x86_64::{__m128, __m128d, _mm_movemask_pd, _mm_movemask_ps};
-    if super::detect::AVX512_CHOSEN.load(core::sync::atomic::Ordering::Relaxed) {
+    if avx512_chosen() {
         // SAFETY: the AVX-512 copy is chosen only where the CPU runs it.
         return unsafe { sign_bits_avx512::<WIDE>(bytes) };
     }
@@ -383,6 +383,47 @@ unsafe fn sign_bits_avx512<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
     // SAFETY: 64 readable bytes; the caller vouches for the features.
     let v = unsafe { _mm512_loadu_si512(bytes.as_ptr().cast()) };
     if WIDE { u32::from(_mm512_movepi64_mask(v)) } else { u32::from(_mm512_movepi32_mask(v)) }
+}
+
+/// A mask's 16 lanes (-1 where bit `i` of `bits` is set) by AVX-512's `vpmovm2d` where that
+/// copy is chosen (in it, the compiler keeps the bits in a mask register from the compare that
+/// made them); `None` elsewhere, for `Vmask::from_bitmask` to build them by lanes.
+#[inline(always)]
+pub fn mask_of_bits(bits: u32) -> Option<I32> {
+    // SAFETY: the AVX-512 copy is chosen only where the CPU runs it.
+    avx512_chosen().then(|| unsafe { mask_of_bits_avx512(bits) })
+}
+
+/// [`mask_of_bits`] for a half's eight 64-bit lanes (`vpmovm2q`, the low eight bits).
+#[inline(always)]
+pub fn half_mask_of_bits(bits: u32) -> Option<I64H> {
+    // SAFETY: as above.
+    avx512_chosen().then(|| unsafe { half_mask_of_bits_avx512(bits) })
+}
+
+#[inline(always)]
+fn avx512_chosen() -> bool {
+    super::detect::AVX512_CHOSEN.load(core::sync::atomic::Ordering::Relaxed)
+}
+
+/// # Safety
+/// The CPU must run AVX-512F and AVX-512DQ.
+#[inline]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn mask_of_bits_avx512(bits: u32) -> I32 {
+    use core::arch::x86_64::{__m512i, _mm512_movm_epi32};
+    // SAFETY: 64 bytes of lanes either way; every bit pattern is an i32.
+    Arr(unsafe { core::mem::transmute::<__m512i, [i32; 16]>(_mm512_movm_epi32(bits as u16)) })
+}
+
+/// # Safety
+/// As [`mask_of_bits_avx512`].
+#[inline]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn half_mask_of_bits_avx512(bits: u32) -> I64H {
+    use core::arch::x86_64::{__m512i, _mm512_movm_epi64};
+    // SAFETY: as above, for i64.
+    Arr(unsafe { core::mem::transmute::<__m512i, [i64; 8]>(_mm512_movm_epi64(bits as u8)) })
 }
 
 /// i32 lanes to f32, rounding to nearest.
