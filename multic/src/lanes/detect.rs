@@ -9,7 +9,6 @@
 
 use core::fmt;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{LANES, native};
 
@@ -95,18 +94,8 @@ struct Choice {
 
 fn choice() -> &'static Choice {
     static CHOICE: OnceLock<Choice> = OnceLock::new();
-    CHOICE.get_or_init(|| {
-        let c = choose(std::env::var(ISA_VAR).ok().as_deref());
-        AVX512_CHOSEN.store(native::DISPATCH && c.level == Level::Avx512, Ordering::Relaxed);
-        c
-    })
+    CHOICE.get_or_init(|| choose(std::env::var(ISA_VAR).ok().as_deref()))
 }
-
-/// Whether the dispatching backend's AVX-512 copy was chosen (so the CPU runs AVX-512), set with
-/// the choice, before any copy runs: a mask's sign bits then come from AVX-512's `vpmovd2m`,
-/// which the compiler folds into the compare's mask register in that copy (the SSE quarters
-/// the other copies use cost a chain of extracts and ors there).
-pub(super) static AVX512_CHOSEN: AtomicBool = AtomicBool::new(false);
 
 /// The widest level the CPU supports.
 fn widest() -> Level {

@@ -3,8 +3,7 @@
 //! `wide` chooses its instructions when multic is compiled, so a build for baseline x86-64 (what
 //! a crate depending on multic gets without flags) would run SSE2's 4 lanes on any CPU. Here a
 //! chunk is always 16 lanes, and every operation is written out lane by lane with no intrinsic
-//! in it (but SSE's `movmsk`, which every x86-64 CPU has, and AVX-512's `vpmovd2m` where its
-//! copy runs, both for a mask's sign bits): the compiler turns the lanes into the
+//! in it (but SSE's `movmsk`, which every x86-64 CPU has): the compiler turns the lanes into the
 //! vectors of the function they are inlined into. The runtime runs each block of a kernel
 //! through one of three copies of its block loop ([`super::dispatch`], from `run_block` in
 //! `exec/pass.rs`), compiled with AVX-512 (one 512-bit register per value),
@@ -339,20 +338,12 @@ impl F32 {
 /// Written lane by lane, this is a shift of every lane to its bit and a horizontal or, which the
 /// compiler does not recognise as one `movmsk`; SSE's (which every x86-64 CPU has, so it is
 /// legal in every copy) gives it a quarter at a time, and the compiler merges some of the
-/// quarters into one wide instruction in the AVX2 copy (the SIMD phase's bench binary: 133
-/// 256-bit `vmovmskps` beside 292 of 128 bits). In the AVX-512 copy the quarters cost a chain
-/// of extracts and ors after each compare (the 50 spheres' kernel 1.3x the native build's
-/// time), so where that copy is chosen one AVX-512 instruction reads them instead, which the
-/// compiler folds into the compare's mask register (a load and a branch that always goes one
-/// way; [`sign_bits_avx512`]).
+/// quarters into one wide instruction in the wider copies (the SIMD phase's bench binary: 133
+/// 256-bit `vmovmskps` beside 292 of 128 bits).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
     use core::arch::x86_64::{__m128, __m128d, _mm_movemask_pd, _mm_movemask_ps};
-    if avx512_chosen() {
-        // SAFETY: the AVX-512 copy is chosen only where the CPU runs it.
-        return unsafe { sign_bits_avx512::<WIDE>(bytes) };
-    }
     let mut m = 0_u32;
     for q in 0..4 {
         let quarter: &[u8; 16] = bytes[q * 16..q * 16 + 16].try_into().expect("16 bytes");
@@ -369,61 +360,6 @@ fn sign_bits<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
         }
     }
     m
-}
-
-/// [`sign_bits`] in one AVX-512 instruction, inlined into the AVX-512 copy (elsewhere a call).
-///
-/// # Safety
-/// The CPU must run AVX-512F and AVX-512DQ.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn sign_bits_avx512<const WIDE: bool>(bytes: &[u8; 64]) -> u32 {
-    use core::arch::x86_64::{_mm512_loadu_si512, _mm512_movepi32_mask, _mm512_movepi64_mask};
-    // SAFETY: 64 readable bytes; the caller vouches for the features.
-    let v = unsafe { _mm512_loadu_si512(bytes.as_ptr().cast()) };
-    if WIDE { u32::from(_mm512_movepi64_mask(v)) } else { u32::from(_mm512_movepi32_mask(v)) }
-}
-
-/// A mask's 16 lanes (-1 where bit `i` of `bits` is set) by AVX-512's `vpmovm2d` where that
-/// copy is chosen (in it, the compiler keeps the bits in a mask register from the compare that
-/// made them); `None` elsewhere, for `Vmask::from_bitmask` to build them by lanes.
-#[inline(always)]
-pub fn mask_of_bits(bits: u32) -> Option<I32> {
-    // SAFETY: the AVX-512 copy is chosen only where the CPU runs it.
-    avx512_chosen().then(|| unsafe { mask_of_bits_avx512(bits) })
-}
-
-/// [`mask_of_bits`] for a half's eight 64-bit lanes (`vpmovm2q`, the low eight bits).
-#[inline(always)]
-pub fn half_mask_of_bits(bits: u32) -> Option<I64H> {
-    // SAFETY: as above.
-    avx512_chosen().then(|| unsafe { half_mask_of_bits_avx512(bits) })
-}
-
-#[inline(always)]
-fn avx512_chosen() -> bool {
-    super::detect::AVX512_CHOSEN.load(core::sync::atomic::Ordering::Relaxed)
-}
-
-/// # Safety
-/// The CPU must run AVX-512F and AVX-512DQ.
-#[inline]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn mask_of_bits_avx512(bits: u32) -> I32 {
-    use core::arch::x86_64::{__m512i, _mm512_movm_epi32};
-    // SAFETY: 64 bytes of lanes either way; every bit pattern is an i32.
-    Arr(unsafe { core::mem::transmute::<__m512i, [i32; 16]>(_mm512_movm_epi32(bits as u16)) })
-}
-
-/// # Safety
-/// As [`mask_of_bits_avx512`].
-#[inline]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn half_mask_of_bits_avx512(bits: u32) -> I64H {
-    use core::arch::x86_64::{__m512i, _mm512_movm_epi64};
-    // SAFETY: as above, for i64.
-    Arr(unsafe { core::mem::transmute::<__m512i, [i64; 8]>(_mm512_movm_epi64(bits as u8)) })
 }
 
 /// i32 lanes to f32, rounding to nearest.

@@ -51,9 +51,6 @@ impl Vmask {
     #[inline(always)]
     #[must_use]
     pub fn from_bitmask(bits: u32) -> Vmask {
-        if let Some(m) = native::mask_of_bits(bits) {
-            return Vmask(m);
-        }
         let lane_bit = I32::from(core::array::from_fn(|i| 1_i32 << i));
         Vmask(!(I32::splat(bits as i32) & lane_bit).simd_eq(I32::splat(0)))
     }
@@ -114,11 +111,6 @@ impl Vmask {
     #[inline(always)]
     pub(super) fn halves(self) -> (F64H, F64H) {
         let bits = self.bitmask();
-        if let (Some(lo), Some(hi)) =
-            (native::half_mask_of_bits(bits), native::half_mask_of_bits(bits >> HALF))
-        {
-            return (bytemuck::cast(lo), bytemuck::cast(hi));
-        }
         let lane_bit = I64H::from(core::array::from_fn(|i| 1_i64 << i));
         let lo = !(I64H::splat(i64::from(bits & ((1 << HALF) - 1))) & lane_bit).simd_eq(I64H::splat(0));
         let hi = !(I64H::splat(i64::from(bits >> HALF)) & lane_bit).simd_eq(I64H::splat(0));

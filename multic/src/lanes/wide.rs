@@ -32,18 +32,5 @@ pub fn i32_to_f32(v: I32) -> F32 {
     }
 }
 
-/// A mask's lanes from its bits by an instruction of the backend's own, where it has one
-/// (`Vmask::from_bitmask` otherwise builds them by lanes): not for `wide`.
-#[inline(always)]
-pub fn mask_of_bits(_bits: u32) -> Option<I32> {
-    None
-}
-
-/// [`mask_of_bits`] for the eight 64-bit lanes of a half (the low eight bits): not for `wide`.
-#[inline(always)]
-pub fn half_mask_of_bits(_bits: u32) -> Option<I64H> {
-    None
-}
-
 /// `wide`'s instructions are the build's: nothing is dispatched.
 pub const DISPATCH: bool = false;
